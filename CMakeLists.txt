@@ -1,0 +1,92 @@
+cmake_minimum_required(VERSION 3.22)
+project(bbq VERSION 0.1 LANGUAGES CXX)
+
+# bbq: ball-bumping quadruped. Layers (dependencies point downward only):
+#   model  <- plan, qp  <- control  <- sim, io  <- apps
+# model/ is pure math on Eigen; only sim/ includes mujoco.h.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(BBQ_WERROR "Treat warnings as errors" OFF)
+option(BBQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BBQ_BUILD_SIM "Build the MuJoCo simulation (needs libmujoco-dev)" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-sign-compare)
+if(BBQ_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(BBQ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+if(BBQ_BUILD_SIM)
+  find_package(mujoco REQUIRED)
+endif()
+
+# Each folder of src/bbq is one library; files are picked up by glob so a new .cc needs no edit here.
+function(bbq_library name dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/bbq/${dir}/*.cc)
+  if(srcs)
+    add_library(${name} STATIC ${srcs})
+    target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  else()  # header-only so far
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR}/src)
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  endif()
+endfunction()
+
+bbq_library(bbq_model model Eigen3::Eigen)
+bbq_library(bbq_qp qp bbq_model)
+bbq_library(bbq_plan plan bbq_model PkgConfig::IPOPT)
+bbq_library(bbq_control control bbq_model bbq_qp bbq_plan)
+bbq_library(bbq_io io bbq_control yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_definitions(bbq_io PUBLIC BBQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set(BBQ_LIBS bbq_io bbq_control bbq_plan bbq_qp bbq_model Threads::Threads)
+if(BBQ_BUILD_SIM)
+  bbq_library(bbq_sim sim bbq_io bbq_control mujoco::mujoco)
+  target_compile_definitions(bbq_sim INTERFACE BBQ_HAVE_SIM=1)
+  list(PREPEND BBQ_LIBS bbq_sim)
+endif()
+
+file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/bbq/*.cc)
+add_executable(bbq ${app_srcs})
+target_include_directories(bbq PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(bbq PRIVATE ${BBQ_LIBS} CLI11::CLI11 benchmark::benchmark)
+
+# Tests: one executable per folder of tests/.
+enable_testing()
+include(GoogleTest)
+foreach(area model plan qp control io sim)
+  file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/*.cc)
+  if(test_srcs AND (BBQ_BUILD_SIM OR NOT area STREQUAL "sim"))
+    add_executable(test_${area} ${test_srcs})
+    target_link_libraries(test_${area} PRIVATE ${BBQ_LIBS} GTest::gtest_main)
+    target_compile_definitions(test_${area} PRIVATE BBQ_BIN_DIR="$<TARGET_FILE_DIR:bbq>")
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
+
+# Micro-benchmarks (Google Benchmark); the headline figures come from `bbq bench ...`.
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
+if(bench_srcs)
+  add_executable(bbq_microbench ${bench_srcs})
+  target_link_libraries(bbq_microbench PRIVATE ${BBQ_LIBS} benchmark::benchmark_main)
+endif()

@@ -1,0 +1,7 @@
+#include "apps/bbq/commands.h"
+
+namespace bbq::app {
+
+void RegisterSim(CLI::App& app) { (void)app; }
+
+}  // namespace bbq::app

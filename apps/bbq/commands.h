@@ -1,0 +1,29 @@
+// Registration of the bbq verbs. Each verb file defines a Register<Verb>(CLI::App&) that adds
+// its subcommand and sets app.callback-free state; Run dispatches to the parsed one.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace bbq::app {
+
+// A verb: its subcommand and the function that runs it after parsing.
+struct Verb {
+  CLI::App* command;
+  std::function<int()> run;
+};
+
+std::vector<Verb>& Verbs();
+void RegisterCommands(CLI::App& app);
+int Run(CLI::App& app);
+
+// One per verb file.
+void RegisterConfig(CLI::App& app);
+void RegisterPlan(CLI::App& app);
+void RegisterBench(CLI::App& app);
+void RegisterSim(CLI::App& app);
+
+}  // namespace bbq::app

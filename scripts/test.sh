@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The whole test suite: install what is missing, build Release and Debug+ASan/UBSan, run ctest on both.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+bash scripts/build.sh Release
+echo "== ctest (Release)"
+(cd build && ctest --output-on-failure -j 2)
+bash scripts/build.sh Debug-san
+echo "== ctest (Debug, ASan+UBSan)"
+(cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+   ctest --output-on-failure -j 2 -LE slow)

@@ -1,0 +1,93 @@
+// Physical parameters shared by the planner, the controllers and the tests.
+// Plain structs with in-class defaults (SI units). Each has a `visit` member that lists its
+// fields with name, allowed range and unit; the I/O layer (io/config.h) uses it to load,
+// validate and print YAML, so the list below is the single source of truth for a field.
+#pragma once
+
+#include <array>
+
+namespace bbq {
+
+// Aliengo data from ../shared/models/aliengo/aliengo.urdf (Unitree, BSD-3).
+struct RobotParams {
+  double mass = 24.937;            // kg, whole robot incl. rotors (URDF sum)
+  double inertia_xx = 0.30;        // kg m^2, composite inertia about the CoM, body frame
+  double inertia_yy = 1.00;        // kg m^2 (pitch: the planar model's I)
+  double inertia_zz = 1.10;        // kg m^2
+  double hip_x = 0.2407;           // m, |x| of the hip (abduction) joints in the trunk frame
+  double hip_y = 0.051;            // m, |y| of the hip joints
+  double thigh_offset_y = 0.0868;  // m, hip joint to thigh joint along y
+  double thigh_length = 0.25;      // m
+  double calf_length = 0.25;       // m
+  double foot_radius = 0.0265;     // m
+  double trunk_length = 0.647;     // m, collision box
+  double trunk_width = 0.15;       // m
+  double trunk_height = 0.112;     // m
+  double contact_height = 0.056;   // m, CoM to trunk top along body z (h of DESIGN.md §2)
+  double hip_thigh_torque_limit = 35.278;  // N m
+  double calf_torque_limit = 44.4;         // N m
+  double hip_thigh_speed_limit = 20.0;     // rad/s
+  double calf_speed_limit = 15.89;         // rad/s
+
+  template <class V>
+  void visit(V& v) {
+    v("mass", mass, 1.0, 200.0, "kg");
+    v("inertia_xx", inertia_xx, 1e-3, 100.0, "kg m^2");
+    v("inertia_yy", inertia_yy, 1e-3, 100.0, "kg m^2");
+    v("inertia_zz", inertia_zz, 1e-3, 100.0, "kg m^2");
+    v("hip_x", hip_x, 0.01, 2.0, "m");
+    v("hip_y", hip_y, 0.0, 1.0, "m");
+    v("thigh_offset_y", thigh_offset_y, 0.0, 1.0, "m");
+    v("thigh_length", thigh_length, 0.01, 2.0, "m");
+    v("calf_length", calf_length, 0.01, 2.0, "m");
+    v("foot_radius", foot_radius, 0.0, 0.2, "m");
+    v("trunk_length", trunk_length, 0.01, 3.0, "m");
+    v("trunk_width", trunk_width, 0.01, 3.0, "m");
+    v("trunk_height", trunk_height, 0.01, 3.0, "m");
+    v("contact_height", contact_height, 0.0, 1.0, "m");
+    v("hip_thigh_torque_limit", hip_thigh_torque_limit, 0.1, 1000.0, "N m");
+    v("calf_torque_limit", calf_torque_limit, 0.1, 1000.0, "N m");
+    v("hip_thigh_speed_limit", hip_thigh_speed_limit, 0.1, 1000.0, "rad/s");
+    v("calf_speed_limit", calf_speed_limit, 0.1, 1000.0, "rad/s");
+  }
+};
+
+// ITF tennis ball; no drag in the planning model.
+struct BallParams {
+  double mass = 0.057;    // kg
+  double radius = 0.0335; // m
+
+  template <class V>
+  void visit(V& v) {
+    v("mass", mass, 1e-4, 10.0, "kg");
+    v("radius", radius, 1e-3, 1.0, "m");
+  }
+};
+
+// Ball–trunk collision law (DESIGN.md §3.1), in the contact frame (n = trunk normal, t = tangent):
+//   v+_n = -e v-_n + (1 + e) v_p,n          (momentum, ball mass << robot mass)
+//   v+_t = v_p,t + k_t (v-_t - v_p,t)       (k_t = 1: frictionless, tangential speed kept)
+// e and k_t are measured in the simulator (tests/sim) and kept here.
+struct CollisionParams {
+  double restitution = 0.8;        // e, -
+  double tangential_keep = 1.0;    // k_t, -
+
+  template <class V>
+  void visit(V& v) {
+    v("restitution", restitution, 0.0, 1.0, "-");
+    v("tangential_keep", tangential_keep, 0.0, 1.0, "-");
+  }
+};
+
+struct WorldParams {
+  double gravity = 9.81;  // m/s^2, magnitude; gravity points along -z
+  double friction = 0.6;  // ground friction coefficient, -
+
+  template <class V>
+  void visit(V& v) {
+    v("gravity", gravity, 0.0, 100.0, "m/s^2");
+    v("friction", friction, 0.01, 5.0, "-");
+  }
+};
+
+}  // namespace bbq

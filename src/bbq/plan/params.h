@@ -1,0 +1,76 @@
+// Jump planner parameters (the NLP of DESIGN.md §4). SI units, times from the ball's release.
+#pragma once
+
+#include <string>
+
+namespace bbq {
+
+struct PlannerParams {
+  int knots = 20;                 // N, stance knots from t_j to t_t
+  double t_jump = 0.08;           // s, jump start after release (the planning budget)
+  // Crouched initial state (DESIGN.md §6): CoM height and the feet under the hips.
+  double init_height = 0.30;      // m, CoM height of the crouched waiting pose
+  double foot_front_x = 0.2407;   // m, front foot x relative to the initial CoM
+  double foot_rear_x = -0.2407;   // m, rear foot x relative to the initial CoM
+  // Stance duration and take-off state bounds (chosen deliberately, see DESIGN.md §4).
+  double stance_min = 0.10;       // s, t_t - t_j lower bound
+  double stance_max = 0.50;       // s, t_t - t_j upper bound
+  double flight_min = 0.05;       // s, minimum flight time before the hit
+  double flight_max = 0.40;       // s
+  double takeoff_vz_min = 0.8;    // m/s
+  double takeoff_vz_max = 2.0;    // m/s
+  double takeoff_vx_max = 1.5;    // m/s, |ẋ| at take-off
+  double takeoff_pitch_max = 0.25;      // rad, |θ| at take-off
+  double takeoff_pitch_rate_max = 1.0;  // rad/s, |θ̇| at take-off
+  double hit_pitch_max = 0.35;    // rad, |θ_h|
+  double hit_l_max = 0.22;        // m, |l_h|: contact point along the trunk from the CoM
+  double leg_length_min = 0.18;   // m, hip-to-foot distance (sagittal) at every stance knot
+  double leg_length_max = 0.40;   // m
+  double force_z_min = 0.0;       // N, per leg pair
+  double force_z_max = 500.0;     // N, per leg pair
+  double approach_speed_min = 0.3;  // m/s, ball approaching the trunk at the hit
+  double cost_scale = 1e-4;       // -, weight of Σ uᵀu
+  // Solver limits (every solve is bounded) and retries.
+  int max_iterations = 200;
+  double max_cpu_s = 0.5;         // s, per attempt
+  double tolerance = 1e-8;        // -, IPOPT tol
+  double constraint_tolerance = 1e-6;  // -, independent check on the constraint violation
+  double landing_tolerance = 1e-3;     // m, independent forward-simulation check
+  int retries = 2;                // -, extra attempts from other initial guesses
+  std::string solver = "ipopt";   // ipopt | fast
+
+  template <class V>
+  void visit(V& v) {
+    v("knots", knots, 5, 200, "-");
+    v("t_jump", t_jump, 0.0, 5.0, "s");
+    v("init_height", init_height, 0.1, 0.6, "m");
+    v("foot_front_x", foot_front_x, -1.0, 1.0, "m");
+    v("foot_rear_x", foot_rear_x, -1.0, 1.0, "m");
+    v("stance_min", stance_min, 0.01, 2.0, "s");
+    v("stance_max", stance_max, 0.01, 2.0, "s");
+    v("flight_min", flight_min, 0.0, 2.0, "s");
+    v("flight_max", flight_max, 0.0, 2.0, "s");
+    v("takeoff_vz_min", takeoff_vz_min, 0.0, 10.0, "m/s");
+    v("takeoff_vz_max", takeoff_vz_max, 0.0, 10.0, "m/s");
+    v("takeoff_vx_max", takeoff_vx_max, 0.0, 10.0, "m/s");
+    v("takeoff_pitch_max", takeoff_pitch_max, 0.0, 1.5, "rad");
+    v("takeoff_pitch_rate_max", takeoff_pitch_rate_max, 0.0, 20.0, "rad/s");
+    v("hit_pitch_max", hit_pitch_max, 0.0, 1.5, "rad");
+    v("hit_l_max", hit_l_max, 0.0, 1.0, "m");
+    v("leg_length_min", leg_length_min, 0.0, 1.0, "m");
+    v("leg_length_max", leg_length_max, 0.0, 1.0, "m");
+    v("force_z_min", force_z_min, 0.0, 10000.0, "N");
+    v("force_z_max", force_z_max, 0.0, 10000.0, "N");
+    v("approach_speed_min", approach_speed_min, 0.0, 10.0, "m/s");
+    v("cost_scale", cost_scale, 1e-12, 1e3, "-");
+    v("max_iterations", max_iterations, 1, 100000, "-");
+    v("max_cpu_s", max_cpu_s, 1e-3, 600.0, "s");
+    v("tolerance", tolerance, 1e-14, 1e-2, "-");
+    v("constraint_tolerance", constraint_tolerance, 1e-14, 1.0, "-");
+    v("landing_tolerance", landing_tolerance, 1e-9, 1.0, "m");
+    v("retries", retries, 0, 10, "-");
+    v("solver", solver);
+  }
+};
+
+}  // namespace bbq
