@@ -1,0 +1,44 @@
+// The interface between controllers and whatever runs them (the MuJoCo harness in sim/, or
+// real hardware). Controllers read a RobotState and write a JointCommand; nothing else.
+//
+// Conventions (DESIGN.md §2): world W has x forward, y left, z up, ground at z = 0. The base
+// frame B is the trunk frame of the URDF (origin at the trunk link origin, x forward).
+// Legs are ordered FR, FL, RR, RL (Unitree order); each leg's joints hip (abduction, about
+// body x), thigh (about y), calf (about y). Index of joint j of leg i: 3 * i + j.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+
+namespace bbq {
+
+inline constexpr int kNumLegs = 4;
+inline constexpr int kNumJoints = 12;
+enum LegIndex : int { kFR = 0, kFL = 1, kRR = 2, kRL = 3 };
+inline constexpr std::array<const char*, kNumLegs> kLegNames = {"FR", "FL", "RR", "RL"};
+inline constexpr std::array<const char*, 3> kJointNames = {"hip", "thigh", "calf"};
+
+using Vector12d = Eigen::Matrix<double, 12, 1>;
+
+struct RobotState {
+  double t = 0.0;                                   // s, time of the measurement
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();   // m, base position in W
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  // base orientation (B to W)
+  Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();   // m/s, base linear velocity in W
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();    // rad/s, base angular velocity in B
+  Vector12d q = Vector12d::Zero();                  // rad, joint positions
+  Vector12d dq = Vector12d::Zero();                 // rad/s, joint velocities
+  std::array<bool, kNumLegs> contact = {false, false, false, false};  // foot touches ground
+};
+
+// What a controller outputs for one control tick: joint torques (N m), applied as is.
+// The commanded ground reaction forces (N, in W, ground on robot) are reported for logging;
+// zero when the active controller does not use them.
+struct JointCommand {
+  Vector12d tau = Vector12d::Zero();
+  std::array<Eigen::Vector3d, kNumLegs> grf_W = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                                 Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+};
+
+}  // namespace bbq
