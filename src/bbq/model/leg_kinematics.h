@@ -1,0 +1,77 @@
+// Aliengo leg kinematics in the base (trunk) frame B, from the URDF numbers in RobotParams.
+//
+// Conventions (DESIGN.md §2, control/robot_state.h): legs FR, FL, RR, RL; joints of a leg
+// q = [q_hip, q_thigh, q_calf] (rad). B is the URDF trunk frame (x forward, y left, z up).
+//
+// Chain of one leg (URDF joints <leg>_hip_joint, _thigh_joint, _calf_joint, _foot_fixed):
+//   p_B = p_hip + R_x(q_hip) [ (0, s_y d, 0) + R_y(q_thigh) ((0, 0, -l1) + R_y(q_calf) (0, 0, -l2))
+//   ]
+// with p_hip = (s_x hip_x, s_y hip_y, 0), d = thigh_offset_y, l1 = thigh_length,
+// l2 = calf_length, and the side signs (s_x, s_y): FR (+, -), FL (+, +), RR (-, -), RL (-, +).
+// Written out, in the hip-rotated frame H (= R_x(q_hip)^T applied to B vectors):
+//   x_H = -l1 sin(q_thigh) - l2 sin(q_thigh + q_calf)
+//   y_H = s_y d
+//   z_H = -l1 cos(q_thigh) - l2 cos(q_thigh + q_calf)
+// so q = 0 is the leg straight down, a positive thigh angle swings the foot backward (rotation
+// about +y), and the calf angle is negative (knee points backward, foot folds forward under it).
+// p_B is the centre of the foot sphere (radius RobotParams::foot_radius).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "bbq/model/params.h"
+
+namespace bbq {
+
+// Joint limits (rad) of one leg. Hip and calf are the URDF limits. The URDF thigh joint is
+// "continuous" (no limit), so the thigh range below is ours: it is the 2π-window in which the
+// inverse kinematics reports its thigh angle, chosen wide enough for every pose we use (leg
+// swung forward to -1.0 rad, i.e. ~57°, and folded back to 3.5 rad for a deep crouch or a
+// rear-swung leg) and narrower than 2π so that the reported angle is unique. It is not a
+// hardware stop.
+struct LegJointLimits {
+  Eigen::Vector3d lower{-1.2217304763960306, -1.0, -2.775073510670984};
+  Eigen::Vector3d upper{1.2217304763960306, 3.5, -0.6457718232379019};
+
+  bool Contains(const Eigen::Vector3d& q) const {
+    return (q.array() >= lower.array()).all() && (q.array() <= upper.array()).all();
+  }
+};
+
+class LegKinematics {
+ public:
+  explicit LegKinematics(const RobotParams& robot);
+
+  // Foot centre of `leg` (0..3, FR FL RR RL) in B, m. Throws std::out_of_range for a bad leg.
+  Eigen::Vector3d FootPosition(int leg, const Eigen::Vector3d& q) const;
+
+  // J = d p_B / d q (3x3, m/rad); columns hip, thigh, calf.
+  Eigen::Matrix3d FootJacobian(int leg, const Eigen::Vector3d& q) const;
+
+  // Analytic inverse kinematics for the foot centre p_B. Branch: foot below the thigh joint in
+  // the hip-rotated frame (z_H < 0), knee backward (q_calf < 0). The thigh angle is wrapped
+  // into [limits().lower(1), limits().lower(1) + 2π). Returns false, leaving *q untouched, if
+  // p_B is out of reach or the solution violates limits(); true otherwise.
+  bool InverseKinematics(int leg, const Eigen::Vector3d& p_B, Eigen::Vector3d* q) const;
+
+  // Joints that put the foot straight below the thigh joint (q_hip = 0, x_H = 0) at
+  // `hip_to_foot_height` (m, > 0) below it; knee backward. Throws std::invalid_argument if the
+  // height is not reachable within the calf limits.
+  Eigen::Vector3d StandJoints(double hip_to_foot_height) const;
+
+  // Hip (abduction) joint position of `leg` in B, m.
+  Eigen::Vector3d HipPosition(int leg) const;
+
+  // Side signs of `leg`: +1 or -1 for x (front/rear) and y (left/right).
+  static double SignX(int leg);
+  static double SignY(int leg);
+
+  const LegJointLimits& limits() const { return limits_; }
+  const RobotParams& robot() const { return robot_; }
+
+ private:
+  RobotParams robot_;
+  LegJointLimits limits_;
+};
+
+}  // namespace bbq
