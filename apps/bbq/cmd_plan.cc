@@ -1,7 +1,90 @@
+// bbq plan --ball X,Z[,VX,VZ] --target X[,Z] [--config FILE] [--solver S]
+// bbq plan --cases CASES.csv --out RESULTS.jsonl [--solver S]
+// One plan: a readable summary on stderr, the plan JSON on stdout.
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
+#include "apps/bbq/progress.h"
+#include "bbq/io/cases.h"
+#include "bbq/io/config.h"
+#include "bbq/io/plan_json.h"
 
 namespace bbq::app {
+namespace {
 
-void RegisterPlan(CLI::App& app) { (void)app; }
+struct PlanOptions {
+  std::string ball, target, config, solver, cases, out;
+  bool quiet = false;
+};
+
+int RunPlan(const PlanOptions& o) {
+  Config config = LoadConfigOrDefault(o.config);
+  if (!o.solver.empty()) config.planner.solver = o.solver;
+  if (config.planner.solver != "ipopt")
+    throw std::invalid_argument("--solver '" + config.planner.solver +
+                                "': allowed: ipopt (the fast solver is not built yet)");
+  JumpPlanner planner(MakePlannerSetup(config));
+  if (o.cases.empty()) {
+    if (o.ball.empty() || o.target.empty())
+      throw std::invalid_argument("bbq plan needs --ball and --target, or --cases");
+    const JumpRequest req = ParseRequest(o.ball, o.target);
+    const std::string bad = ValidateRequest(req);
+    if (!bad.empty()) throw std::invalid_argument("invalid request: " + bad);
+    const Plan plan = planner.Solve(req);
+    if (!o.quiet) std::cerr << PlanSummary(plan, req);
+    std::cout << PlanToJson(plan).dump(2) << "\n";
+    return 0;
+  }
+  if (o.out.empty()) throw std::invalid_argument("--cases needs --out RESULTS.jsonl");
+  const CaseFile file = ReadCases(o.cases);
+  std::ofstream out(o.out);
+  if (!out) throw std::runtime_error(o.out + ": cannot write");
+  for (const CaseError& e : file.errors)
+    std::cerr << o.cases << ":" << e.line << ": skipped: " << e.message << "\n";
+  Progress progress("plan", file.cases.size());
+  int solved = 0;
+  for (const Case& c : file.cases) {
+    nlohmann::ordered_json j;
+    j["id"] = c.id;
+    j["line"] = c.line;
+    const std::string bad = ValidateRequest(c.request);
+    if (!bad.empty()) {
+      j["status"] = "error";
+      j["message"] = "invalid request: " + bad;
+      std::cerr << o.cases << ":" << c.line << ": " << bad << "\n";
+    } else {
+      const Plan plan = planner.Solve(c.request);
+      solved += plan.status == PlanStatus::kSolved;
+      j.update(PlanToJson(plan));
+    }
+    out << j.dump() << "\n";
+    progress.Step();
+  }
+  for (const CaseError& e : file.errors)
+    out << nlohmann::ordered_json{{"line", e.line}, {"status", "error"}, {"message", e.message}}.dump()
+        << "\n";
+  progress.Done();
+  std::cerr << "plan: " << solved << " of " << file.cases.size() << " cases solved ("
+            << file.errors.size() << " broken rows skipped); results in " << o.out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterPlan(CLI::App& app) {
+  auto o = std::make_shared<PlanOptions>();
+  CLI::App* cmd = app.add_subcommand("plan", "plan a jump for one ball and target, or a case file");
+  cmd->add_option("--ball", o->ball, "ball release state X,Z[,VX,VZ] (m, m/s)");
+  cmd->add_option("--target", o->target, "landing target X[,Z] (m)");
+  cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
+  cmd->add_option("--solver", o->solver, "ipopt (default from config)");
+  cmd->add_option("--cases", o->cases, "CASES.csv: one plan per row");
+  cmd->add_option("--out", o->out, "RESULTS.jsonl for --cases");
+  cmd->add_flag("--quiet", o->quiet, "no summary on stderr");
+  Verbs().push_back({cmd, [o] { return RunPlan(*o); }});
+}
 
 }  // namespace bbq::app

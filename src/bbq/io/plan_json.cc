@@ -1,0 +1,97 @@
+#include "bbq/io/plan_json.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace bbq {
+namespace {
+
+template <class V>
+nlohmann::ordered_json Array(const V& v) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(std::isfinite(v[i]) ? nlohmann::ordered_json(v[i]) : nullptr);
+  return a;
+}
+
+}  // namespace
+
+PlannerSetup MakePlannerSetup(const Config& c) {
+  PlannerSetup s;
+  s.planner = c.planner;
+  s.robot = c.robot;
+  s.ball = c.ball;
+  s.collision = c.collision;
+  s.world = c.world;
+  return s;
+}
+
+nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
+  nlohmann::ordered_json j;
+  j["status"] = ToString(p.status);
+  if (!p.message.empty()) j["message"] = p.message;
+  j["solver"] = p.solver;
+  j["solve_ms"] = p.solve_ms;
+  j["iterations"] = p.iterations;
+  j["attempts"] = p.attempts;
+  if (p.solution.empty()) return j;
+  j["cost"] = p.cost;
+  j["t_jump"] = p.t_jump;
+  j["t_takeoff"] = p.t_takeoff;
+  j["t_hit"] = p.t_hit;
+  j["l_hit"] = p.l_hit;
+  j["pitch_hit"] = p.pitch_hit;
+  j["takeoff_state"] = Array(p.takeoff_state);
+  j["hit_state"] = Array(p.hit_state);
+  j["ball_hit_position"] = Array(p.ball_hit_position);
+  j["ball_velocity_after_hit"] = Array(p.ball_velocity_after_hit);
+  j["predicted_landing"] = Array(p.predicted_landing);
+  j["check"] = {{"max_violation", p.max_violation},
+                {"landing_error_m", std::isfinite(p.landing_error) ? nlohmann::ordered_json(p.landing_error)
+                                                                   : nlohmann::ordered_json(nullptr)},
+                {"early_contact", p.early_contact}};
+  j["model"] = {{"restitution", p.restitution},     {"tangential_keep", p.tangential_keep},
+                {"ball_radius", p.ball_radius},     {"contact_height", p.contact_height},
+                {"gravity", p.gravity},             {"friction_coefficient", p.friction},
+                {"mass", p.mass},                   {"pitch_inertia", p.inertia},
+                {"foot_front", Array(p.foot_front)}, {"foot_rear", Array(p.foot_rear)}};
+  if (with_trajectory) {
+    nlohmann::ordered_json states = nlohmann::ordered_json::array(), inputs = nlohmann::ordered_json::array();
+    for (const auto& s : p.states) states.push_back(Array(s));
+    for (const auto& u : p.inputs) inputs.push_back(Array(u));
+    j["trajectory"] = {{"t", p.t}, {"states", states}, {"inputs", inputs}};
+  }
+  return j;
+}
+
+std::string PlanSummary(const Plan& p, const JumpRequest& r) {
+  std::ostringstream o;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "ball released at (%.3f, %.3f) m with (%.3f, %.3f) m/s; target x = %.3f m, z = %.3f m\n",
+                r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z);
+  o << buf;
+  std::snprintf(buf, sizeof buf, "status: %s  (%s, %.1f ms, %d iterations, %d attempt%s)\n",
+                ToString(p.status), p.solver.c_str(), p.solve_ms, p.iterations, p.attempts,
+                p.attempts == 1 ? "" : "s");
+  o << buf;
+  if (!p.message.empty()) o << "  " << p.message << "\n";
+  if (p.solution.empty()) return o.str();
+  std::snprintf(buf, sizeof buf, "jump %.3f s -> take-off %.3f s -> hit %.3f s\n", p.t_jump,
+                p.t_takeoff, p.t_hit);
+  o << buf;
+  const auto& x = p.takeoff_state;
+  std::snprintf(buf, sizeof buf,
+                "take-off: x %.3f z %.3f m, pitch %.3f rad, vx %.3f vz %.3f m/s, pitch rate %.3f rad/s\n",
+                x[0], x[1], x[2], x[3], x[4], x[5]);
+  o << buf;
+  std::snprintf(buf, sizeof buf, "hit: contact %.3f m along the trunk, pitch %.3f rad, ball at (%.3f, %.3f) m, leaves at (%.3f, %.3f) m/s\n",
+                p.l_hit, p.pitch_hit, p.ball_hit_position[0], p.ball_hit_position[1],
+                p.ball_velocity_after_hit[0], p.ball_velocity_after_hit[1]);
+  o << buf;
+  std::snprintf(buf, sizeof buf, "predicted landing x = %.4f m (error %.2e m), max violation %.1e\n",
+                p.predicted_landing[0], p.landing_error, p.max_violation);
+  o << buf;
+  return o.str();
+}
+
+}  // namespace bbq

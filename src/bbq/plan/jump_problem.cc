@@ -1,0 +1,391 @@
+#include "bbq/plan/jump_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <utility>
+
+#include "bbq/model/jet.h"
+
+namespace bbq {
+namespace {
+
+constexpr double kInf = 1e20;  // IPOPT's default nlp_upper_bound_inf is 1e19
+constexpr int kDynVars = JumpProblem::kNx + JumpProblem::kNu + 1;  // X_k, U_k, t_t
+constexpr int kEventVars = JumpProblem::kNx + JumpProblem::kNg;    // X_{N−1}, globals
+constexpr int kReachVars = 3;
+
+// Dense derivatives of a small block out = f(in) through Jets (model/jet.h).
+template <int NV, int NR, class F>
+void BlockJacobian(const F& f, const double* in, double* jac) {
+  using J = Jet<NV, false>;
+  J jin[NV], jout[NR];
+  for (int i = 0; i < NV; ++i) jin[i] = J::Variable(in[i], i);
+  f(jin, jout);
+  for (int r = 0; r < NR; ++r)
+    for (int i = 0; i < NV; ++i) jac[r * NV + i] = jout[r].g[i];
+}
+
+template <int NV, int NR, class F>
+void BlockHessian(const F& f, const double* in, const double* lambda, double* hess) {
+  using J = Jet<NV, true>;
+  J jin[NV], jout[NR];
+  for (int i = 0; i < NV; ++i) jin[i] = J::Variable(in[i], i);
+  f(jin, jout);
+  std::fill(hess, hess + NV * NV, 0.0);
+  for (int r = 0; r < NR; ++r) {
+    if (lambda[r] == 0.0) continue;
+    for (int i = 0; i < NV * NV; ++i) hess[i] += lambda[r] * jout[r].h[i];
+  }
+}
+
+}  // namespace
+
+JumpProblem::JumpProblem(const JumpProblemData& data) : data_(data), N_(data.params.knots) {
+  n_ = (N_ - 1) * (kNx + kNu) + kNx + kNg;
+  reach_row_ = 10 * (N_ - 1);
+  event_row_ = reach_row_ + 2 * (N_ - 1);
+  m_ = event_row_ + kEventRows;
+
+  // Jacobian structure, in the order JacobianValues writes it.
+  auto jac = [this](int r, int c) {
+    jac_rows_.push_back(r);
+    jac_cols_.push_back(c);
+  };
+  for (int k = 0; k + 1 < N_; ++k) {
+    const int r0 = 10 * k;
+    for (int i = 0; i < kNx; ++i) {
+      for (int j = 0; j < kNx + kNu; ++j) jac(r0 + i, X(k) + j);  // X_k, U_k contiguous
+      jac(r0 + i, G(kTt));
+      jac(r0 + i, X(k + 1) + i);
+    }
+    for (int leg = 0; leg < 2; ++leg) {
+      jac(r0 + 6 + 2 * leg, U(k) + 2 * leg);
+      jac(r0 + 6 + 2 * leg, U(k) + 2 * leg + 1);
+      jac(r0 + 7 + 2 * leg, U(k) + 2 * leg);
+      jac(r0 + 7 + 2 * leg, U(k) + 2 * leg + 1);
+    }
+  }
+  for (int k = 1; k < N_; ++k)
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < kReachVars; ++j) jac(reach_row_ + 2 * (k - 1) + i, X(k) + j);
+  for (int i = 0; i < kEventRows; ++i) {
+    for (int j = 0; j < kNx; ++j) jac(event_row_ + i, X(N_ - 1) + j);
+    for (int j = 0; j < kNg; ++j) jac(event_row_ + i, G(j));
+  }
+
+  // Hessian structure: unique lower-triangle entries, each block keeps its slot indices.
+  std::map<std::pair<int, int>, int> slot;
+  auto index = [&](int a, int b) {
+    const std::pair<int, int> key(std::max(a, b), std::min(a, b));
+    auto it = slot.find(key);
+    if (it != slot.end()) return it->second;
+    const int id = static_cast<int>(hess_rows_.size());
+    slot.emplace(key, id);
+    hess_rows_.push_back(key.first);
+    hess_cols_.push_back(key.second);
+    return id;
+  };
+  for (int k = 0; k + 1 < N_; ++k) {
+    int vars[kDynVars];
+    for (int j = 0; j < kNx + kNu; ++j) vars[j] = X(k) + j;
+    vars[kNx + kNu] = G(kTt);
+    for (int i = 0; i < kDynVars; ++i)
+      for (int j = 0; j <= i; ++j) hess_dyn_.push_back(index(vars[i], vars[j]));
+  }
+  {
+    int vars[kEventVars];
+    for (int j = 0; j < kNx; ++j) vars[j] = X(N_ - 1) + j;
+    for (int j = 0; j < kNg; ++j) vars[kNx + j] = G(j);
+    for (int i = 0; i < kEventVars; ++i)
+      for (int j = 0; j <= i; ++j) hess_event_.push_back(index(vars[i], vars[j]));
+  }
+  for (int k = 1; k < N_; ++k)
+    for (int i = 0; i < kReachVars; ++i)
+      for (int j = 0; j <= i; ++j) hess_reach_.push_back(index(X(k) + i, X(k) + j));
+  for (int k = 0; k + 1 < N_; ++k)
+    for (int j = 0; j < kNu; ++j) hess_cost_.push_back(index(U(k) + j, U(k) + j));
+}
+
+template <class T>
+void JumpProblem::DynamicsBlock(const T* in, T* out) const {
+  const T dt = (in[kNx + kNu] - data_.params.t_jump) * (1.0 / (N_ - 1));
+  PlanarStep<T, T>(data_.robot, in, in + kNx, dt, out);
+}
+
+template <class T>
+void JumpProblem::EventBlock(const T* in, T* out) const {
+  const BallModel& b = data_.ball;
+  const double g = b.gravity;
+  const T* q = in;  // take-off state
+  const T& t_t = in[kNx + kTt];
+  const T& t_h = in[kNx + kTh];
+  const T& l_h = in[kNx + kLh];
+  const T& theta_h = in[kNx + kThetaH];
+  const T& tau_e = in[kNx + kTauE];
+  const T dur = t_h - t_t;
+
+  T q_hit[6];
+  PlanarFlight(q, dur, g, q_hit);
+  q_hit[2] = theta_h;  // tied to the flight by row 2
+
+  const double p0[2] = {request_.ball_x, request_.ball_z};
+  const double v0[2] = {request_.ball_vx, request_.ball_vz};
+  T p_ball[2], v_ball[2];
+  BallisticState(p0, v0, g, t_h, p_ball, v_ball);
+
+  T off_x, off_z;
+  BallCentreOffset(b, theta_h, l_h, &off_x, &off_z);
+  out[0] = p_ball[0] - q_hit[0] - off_x;
+  out[1] = p_ball[1] - q_hit[1] - off_z;
+  out[2] = theta_h - q[2] - q[5] * dur;
+
+  T v_out[2], approach;
+  CollideBall(b, q_hit, l_h, v_ball, v_out, &approach);
+  const double z_land = request_.target_z + b.radius;
+  out[3] = p_ball[1] + v_out[1] * tau_e - 0.5 * g * tau_e * tau_e - z_land;
+  out[4] = p_ball[0] + v_out[0] * tau_e - request_.target_x;
+  out[5] = v_out[1] - g * tau_e;
+  out[6] = approach;
+  out[7] = q[4] * dur - 0.5 * g * dur * dur;
+  out[8] = dur;
+}
+
+template <class T>
+void JumpProblem::ReachBlock(const T* in, T* out) const {
+  const PlanarModel& r = data_.robot;
+  out[0] = HipToFootSquared(in, data_.hip_x, r.foot_front_x, data_.foot_center_z);
+  out[1] = HipToFootSquared(in, -data_.hip_x, r.foot_rear_x, data_.foot_center_z);
+}
+
+void JumpProblem::GatherDynamics(const double* w, int k, double* local) const {
+  std::copy(w + X(k), w + X(k) + kNx + kNu, local);
+  local[kNx + kNu] = w[G(kTt)];
+}
+
+void JumpProblem::GatherEvent(const double* w, double* local) const {
+  std::copy(w + X(N_ - 1), w + X(N_ - 1) + kNx, local);
+  std::copy(w + G(0), w + G(0) + kNg, local + kNx);
+}
+
+void JumpProblem::Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi) const {
+  const PlannerParams& p = data_.params;
+  const double mu = data_.friction;
+  std::fill(w_lo, w_lo + n_, -kInf);
+  std::fill(w_hi, w_hi + n_, kInf);
+  for (int k = 0; k < N_; ++k) {
+    w_lo[X(k) + 1] = 0.05;  // CoM above the ground
+    if (k + 1 < N_) {
+      for (int leg = 0; leg < 2; ++leg) {
+        w_lo[U(k) + 2 * leg] = -mu * p.force_z_max;
+        w_hi[U(k) + 2 * leg] = mu * p.force_z_max;
+        w_lo[U(k) + 2 * leg + 1] = p.force_z_min;
+        w_hi[U(k) + 2 * leg + 1] = p.force_z_max;
+      }
+    }
+  }
+  for (int i = 0; i < kNx; ++i) w_lo[X(0) + i] = w_hi[X(0) + i] = data_.initial_state[i];
+  const int xt = X(N_ - 1);
+  w_lo[xt + 2] = -p.takeoff_pitch_max;
+  w_hi[xt + 2] = p.takeoff_pitch_max;
+  w_lo[xt + 3] = -p.takeoff_vx_max;
+  w_hi[xt + 3] = p.takeoff_vx_max;
+  w_lo[xt + 4] = p.takeoff_vz_min;
+  w_hi[xt + 4] = p.takeoff_vz_max;
+  w_lo[xt + 5] = -p.takeoff_pitch_rate_max;
+  w_hi[xt + 5] = p.takeoff_pitch_rate_max;
+  w_lo[G(kTt)] = p.t_jump + p.stance_min;
+  w_hi[G(kTt)] = p.t_jump + p.stance_max;
+  w_lo[G(kTh)] = p.t_jump + p.stance_min + p.flight_min;
+  w_hi[G(kTh)] = p.t_jump + p.stance_max + p.flight_max;
+  w_lo[G(kLh)] = -p.hit_l_max;
+  w_hi[G(kLh)] = p.hit_l_max;
+  w_lo[G(kThetaH)] = -p.hit_pitch_max;
+  w_hi[G(kThetaH)] = p.hit_pitch_max;
+  w_lo[G(kTauE)] = 0.02;
+  w_hi[G(kTauE)] = 10.0;
+
+  for (int k = 0; k + 1 < N_; ++k) {
+    for (int i = 0; i < kNx; ++i) g_lo[10 * k + i] = g_hi[10 * k + i] = 0.0;
+    for (int i = 6; i < 10; ++i) {
+      g_lo[10 * k + i] = -kInf;
+      g_hi[10 * k + i] = 0.0;
+    }
+  }
+  for (int r = reach_row_; r < event_row_; ++r) {
+    g_lo[r] = p.leg_length_min * p.leg_length_min;
+    g_hi[r] = p.leg_length_max * p.leg_length_max;
+  }
+  const int e = event_row_;
+  for (int i = 0; i < 5; ++i) g_lo[e + i] = g_hi[e + i] = 0.0;
+  g_lo[e + 5] = -kInf;
+  g_hi[e + 5] = -data_.descend_speed_min;
+  g_lo[e + 6] = -kInf;
+  g_hi[e + 6] = -p.approach_speed_min;
+  g_lo[e + 7] = 0.0;
+  g_hi[e + 7] = kInf;
+  g_lo[e + 8] = p.flight_min;
+  g_hi[e + 8] = p.flight_max;
+}
+
+double JumpProblem::Cost(const double* w) const {
+  double c = 0.0;
+  for (int k = 0; k + 1 < N_; ++k)
+    for (int j = 0; j < kNu; ++j) c += w[U(k) + j] * w[U(k) + j];
+  return data_.params.cost_scale * c;
+}
+
+void JumpProblem::CostGradient(const double* w, double* grad) const {
+  std::fill(grad, grad + n_, 0.0);
+  for (int k = 0; k + 1 < N_; ++k)
+    for (int j = 0; j < kNu; ++j) grad[U(k) + j] = 2.0 * data_.params.cost_scale * w[U(k) + j];
+}
+
+void JumpProblem::Constraints(const double* w, double* g) const {
+  const double mu = data_.friction;
+  double local[kEventVars > kDynVars ? kEventVars : kDynVars], out[kEventRows];
+  for (int k = 0; k + 1 < N_; ++k) {
+    GatherDynamics(w, k, local);
+    DynamicsBlock(local, out);
+    for (int i = 0; i < kNx; ++i) g[10 * k + i] = w[X(k + 1) + i] - out[i];
+    for (int leg = 0; leg < 2; ++leg) {
+      const double fx = w[U(k) + 2 * leg], fz = w[U(k) + 2 * leg + 1];
+      g[10 * k + 6 + 2 * leg] = fx - mu * fz;
+      g[10 * k + 7 + 2 * leg] = -fx - mu * fz;
+    }
+  }
+  for (int k = 1; k < N_; ++k) ReachBlock(w + X(k), g + reach_row_ + 2 * (k - 1));
+  GatherEvent(w, local);
+  EventBlock(local, g + event_row_);
+}
+
+void JumpProblem::JacobianValues(const double* w, double* values) const {
+  const double mu = data_.friction;
+  const auto dyn = [this](const auto* a, auto* b) { DynamicsBlock(a, b); };
+  const auto event = [this](const auto* a, auto* b) { EventBlock(a, b); };
+  const auto reach = [this](const auto* a, auto* b) { ReachBlock(a, b); };
+  double local[kEventVars], jac[kEventRows * kEventVars];
+  int v = 0;
+  for (int k = 0; k + 1 < N_; ++k) {
+    GatherDynamics(w, k, local);
+    BlockJacobian<kDynVars, kNx>(dyn, local, jac);
+    for (int i = 0; i < kNx; ++i) {
+      for (int j = 0; j < kDynVars; ++j) values[v++] = -jac[i * kDynVars + j];
+      values[v++] = 1.0;
+    }
+    for (int leg = 0; leg < 2; ++leg) {
+      values[v++] = 1.0;
+      values[v++] = -mu;
+      values[v++] = -1.0;
+      values[v++] = -mu;
+    }
+  }
+  for (int k = 1; k < N_; ++k) {
+    BlockJacobian<kReachVars, 2>(reach, w + X(k), jac);
+    for (int i = 0; i < 2 * kReachVars; ++i) values[v++] = jac[i];
+  }
+  GatherEvent(w, local);
+  BlockJacobian<kEventVars, kEventRows>(event, local, jac);
+  for (int i = 0; i < kEventRows * kEventVars; ++i) values[v++] = jac[i];
+}
+
+void JumpProblem::HessianValues(const double* w, double sigma, const double* lambda,
+                                double* values) const {
+  const auto dyn = [this](const auto* a, auto* b) { DynamicsBlock(a, b); };
+  const auto event = [this](const auto* a, auto* b) { EventBlock(a, b); };
+  const auto reach = [this](const auto* a, auto* b) { ReachBlock(a, b); };
+  std::fill(values, values + hessian_nnz(), 0.0);
+  double local[kEventVars], hess[kEventVars * kEventVars], lam[kEventRows];
+  int s = 0;
+  for (int k = 0; k + 1 < N_; ++k) {
+    GatherDynamics(w, k, local);
+    for (int i = 0; i < kNx; ++i) lam[i] = -lambda[10 * k + i];  // rows are X_{k+1} − f
+    BlockHessian<kDynVars, kNx>(dyn, local, lam, hess);
+    for (int i = 0; i < kDynVars; ++i)
+      for (int j = 0; j <= i; ++j) values[hess_dyn_[s++]] += hess[i * kDynVars + j];
+  }
+  GatherEvent(w, local);
+  BlockHessian<kEventVars, kEventRows>(event, local, lambda + event_row_, hess);
+  s = 0;
+  for (int i = 0; i < kEventVars; ++i)
+    for (int j = 0; j <= i; ++j) values[hess_event_[s++]] += hess[i * kEventVars + j];
+  s = 0;
+  for (int k = 1; k < N_; ++k) {
+    BlockHessian<kReachVars, 2>(reach, w + X(k), lambda + reach_row_ + 2 * (k - 1), hess);
+    for (int i = 0; i < kReachVars; ++i)
+      for (int j = 0; j <= i; ++j) values[hess_reach_[s++]] += hess[i * kReachVars + j];
+  }
+  for (int i = 0; i < static_cast<int>(hess_cost_.size()); ++i)
+    values[hess_cost_[i]] += sigma * 2.0 * data_.params.cost_scale;
+}
+
+void JumpProblem::PaperGuess(double* w) const {
+  std::fill(w, w + n_, 0.0);
+  constexpr double kPaperForce = 175.0;  // N per leg pair (paper §V-C-1)
+  for (int k = 0; k < N_; ++k) {
+    std::copy(data_.initial_state, data_.initial_state + kNx, w + X(k));
+    if (k + 1 < N_) w[U(k) + 1] = w[U(k) + 3] = kPaperForce;
+  }
+  w[G(kTt)] = 0.2;
+  w[G(kTh)] = 0.4;
+  w[G(kLh)] = 0.0;
+  w[G(kThetaH)] = 0.0;
+  w[G(kTauE)] = 0.5;
+}
+
+void JumpProblem::GeometricGuess(double* w) const {
+  // A vertical jump that meets the ball: stance of 0.2 s pushing to take-off speed vz, then
+  // the hit where the rising trunk top meets the falling ball. Crude, but every constraint's
+  // sign structure is right, which is what the retry needs.
+  const PlannerParams& p = data_.params;
+  const double g = data_.ball.gravity;
+  const double* x0 = data_.initial_state;
+  const double stance = std::clamp(0.2, p.stance_min, p.stance_max);
+  const double vz = std::clamp(1.5, p.takeoff_vz_min, p.takeoff_vz_max);
+  const double t_t = p.t_jump + stance;
+  const double z_t = x0[1] + 0.5 * vz * stance;
+  const double reach = data_.ball.contact_height + data_.ball.radius;
+  double t_h = t_t + std::max(p.flight_min, 0.1);
+  for (double t = t_t + p.flight_min; t < t_t + p.flight_max; t += 1e-3) {
+    const double d = t - t_t;
+    const double zb = request_.ball_z + request_.ball_vz * t - 0.5 * g * t * t;
+    if (zb - reach <= z_t + vz * d - 0.5 * g * d * d) {
+      t_h = t;
+      break;
+    }
+  }
+  std::fill(w, w + n_, 0.0);
+  const double az = vz / stance;
+  const double fz = 0.5 * data_.robot.mass * (g + az);
+  for (int k = 0; k < N_; ++k) {
+    const double s = static_cast<double>(k) / (N_ - 1);
+    double* x = w + X(k);
+    std::copy(x0, x0 + kNx, x);
+    x[1] = x0[1] + 0.5 * az * (s * stance) * (s * stance);
+    x[4] = az * s * stance;
+    if (k + 1 < N_) w[U(k) + 1] = w[U(k) + 3] = fz;
+  }
+  const double d = t_h - t_t;
+  const double vz_ball = request_.ball_vz - g * t_h;
+  const double vz_after = -data_.ball.restitution * (vz_ball - (vz - g * d)) + (vz - g * d);
+  const double z_hit = request_.ball_z + request_.ball_vz * t_h - 0.5 * g * t_h * t_h;
+  const double z_land = request_.target_z + data_.ball.radius;
+  const double tau = LandingTime(z_hit, vz_after, z_land, g);
+  w[G(kTt)] = t_t;
+  w[G(kTh)] = t_h;
+  w[G(kTauE)] = std::isfinite(tau) ? tau : 0.5;
+}
+
+double JumpProblem::MaxViolation(const double* w) const {
+  std::vector<double> lo(n_), hi(n_), glo(m_), ghi(m_), g(m_);
+  Bounds(lo.data(), hi.data(), glo.data(), ghi.data());
+  Constraints(w, g.data());
+  double viol = 0.0;
+  for (int i = 0; i < n_; ++i) viol = std::max({viol, lo[i] - w[i], w[i] - hi[i]});
+  for (int i = 0; i < m_; ++i) viol = std::max({viol, glo[i] - g[i], g[i] - ghi[i]});
+  if (!std::isfinite(viol)) return std::numeric_limits<double>::infinity();
+  return viol;
+}
+
+}  // namespace bbq

@@ -1,0 +1,123 @@
+// The jump NLP of the paper's §III with the corrections of DESIGN.md §3–4, defined once and
+// independently of any solver: variables, bounds, constraints, exact first and second
+// derivatives and their sparsity. IPOPT (plan/ipopt_solver.h) and any structure-exploiting
+// solver take this same object.
+//
+// Decision vector w, stage-interleaved (k = 0 .. N−1 knots from t_j to t_t, δt = (t_t − t_j)/(N−1)):
+//   w = [X_0, U_0, X_1, U_1, ..., U_{N−2}, X_{N−1}, t_t, t_h, l_h, θ_h, τ_e]
+//   X_k = planar state [x, z, θ, ẋ, ż, θ̇] (model/planar.h), U_k = [f_fx, f_fz, f_rx, f_rz],
+//   t_t take-off and t_h hit time (s, from the ball's release), l_h contact point along the
+//   trunk (m), θ_h pitch at the hit (rad), τ_e ball flight time after the hit (s).
+// The hit state is not a variable: it is the ballistic flight of X_{N−1} for t_h − t_t.
+//
+// Cost: s Σ_k U_kᵀ U_k (s = cost_scale).
+// Constraints, in row order:
+//   per interval k = 0..N−2:  X_{k+1} − f(X_k, U_k, δt) = 0                    (6)
+//                             ±f_x − μ f_z ≤ 0 for front and rear              (4)
+//   per knot k = 1..N−1:      ℓ_min² ≤ |foot − hip|² ≤ ℓ_max², front and rear  (2)
+//   event (9 rows):  ball centre at t_h = CoM + R(θ_h)[l_h, h + r]           (2)
+//                    θ_h = θ_t + θ̇_t (t_h − t_t)                               (1)
+//                    ball centre at z_land = target_z + r after τ_e          (1)
+//                    ball x at that time = target_x                          (1)
+//                    descending there: v⁺_z − g τ_e ≤ −v_desc                (1)
+//                    approaching at the hit: (v⁻ − v_p)·n ≤ −v_approach       (1)
+//                    hit no lower than take-off: ż_t Δ − ½gΔ² ≥ 0             (1)
+//                    flight time Δ = t_h − t_t ∈ [flight_min, flight_max]    (1)
+// Bounds: X_0 = initial (crouched) state; take-off bounds on X_{N−1}; force bounds on U;
+// |l_h|, |θ_h|, t_t − t_j, τ_e as in PlannerParams.
+#pragma once
+
+#include <vector>
+
+#include "bbq/model/ball.h"
+#include "bbq/model/planar.h"
+#include "bbq/plan/params.h"
+
+namespace bbq {
+
+// One planning request: the ball's state at release (t = 0) and the desired landing point.
+struct JumpRequest {
+  double ball_x = 0.0, ball_z = 1.56;    // m
+  double ball_vx = 0.0, ball_vz = 0.0;   // m/s
+  double target_x = 1.0, target_z = 0.0; // m (the ball centre lands at target_z + r)
+};
+
+struct JumpProblemData {
+  PlanarModel robot;          // mass, pitch inertia, gravity, foot positions (W)
+  BallModel ball;             // radius, e, k_t, contact height
+  PlannerParams params;
+  double friction = 0.6;      // μ of the ground
+  double hip_x = 0.2407;      // m, sagittal hip offset from the CoM (body x)
+  double foot_center_z = 0.0265;  // m, foot centre height in stance (reach is to it)
+  double descend_speed_min = 0.1; // m/s, ball must be falling at least this fast at landing
+  double initial_state[6] = {0, 0.3, 0, 0, 0, 0};
+};
+
+class JumpProblem {
+ public:
+  static constexpr int kNx = 6, kNu = 4, kNg = 5;  // state, input, global variables
+  static constexpr int kEventRows = 9;
+  enum Global { kTt = 0, kTh = 1, kLh = 2, kThetaH = 3, kTauE = 4 };
+
+  explicit JumpProblem(const JumpProblemData& data);
+
+  void SetRequest(const JumpRequest& request) { request_ = request; }
+  const JumpRequest& request() const { return request_; }
+  const JumpProblemData& data() const { return data_; }
+
+  int knots() const { return N_; }
+  int num_variables() const { return n_; }
+  int num_constraints() const { return m_; }
+  int X(int k) const { return k * (kNx + kNu); }        // index of X_k in w
+  int U(int k) const { return k * (kNx + kNu) + kNx; }  // index of U_k in w
+  int G(int i) const { return (N_ - 1) * (kNx + kNu) + kNx + i; }
+  int event_row() const { return event_row_; }
+
+  void Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi) const;
+  double Cost(const double* w) const;
+  void CostGradient(const double* w, double* grad) const;
+  void Constraints(const double* w, double* g) const;
+
+  // Jacobian of the constraints: fixed triplet structure, values in the same order.
+  int jacobian_nnz() const { return static_cast<int>(jac_rows_.size()); }
+  const std::vector<int>& jacobian_rows() const { return jac_rows_; }
+  const std::vector<int>& jacobian_cols() const { return jac_cols_; }
+  void JacobianValues(const double* w, double* values) const;
+
+  // Hessian of the Lagrangian σ ∇²cost + Σ λ_i ∇²g_i: lower triangle (row ≥ col), unique entries.
+  int hessian_nnz() const { return static_cast<int>(hess_rows_.size()); }
+  const std::vector<int>& hessian_rows() const { return hess_rows_; }
+  const std::vector<int>& hessian_cols() const { return hess_cols_; }
+  void HessianValues(const double* w, double sigma, const double* lambda, double* values) const;
+
+  // The paper's cold-start guess (t = [0.2, 0.4] s, p = 0, X = X_0, 175 N per leg pair).
+  void PaperGuess(double* w) const;
+  // A second guess from the ball's geometry, for the retry after a failed cold start.
+  void GeometricGuess(double* w) const;
+  // Maximum violation of bounds and constraints at w (the independent check uses it).
+  double MaxViolation(const double* w) const;
+
+  double TimeStep(const double* w) const { return (w[G(kTt)] - data_.params.t_jump) / (N_ - 1); }
+
+ private:
+  // Block evaluators; their local variable lists are fixed by the layout above.
+  template <class T>
+  void DynamicsBlock(const T* in, T* out) const;  // in: X_k, U_k, t_t (11) -> f(...) (6)
+  template <class T>
+  void EventBlock(const T* in, T* out) const;     // in: X_{N−1}, globals (11) -> 9 rows
+  template <class T>
+  void ReachBlock(const T* in, T* out) const;     // in: x, z, θ (3) -> 2 squared lengths
+  void GatherDynamics(const double* w, int k, double* local) const;
+  void GatherEvent(const double* w, double* local) const;
+  int HessIndex(int r, int c);
+
+  JumpProblemData data_;
+  JumpRequest request_;
+  int N_, n_, m_, event_row_, reach_row_;
+  std::vector<int> jac_rows_, jac_cols_;
+  std::vector<int> hess_rows_, hess_cols_;
+  // Hessian slots: per dynamics block 11x11 lower, event 11x11 lower, reach 3x3 lower, cost.
+  std::vector<int> hess_dyn_, hess_event_, hess_reach_, hess_cost_;
+};
+
+}  // namespace bbq

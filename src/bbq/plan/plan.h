@@ -1,0 +1,51 @@
+// A jump plan: what the planner found, and what the controllers track.
+// Times are from the ball's release (t = 0). States are planar [x, z, θ, ẋ, ż, θ̇] of the CoM.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace bbq {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+enum class PlanStatus { kSolved, kInfeasible, kFailed };
+const char* ToString(PlanStatus s);
+
+struct Plan {
+  PlanStatus status = PlanStatus::kFailed;
+  std::string message;        // why, when not solved
+  std::string solver;         // "ipopt" | "fast"
+  double solve_ms = 0.0;      // CPU time of all attempts
+  int iterations = 0;         // of the attempt that succeeded (or the last one)
+  int attempts = 0;
+  double cost = 0.0;
+
+  double t_jump = 0.0, t_takeoff = 0.0, t_hit = 0.0;  // s
+  double l_hit = 0.0, pitch_hit = 0.0;                // m, rad
+  Vector6d takeoff_state = Vector6d::Zero(), hit_state = Vector6d::Zero();
+  Eigen::Vector2d ball_hit_position = Eigen::Vector2d::Zero();
+  Eigen::Vector2d ball_velocity_after_hit = Eigen::Vector2d::Zero();
+  Eigen::Vector2d predicted_landing = Eigen::Vector2d::Zero();
+  Eigen::Vector2d foot_front = Eigen::Vector2d::Zero(), foot_rear = Eigen::Vector2d::Zero();
+
+  // The model used (enough to re-check the plan independently).
+  double restitution = 0.0, tangential_keep = 1.0, ball_radius = 0.0, contact_height = 0.0;
+  double gravity = 0.0, friction = 0.0, mass = 0.0, inertia = 0.0;
+
+  // Stance trajectory on the knots: t[k], states[k] (N), inputs[k] (N − 1, [f_fx f_fz f_rx f_rz]).
+  std::vector<double> t;
+  std::vector<Vector6d> states;
+  std::vector<Eigen::Vector4d> inputs;
+
+  // The independent check (DESIGN.md §4).
+  double max_violation = 0.0;   // bounds and constraints
+  double landing_error = 0.0;   // m, forward simulation vs target
+  bool early_contact = false;   // ball touched the trunk before t_hit
+
+  // The raw decision vector and multipliers (JumpProblem layout), for warm starts.
+  std::vector<double> solution, multipliers, bound_multipliers_lo, bound_multipliers_hi;
+};
+
+}  // namespace bbq

@@ -1,0 +1,282 @@
+#include "bbq/plan/planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bbq {
+
+const char* ToString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kSolved:
+      return "solved";
+    case PlanStatus::kInfeasible:
+      return "infeasible";
+    case PlanStatus::kFailed:
+      return "failed";
+  }
+  return "failed";
+}
+
+JumpProblemData MakeProblemData(const PlannerSetup& s) {
+  JumpProblemData d;
+  d.params = s.planner;
+  d.robot.mass = s.robot.mass;
+  d.robot.inertia = s.robot.inertia_yy;
+  d.robot.gravity = s.world.gravity;
+  d.robot.foot_front_x = s.planner.foot_front_x;
+  d.robot.foot_rear_x = s.planner.foot_rear_x;
+  d.robot.foot_front_z = d.robot.foot_rear_z = 0.0;  // GRFs act at the ground
+  d.ball.radius = s.ball.radius;
+  d.ball.gravity = s.world.gravity;
+  d.ball.restitution = s.collision.restitution;
+  d.ball.tangential_keep = s.collision.tangential_keep;
+  d.ball.contact_height = s.robot.contact_height;
+  d.friction = s.world.friction;
+  d.hip_x = s.robot.hip_x;
+  d.foot_center_z = s.robot.foot_radius;
+  const double x0[6] = {0.0, s.planner.init_height, 0.0, 0.0, 0.0, 0.0};
+  std::copy(x0, x0 + 6, d.initial_state);
+  return d;
+}
+
+std::string ValidateRequest(const JumpRequest& r) {
+  const double v[6] = {r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z};
+  const char* names[6] = {"ball_x", "ball_z", "ball_vx", "ball_vz", "target_x", "target_z"};
+  constexpr double kMaxPosition = 100.0, kMaxSpeed = 50.0;  // m, m/s: beyond any sane request
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(v[i])) return std::string(names[i]) + " is not a finite number";
+    const double lim = (i == 2 || i == 3) ? kMaxSpeed : kMaxPosition;
+    if (std::abs(v[i]) > lim)
+      return std::string(names[i]) + " = " + std::to_string(v[i]) + " is outside [-" +
+             std::to_string(lim) + ", " + std::to_string(lim) + "]";
+  }
+  if (r.target_z < 0.0) return "target_z = " + std::to_string(r.target_z) + " is below the ground";
+  return "";
+}
+
+JumpPlanner::JumpPlanner(const PlannerSetup& setup)
+    : setup_(setup),
+      problem_(MakeProblemData(setup)),
+      ipopt_(setup.planner),
+      guess_(problem_.num_variables()) {}
+
+bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) const {
+  const std::string bad = ValidateRequest(request);
+  if (!bad.empty()) {
+    plan->status = PlanStatus::kFailed;
+    plan->message = "invalid request: " + bad;
+    return false;
+  }
+  // The ball must rise above the lowest possible hit: the trunk top at the crouched height.
+  const JumpProblemData& d = problem_.data();
+  const double g = d.ball.gravity;
+  const double apex = request.ball_z + std::pow(std::max(request.ball_vz, 0.0), 2) / (2.0 * g);
+  const double lowest = d.initial_state[1] + d.ball.contact_height + d.ball.radius;
+  if (apex <= lowest) {
+    plan->status = PlanStatus::kInfeasible;
+    plan->message = "ball never rises above the crouched trunk top (apex " +
+                    std::to_string(apex) + " m <= " + std::to_string(lowest) + " m)";
+    return false;
+  }
+  return true;
+}
+
+Plan JumpPlanner::Solve(const JumpRequest& request) {
+  Plan plan;
+  plan.solver = "ipopt";
+  if (!Precheck(request, &plan)) return plan;
+  problem_.SetRequest(request);
+  const int attempts = 1 + setup_.planner.retries;
+  double total_ms = 0.0;
+  NlpResult last;
+  bool any_infeasible = false;
+  for (int a = 0; a < attempts; ++a) {
+    if (a == 1)
+      problem_.GeometricGuess(guess_.data());
+    else
+      problem_.PaperGuess(guess_.data());
+    if (a == 2) guess_[problem_.G(JumpProblem::kTh)] = 0.5;  // a later hit
+    NlpStart start;
+    start.w = guess_.data();
+    last = ipopt_.Solve(problem_, start, false);
+    total_ms += last.cpu_ms;
+    any_infeasible |= last.status == NlpResult::Status::kInfeasible;
+    if (last.status == NlpResult::Status::kConverged) {
+      Plan p = Finish(last, a + 1, total_ms);
+      if (p.status == PlanStatus::kSolved) return p;
+    }
+  }
+  Plan p = Finish(last, attempts, total_ms);
+  if (p.status != PlanStatus::kSolved && any_infeasible &&
+      last.status == NlpResult::Status::kInfeasible) {
+    p.status = PlanStatus::kInfeasible;
+    p.message = "no feasible jump for this ball and target (solver: " + last.message + ")";
+  }
+  return p;
+}
+
+Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
+  if (previous.solution.size() != static_cast<size_t>(problem_.num_variables()) ||
+      previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
+    return Solve(request);
+  Plan plan;
+  if (!Precheck(request, &plan)) return plan;
+  problem_.SetRequest(request);
+  NlpStart start;
+  start.w = previous.solution.data();
+  start.lambda = previous.multipliers.data();
+  start.z_lo = previous.bound_multipliers_lo.data();
+  start.z_hi = previous.bound_multipliers_hi.data();
+  const NlpResult r = ipopt_.Solve(problem_, start, true);
+  if (r.status == NlpResult::Status::kConverged) {
+    Plan p = Finish(r, 1, r.cpu_ms);
+    if (p.status == PlanStatus::kSolved) return p;
+  }
+  Plan p = Solve(request);
+  p.solve_ms += r.cpu_ms;
+  p.attempts += 1;
+  return p;
+}
+
+Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms) {
+  Plan p;
+  p.solver = "ipopt";
+  p.solve_ms = total_ms;
+  p.iterations = r.iterations;
+  p.attempts = attempts;
+  p.cost = r.cost;
+  p.solution = r.w;
+  p.multipliers = r.lambda;
+  p.bound_multipliers_lo = r.z_lo;
+  p.bound_multipliers_hi = r.z_hi;
+  const JumpProblemData& d = problem_.data();
+  p.restitution = d.ball.restitution;
+  p.tangential_keep = d.ball.tangential_keep;
+  p.ball_radius = d.ball.radius;
+  p.contact_height = d.ball.contact_height;
+  p.gravity = d.ball.gravity;
+  p.friction = d.friction;
+  p.mass = d.robot.mass;
+  p.inertia = d.robot.inertia;
+  p.foot_front = {d.robot.foot_front_x, d.robot.foot_front_z};
+  p.foot_rear = {d.robot.foot_rear_x, d.robot.foot_rear_z};
+  if (r.w.empty()) {
+    p.status = PlanStatus::kFailed;
+    p.message = r.message;
+    return p;
+  }
+  const double* w = r.w.data();
+  const int N = problem_.knots();
+  const double dt = problem_.TimeStep(w);
+  p.t_jump = d.params.t_jump;
+  p.t_takeoff = w[problem_.G(JumpProblem::kTt)];
+  p.t_hit = w[problem_.G(JumpProblem::kTh)];
+  p.l_hit = w[problem_.G(JumpProblem::kLh)];
+  p.pitch_hit = w[problem_.G(JumpProblem::kThetaH)];
+  p.t.resize(N);
+  p.states.resize(N);
+  p.inputs.resize(N - 1);
+  for (int k = 0; k < N; ++k) {
+    p.t[k] = p.t_jump + k * dt;
+    p.states[k] = Eigen::Map<const Vector6d>(w + problem_.X(k));
+    if (k + 1 < N) p.inputs[k] = Eigen::Map<const Eigen::Vector4d>(w + problem_.U(k));
+  }
+  p.takeoff_state = p.states[N - 1];
+  if (r.status != NlpResult::Status::kConverged) {
+    p.status = PlanStatus::kFailed;
+    p.message = "solver did not converge: " + r.message;
+    VerifyPlan(problem_, setup_.robot, &p);
+    return p;
+  }
+  if (VerifyPlan(problem_, setup_.robot, &p)) {
+    p.status = PlanStatus::kSolved;
+  } else {
+    p.status = PlanStatus::kFailed;
+    p.message = "independent check failed: violation " + std::to_string(p.max_violation) +
+                ", landing error " + std::to_string(p.landing_error) + " m" +
+                (p.early_contact ? ", ball touches the trunk before the hit" : "");
+  }
+  return p;
+}
+
+namespace {
+
+// Distance from point (px, pz) to the trunk rectangle (half sizes a, b) of a trunk at q.
+double DistanceToTrunk(const double* q, double a, double b, double px, double pz) {
+  const double dx = px - q[0], dz = pz - q[1];
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  const double bx = c * dx - s * dz, bz = s * dx + c * dz;  // Rᵀ (p − p_com)
+  const double ex = std::max(std::abs(bx) - a, 0.0), ez = std::max(std::abs(bz) - b, 0.0);
+  return std::hypot(ex, ez);
+}
+
+}  // namespace
+
+bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan) {
+  const JumpProblemData& d = problem.data();
+  const JumpRequest& req = problem.request();
+  const int N = problem.knots();
+  const double g = d.ball.gravity;
+  plan->max_violation = problem.MaxViolation(plan->solution.data());
+
+  // Roll the inputs out from the initial state (not reading the planned states).
+  std::vector<Vector6d> roll(N);
+  roll[0] = Eigen::Map<const Vector6d>(d.initial_state);
+  const double dt = (plan->t_takeoff - plan->t_jump) / (N - 1);
+  for (int k = 0; k + 1 < N; ++k)
+    PlanarStep(d.robot, roll[k].data(), plan->inputs[k].data(), dt, roll[k + 1].data());
+  const double dur = plan->t_hit - plan->t_takeoff;
+  Vector6d hit;
+  PlanarFlight(roll[N - 1].data(), dur, g, hit.data());
+  plan->hit_state = hit;
+
+  // The ball at the hit, in the trunk frame: on the top surface, within the trunk's length.
+  const double p0[2] = {req.ball_x, req.ball_z}, v0[2] = {req.ball_vx, req.ball_vz};
+  double pb[2], vb[2];
+  BallisticState(p0, v0, g, plan->t_hit, pb, vb);
+  plan->ball_hit_position = {pb[0], pb[1]};
+  const double c = std::cos(hit[2]), s = std::sin(hit[2]);
+  const double dx = pb[0] - hit[0], dz = pb[1] - hit[1];
+  const double l = c * dx - s * dz, h = s * dx + c * dz;
+  const double surface_error = std::abs(h - (d.ball.contact_height + d.ball.radius));
+  double v_out[2], approach;
+  CollideBall(d.ball, hit.data(), l, vb, v_out, &approach);
+  plan->ball_velocity_after_hit = {v_out[0], v_out[1]};
+  const double z_land = req.target_z + d.ball.radius;
+  const double tau = LandingTime(pb[1], v_out[1], z_land, g);
+  if (std::isfinite(tau)) {
+    plan->predicted_landing = {pb[0] + v_out[0] * tau, req.target_z};
+    plan->landing_error = std::hypot(plan->predicted_landing[0] - req.target_x, surface_error);
+  } else {
+    plan->predicted_landing = {std::nan(""), std::nan("")};
+    plan->landing_error = std::numeric_limits<double>::infinity();
+  }
+
+  // No ball–trunk contact before the hit: sample the trunk's motion every 0.5 ms.
+  const double a = 0.5 * robot.trunk_length, b = 0.5 * robot.trunk_height;
+  constexpr double kSample = 5e-4, kGuard = 1e-3;  // s
+  plan->early_contact = false;
+  for (double t = 0.0; t < plan->t_hit - kGuard; t += kSample) {
+    Vector6d q;
+    if (t <= plan->t_jump) {
+      q = roll[0];
+    } else if (t < plan->t_takeoff) {
+      const int k = std::min(N - 2, static_cast<int>((t - plan->t_jump) / dt));
+      PlanarStep(d.robot, roll[k].data(), plan->inputs[k].data(), t - plan->t[k], q.data());
+    } else {
+      PlanarFlight(roll[N - 1].data(), t - plan->t_takeoff, g, q.data());
+    }
+    double p[2], v[2];
+    BallisticState(p0, v0, g, t, p, v);
+    if (DistanceToTrunk(q.data(), a, b, p[0], p[1]) < d.ball.radius) {
+      plan->early_contact = true;
+      break;
+    }
+  }
+  const bool on_trunk = std::abs(l) <= a;
+  return plan->max_violation <= d.params.constraint_tolerance &&
+         plan->landing_error <= d.params.landing_tolerance && !plan->early_contact && on_trunk &&
+         approach < 0.0;
+}
+
+}  // namespace bbq
