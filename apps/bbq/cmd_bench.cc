@@ -125,7 +125,7 @@ int RunBenchPlanner(const BenchOptions& o) {
   std::ofstream cases_out(std::filesystem::path(o.out) / "cases.jsonl");
 
   std::vector<Plan> cold(grid.size());
-  std::vector<double> cold_ms, warm_ms;
+  std::vector<double> cold_ms, warm_ms, cold_cpu, warm_cpu;
   size_t solved = 0, warm_solved = 0, retried = 0;
   Progress progress("bench planner (cold)", grid.size());
   for (size_t i = 0; i < grid.size(); ++i) {
@@ -133,7 +133,10 @@ int RunBenchPlanner(const BenchOptions& o) {
     const bool ok = cold[i].status == PlanStatus::kSolved;
     solved += ok;
     retried += cold[i].attempts > 1;
-    if (ok) cold_ms.push_back(cold[i].solve_ms);
+    if (ok) {
+      cold_ms.push_back(cold[i].solve_ms);
+      cold_cpu.push_back(cold[i].cpu_ms);
+    }
     nlohmann::ordered_json j = {{"case", i},
                                 {"ball", {grid[i].ball_x, grid[i].ball_z}},
                                 {"target", {grid[i].target_x, grid[i].target_z}}};
@@ -150,6 +153,7 @@ int RunBenchPlanner(const BenchOptions& o) {
       if (p.status == PlanStatus::kSolved) {
         ++warm_solved;
         warm_ms.push_back(p.solve_ms);
+        warm_cpu.push_back(p.cpu_ms);
       }
       wp.Step();
     }
@@ -161,12 +165,14 @@ int RunBenchPlanner(const BenchOptions& o) {
                                   {"solved", solved},
                                   {"success_rate", double(solved) / grid.size()},
                                   {"retried", retried},
-                                  {"solve_ms", ToJson(cs)}};
+                                  {"solve_ms", ToJson(cs)},
+                                  {"cpu_ms", ToJson(Summarise(cold_cpu))}};
   if (o.warm)
     ipopt["warm"] = {{"cases", grid.size() - 1},
                      {"solved", warm_solved},
                      {"success_rate", double(warm_solved) / (grid.size() - 1)},
-                     {"solve_ms", ToJson(ws)}};
+                     {"solve_ms", ToJson(ws)},
+                     {"cpu_ms", ToJson(Summarise(warm_cpu))}};
   nlohmann::ordered_json summary = ipopt;
   summary["solver"] = "ipopt";
   summary["grid"] = o.grid;
@@ -184,7 +190,13 @@ int RunBenchPlanner(const BenchOptions& o) {
     std::printf("%-28s %8zu %8.2f%% %9.2f %9.2f %9.2f %9.2f\n", "warm (neighbouring case)",
                 warm_solved, 100.0 * warm_solved / (grid.size() - 1), ws.mean, ws.median, ws.p99,
                 ws.max);
-  std::printf("(cold: %zu cases needed a retry)\nwrote %s/summary.json, cases.jsonl, solve_time_hist.png\n",
+  const Stats cc = Summarise(cold_cpu), wc = Summarise(warm_cpu);
+  std::printf("%-28s %8s %9s %9.2f %9.2f %9.2f %9.2f\n", "  cold, thread CPU time", "", "",
+              cc.mean, cc.median, cc.p99, cc.max);
+  if (o.warm)
+    std::printf("%-28s %8s %9s %9.2f %9.2f %9.2f %9.2f\n", "  warm, thread CPU time", "", "",
+                wc.mean, wc.median, wc.p99, wc.max);
+  std::printf("(times are elapsed ms per solve unless marked CPU; cold: %zu cases needed a retry)\nwrote %s/summary.json, cases.jsonl, solve_time_hist.png\n",
               retried, o.out.c_str());
   return 0;
 }

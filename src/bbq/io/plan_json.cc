@@ -32,6 +32,7 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   if (!p.message.empty()) j["message"] = p.message;
   j["solver"] = p.solver;
   j["solve_ms"] = p.solve_ms;
+  j["cpu_ms"] = p.cpu_ms;
   j["iterations"] = p.iterations;
   j["attempts"] = p.attempts;
   if (p.solution.empty()) return j;

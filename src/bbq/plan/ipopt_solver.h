@@ -15,7 +15,8 @@ struct NlpResult {
   Status status = Status::kError;
   std::string message;
   int iterations = 0;
-  double cpu_ms = 0.0;
+  double wall_ms = 0.0;  // elapsed time of the solve
+  double cpu_ms = 0.0;   // CPU time of the solving thread (robust to a loaded machine)
   double cost = 0.0;
   std::vector<double> w;        // primal solution
   std::vector<double> lambda;   // constraint multipliers

@@ -15,13 +15,13 @@ struct PlannerParams {
   // Stance duration and take-off state bounds (chosen deliberately, see DESIGN.md §4).
   double stance_min = 0.10;       // s, t_t - t_j lower bound
   double stance_max = 0.50;       // s, t_t - t_j upper bound
-  double flight_min = 0.05;       // s, minimum flight time before the hit
+  double flight_min = 0.08;       // s, minimum flight time before the hit (legs clear)
   double flight_max = 0.40;       // s
-  double takeoff_vz_min = 0.8;    // m/s
+  double takeoff_vz_min = 1.2;    // m/s: a real jump, not a slow rise (DESIGN.md §4)
   double takeoff_vz_max = 2.0;    // m/s
   double takeoff_vx_max = 1.5;    // m/s, |ẋ| at take-off
   double takeoff_pitch_max = 0.25;      // rad, |θ| at take-off
-  double takeoff_pitch_rate_max = 1.0;  // rad/s, |θ̇| at take-off
+  double takeoff_pitch_rate_max = 0.5;  // rad/s, |θ̇| at take-off (paper: 0.5); more spins the trunk into the landing
   double hit_pitch_max = 0.35;    // rad, |θ_h|
   double hit_l_max = 0.22;        // m, |l_h|: contact point along the trunk from the CoM
   double leg_length_min = 0.18;   // m, hip-to-foot distance (sagittal) at every stance knot

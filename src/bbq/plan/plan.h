@@ -17,7 +17,8 @@ struct Plan {
   PlanStatus status = PlanStatus::kFailed;
   std::string message;        // why, when not solved
   std::string solver;         // "ipopt" | "fast"
-  double solve_ms = 0.0;      // CPU time of all attempts
+  double solve_ms = 0.0;      // elapsed time of all attempts
+  double cpu_ms = 0.0;        // CPU time of the planning thread over all attempts
   int iterations = 0;         // of the attempt that succeeded (or the last one)
   int attempts = 0;
   double cost = 0.0;

@@ -87,7 +87,7 @@ Plan JumpPlanner::Solve(const JumpRequest& request) {
   if (!Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
   const int attempts = 1 + setup_.planner.retries;
-  double total_ms = 0.0;
+  double total_ms = 0.0, total_cpu_ms = 0.0;
   NlpResult last;
   bool any_infeasible = false;
   for (int a = 0; a < attempts; ++a) {
@@ -99,14 +99,15 @@ Plan JumpPlanner::Solve(const JumpRequest& request) {
     NlpStart start;
     start.w = guess_.data();
     last = ipopt_.Solve(problem_, start, false);
-    total_ms += last.cpu_ms;
+    total_ms += last.wall_ms;
+    total_cpu_ms += last.cpu_ms;
     any_infeasible |= last.status == NlpResult::Status::kInfeasible;
     if (last.status == NlpResult::Status::kConverged) {
-      Plan p = Finish(last, a + 1, total_ms);
+      Plan p = Finish(last, a + 1, total_ms, total_cpu_ms);
       if (p.status == PlanStatus::kSolved) return p;
     }
   }
-  Plan p = Finish(last, attempts, total_ms);
+  Plan p = Finish(last, attempts, total_ms, total_cpu_ms);
   if (p.status != PlanStatus::kSolved && any_infeasible &&
       last.status == NlpResult::Status::kInfeasible) {
     p.status = PlanStatus::kInfeasible;
@@ -129,19 +130,21 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
   start.z_hi = previous.bound_multipliers_hi.data();
   const NlpResult r = ipopt_.Solve(problem_, start, true);
   if (r.status == NlpResult::Status::kConverged) {
-    Plan p = Finish(r, 1, r.cpu_ms);
+    Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms);
     if (p.status == PlanStatus::kSolved) return p;
   }
   Plan p = Solve(request);
-  p.solve_ms += r.cpu_ms;
+  p.solve_ms += r.wall_ms;
+  p.cpu_ms += r.cpu_ms;
   p.attempts += 1;
   return p;
 }
 
-Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms) {
+Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms) {
   Plan p;
   p.solver = "ipopt";
   p.solve_ms = total_ms;
+  p.cpu_ms = cpu_ms;
   p.iterations = r.iterations;
   p.attempts = attempts;
   p.cost = r.cost;

@@ -40,7 +40,7 @@ class JumpPlanner {
   const JumpProblem& problem() const { return problem_; }
 
  private:
-  Plan Finish(const NlpResult& r, int attempts, double total_ms);
+  Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms);
   bool Precheck(const JumpRequest& request, Plan* plan) const;
 
   PlannerSetup setup_;

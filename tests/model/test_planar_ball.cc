@@ -1,0 +1,177 @@
+// The planar SRBM, the ballistic ball, the collision law and the Jet AD they are differentiated with.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "bbq/model/ball.h"
+#include "bbq/model/jet.h"
+#include "bbq/model/planar.h"
+
+namespace bbq {
+namespace {
+
+TEST(Planar, RotationMapsBodyAxesAsDesignSays) {
+  const double th = 0.3;
+  double x, z;
+  RotatePlanar(th, 1.0, 0.0, &x, &z);  // body x̂ -> (cos θ, −sin θ)
+  EXPECT_NEAR(x, std::cos(th), 1e-15);
+  EXPECT_NEAR(z, -std::sin(th), 1e-15);
+  RotatePlanar(th, 0.0, 1.0, &x, &z);  // body ẑ -> (sin θ, cos θ)
+  EXPECT_NEAR(x, std::sin(th), 1e-15);
+  EXPECT_NEAR(z, std::cos(th), 1e-15);
+}
+
+TEST(Planar, HoveringForceGivesZeroAcceleration) {
+  PlanarModel m;
+  const double x[6] = {0, 0.3, 0, 0, 0, 0};
+  const double f = 0.5 * m.mass * m.gravity;
+  const double u[4] = {0, f, 0, f};  // symmetric feet: no torque
+  double a[3];
+  PlanarAcceleration(m, x, u, a);
+  EXPECT_NEAR(a[0], 0.0, 1e-12);
+  EXPECT_NEAR(a[1], 0.0, 1e-12);
+  EXPECT_NEAR(a[2], 0.0, 1e-12);
+}
+
+TEST(Planar, FrontPushPitchesNoseUp) {
+  PlanarModel m;
+  const double x[6] = {0, 0.3, 0, 0, 0, 0};
+  const double u[4] = {0, 100.0, 0, 0};  // only the front feet push up
+  double a[3];
+  PlanarAcceleration(m, x, u, a);
+  // Nose up is negative pitch (θ about +y): τ_y = −r_x f_z = −0.2407·100.
+  EXPECT_NEAR(a[2], -m.foot_front_x * 100.0 / m.inertia, 1e-12);
+  EXPECT_LT(a[2], 0.0);
+}
+
+TEST(Planar, StepIsExactForConstantForceTranslation) {
+  PlanarModel m;
+  const double x[6] = {0.1, 0.3, 0.0, 0.2, -0.1, 0.0};
+  const double u[4] = {10.0, 200.0, 5.0, 180.0};
+  double a[3], xn[6];
+  PlanarAcceleration(m, x, u, a);
+  const double dt = 0.01;
+  PlanarStep(m, x, u, dt, xn);
+  EXPECT_NEAR(xn[0], x[0] + x[3] * dt + 0.5 * a[0] * dt * dt, 1e-15);
+  EXPECT_NEAR(xn[4], x[4] + a[1] * dt, 1e-15);
+  // The translation under constant force in small sub-steps converges to the same point.
+  double y[6];
+  std::copy(x, x + 6, y);
+  for (int i = 0; i < 1000; ++i) {
+    double ya[3];
+    PlanarAcceleration(m, y, u, ya);
+    for (int j = 0; j < 2; ++j) {
+      y[j] += y[j + 3] * dt / 1000 + 0.5 * ya[j] * (dt / 1000) * (dt / 1000);
+      y[j + 3] += ya[j] * dt / 1000;
+    }
+  }
+  EXPECT_NEAR(y[0], xn[0], 1e-12);
+  EXPECT_NEAR(y[1], xn[1], 1e-12);
+}
+
+TEST(Ball, DropOnStillFlatTrunkBouncesToESquaredHeight) {
+  BallModel b;
+  b.restitution = 0.8;
+  const double drop = 1.0, g = b.gravity;
+  const double q[6] = {0, 0.3, 0, 0, 0, 0};
+  const double v_in[2] = {0, -std::sqrt(2 * g * drop)};
+  double v_out[2], approach;
+  CollideBall(b, q, 0.1, v_in, v_out, &approach);
+  EXPECT_LT(approach, 0.0);
+  EXPECT_NEAR(v_out[0], 0.0, 1e-12);
+  EXPECT_NEAR(v_out[1] * v_out[1] / (2 * g), b.restitution * b.restitution * drop, 1e-12);
+}
+
+TEST(Ball, TiltedTrunkMirrorsTheDirection) {
+  BallModel b;
+  b.restitution = 1.0;  // elastic: pure mirror about the normal
+  const double th = 0.2;
+  const double q[6] = {0, 0.3, th, 0, 0, 0};
+  const double v_in[2] = {0, -3.0};
+  double v_out[2], approach;
+  CollideBall(b, q, 0.0, v_in, v_out, &approach);
+  const double n[2] = {std::sin(th), std::cos(th)};
+  const double vn = v_in[0] * n[0] + v_in[1] * n[1];
+  EXPECT_NEAR(v_out[0], v_in[0] - 2 * vn * n[0], 1e-12);
+  EXPECT_NEAR(v_out[1], v_in[1] - 2 * vn * n[1], 1e-12);
+  // Nose down (θ > 0) tilts the normal forward: the ball goes forward.
+  EXPECT_GT(v_out[0], 0.0);
+}
+
+TEST(Ball, MovingTrunkAddsOnePlusETimesItsNormalSpeed) {
+  BallModel b;
+  b.restitution = 0.8;
+  const double q[6] = {0, 0.3, 0, 0, 1.0, 0};  // rising at 1 m/s
+  const double v_in[2] = {0, -2.0};
+  double v_out[2], approach;
+  CollideBall(b, q, 0.0, v_in, v_out, &approach);
+  EXPECT_NEAR(v_out[1], 0.8 * 2.0 + 1.8 * 1.0, 1e-12);
+  EXPECT_NEAR(approach, -3.0, 1e-12);
+}
+
+TEST(Ball, ContactPointVelocityIncludesRotation) {
+  BallModel b;
+  const double q[6] = {0, 0.3, 0.1, 0.2, 0.5, 2.0};
+  const double l = 0.15;
+  double vx, vz;
+  ContactPointVelocity(b, q, l, &vx, &vz);
+  // Finite difference of the contact point position along the motion.
+  auto point = [&](double t, double* px, double* pz) {
+    double rx, rz;
+    RotatePlanar(q[2] + q[5] * t, l, b.contact_height, &rx, &rz);
+    *px = q[0] + q[3] * t + rx;
+    *pz = q[1] + q[4] * t + rz;
+  };
+  const double h = 1e-6;
+  double ax, az, bx, bz;
+  point(h, &ax, &az);
+  point(-h, &bx, &bz);
+  EXPECT_NEAR(vx, (ax - bx) / (2 * h), 1e-8);
+  EXPECT_NEAR(vz, (az - bz) / (2 * h), 1e-8);
+}
+
+TEST(Ball, LandingTimeIsTheDescendingRoot) {
+  const double g = 9.81;
+  const double tau = LandingTime(1.0, 2.0, 0.5, g);
+  EXPECT_NEAR(1.0 + 2.0 * tau - 0.5 * g * tau * tau, 0.5, 1e-12);
+  EXPECT_LT(2.0 - g * tau, 0.0);
+  EXPECT_TRUE(std::isnan(LandingTime(0.1, 0.5, 1.0, g)));  // never gets that high
+}
+
+// f(a, b) = sin(a) b² / sqrt(a + 2) + cos(b) a: Jet derivatives against finite differences.
+template <class T>
+T TestFunction(const T& a, const T& b) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  return sin(a) * b * b / sqrt(a + 2.0) + cos(b) * a - 3.0 / (b + 4.0);
+}
+
+TEST(Jet, GradientAndHessianMatchFiniteDifferences) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double a = U(rng), b = U(rng);
+    using J = Jet<2>;
+    const J f = TestFunction(J::Variable(a, 0), J::Variable(b, 1));
+    EXPECT_NEAR(f.v, TestFunction(a, b), 1e-14);
+    const double h = 1e-5;
+    const double ga = (TestFunction(a + h, b) - TestFunction(a - h, b)) / (2 * h);
+    const double gb = (TestFunction(a, b + h) - TestFunction(a, b - h)) / (2 * h);
+    EXPECT_NEAR(f.g[0], ga, 1e-8);
+    EXPECT_NEAR(f.g[1], gb, 1e-8);
+    // Hessian by differencing the Jet gradient.
+    const J fa = TestFunction(J::Variable(a + h, 0), J::Variable(b, 1));
+    const J fa2 = TestFunction(J::Variable(a - h, 0), J::Variable(b, 1));
+    const J fb = TestFunction(J::Variable(a, 0), J::Variable(b + h, 1));
+    const J fb2 = TestFunction(J::Variable(a, 0), J::Variable(b - h, 1));
+    EXPECT_NEAR(f.hess(0, 0), (fa.g[0] - fa2.g[0]) / (2 * h), 1e-7);
+    EXPECT_NEAR(f.hess(0, 1), (fb.g[0] - fb2.g[0]) / (2 * h), 1e-7);
+    EXPECT_NEAR(f.hess(1, 0), (fa.g[1] - fa2.g[1]) / (2 * h), 1e-7);
+    EXPECT_NEAR(f.hess(1, 1), (fb.g[1] - fb2.g[1]) / (2 * h), 1e-7);
+  }
+}
+
+}  // namespace
+}  // namespace bbq
