@@ -148,6 +148,55 @@ TEST(DenseQpSolver, WarmStartFromWrongGuessStillOptimal) {
   EXPECT_LE((ref.solution() - solver.solution()).lpNorm<Eigen::Infinity>(), 1e-9);
 }
 
+TEST(DenseQpSolver, SparseRowsGiveTheSameSolution) {
+  std::mt19937 rng(13);
+  RandomQp qp = MakeRandomQp(25, 60, 2, rng);
+  // Sparsify C: keep ~20 % of the entries (every row keeps at least one).
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int i = 0; i < qp.C.rows(); ++i)
+    for (int j = 1; j < qp.C.cols(); ++j)
+      if (unit(rng) > 0.2) qp.C(i, j) = 0.0;
+  // New bounds around z = 0, so that the sparsified rows stay feasible.
+  for (int i = 0; i < qp.C.rows(); ++i) {
+    if (qp.l(i) == qp.u(i)) {
+      qp.l(i) = qp.u(i) = 0.0;
+    } else {
+      qp.l(i) = std::min(qp.l(i), -0.1);
+      qp.u(i) = std::max(qp.u(i), 0.1);
+    }
+  }
+  std::vector<int> row_start{0}, col;
+  std::vector<double> value;
+  for (int i = 0; i < qp.C.rows(); ++i) {
+    for (int j = 0; j < qp.C.cols(); ++j) {
+      if (qp.C(i, j) == 0.0) continue;
+      col.push_back(j);
+      value.push_back(qp.C(i, j));
+    }
+    row_start.push_back(int(col.size()));
+  }
+  const SparseRows rows{int(qp.C.rows()), int(qp.C.cols()), row_start.data(), col.data(),
+                        value.data()};
+  DenseQpSolver dense(25, 60), sparse(25, 60);
+  const QpInfo a = dense.Solve(qp.H, qp.g, qp.C, qp.l, qp.u);
+  const QpInfo b = sparse.Solve(qp.H, qp.g, rows, qp.l, qp.u);
+  ASSERT_EQ(a.status, QpStatus::kSolved);
+  ASSERT_EQ(b.status, QpStatus::kSolved);
+  EXPECT_GT(a.active_constraints, 0);
+  EXPECT_LE((dense.solution() - sparse.solution()).lpNorm<Eigen::Infinity>(), 1e-12);
+  // Malformed structure is a caller bug.
+  std::swap(col[0], col[1]);
+  if (row_start[1] >= 2) {
+    EXPECT_THROW(sparse.Solve(qp.H, qp.g, rows, qp.l, qp.u), std::invalid_argument);
+  }
+  std::swap(col[0], col[1]);
+  col[0] = 99;
+  EXPECT_THROW(sparse.Solve(qp.H, qp.g, rows, qp.l, qp.u), std::invalid_argument);
+  col[0] = 0;
+  value[0] = std::nan("");
+  EXPECT_EQ(sparse.Solve(qp.H, qp.g, rows, qp.l, qp.u).status, QpStatus::kInvalidInput);
+}
+
 TEST(DenseQpSolver, InfeasibleIsReported) {
   DenseQpSolver solver(3, 4);
   const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);

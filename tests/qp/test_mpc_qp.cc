@@ -109,7 +109,7 @@ TEST(MpcQp, HoverForcesCarryTheWeight) {
   FillStanding(&mpc, h, 0.02, x);
   mpc.Build(x, h, JumpQpScenario::DefaultWeights(), 0.6, 250.0);
   DenseQpSolver solver(mpc.num_variables(), mpc.num_constraints());
-  const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.C(), mpc.lower(), mpc.upper());
+  const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());
   ASSERT_EQ(info.status, QpStatus::kSolved);
   EXPECT_LE(info.kkt_residual, 1e-9);
   // The last knots trade force cost against a small state error (their force acts on x_h
@@ -129,7 +129,7 @@ TEST(MpcQp, ReferenceAboveAsksForMoreUpwardForce) {
   FillStanding(&mpc, h, 0.02, StandingState(0.35));
   mpc.Build(x, h, JumpQpScenario::DefaultWeights(), 0.6, 250.0);
   DenseQpSolver solver(mpc.num_variables(), mpc.num_constraints());
-  ASSERT_EQ(solver.Solve(mpc.H(), mpc.g(), mpc.C(), mpc.lower(), mpc.upper()).status,
+  ASSERT_EQ(solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper()).status,
             QpStatus::kSolved);
   EXPECT_GT(TotalFz(mpc.Force(solver.solution(), 0)), 1.2 * kMass * kG);
 }
@@ -144,7 +144,7 @@ TEST(MpcQp, ForceBoundsAndFrictionHoldWhenActive) {
   const double mu = 0.6, f_max = 150.0;
   mpc.Build(StandingState(0.3), h, JumpQpScenario::DefaultWeights(), mu, f_max);
   DenseQpSolver solver(mpc.num_variables(), mpc.num_constraints());
-  const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.C(), mpc.lower(), mpc.upper());
+  const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());
   ASSERT_EQ(info.status, QpStatus::kSolved);
   EXPECT_LE(info.kkt_residual, 1e-8);
   EXPECT_GT(info.active_constraints, 10);
@@ -177,10 +177,10 @@ TEST(MpcQp, JumpQpsMatchIpopt) {
     const MpcQp::StateVector x0 = SampleJumpQp(scenario, RobotParams{}, rng, &mpc);
     mpc.Build(x0, scenario.horizon, scenario.weights, scenario.mu, scenario.f_max);
     ASSERT_EQ(mpc.num_variables(), 120);
-    const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.C(), mpc.lower(), mpc.upper());
+    const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());
     ASSERT_EQ(info.status, QpStatus::kSolved);
     EXPECT_LE(info.kkt_residual, 1e-6);
-    const Eigen::MatrixXd H = mpc.H(), C = mpc.C();
+    const Eigen::MatrixXd H = mpc.H(), C = mpc.DenseConstraints();
     const Eigen::VectorXd g = mpc.g(), l = mpc.lower(), u = mpc.upper();
     const IpoptQpResult ref = ipopt.Solve(H, g, C, l, u);
     ASSERT_TRUE(ref.solved) << "IPOPT status " << ref.status;

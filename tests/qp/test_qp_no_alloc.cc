@@ -99,8 +99,9 @@ TEST(QpNoAlloc, BuildAndSolveDoNotAllocate) {
     g_allocations = 0;
     g_counting = true;
     mpc.Build(x0, scenario.horizon, scenario.weights, scenario.mu, 120.0);
-    const QpInfo cold = solver.Solve(mpc.H(), mpc.g(), mpc.C(), mpc.lower(), mpc.upper());
-    const QpInfo warm = solver.Solve(mpc.H(), mpc.g(), mpc.C(), mpc.lower(), mpc.upper(), true);
+    const QpInfo cold = solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());
+    const QpInfo warm =
+        solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper(), true);
     const MpcQp::InputVector u0 = mpc.Force(solver.solution(), 0);
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << "trial " << trial;

@@ -61,9 +61,9 @@ DenseQpSolver::DenseQpSolver(int max_variables, int max_constraints, const QpSet
   act_eq_.assign(qmax, 0);
   act_u_.assign(qmax, 0.0);
   row_active_.assign(m, 0);
-  row_start_.assign(m + 1, 0);
-  col_.assign(size_t(m) * n, 0);
-  val_.assign(size_t(m) * n, 0.0);
+  own_row_start_.assign(m + 1, 0);
+  own_col_.assign(size_t(m) * n, 0);
+  own_val_.assign(size_t(m) * n, 0.0);
   row_norm_.assign(m, 0.0);
   lo_.assign(m, 0.0);
   hi_.assign(m, 0.0);
@@ -81,43 +81,76 @@ void DenseQpSolver::SetActiveSetGuess(std::span<const int> guess) {
   num_warm_ = int(guess.size());
 }
 
-bool DenseQpSolver::ExtractRows(const MatrixRef& C, const VectorRef& l, const VectorRef& u,
-                                QpStatus* status) {
+bool DenseQpSolver::ExtractDenseRows(const MatrixRef& C) {
   const int n = n_, m = m_;
   // Count nonzeros per row (C is column-major: walk it column by column).
-  std::fill(row_start_.begin(), row_start_.begin() + m + 1, 0);
-  std::fill(row_norm_.begin(), row_norm_.begin() + m, 0.0);
+  std::fill(own_row_start_.begin(), own_row_start_.begin() + m + 1, 0);
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < m; ++i) {
       const double c = C(i, j);
-      if (!std::isfinite(c)) {
-        *status = QpStatus::kInvalidInput;
-        return false;
-      }
-      if (c != 0.0) {
-        ++row_start_[i + 1];
-        row_norm_[i] += c * c;
-      }
+      if (!std::isfinite(c)) return false;
+      if (c != 0.0) ++own_row_start_[i + 1];
     }
   }
-  for (int i = 0; i < m; ++i) row_start_[i + 1] += row_start_[i];
-  // Fill (columns ascend within a row); row_start_[i] serves as the fill cursor of row i and is
-  // shifted back afterwards.
+  for (int i = 0; i < m; ++i) own_row_start_[i + 1] += own_row_start_[i];
+  // Fill (columns ascend within a row); own_row_start_[i] serves as the fill cursor of row i
+  // and is shifted back afterwards.
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < m; ++i) {
       const double c = C(i, j);
       if (c != 0.0) {
-        const int k = row_start_[i]++;
-        col_[k] = j;
-        val_[k] = c;
+        const int k = own_row_start_[i]++;
+        own_col_[k] = j;
+        own_val_[k] = c;
       }
     }
   }
-  for (int i = m; i > 0; --i) row_start_[i] = row_start_[i - 1];
-  row_start_[0] = 0;
+  for (int i = m; i > 0; --i) own_row_start_[i] = own_row_start_[i - 1];
+  own_row_start_[0] = 0;
+  rs_ = own_row_start_.data();
+  ci_ = own_col_.data();
+  cv_ = own_val_.data();
+  return true;
+}
 
+bool DenseQpSolver::UseSparseRows(const SparseRows& C) {
+  const int n = n_, m = m_;
+  if (m == 0) {
+    own_row_start_[0] = 0;
+    rs_ = own_row_start_.data();
+    return true;
+  }
+  if (C.row_start == nullptr || (C.row_start[m] > 0 && (C.col == nullptr || C.value == nullptr)) ||
+      C.row_start[0] != 0) {
+    throw std::invalid_argument("DenseQpSolver::Solve: SparseRows without arrays");
+  }
   for (int i = 0; i < m; ++i) {
-    row_norm_[i] = std::sqrt(row_norm_[i]);
+    const int k0 = C.row_start[i], k1 = C.row_start[i + 1];
+    if (k1 < k0) {
+      throw std::invalid_argument("DenseQpSolver::Solve: SparseRows row_start decreases at row " +
+                                  std::to_string(i));
+    }
+    for (int k = k0; k < k1; ++k) {
+      if (C.col[k] < 0 || C.col[k] >= n || (k > k0 && C.col[k] <= C.col[k - 1])) {
+        throw std::invalid_argument("DenseQpSolver::Solve: SparseRows row " + std::to_string(i) +
+                                    ": column indices must ascend within [0, " + std::to_string(n) +
+                                    ")");
+      }
+    }
+  }
+  rs_ = C.row_start;
+  ci_ = C.col;
+  cv_ = C.value;
+  for (int k = 0; k < rs_[m]; ++k)
+    if (!std::isfinite(cv_[k])) return false;
+  return true;
+}
+
+bool DenseQpSolver::CheckBounds(const VectorRef& l, const VectorRef& u, QpStatus* status) {
+  for (int i = 0; i < m_; ++i) {
+    double norm2 = 0.0;
+    for (int k = rs_[i]; k < rs_[i + 1]; ++k) norm2 += cv_[k] * cv_[k];
+    row_norm_[i] = std::sqrt(norm2);
     const double lo = l(i), hi = u(i);
     if (std::isnan(lo) || std::isnan(hi)) {
       *status = QpStatus::kInvalidInput;
@@ -144,7 +177,7 @@ bool DenseQpSolver::ExtractRows(const MatrixRef& C, const VectorRef& l, const Ve
 
 double DenseQpSolver::RowDot(int row, const double* v) const {
   double s = 0.0;
-  for (int k = row_start_[row]; k < row_start_[row + 1]; ++k) s += val_[k] * v[col_[k]];
+  for (int k = rs_[row]; k < rs_[row + 1]; ++k) s += cv_[k] * v[ci_[k]];
   return s;
 }
 
@@ -152,10 +185,10 @@ double DenseQpSolver::SolveNormal(int row, double sign, double* v) {
   const int n = n_;
   Eigen::Map<Eigen::VectorXd> w(v, n);
   w.setZero();
-  const int k0 = row_start_[row], k1 = row_start_[row + 1];
-  for (int k = k0; k < k1; ++k) w(col_[k]) = sign * val_[k];
+  const int k0 = rs_[row], k1 = rs_[row + 1];
+  for (int k = k0; k < k1; ++k) w(ci_[k]) = sign * cv_[k];
   // L is lower triangular, so L⁻¹ n is zero above the first nonzero of n.
-  const int i0 = col_[k0];
+  const int i0 = ci_[k0];
   const int len = n - i0;
   L_.block(i0, i0, len, len).triangularView<Eigen::Lower>().solveInPlace(w.segment(i0, len));
   const double n_dot = w.segment(i0, len).squaredNorm();
@@ -262,20 +295,39 @@ QpStatus DenseQpSolver::AddForced(int row, double sign, bool equality, bool* add
   return QpStatus::kSolved;
 }
 
-QpInfo DenseQpSolver::Solve(const MatrixRef& H, const VectorRef& g, const MatrixRef& C,
-                            const VectorRef& l, const VectorRef& u, bool warm_start) {
-  const int n = int(H.rows()), m = int(C.rows());
-  if (H.cols() != n || g.size() != n || (m > 0 && C.cols() != n) || l.size() != m ||
-      u.size() != m || n < 1 || n > max_n_ || m > max_m_) {
-    throw std::invalid_argument(
-        "DenseQpSolver::Solve: sizes H " + std::to_string(H.rows()) + "x" +
-        std::to_string(H.cols()) + ", g " + std::to_string(g.size()) + ", C " +
-        std::to_string(C.rows()) + "x" + std::to_string(C.cols()) + ", l " +
-        std::to_string(l.size()) + ", u " + std::to_string(u.size()) +
-        " (limits n <= " + std::to_string(max_n_) + ", m <= " + std::to_string(max_m_) + ")");
+void DenseQpSolver::Begin(const MatrixRef& H, const VectorRef& g, int m, int c_cols,
+                          const VectorRef& l, const VectorRef& u) {
+  const int n = int(H.rows());
+  if (H.cols() != n || g.size() != n || (m > 0 && c_cols != n) || l.size() != m || u.size() != m ||
+      n < 1 || n > max_n_ || m > max_m_ || m < 0) {
+    throw std::invalid_argument("DenseQpSolver::Solve: sizes H " + std::to_string(H.rows()) + "x" +
+                                std::to_string(H.cols()) + ", g " + std::to_string(g.size()) +
+                                ", C " + std::to_string(m) + "x" + std::to_string(c_cols) + ", l " +
+                                std::to_string(l.size()) + ", u " + std::to_string(u.size()) +
+                                " (limits n <= " + std::to_string(max_n_) +
+                                ", m <= " + std::to_string(max_m_) + ")");
   }
   n_ = n;
   m_ = m;
+}
+
+QpInfo DenseQpSolver::Solve(const MatrixRef& H, const VectorRef& g, const MatrixRef& C,
+                            const VectorRef& l, const VectorRef& u, bool warm_start) {
+  Begin(H, g, int(C.rows()), int(C.cols()), l, u);
+  const bool finite = ExtractDenseRows(C);
+  return Run(H, g, l, u, warm_start, finite);
+}
+
+QpInfo DenseQpSolver::Solve(const MatrixRef& H, const VectorRef& g, const SparseRows& C,
+                            const VectorRef& l, const VectorRef& u, bool warm_start) {
+  Begin(H, g, C.rows, C.cols, l, u);
+  const bool finite = UseSparseRows(C);
+  return Run(H, g, l, u, warm_start, finite);
+}
+
+QpInfo DenseQpSolver::Run(const MatrixRef& H, const VectorRef& g, const VectorRef& l,
+                          const VectorRef& u, bool warm_start, bool rows_finite) {
+  const int n = n_, m = m_;
   q_ = 0;
   QpInfo info;
   z_.head(n).setZero();
@@ -287,9 +339,9 @@ QpInfo DenseQpSolver::Solve(const MatrixRef& H, const VectorRef& g, const Matrix
     return info;
   };
 
-  if (!H.allFinite() || !g.allFinite()) return fail(QpStatus::kInvalidInput);
+  if (!rows_finite || !H.allFinite() || !g.allFinite()) return fail(QpStatus::kInvalidInput);
   QpStatus row_status = QpStatus::kSolved;
-  if (!ExtractRows(C, l, u, &row_status)) return fail(row_status);
+  if (!CheckBounds(l, u, &row_status)) return fail(row_status);
 
   // 1. H = L Lᵀ, unconstrained minimum.
   auto L = L_.topLeftCorner(n, n);
@@ -442,7 +494,7 @@ void DenseQpSolver::Finish(const MatrixRef& H, const VectorRef& g, QpInfo* info)
   for (int i = 0; i < m; ++i) {
     const double li = lambda_(i);
     if (li == 0.0) continue;
-    for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) hz(col_[k]) -= li * val_[k];
+    for (int k = rs_[i]; k < rs_[i + 1]; ++k) hz(ci_[k]) -= li * cv_[k];
   }
   info->stationarity = hz.cwiseAbs().maxCoeff();
   info->primal_infeasibility = 0.0;

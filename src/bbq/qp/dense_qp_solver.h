@@ -41,6 +41,16 @@
 
 namespace bbq::qp {
 
+// Constraint rows C (rows × cols) in compressed sparse row form: row i has the entries
+// value[k], column col[k], for k in [row_start[i], row_start[i + 1]); columns ascend within a
+// row. A view: the arrays stay owned by the caller and must outlive the Solve call.
+struct SparseRows {
+  int rows = 0, cols = 0;
+  const int* row_start = nullptr;  // rows + 1 entries, row_start[0] = 0
+  const int* col = nullptr;
+  const double* value = nullptr;
+};
+
 enum class QpStatus {
   kSolved,         // KKT point found (all constraints within primal_tolerance)
   kMaxIterations,  // iteration limit reached; z is dual feasible but violates constraints
@@ -86,6 +96,10 @@ class DenseQpSolver {
   // SetActiveSetGuess) is the starting guess; rows that no longer fit are ignored.
   QpInfo Solve(const MatrixRef& H, const VectorRef& g, const MatrixRef& C, const VectorRef& l,
                const VectorRef& u, bool warm_start = false);
+  // The same with C given as sparse rows (skips the O(m n) scan of a dense C). Also throws
+  // std::invalid_argument if the row structure is malformed.
+  QpInfo Solve(const MatrixRef& H, const VectorRef& g, const SparseRows& C, const VectorRef& l,
+               const VectorRef& u, bool warm_start = false);
 
   // Solution z (size n of the last solve) and row multipliers λ (size m, sign as above).
   Eigen::Ref<const Eigen::VectorXd> solution() const { return z_.head(n_); }
@@ -102,7 +116,15 @@ class DenseQpSolver {
   int max_constraints() const { return max_m_; }
 
  private:
-  bool ExtractRows(const MatrixRef& C, const VectorRef& l, const VectorRef& u, QpStatus* status);
+  void Begin(const MatrixRef& H, const VectorRef& g, int m, int c_cols, const VectorRef& l,
+             const VectorRef& u);
+  // Point rs_/ci_/cv_ at the rows; false if a value is not finite.
+  bool ExtractDenseRows(const MatrixRef& C);
+  bool UseSparseRows(const SparseRows& C);
+  // Row norms and bounds; false (with *status) for NaN bounds or an empty feasible set.
+  bool CheckBounds(const VectorRef& l, const VectorRef& u, QpStatus* status);
+  QpInfo Run(const MatrixRef& H, const VectorRef& g, const VectorRef& l, const VectorRef& u,
+             bool warm_start, bool rows_finite);
   // n_pᵀ v for side (row, sign) and a dense v.
   double RowDot(int row, const double* v) const;
   // v = H⁻¹ n_p (dense, size n_); returns n_pᵀ H⁻¹ n_p.
@@ -139,9 +161,13 @@ class DenseQpSolver {
   std::vector<double> act_u_;     // multipliers (≥ 0 for inequalities)
   std::vector<char> row_active_;  // per row: currently in the active set
 
-  // Constraint rows as sparse vectors (CSR) and their bounds.
-  std::vector<int> row_start_, col_;
-  std::vector<double> val_, row_norm_, lo_, hi_;
+  // Constraint rows as sparse vectors (CSR): rs_/ci_/cv_ point at the caller's SparseRows or
+  // at own_* (filled from a dense C). Bounds and row norms.
+  const int* rs_ = nullptr;
+  const int* ci_ = nullptr;
+  const double* cv_ = nullptr;
+  std::vector<int> own_row_start_, own_col_;
+  std::vector<double> own_val_, row_norm_, lo_, hi_;
   std::vector<char> row_eq_;
 
   // Warm-start guess / last active set.

@@ -29,7 +29,9 @@ MpcQp::MpcQp(int max_horizon) : max_h_(max_horizon) {
   gfull_.setZero(nu);
   H_.setZero(nu, nu);
   g_.setZero(nu);
-  C_.setZero(m, nu);
+  row_start_.assign(m + 1, 0);
+  col_.assign(2 * m, 0);  // at most 2 nonzeros per row
+  val_.assign(2 * m, 0.0);
   l_.setZero(m);
   u_.setZero(m);
   var_full_.assign(nu, 0);
@@ -139,23 +141,34 @@ void MpcQp::Build(const StateVector& x0, int horizon, const Weights& w, double m
 
   // Friction pyramid and normal-force rows, 5 per foot (variables x, y, z of the foot).
   m_ = kRowsPerFoot * (n / 3);
-  C_.topLeftCorner(m_, n_).setZero();
-  for (int foot = 0; foot < n / 3; ++foot) {
-    const int v = 3 * foot, r = kRowsPerFoot * foot;
-    for (int a = 0; a < 2; ++a) {
-      C_(r + 2 * a, v + a) = 1.0;  // z_a − μ z_z ≤ 0
-      C_(r + 2 * a, v + 2) = -mu;
-      l_(r + 2 * a) = -kInf;
-      u_(r + 2 * a) = 0.0;
-      C_(r + 2 * a + 1, v + a) = 1.0;  // z_a + μ z_z ≥ 0
-      C_(r + 2 * a + 1, v + 2) = mu;
-      l_(r + 2 * a + 1) = 0.0;
-      u_(r + 2 * a + 1) = kInf;
+  int nnz = 0, row = 0;
+  auto add_row = [&](int c0, double v0, int c1, double v1, double lo, double hi) {
+    row_start_[row] = nnz;
+    col_[nnz] = c0;
+    val_[nnz++] = v0;
+    if (c1 >= 0) {
+      col_[nnz] = c1;
+      val_[nnz++] = v1;
     }
-    C_(r + 4, v + 2) = 1.0;  // 0 ≤ z_z ≤ 1
-    l_(r + 4) = 0.0;
-    u_(r + 4) = 1.0;
+    l_(row) = lo;
+    u_(row++) = hi;
+  };
+  for (int foot = 0; foot < n / 3; ++foot) {
+    const int v = 3 * foot;
+    for (int a = 0; a < 2; ++a) {
+      add_row(v + a, 1.0, v + 2, -mu, -kInf, 0.0);  // z_a − μ z_z ≤ 0
+      add_row(v + a, 1.0, v + 2, mu, 0.0, kInf);    // z_a + μ z_z ≥ 0
+    }
+    add_row(v + 2, 1.0, -1, 0.0, 0.0, 1.0);  // 0 ≤ z_z ≤ 1
   }
+  row_start_[row] = nnz;
+}
+
+Eigen::MatrixXd MpcQp::DenseConstraints() const {
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m_, n_);
+  for (int i = 0; i < m_; ++i)
+    for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) C(i, col_[k]) = val_[k];
+  return C;
 }
 
 MpcQp::InputVector MpcQp::Force(const Eigen::Ref<const Eigen::VectorXd>& z, int k) const {

@@ -21,7 +21,8 @@
 // QP variables are the forces of the feet in contact scaled by 1 / f_max (z = f / f_max, so
 // the normal-force bound is 0 ≤ z_z ≤ 1 and the QP data are O(1)); rows per foot:
 //   z_x − μ z_z ≤ 0,  z_x + μ z_z ≥ 0,  z_y − μ z_z ≤ 0,  z_y + μ z_z ≥ 0,  0 ≤ z_z ≤ 1.
-// The QP (½ zᵀ H z + gᵀ z, l ≤ C z ≤ u) is what DenseQpSolver takes; J = ½ zᵀHz + gᵀz + c.
+// The QP (½ zᵀ H z + gᵀ z, l ≤ C z ≤ u, C as sparse rows) is what DenseQpSolver takes;
+// J = ½ zᵀHz + gᵀz + c.
 //
 // Workspace: everything is sized in the constructor for max_horizon; Build() does not allocate.
 #pragma once
@@ -29,6 +30,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <vector>
+
+#include "bbq/qp/dense_qp_solver.h"
 
 namespace bbq::qp {
 
@@ -73,7 +76,10 @@ class MpcQp {
   int num_constraints() const { return m_; }
   Eigen::Ref<const Eigen::MatrixXd> H() const { return H_.topLeftCorner(n_, n_); }
   Eigen::Ref<const Eigen::VectorXd> g() const { return g_.head(n_); }
-  Eigen::Ref<const Eigen::MatrixXd> C() const { return C_.topLeftCorner(m_, n_); }
+  // C as sparse rows (a view into this object, valid until the next Build).
+  SparseRows constraints() const { return {m_, n_, row_start_.data(), col_.data(), val_.data()}; }
+  // C as a dense matrix (allocates: for tests and the reference solver).
+  Eigen::MatrixXd DenseConstraints() const;
   Eigen::Ref<const Eigen::VectorXd> lower() const { return l_.head(m_); }
   Eigen::Ref<const Eigen::VectorXd> upper() const { return u_.head(m_); }
   double constant() const { return c_; }           // c of J = ½ zᵀHz + gᵀz + c
@@ -103,8 +109,10 @@ class MpcQp {
   std::vector<StateVector> xf_, adj_;
   Eigen::MatrixXd Hfull_;  // 12h × 12h, all forces
   Eigen::VectorXd gfull_;
-  Eigen::MatrixXd H_, C_;
+  Eigen::MatrixXd H_;
   Eigen::VectorXd g_, l_, u_;
+  std::vector<int> row_start_, col_;  // C in CSR form
+  std::vector<double> val_;
   std::vector<int> var_full_;  // QP variable → index 12 k + 3 foot + axis
 };
 
