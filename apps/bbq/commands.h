@@ -24,6 +24,7 @@ int Run(CLI::App& app);
 void RegisterConfig(CLI::App& app);
 void RegisterPlan(CLI::App& app);
 void RegisterBench(CLI::App& app);
+void RegisterBenchMpc(CLI::App* bench);  // adds `mpc` under the `bench` subcommand
 void RegisterSim(CLI::App& app);
 
 }  // namespace bbq::app
