@@ -47,6 +47,7 @@ planner:
   hit_l_max: 0.22                           # m, [0, 1]
   leg_length_min: 0.18                      # m, [0, 1]
   leg_length_max: 0.4                       # m, [0, 1]
+  leg_speed_fraction: 0.8                   # -, [0.05, 1]
   force_z_min: 0                            # N, [0, 10000]
   force_z_max: 500                          # N, [0, 10000]
   approach_speed_min: 0.3                   # m/s, [0, 10]
@@ -91,7 +92,7 @@ sim:
   motor_speed_limit: true
   motor_knee_fraction: 0.6                  # -, [0, 0.99]
   impratio: 10                              # -, [1, 100]
-  noslip_iterations: 0                      # -, [0, 100]
+  noslip_iterations: 2                      # -, [0, 100]
   foot_solref: [0.005, 1]                   # s, -, [0, 1]
   ball_trunk_solref: [0.02, 0.08]           # s, -, [0, 1]
   ball_trunk_solimp: [0.99, 0.99, 0.001]    # -, -, m, [0, 1]

@@ -1,0 +1,330 @@
+#include "bbq/sim/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "bbq/sim/mujoco_handles.h"
+
+namespace bbq {
+namespace {
+
+void PrintMujocoWarning(const char* msg) { std::fprintf(stderr, "MuJoCo warning: %s\n", msg); }
+
+int Id(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw std::runtime_error("scene has no " + name);
+  return id;
+}
+
+constexpr const char* kWarningNames[mjNWARNING] = {
+    "INERTIA", "CONTACTFULL", "CNSTRFULL", "VGEOMFULL", "BADQPOS", "BADQVEL", "BADQACC", "BADCTRL"};
+
+}  // namespace
+
+void InstallMujocoHandlers() {
+  mju_user_warning = PrintMujocoWarning;
+}
+
+int MujocoWarningCount(const mjData* d) {
+  int n = 0;
+  for (int i = 0; i < mjNWARNING; ++i) n += d->warning[i].number;
+  return n;
+}
+
+std::string MujocoWarningText(const mjData* d) {
+  std::string s;
+  for (int i = 0; i < mjNWARNING; ++i) {
+    if (d->warning[i].number == 0) continue;
+    if (!s.empty()) s += "; ";
+    s += std::string(kWarningNames[i]) + " x" + std::to_string(d->warning[i].number);
+  }
+  return s;
+}
+
+std::string ResolveSourcePath(const std::string& path) {
+  std::filesystem::path p(path);
+  if (p.is_absolute()) return path;
+  return (std::filesystem::path(BBQ_SOURCE_DIR) / p).string();
+}
+
+struct Simulation::Impl {
+  Handles h;
+  int n_substeps = 2;
+  // Indices into MuJoCo arrays.
+  std::array<int, kNumJoints> qpos_adr{}, dof_adr{};
+  int ball_qpos = 0, ball_dof = 0, ball_body = 0, ball_geom = 0, trunk_geom = 0, trunk_body = 0;
+  std::array<int, kNumLegs> touch_adr{}, foot_geom{};
+  std::array<double, kNumJoints> tau_max{}, speed_max{};
+  // Loop state.
+  BallRelease release;
+  bool released = false;
+  std::mt19937_64 rng{1};
+  std::deque<std::pair<double, Vector12d>> queue;  // (activation time s, torques)
+  Vector12d active_tau = Vector12d::Zero();
+  Vector12d applied_tau = Vector12d::Zero();
+
+  double Noise(double sigma) {
+    if (sigma <= 0.0) return 0.0;
+    return std::normal_distribution<double>(0.0, sigma)(rng);
+  }
+
+  void HoldOrReleaseBall() {
+    mjData* d = h.d;
+    if (released) return;
+    double* qp = d->qpos + ball_qpos;
+    double* qv = d->qvel + ball_dof;
+    for (int k = 0; k < 3; ++k) qp[k] = release.p_W[k];
+    qp[3] = 1.0, qp[4] = qp[5] = qp[6] = 0.0;
+    for (int k = 0; k < 6; ++k) qv[k] = 0.0;
+    if (d->time >= release.time - 1e-9) {
+      for (int k = 0; k < 3; ++k) qv[k] = release.v_W[k];
+      released = true;
+    }
+  }
+};
+
+Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_unique<Impl>()) {
+  InstallMujocoHandlers();
+  const SimParams& sp = config_.sim;
+  const std::string path = ResolveSourcePath(sp.scene);
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
+  if (!m) throw std::runtime_error("cannot load " + path + ": " + err);
+  impl_->h.m = m;
+  impl_->h.d = mj_makeData(m);
+
+  const double ratio = sp.control_dt / sp.timestep;
+  impl_->n_substeps = static_cast<int>(std::lround(ratio));
+  if (impl_->n_substeps < 1 || std::abs(ratio - impl_->n_substeps) > 1e-6)
+    throw std::runtime_error("sim.control_dt must be a multiple of sim.timestep");
+
+  m->opt.timestep = sp.timestep;
+  m->opt.impratio = sp.impratio;
+  m->opt.noslip_iterations = sp.noslip_iterations;
+  m->opt.gravity[0] = m->opt.gravity[1] = 0.0;
+  m->opt.gravity[2] = -config_.world.gravity;
+
+  Impl& I = *impl_;
+  const RobotParams& rp = config_.robot;
+  for (int i = 0; i < kNumLegs; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const std::string name = std::string(kLegNames[i]) + "_" + kJointNames[j];
+      const int jid = Id(m, mjOBJ_JOINT, name + "_joint");
+      const int k = 3 * i + j;
+      I.qpos_adr[k] = m->jnt_qposadr[jid];
+      I.dof_adr[k] = m->jnt_dofadr[jid];
+      m->dof_damping[I.dof_adr[k]] = sp.joint_damping;
+      m->dof_frictionloss[I.dof_adr[k]] = 0.0;  // friction applied by the harness (params.h)
+      m->dof_armature[I.dof_adr[k]] = j == 2 ? sp.armature_calf : sp.armature_hip_thigh;
+      I.tau_max[k] = j == 2 ? rp.calf_torque_limit : rp.hip_thigh_torque_limit;
+      I.speed_max[k] = j == 2 ? rp.calf_speed_limit : rp.hip_thigh_speed_limit;
+      const int aid = Id(m, mjOBJ_ACTUATOR, name);
+      if (m->actuator_trnid[2 * aid] != jid) throw std::runtime_error("actuator " + name);
+      m->actuator_ctrlrange[2 * aid] = -I.tau_max[k];
+      m->actuator_ctrlrange[2 * aid + 1] = I.tau_max[k];
+      if (aid != k) throw std::runtime_error("actuators must be in FR FL RR RL hip thigh calf order");
+    }
+    const std::string leg = kLegNames[i];
+    I.foot_geom[i] = Id(m, mjOBJ_GEOM, leg + "_foot");
+    m->geom_solref[mjNREF * I.foot_geom[i]] = sp.foot_solref[0];
+    m->geom_solref[mjNREF * I.foot_geom[i] + 1] = sp.foot_solref[1];
+    I.touch_adr[i] = m->sensor_adr[Id(m, mjOBJ_SENSOR, leg + "_foot_touch")];
+  }
+  // Friction: MuJoCo takes the max of the two geoms; set every robot geom and the floor.
+  for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] = config_.world.friction;
+
+  I.trunk_body = Id(m, mjOBJ_BODY, "trunk");
+  I.trunk_geom = Id(m, mjOBJ_GEOM, "trunk");
+  I.ball_body = Id(m, mjOBJ_BODY, "ball");
+  I.ball_geom = Id(m, mjOBJ_GEOM, "ball");
+  const int ball_joint = Id(m, mjOBJ_JOINT, "ball");
+  I.ball_qpos = m->jnt_qposadr[ball_joint];
+  I.ball_dof = m->jnt_dofadr[ball_joint];
+  // Ball: mass, radius, thin-shell inertia 2/3 m r^2.
+  const double r = config_.ball.radius, mb = config_.ball.mass;
+  m->body_mass[I.ball_body] = mb;
+  for (int k = 0; k < 3; ++k) m->body_inertia[3 * I.ball_body + k] = 2.0 / 3.0 * mb * r * r;
+  m->geom_size[3 * I.ball_geom] = r;
+  m->geom_rbound[I.ball_geom] = r;
+  // Contact pairs.
+  auto set_pair = [&](const char* name, const std::array<double, 2>& solref,
+                      const std::array<double, 3>& solimp) {
+    const int p = Id(m, mjOBJ_PAIR, name);
+    for (int k = 0; k < 2; ++k) m->pair_solref[mjNREF * p + k] = solref[k];
+    for (int k = 0; k < 3; ++k) m->pair_solimp[mjNIMP * p + k] = solimp[k];
+  };
+  set_pair("ball_trunk", sp.ball_trunk_solref, sp.ball_trunk_solimp);
+  set_pair("ball_floor", sp.ball_floor_solref, sp.ball_floor_solimp);
+  mj_setConst(m, impl_->h.d);
+
+  Reset(BallRelease{});
+}
+
+Simulation::~Simulation() {
+  mj_deleteData(impl_->h.d);
+  mj_deleteModel(impl_->h.m);
+}
+
+const Simulation::Handles& Simulation::handles() const { return impl_->h; }
+
+void Simulation::Reset(const BallRelease& release) {
+  Impl& I = *impl_;
+  mjModel* m = I.h.m;
+  mjData* d = I.h.d;
+  mj_resetData(m, d);
+  I.release = release;
+  I.released = false;
+  I.rng.seed(static_cast<uint64_t>(config_.sim.seed));
+  I.queue.clear();
+  I.active_tau.setZero();
+  I.applied_tau.setZero();
+  Vector12d q;
+  for (int i = 0; i < kNumLegs; ++i)
+    for (int j = 0; j < 3; ++j) q[3 * i + j] = config_.sim.init_joints[j];
+  // Trunk level at a provisional height, then lowered so the lowest foot clears the floor.
+  SetRobotPose(Eigen::Vector3d(0, 0, 1.0), Eigen::Quaterniond::Identity(), q);
+  double z_min = 1e9;
+  for (int i = 0; i < kNumLegs; ++i)
+    z_min = std::min(z_min, d->geom_xpos[3 * I.foot_geom[i] + 2] - m->geom_size[3 * I.foot_geom[i]]);
+  // Put the robot's CoM above the origin (DESIGN.md §2: the CoM starts at x = 0, y = 0).
+  const Eigen::Vector3d com = RobotCoM();
+  SetRobotPose(Eigen::Vector3d(-com.x(), -com.y(), 1.0 - z_min + config_.sim.init_clearance),
+               Eigen::Quaterniond::Identity(), q);
+}
+
+void Simulation::SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
+                              const Vector12d& q) {
+  Impl& I = *impl_;
+  mjData* d = I.h.d;
+  for (int k = 0; k < 3; ++k) d->qpos[k] = p_WB[k];
+  d->qpos[3] = q_WB.w(), d->qpos[4] = q_WB.x(), d->qpos[5] = q_WB.y(), d->qpos[6] = q_WB.z();
+  for (int k = 0; k < 6; ++k) d->qvel[k] = 0.0;
+  for (int k = 0; k < kNumJoints; ++k) {
+    d->qpos[I.qpos_adr[k]] = q[k];
+    d->qvel[I.dof_adr[k]] = 0.0;
+  }
+  I.HoldOrReleaseBall();
+  mj_forward(I.h.m, d);
+}
+
+TickInfo Simulation::Tick(Controller& controller) {
+  Impl& I = *impl_;
+  const mjModel* m = I.h.m;
+  mjData* d = I.h.d;
+  const SimParams& sp = config_.sim;
+
+  // 1. Measure.
+  RobotState s = TrueState();
+  for (int k = 0; k < 3; ++k) {
+    s.p_WB[k] += I.Noise(sp.noise_base_pos);
+    s.v_WB[k] += I.Noise(sp.noise_base_vel);
+    s.w_B[k] += I.Noise(sp.noise_gyro);
+  }
+  if (sp.noise_base_rot > 0) {
+    const Eigen::Vector3d dr(I.Noise(sp.noise_base_rot), I.Noise(sp.noise_base_rot),
+                             I.Noise(sp.noise_base_rot));
+    const double a = dr.norm();
+    if (a > 0) s.q_WB = (s.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(a, dr / a))).normalized();
+  }
+  for (int k = 0; k < kNumJoints; ++k) {
+    s.q[k] += I.Noise(sp.noise_joint_pos);
+    s.dq[k] += I.Noise(sp.noise_joint_vel);
+  }
+
+  // 2. Compute, 3. queue.
+  TickInfo info;
+  info.command = controller.Compute(s);
+  const double t0 = d->time;
+  I.queue.emplace_back(t0 + sp.latency_ms * 1e-3, info.command.tau);
+
+  // 4. Physics.
+  for (int n = 0; n < I.n_substeps; ++n) {
+    while (!I.queue.empty() && I.queue.front().first <= d->time + 1e-9) {
+      I.active_tau = I.queue.front().second;
+      I.queue.pop_front();
+    }
+    for (int k = 0; k < kNumJoints; ++k) {
+      double tau = I.active_tau[k];
+      if (!std::isfinite(tau)) tau = 0.0;
+      double lim = I.tau_max[k];
+      const double w = d->qvel[I.dof_adr[k]];
+      if (sp.motor_speed_limit && tau * w > 0.0) {
+        const double w_max = I.speed_max[k], w_knee = sp.motor_knee_fraction * w_max;
+        lim *= std::clamp((w_max - std::abs(w)) / (w_max - w_knee), 0.0, 1.0);
+      }
+      I.applied_tau[k] = std::clamp(tau, -lim, lim);
+      d->ctrl[k] = I.applied_tau[k];
+      // Joint friction (internal to the joint, not an external force).
+      d->qfrc_applied[I.dof_adr[k]] = -sp.joint_friction * std::tanh(w / sp.joint_friction_speed);
+    }
+    I.HoldOrReleaseBall();
+    mj_step(m, d);
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      if (((con.geom1 == I.ball_geom && con.geom2 == I.trunk_geom) ||
+           (con.geom2 == I.ball_geom && con.geom1 == I.trunk_geom)) &&
+          con.dist < 0.0)
+        info.ball_trunk_contact = true;
+    }
+  }
+  info.tau_applied = I.applied_tau;
+  info.ball_released = I.released;
+  return info;
+}
+
+double Simulation::time() const { return impl_->h.d->time; }
+
+RobotState Simulation::TrueState() const {
+  const Impl& I = *impl_;
+  const mjData* d = I.h.d;
+  RobotState s;
+  s.t = d->time;
+  s.p_WB = Eigen::Vector3d(d->qpos[0], d->qpos[1], d->qpos[2]);
+  s.q_WB = Eigen::Quaterniond(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]).normalized();
+  s.v_WB = Eigen::Vector3d(d->qvel[0], d->qvel[1], d->qvel[2]);  // MuJoCo free joint: world
+  s.w_B = Eigen::Vector3d(d->qvel[3], d->qvel[4], d->qvel[5]);   // MuJoCo free joint: body
+  for (int k = 0; k < kNumJoints; ++k) {
+    s.q[k] = d->qpos[I.qpos_adr[k]];
+    s.dq[k] = d->qvel[I.dof_adr[k]];
+  }
+  for (int i = 0; i < kNumLegs; ++i)
+    s.contact[i] = d->sensordata[I.touch_adr[i]] > config_.sim.foot_contact_force;
+  return s;
+}
+
+BallState Simulation::Ball() const {
+  const Impl& I = *impl_;
+  BallState b;
+  for (int k = 0; k < 3; ++k) {
+    b.p_W[k] = I.h.d->qpos[I.ball_qpos + k];
+    b.v_W[k] = I.h.d->qvel[I.ball_dof + k];
+  }
+  return b;
+}
+
+bool Simulation::BallReleased() const { return impl_->released; }
+
+std::array<Eigen::Vector3d, kNumLegs> Simulation::FootPositions() const {
+  std::array<Eigen::Vector3d, kNumLegs> p;
+  for (int i = 0; i < kNumLegs; ++i)
+    p[i] = Eigen::Map<const Eigen::Vector3d>(impl_->h.d->geom_xpos + 3 * impl_->foot_geom[i]);
+  return p;
+}
+
+Eigen::Vector3d Simulation::RobotCoM() const {
+  // subtree_com of the trunk: the whole robot (the ball is a separate tree).
+  return Eigen::Map<const Eigen::Vector3d>(impl_->h.d->subtree_com + 3 * impl_->trunk_body);
+}
+
+int Simulation::WarningCount() const { return MujocoWarningCount(impl_->h.d); }
+std::string Simulation::WarningText() const { return MujocoWarningText(impl_->h.d); }
+
+double Simulation::TorqueLimit(int joint) const { return impl_->tau_max.at(joint); }
+
+}  // namespace bbq

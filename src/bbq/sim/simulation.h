@@ -1,0 +1,100 @@
+// The MuJoCo harness: steps models/scene.xml (robot + free ball) and runs a Controller at the
+// control rate. The only folder that includes mujoco.h is src/bbq/sim; this header does not.
+//
+// One control tick (Tick) of length control_dt:
+//   1. measure: the true state at t_k plus seeded Gaussian noise -> RobotState (what the
+//      controller sees; feet in contact when their touch sensor reads > foot_contact_force);
+//   2. compute: command = controller.Compute(measurement);
+//   3. the command is queued and becomes active at t_k + latency (rounded up to a physics step);
+//      until then the previous command acts (loop latency, DESIGN.md §6);
+//   4. physics steps of `timestep` until t_k + control_dt; at each, the active torques are
+//      clamped to the torque limits (and, if enabled, the torque-speed curve) and written to the
+//      motors. Nothing else ever pushes the robot: no external force on the trunk.
+// The ball is held still at its release position (kinematically: position reset and velocity
+// zeroed every physics step) until the release time, then set free with the release velocity.
+//
+// Frames: W world (x forward, y left, z up); B trunk (URDF trunk frame). Ball state in W.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bbq/control/robot_state.h"
+#include "bbq/io/config.h"
+#include "bbq/sim/controller.h"
+
+namespace bbq {
+
+struct BallRelease {
+  double time = 0.0;                                // s, simulation time of the release
+  Eigen::Vector3d p_W = Eigen::Vector3d(0, 0, 2);   // m, ball centre at release
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();    // m/s, ball velocity at release
+};
+
+struct BallState {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // m
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  // m/s
+};
+
+// Per-tick record of what happened (for logs and episode bookkeeping).
+struct TickInfo {
+  JointCommand command;       // what the controller asked for
+  Vector12d tau_applied = Vector12d::Zero();  // N m, after clamping, as active at the tick end
+  bool ball_trunk_contact = false;  // ball touched the trunk during this tick
+  bool ball_released = false;
+};
+
+class Simulation {
+ public:
+  // Loads config.sim.scene and applies the config (timestep, damping, friction, armature,
+  // contact parameters, ball mass and radius, torque limits). Throws std::runtime_error with
+  // MuJoCo's message if the model does not load or the config is inconsistent.
+  explicit Simulation(const Config& config);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  // Back to t = 0: robot in config.sim.init_joints just above the floor, ball held at
+  // `release.p_W` until `release.time`. Also resets the noise generator (seed) and the
+  // latency queue.
+  void Reset(const BallRelease& release);
+  // Puts the robot in a given state (trunk pose, joint angles; velocities zero) instead.
+  void SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
+                    const Vector12d& q);
+
+  // One control tick (see the header comment). Returns what happened.
+  TickInfo Tick(Controller& controller);
+
+  double time() const;
+  RobotState TrueState() const;       // noise-free, now
+  BallState Ball() const;
+  bool BallReleased() const;
+  // World position of each foot centre (m), true.
+  std::array<Eigen::Vector3d, kNumLegs> FootPositions() const;
+  // Whole-robot centre of mass in W (m), true.
+  Eigen::Vector3d RobotCoM() const;
+
+  // MuJoCo warnings raised since Reset (contact buffer full, bad qacc = instability / NaN...).
+  int WarningCount() const;
+  std::string WarningText() const;  // e.g. "CONTACTFULL x3; BADQACC x1", empty if none
+
+  const Config& config() const { return config_; }
+  // Torque limit of joint i (N m).
+  double TorqueLimit(int joint) const;
+
+  // For the renderer (src/bbq/sim only): the mjModel / mjData behind this simulation.
+  struct Handles;
+  const Handles& handles() const;
+
+ private:
+  struct Impl;
+  Config config_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Resolves a config path: absolute as is, relative ones from the source tree (BBQ_SOURCE_DIR).
+std::string ResolveSourcePath(const std::string& path);
+
+}  // namespace bbq
