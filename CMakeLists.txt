@@ -18,6 +18,10 @@ option(BBQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(BBQ_BUILD_SIM "Build the MuJoCo simulation (needs libmujoco-dev)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-sign-compare)
+# GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)
+endif()
 if(BBQ_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -47,6 +47,7 @@ planner:
   hit_l_max: 0.22                           # m, [0, 1]
   leg_length_min: 0.18                      # m, [0, 1]
   leg_length_max: 0.4                       # m, [0, 1]
+  leg_speed_fraction: 0.8                   # -, [0.05, 1]
   force_z_min: 0                            # N, [0, 10000]
   force_z_max: 500                          # N, [0, 10000]
   approach_speed_min: 0.3                   # m/s, [0, 10]

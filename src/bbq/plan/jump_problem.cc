@@ -14,7 +14,8 @@ namespace {
 constexpr double kInf = 1e20;  // IPOPT's default nlp_upper_bound_inf is 1e19
 constexpr int kDynVars = JumpProblem::kNx + JumpProblem::kNu + 1;  // X_k, U_k, t_t
 constexpr int kEventVars = JumpProblem::kNx + JumpProblem::kNg;    // X_{N−1}, globals
-constexpr int kReachVars = 3;
+constexpr int kReachVars = 6;
+constexpr int kReachRows = 4;
 
 // Dense derivatives of a small block out = f(in) through Jets (model/jet.h).
 template <int NV, int NR, class F>
@@ -45,7 +46,7 @@ void BlockHessian(const F& f, const double* in, const double* lambda, double* he
 JumpProblem::JumpProblem(const JumpProblemData& data) : data_(data), N_(data.params.knots) {
   n_ = (N_ - 1) * (kNx + kNu) + kNx + kNg;
   reach_row_ = 10 * (N_ - 1);
-  event_row_ = reach_row_ + 2 * (N_ - 1);
+  event_row_ = reach_row_ + kReachRows * (N_ - 1);
   m_ = event_row_ + kEventRows;
 
   // Jacobian structure, in the order JacobianValues writes it.
@@ -68,8 +69,8 @@ JumpProblem::JumpProblem(const JumpProblemData& data) : data_(data), N_(data.par
     }
   }
   for (int k = 1; k < N_; ++k)
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < kReachVars; ++j) jac(reach_row_ + 2 * (k - 1) + i, X(k) + j);
+    for (int i = 0; i < kReachRows; ++i)
+      for (int j = 0; j < kReachVars; ++j) jac(reach_row_ + kReachRows * (k - 1) + i, X(k) + j);
   for (int i = 0; i < kEventRows; ++i) {
     for (int j = 0; j < kNx; ++j) jac(event_row_ + i, X(N_ - 1) + j);
     for (int j = 0; j < kNg; ++j) jac(event_row_ + i, G(j));
@@ -155,8 +156,21 @@ void JumpProblem::EventBlock(const T* in, T* out) const {
 template <class T>
 void JumpProblem::ReachBlock(const T* in, T* out) const {
   const PlanarModel& r = data_.robot;
-  out[0] = HipToFootSquared(in, data_.hip_x, r.foot_front_x, data_.foot_center_z);
-  out[1] = HipToFootSquared(in, -data_.hip_x, r.foot_rear_x, data_.foot_center_z);
+  const double l1 = data_.thigh_length, l2 = data_.calf_length;
+  const double omega = data_.params.leg_speed_fraction * data_.calf_speed_limit;
+  const double foot_x[2] = {r.foot_front_x, r.foot_rear_x};
+  const double hip[2] = {data_.hip_x, -data_.hip_x};
+  for (int leg = 0; leg < 2; ++leg) {
+    T hx, hz;
+    RotatePlanar<T, double>(in[2], hip[leg], 0.0, &hx, &hz);
+    const T dx = foot_x[leg] - in[0] - hx, dz = data_.foot_center_z - in[1] - hz;
+    const T len2 = dx * dx + dz * dz;
+    // ṗ_hip = v + θ̇ (h_z, −h_x)  (d/dθ of R b, model/planar.h)
+    const T s = -(dx * (in[3] + in[5] * hz) + dz * (in[4] - in[5] * hx));
+    const T c = (len2 - (l1 * l1 + l2 * l2)) * (1.0 / (2.0 * l1 * l2));
+    out[leg] = len2;
+    out[2 + leg] = s * s - (omega * omega * l1 * l1 * l2 * l2) * (1.0 - c * c);
+  }
 }
 
 void JumpProblem::GatherDynamics(const double* w, int k, double* local) const {
@@ -213,9 +227,14 @@ void JumpProblem::Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi)
       g_hi[10 * k + i] = 0.0;
     }
   }
-  for (int r = reach_row_; r < event_row_; ++r) {
-    g_lo[r] = p.leg_length_min * p.leg_length_min;
-    g_hi[r] = p.leg_length_max * p.leg_length_max;
+  for (int k = 1; k < N_; ++k) {
+    const int r = reach_row_ + kReachRows * (k - 1);
+    for (int leg = 0; leg < 2; ++leg) {
+      g_lo[r + leg] = p.leg_length_min * p.leg_length_min;
+      g_hi[r + leg] = p.leg_length_max * p.leg_length_max;
+      g_lo[r + 2 + leg] = -kInf;
+      g_hi[r + 2 + leg] = 0.0;
+    }
   }
   const int e = event_row_;
   for (int i = 0; i < 5; ++i) g_lo[e + i] = g_hi[e + i] = 0.0;
@@ -255,7 +274,7 @@ void JumpProblem::Constraints(const double* w, double* g) const {
       g[10 * k + 7 + 2 * leg] = -fx - mu * fz;
     }
   }
-  for (int k = 1; k < N_; ++k) ReachBlock(w + X(k), g + reach_row_ + 2 * (k - 1));
+  for (int k = 1; k < N_; ++k) ReachBlock(w + X(k), g + reach_row_ + kReachRows * (k - 1));
   GatherEvent(w, local);
   EventBlock(local, g + event_row_);
 }
@@ -282,8 +301,8 @@ void JumpProblem::JacobianValues(const double* w, double* values) const {
     }
   }
   for (int k = 1; k < N_; ++k) {
-    BlockJacobian<kReachVars, 2>(reach, w + X(k), jac);
-    for (int i = 0; i < 2 * kReachVars; ++i) values[v++] = jac[i];
+    BlockJacobian<kReachVars, kReachRows>(reach, w + X(k), jac);
+    for (int i = 0; i < kReachRows * kReachVars; ++i) values[v++] = jac[i];
   }
   GatherEvent(w, local);
   BlockJacobian<kEventVars, kEventRows>(event, local, jac);
@@ -312,7 +331,8 @@ void JumpProblem::HessianValues(const double* w, double sigma, const double* lam
     for (int j = 0; j <= i; ++j) values[hess_event_[s++]] += hess[i * kEventVars + j];
   s = 0;
   for (int k = 1; k < N_; ++k) {
-    BlockHessian<kReachVars, 2>(reach, w + X(k), lambda + reach_row_ + 2 * (k - 1), hess);
+    BlockHessian<kReachVars, kReachRows>(reach, w + X(k), lambda + reach_row_ + kReachRows * (k - 1),
+                                         hess);
     for (int i = 0; i < kReachVars; ++i)
       for (int j = 0; j <= i; ++j) values[hess_reach_[s++]] += hess[i * kReachVars + j];
   }

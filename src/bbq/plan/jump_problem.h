@@ -15,6 +15,10 @@
 //   per interval k = 0..N−2:  X_{k+1} − f(X_k, U_k, δt) = 0                    (6)
 //                             ±f_x − μ f_z ≤ 0 for front and rear              (4)
 //   per knot k = 1..N−1:      ℓ_min² ≤ |foot − hip|² ≤ ℓ_max², front and rear  (2)
+//                             leg extension rate within the knee's speed limit (2):
+//                               s² − κ² ω² l₁² l₂² (1 − c²) ≤ 0, with s = ℓ ℓ̇ = −(foot − hip)·ṗ_hip
+//                               and c = cos(knee) = (ℓ² − l₁² − l₂²)/(2 l₁ l₂), since
+//                               ℓ ℓ̇ = −l₁ l₂ sin(knee) q̇_knee and |q̇_knee| ≤ κ ω_calf,max
 //   event (9 rows):  ball centre at t_h = CoM + R(θ_h)[l_h, h + r]           (2)
 //                    θ_h = θ_t + θ̇_t (t_h − t_t)                               (1)
 //                    ball centre at z_land = target_z + r after τ_e          (1)
@@ -50,6 +54,8 @@ struct JumpProblemData {
   double hip_x = 0.2407;      // m, sagittal hip offset from the CoM (body x)
   double foot_center_z = 0.0265;  // m, foot centre height in stance (reach is to it)
   double descend_speed_min = 0.1; // m/s, ball must be falling at least this fast at landing
+  double thigh_length = 0.25, calf_length = 0.25;  // m, l₁, l₂
+  double calf_speed_limit = 15.89;                  // rad/s, ω
   double initial_state[6] = {0, 0.3, 0, 0, 0, 0};
 };
 
@@ -106,7 +112,7 @@ class JumpProblem {
   template <class T>
   void EventBlock(const T* in, T* out) const;     // in: X_{N−1}, globals (11) -> 9 rows
   template <class T>
-  void ReachBlock(const T* in, T* out) const;     // in: x, z, θ (3) -> 2 squared lengths
+  void ReachBlock(const T* in, T* out) const;     // in: X_k (6) -> 2 lengths², 2 rate rows
   void GatherDynamics(const double* w, int k, double* local) const;
   void GatherEvent(const double* w, double* local) const;
   int HessIndex(int r, int c);

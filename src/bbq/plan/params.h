@@ -26,6 +26,7 @@ struct PlannerParams {
   double hit_l_max = 0.22;        // m, |l_h|: contact point along the trunk from the CoM
   double leg_length_min = 0.18;   // m, hip-to-foot distance (sagittal) at every stance knot
   double leg_length_max = 0.40;   // m
+  double leg_speed_fraction = 0.8;  // -, share of the calf speed limit the leg extension may use
   double force_z_min = 0.0;       // N, per leg pair
   double force_z_max = 500.0;     // N, per leg pair
   double approach_speed_min = 0.3;  // m/s, ball approaching the trunk at the hit
@@ -59,6 +60,7 @@ struct PlannerParams {
     v("hit_l_max", hit_l_max, 0.0, 1.0, "m");
     v("leg_length_min", leg_length_min, 0.0, 1.0, "m");
     v("leg_length_max", leg_length_max, 0.0, 1.0, "m");
+    v("leg_speed_fraction", leg_speed_fraction, 0.05, 1.0, "-");
     v("force_z_min", force_z_min, 0.0, 10000.0, "N");
     v("force_z_max", force_z_max, 0.0, 10000.0, "N");
     v("approach_speed_min", approach_speed_min, 0.0, 10.0, "m/s");

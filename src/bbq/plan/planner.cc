@@ -34,6 +34,9 @@ JumpProblemData MakeProblemData(const PlannerSetup& s) {
   d.friction = s.world.friction;
   d.hip_x = s.robot.hip_x;
   d.foot_center_z = s.robot.foot_radius;
+  d.thigh_length = s.robot.thigh_length;
+  d.calf_length = s.robot.calf_length;
+  d.calf_speed_limit = s.robot.calf_speed_limit;
   const double x0[6] = {0.0, s.planner.init_height, 0.0, 0.0, 0.0, 0.0};
   std::copy(x0, x0 + 6, d.initial_state);
   return d;
