@@ -1,0 +1,96 @@
+// Micro-benchmarks of the MPC QP path (bbq::qp): condensing, cold and warm dual active-set
+// solves of jump-MPC QPs (qp/mpc_scenario.h), per horizon. The headline comparison against
+// IPOPT is `bbq bench mpc`.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "bbq/model/params.h"
+#include "bbq/qp/dense_qp_solver.h"
+#include "bbq/qp/mpc_qp.h"
+#include "bbq/qp/mpc_scenario.h"
+
+namespace bbq::qp {
+namespace {
+
+constexpr int kSamples = 32;  // distinct QPs cycled through, so that timings are not of one QP
+
+struct Fixture {
+  explicit Fixture(int horizon) : mpc(horizon), solver(MpcQp::kNu * horizon, 20 * horizon) {
+    scenario.horizon = horizon;
+    std::mt19937 rng(1);
+    for (int i = 0; i < kSamples; ++i) {
+      x0.push_back(SampleJumpQp(scenario, RobotParams{}, rng, &mpc));
+      std::vector<MpcQp::Knot> k(horizon);
+      for (int j = 0; j < horizon; ++j) k[j] = mpc.knot(j);
+      knots.push_back(k);
+    }
+  }
+  void Load(int i) {
+    for (int j = 0; j < scenario.horizon; ++j) mpc.knot(j) = knots[i][j];
+  }
+  void Build(int i) {
+    mpc.Build(x0[i], scenario.horizon, scenario.weights, scenario.mu, scenario.f_max);
+  }
+  QpInfo Solve(bool warm = false) {
+    return solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper(), warm);
+  }
+
+  JumpQpScenario scenario;
+  MpcQp mpc;
+  DenseQpSolver solver;
+  std::vector<MpcQp::StateVector> x0;
+  std::vector<std::vector<MpcQp::Knot>> knots;
+};
+
+void BM_MpcQpBuild(benchmark::State& state) {
+  Fixture f(int(state.range(0)));
+  int i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.Load(i);
+    state.ResumeTiming();
+    f.Build(i);
+    benchmark::DoNotOptimize(f.mpc.H().data());
+    i = (i + 1) % kSamples;
+  }
+}
+BENCHMARK(BM_MpcQpBuild)->Arg(6)->Arg(10)->Arg(16)->Unit(benchmark::kMicrosecond);
+
+void BM_MpcQpSolveCold(benchmark::State& state) {
+  Fixture f(int(state.range(0)));
+  int i = 0;
+  double active = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.Load(i);
+    f.Build(i);
+    state.ResumeTiming();
+    const QpInfo info = f.Solve();
+    active += info.active_constraints;
+    if (info.status != QpStatus::kSolved) state.SkipWithError("QP not solved");
+    i = (i + 1) % kSamples;
+  }
+  state.counters["active"] = benchmark::Counter(active, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_MpcQpSolveCold)->Arg(6)->Arg(10)->Arg(16)->Unit(benchmark::kMicrosecond);
+
+// The same QP re-solved from its own active set (the best case of a 1 kHz re-solve).
+void BM_MpcQpSolveWarm(benchmark::State& state) {
+  Fixture f(int(state.range(0)));
+  int i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.Load(i);
+    f.Build(i);
+    f.Solve();
+    state.ResumeTiming();
+    if (f.Solve(true).status != QpStatus::kSolved) state.SkipWithError("QP not solved");
+    i = (i + 1) % kSamples;
+  }
+}
+BENCHMARK(BM_MpcQpSolveWarm)->Arg(10)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace bbq::qp
