@@ -1,0 +1,198 @@
+#include "bbq/control/jump_mpc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace bbq {
+namespace {
+
+// Largest QP of a horizon of h knots: 12 forces and 5 rows (4 friction, 1 normal) per knot.
+constexpr int kRowsPerKnot = 5 * qp::MpcQp::kFeet;
+
+// ZYX Euler angles (φ, θ, ψ) of R_WB = R_z(ψ) R_y(θ) R_x(φ) (srbm3d.h):
+// R(2,0) = −sin θ, R(2,1) = cos θ sin φ, R(2,2) = cos θ cos φ, R(1,0) = cos θ sin ψ,
+// R(0,0) = cos θ cos ψ.
+Eigen::Vector3d EulerZyx(const Eigen::Matrix3d& R) {
+  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
+          std::atan2(R(1, 0), R(0, 0))};
+}
+
+JumpMpcParams Checked(const JumpMpcParams& p) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("JumpMpc: " + what); };
+  if (p.horizon < 1 || p.horizon > 16)
+    fail("horizon " + std::to_string(p.horizon) + " not in [1, 16]");
+  if (!(p.dt_min > 0.0)) fail("dt_min " + std::to_string(p.dt_min) + " s must be > 0");
+  if (!(p.model_mass > 0.0)) fail("model_mass must be > 0 kg");
+  if (!(p.friction > 0.0)) fail("friction must be > 0");
+  if (!(p.force_max > 0.0)) fail("force_max must be > 0 N");
+  if (!(p.terminal_scale >= 1.0)) fail("terminal_scale must be >= 1 (Q_p >= Q)");
+  if (!(p.force_weight > 0.0)) fail("force_weight must be > 0 (strictly convex QP)");
+  for (const auto* a : {&p.q_angle, &p.q_position, &p.q_angular_velocity, &p.q_velocity})
+    for (double w : *a)
+      if (!(w >= 0.0)) fail("state weights must be >= 0");
+  return p;
+}
+
+qp::MpcQp::Weights MakeWeights(const JumpMpcParams& p) {
+  qp::MpcQp::Weights w;
+  for (int i = 0; i < 3; ++i) {
+    w.Q(Srbm3d::kTheta + i) = p.q_angle[i];
+    w.Q(Srbm3d::kPos + i) = p.q_position[i];
+    w.Q(Srbm3d::kOmega + i) = p.q_angular_velocity[i];
+    w.Q(Srbm3d::kVel + i) = p.q_velocity[i];
+  }
+  w.Q(Srbm3d::kGravity) = 0.0;  // a constant state: nothing to track
+  w.Q_terminal = p.terminal_scale * w.Q;
+  w.W.setConstant(p.force_weight);
+  return w;
+}
+
+}  // namespace
+
+void JumpReference::Validate() const {
+  if (t.empty() || t.size() != x.size()) {
+    throw std::invalid_argument("JumpReference: " + std::to_string(t.size()) + " times and " +
+                                std::to_string(x.size()) + " states (need the same, >= 1)");
+  }
+  for (size_t k = 1; k < t.size(); ++k) {
+    if (!(t[k] > t[k - 1])) {
+      throw std::invalid_argument("JumpReference: times must increase (index " + std::to_string(k) +
+                                  ")");
+    }
+  }
+}
+
+Srbm3d::State JumpReference::At(double time) const {
+  if (time <= t.front()) return x.front();
+  if (time >= t.back()) return x.back();
+  const size_t k = size_t(std::upper_bound(t.begin(), t.end(), time) - t.begin());  // t[k] > time
+  const double s = (time - t[k - 1]) / (t[k] - t[k - 1]);
+  return x[k - 1] + s * (x[k] - x[k - 1]);
+}
+
+JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double gravity) {
+  if (plan.t.empty() || plan.t.size() != plan.states.size()) {
+    throw std::invalid_argument("JumpReferenceFromPlan: plan has " + std::to_string(plan.t.size()) +
+                                " knot times and " + std::to_string(plan.states.size()) +
+                                " states");
+  }
+  JumpReference ref;
+  ref.t_takeoff = t_release + plan.t_takeoff;
+  for (size_t k = 0; k < plan.t.size(); ++k) {
+    const Vector6d& s = plan.states[k];  // [x, z, θ, ẋ, ż, θ̇]
+    Srbm3d::State x = Srbm3d::State::Zero();
+    x(Srbm3d::kTheta + 1) = s(2);
+    x(Srbm3d::kPos + 0) = s(0);
+    x(Srbm3d::kPos + 2) = s(1);
+    x(Srbm3d::kOmega + 1) = s(5);
+    x(Srbm3d::kVel + 0) = s(3);
+    x(Srbm3d::kVel + 2) = s(4);
+    x(Srbm3d::kGravity) = gravity;
+    ref.t.push_back(t_release + plan.t[k]);
+    ref.x.push_back(x);
+  }
+  ref.Validate();
+  return ref;
+}
+
+JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world)
+    : p_(Checked(params)),
+      gravity_(world.gravity),
+      kin_(robot),
+      model_(robot, p_.model_mass),
+      weights_(MakeWeights(p_)),
+      mpc_(p_.horizon),
+      solver_(qp::MpcQp::kNu * p_.horizon, kRowsPerKnot * p_.horizon) {}
+
+void JumpMpc::DynamicHorizon(double time_to_takeoff, int max_horizon, double dt_min, int* horizon,
+                             double* dt) {
+  const double T = time_to_takeoff;
+  if (!(T >= dt_min)) {  // also NaN
+    *horizon = 1;
+    *dt = dt_min;
+    return;
+  }
+  int h = max_horizon;
+  if (T / h < dt_min) h = std::max(1, int(std::floor(T / dt_min)));
+  *horizon = h;
+  *dt = T / h;
+}
+
+void JumpMpc::DiscretizeSrbm(const Srbm3d::StateMatrix& A, const Srbm3d::InputMatrix& B, double dt,
+                             Srbm3d::StateMatrix* Ad, Srbm3d::InputMatrix* Bd) {
+  const Srbm3d::StateMatrix A2 = A * A;
+  *Ad = Srbm3d::StateMatrix::Identity() + dt * A + (0.5 * dt * dt) * A2;
+  *Bd = dt * B + (0.5 * dt * dt) * (A * B);
+}
+
+Srbm3d::State JumpMpc::MeasuredState(const RobotState& state) const {
+  const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
+  const Eigen::Vector3d c_B(p_.com_offset[0], p_.com_offset[1], p_.com_offset[2]);
+  Srbm3d::State x;
+  x.segment<3>(Srbm3d::kTheta) = EulerZyx(R_WB);
+  x.segment<3>(Srbm3d::kPos) = state.p_WB + R_WB * c_B;
+  x.segment<3>(Srbm3d::kOmega) = R_WB * state.w_B;
+  x.segment<3>(Srbm3d::kVel) = state.v_WB + R_WB * state.w_B.cross(c_B);
+  x(Srbm3d::kGravity) = gravity_;
+  return x;
+}
+
+JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& reference, double t) {
+  reference.Validate();
+  JointCommand cmd;
+  last_ = Diagnostics{};
+  const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
+  const Srbm3d::State x0 = MeasuredState(state);
+  last_.x0 = x0;
+
+  int h = 0;
+  double dt = 0.0;
+  DynamicHorizon(reference.t_takeoff - t, p_.horizon, p_.dt_min, &h, &dt);
+  last_.horizon = h;
+  last_.dt = dt;
+
+  // Feet: ground contact points (foot centre minus the foot radius along z), in W.
+  Srbm3d::FootVectors foot_W;
+  bool any_contact = false;
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d q_leg = state.q.segment<3>(3 * i);
+    foot_W[i] = state.p_WB + R_WB * kin_.FootPosition(i, q_leg) -
+                Eigen::Vector3d(0.0, 0.0, kin_.robot().foot_radius);
+    any_contact |= state.contact[i];
+  }
+  if (!any_contact) {
+    last_.qp.status = qp::QpStatus::kInfeasible;
+    return cmd;
+  }
+
+  for (int k = 0; k < h; ++k) {
+    const Srbm3d::State xr = reference.At(t + k * dt);
+    Srbm3d::FootVectors r_W;
+    for (int i = 0; i < kNumLegs; ++i) r_W[i] = foot_W[i] - xr.segment<3>(Srbm3d::kPos);
+    Srbm3d::StateMatrix A;
+    Srbm3d::InputMatrix B;
+    model_.Continuous(xr(Srbm3d::kTheta + 2), r_W, &A, &B);
+    qp::MpcQp::Knot& knot = mpc_.knot(k);
+    DiscretizeSrbm(A, B, dt, &knot.A, &knot.B);
+    knot.x_ref = reference.At(t + (k + 1) * dt);
+    for (int i = 0; i < kNumLegs; ++i) knot.contact[i] = state.contact[i];
+  }
+  mpc_.Build(x0, h, weights_, p_.friction, p_.force_max);
+  last_.qp = solver_.Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),
+                           p_.warm_start);
+  if (last_.qp.status != qp::QpStatus::kSolved) return cmd;
+
+  const qp::MpcQp::InputVector u = mpc_.Force(solver_.solution(), 0);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d f_W = u.segment<3>(3 * i);
+    cmd.grf_W[i] = f_W;
+    if (!state.contact[i]) continue;
+    const Eigen::Matrix3d J = kin_.FootJacobian(i, state.q.segment<3>(3 * i));
+    cmd.tau.segment<3>(3 * i) = -J.transpose() * (R_WB.transpose() * f_W);
+  }
+  return cmd;
+}
+
+}  // namespace bbq

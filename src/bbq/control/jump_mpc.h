@@ -1,0 +1,97 @@
+// Jump controller: convex MPC on the 3D single-rigid-body model (DESIGN.md §5; Di Carlo et al.
+// 2018) tracking the planner's reference up to take-off, with the paper's terminal cost and
+// dynamic horizon. Pure: the output is a function of (state, reference, t, parameters); the
+// only thing kept between calls is the QP's previous active set, a warm start that changes
+// the speed, not the solution.
+//
+// Each Compute(state, reference, t):
+//   1. Measured SRBM state x_0 = [Θ, p, ω, ṗ, g] (srbm3d.h): Θ = ZYX Euler angles of R_WB,
+//      p = p_WB + R_WB c_B (CoM, c_B = com_offset), ω = R_WB ω_B, ṗ = v_WB + R_WB (ω_B × c_B).
+//   2. Dynamic horizon (DESIGN.md §3.3, Algorithm 1 with the sign fixed): with T = t_t − t,
+//      dt = T / h; if dt < dt_min, h = max(1, ⌊T / dt_min⌋) and dt = T / h, so that the last
+//      knot lands exactly on t_t (dt ≥ dt_min); if T < dt_min, one knot of dt_min.
+//   3. Knot k (k = 0 .. h−1) spans [t + k dt, t + (k+1) dt]: A_k, B_k from the SRBM at the
+//      reference yaw and feet r_i = p_foot,i − p_ref(t + k dt) (feet at their measured ground
+//      contact points, fixed during stance), discretised exactly (zero-order hold; A³ = 0 for
+//      this model, so Ad = I + A dt + A² dt²/2, Bd = B dt + A B dt²/2); reference
+//      x_ref,k+1 = reference(t + (k+1) dt); feet in contact as measured now.
+//   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W with Q_p = terminal_scale Q on x_h,
+//      friction pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by qp::DenseQpSolver.
+//   5. Torques from the first knot's forces f_i (ground on robot, W; DESIGN.md §3.5):
+//      the leg pushes the ground with −f_i, so τ_i = J_iᵀ R_WBᵀ (−f_i) = −J_iᵀ R_WBᵀ f_i,
+//      J_i = ∂p_foot,i,B / ∂q_i (LegKinematics::FootJacobian). Feet not in contact: τ_i = 0.
+// If no foot is in contact, or the QP fails, the command is zero (status in last()).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "bbq/control/jump_mpc_params.h"
+#include "bbq/control/robot_state.h"
+#include "bbq/model/leg_kinematics.h"
+#include "bbq/model/params.h"
+#include "bbq/model/srbm3d.h"
+#include "bbq/plan/plan.h"
+#include "bbq/qp/dense_qp_solver.h"
+#include "bbq/qp/mpc_qp.h"
+
+namespace bbq {
+
+// The trajectory the MPC tracks: SRBM states (13, srbm3d.h layout) at increasing times t (s,
+// on the controller's clock), linearly interpolated and held constant outside [t.front(),
+// t.back()]; take-off at t_takeoff (s).
+struct JumpReference {
+  std::vector<double> t;
+  std::vector<Srbm3d::State> x;
+  double t_takeoff = 0.0;
+
+  // Throws std::invalid_argument if empty, sizes differ or t does not increase.
+  void Validate() const;
+  Srbm3d::State At(double time) const;
+};
+
+// The planner's planar CoM trajectory [x, z, θ, ẋ, ż, θ̇] (plan/plan.h, sagittal plane y = 0,
+// zero roll and yaw) as a JumpReference: Θ = (0, θ, 0), p = (x, 0, z), ω = (0, θ̇, 0),
+// ṗ = (ẋ, 0, ż), g = gravity. Plan times are from the ball's release; `t_release` (s) is the
+// release on the controller's clock. Throws std::invalid_argument for a plan without knots.
+JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double gravity);
+
+class JumpMpc {
+ public:
+  struct Diagnostics {
+    int horizon = 0;
+    double dt = 0.0;  // s
+    qp::QpInfo qp;
+    Srbm3d::State x0 = Srbm3d::State::Zero();  // measured SRBM state
+  };
+
+  // Throws std::invalid_argument for parameters outside their documented ranges.
+  JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world);
+
+  // Torques for the tick at time t (s). Throws std::invalid_argument for an invalid reference.
+  JointCommand Compute(const RobotState& state, const JumpReference& reference, double t);
+
+  const Diagnostics& last() const { return last_; }
+  const JumpMpcParams& params() const { return p_; }
+
+  // Dynamic horizon of step 2 for T = t_t − t (s): the knot count and dt (s).
+  static void DynamicHorizon(double time_to_takeoff, int max_horizon, double dt_min, int* horizon,
+                             double* dt);
+  // Exact zero-order hold of the SRBM (step 3; valid since A³ = 0).
+  static void DiscretizeSrbm(const Srbm3d::StateMatrix& A, const Srbm3d::InputMatrix& B, double dt,
+                             Srbm3d::StateMatrix* Ad, Srbm3d::InputMatrix* Bd);
+  // The measured SRBM state of step 1.
+  Srbm3d::State MeasuredState(const RobotState& state) const;
+
+ private:
+  JumpMpcParams p_;
+  double gravity_;
+  LegKinematics kin_;
+  Srbm3d model_;
+  qp::MpcQp::Weights weights_;
+  qp::MpcQp mpc_;
+  qp::DenseQpSolver solver_;
+  Diagnostics last_;
+};
+
+}  // namespace bbq

@@ -1,0 +1,44 @@
+// Parameters of the jump controller's convex MPC (control/jump_mpc.h); section `jump_mpc` of
+// ControlParams. SI units.
+#pragma once
+
+#include <array>
+
+namespace bbq {
+
+struct JumpMpcParams {
+  int horizon = 10;          // knots, h (the most; cut near take-off by the dynamic horizon)
+  double dt_min = 0.01;      // s, shortest knot (DESIGN.md §3.3)
+  double model_mass = 24.9;  // kg, mass of the MPC model (the paper used 35 kg vs ~22 kg)
+  double friction = 0.6;     // μ of the friction pyramids, -
+  double force_max = 250.0;  // N, normal force bound per foot
+  // Diagonal state weights Q (per unit² of the state), [x, y, z] components of each block.
+  std::array<double, 3> q_angle = {20.0, 20.0, 5.0};           // 1/rad², roll pitch yaw
+  std::array<double, 3> q_position = {50.0, 50.0, 100.0};      // 1/m²
+  std::array<double, 3> q_angular_velocity = {1.0, 1.0, 1.0};  // s²/rad²
+  std::array<double, 3> q_velocity = {5.0, 5.0, 10.0};         // s²/m²
+  double terminal_scale = 5.0;  // Q_p = terminal_scale Q at the last knot (≥ 1: Q_p ≥ Q), -
+  double force_weight = 1e-5;   // W, 1/N² (same cost units as Q)
+  // CoM in the base frame B (m): the SRBM state is the CoM's, RobotState gives the base origin.
+  std::array<double, 3> com_offset = {0.0, 0.0, 0.0};
+  bool warm_start = true;  // start each QP from the previous tick's active set (speed only)
+
+  template <class V>
+  void visit(V& v) {
+    v("horizon", horizon, 1, 16, "knots");
+    v("dt_min", dt_min, 1e-4, 0.1, "s");
+    v("model_mass", model_mass, 1.0, 200.0, "kg");
+    v("friction", friction, 0.01, 5.0, "-");
+    v("force_max", force_max, 1.0, 5000.0, "N");
+    v("q_angle", q_angle, 0.0, 1e6, "1/rad^2");
+    v("q_position", q_position, 0.0, 1e6, "1/m^2");
+    v("q_angular_velocity", q_angular_velocity, 0.0, 1e6, "s^2/rad^2");
+    v("q_velocity", q_velocity, 0.0, 1e6, "s^2/m^2");
+    v("terminal_scale", terminal_scale, 1.0, 1e3, "-");
+    v("force_weight", force_weight, 1e-12, 1.0, "1/N^2");
+    v("com_offset", com_offset, -0.5, 0.5, "m");
+    v("warm_start", warm_start);
+  }
+};
+
+}  // namespace bbq

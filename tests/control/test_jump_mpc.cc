@@ -1,0 +1,217 @@
+// JumpMpc without a simulator: dynamic horizon, discretisation, hover, push, torque mapping.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "bbq/control/jump_mpc.h"
+#include "bbq/model/leg_kinematics.h"
+#include "bbq/model/params.h"
+#include "bbq/model/srbm3d.h"
+
+namespace bbq {
+namespace {
+
+constexpr double kHeight = 0.30;  // m, hip-to-foot height of the test stance
+
+// Standing still, level, feet under the thigh joints and on the ground, all in contact.
+RobotState Standing(const RobotParams& robot) {
+  const LegKinematics kin(robot);
+  RobotState s;
+  s.t = 1.0;
+  const Eigen::Vector3d q_leg = kin.StandJoints(kHeight);
+  for (int i = 0; i < kNumLegs; ++i) s.q.segment<3>(3 * i) = q_leg;
+  s.p_WB = Eigen::Vector3d(0.0, 0.0, kHeight + robot.foot_radius);
+  s.contact = {true, true, true, true};
+  return s;
+}
+
+JumpReference Constant(const Srbm3d::State& x, double t0, double t_takeoff) {
+  JumpReference ref;
+  ref.t = {t0, t_takeoff};
+  ref.x = {x, x};
+  ref.t_takeoff = t_takeoff;
+  return ref;
+}
+
+double TotalFz(const JointCommand& c) {
+  double f = 0.0;
+  for (const auto& g : c.grf_W) f += g.z();
+  return f;
+}
+
+TEST(JumpMpc, DynamicHorizonLandsOnTakeoff) {
+  int h = 0;
+  double dt = 0.0;
+  JumpMpc::DynamicHorizon(0.2, 10, 0.01, &h, &dt);
+  EXPECT_EQ(h, 10);
+  EXPECT_DOUBLE_EQ(dt, 0.02);
+  JumpMpc::DynamicHorizon(0.05, 10, 0.01, &h, &dt);
+  EXPECT_EQ(h, 5);
+  EXPECT_NEAR(dt, 0.01, 1e-15);
+  JumpMpc::DynamicHorizon(0.057, 10, 0.01, &h, &dt);
+  EXPECT_EQ(h, 5);
+  EXPECT_NEAR(h * dt, 0.057, 1e-15);  // last knot exactly on t_t
+  EXPECT_GE(dt, 0.01);
+  JumpMpc::DynamicHorizon(0.004, 10, 0.01, &h, &dt);  // less than one knot left
+  EXPECT_EQ(h, 1);
+  EXPECT_DOUBLE_EQ(dt, 0.01);
+  JumpMpc::DynamicHorizon(-0.1, 10, 0.01, &h, &dt);
+  EXPECT_EQ(h, 1);
+}
+
+TEST(JumpMpc, ClosedFormZohMatchesMatrixExponential) {
+  const Srbm3d model(RobotParams{}, 24.9);
+  Srbm3d::FootVectors r;
+  for (int i = 0; i < 4; ++i)
+    r[i] = Eigen::Vector3d(0.2 * (i < 2 ? 1 : -1), 0.1 * (i % 2 ? 1 : -1), -0.3);
+  Srbm3d::StateMatrix A, Ad, Ad_ref;
+  Srbm3d::InputMatrix B, Bd, Bd_ref;
+  model.Continuous(0.7, r, &A, &B);
+  JumpMpc::DiscretizeSrbm(A, B, 0.02, &Ad, &Bd);
+  Srbm3d::DiscretizeZoh(A, B, 0.02, &Ad_ref, &Bd_ref);
+  EXPECT_LE((Ad - Ad_ref).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LE((Bd - Bd_ref).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+TEST(JumpMpc, HoverCarriesTheModelWeightAndTorquesAreMinusJtRtF) {
+  const RobotParams robot;
+  const WorldParams world;
+  JumpMpcParams params;
+  JumpMpc mpc(params, robot, world);
+  RobotState s = Standing(robot);
+  // A slightly rotated trunk, so that R_WB matters in τ = −Jᵀ R_WBᵀ f.
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()));
+  const Srbm3d::State x = mpc.MeasuredState(s);
+  const JointCommand cmd = mpc.Compute(s, Constant(x, s.t, s.t + 0.2), s.t);
+  ASSERT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
+  EXPECT_EQ(mpc.last().horizon, 10);
+  EXPECT_NEAR(TotalFz(cmd), params.model_mass * world.gravity,
+              0.01 * params.model_mass * world.gravity);
+  // Torques against a finite-difference Jacobian of the foot position.
+  const LegKinematics kin(robot);
+  const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
+  constexpr double kStep = 1e-6;  // rad
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d q = s.q.segment<3>(3 * i);
+    Eigen::Matrix3d J;
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3d dq = Eigen::Vector3d::Zero();
+      dq(j) = kStep;
+      J.col(j) = (kin.FootPosition(i, q + dq) - kin.FootPosition(i, q - dq)) / (2 * kStep);
+    }
+    const Eigen::Vector3d expected = -J.transpose() * R_WB.transpose() * cmd.grf_W[i];
+    EXPECT_LE((cmd.tau.segment<3>(3 * i) - expected).lpNorm<Eigen::Infinity>(), 1e-5)
+        << "leg " << i;
+    // Extending the leg (foot 1 cm lower in B) against an upward ground force is positive
+    // work done by the motors: τ · Δq > 0.
+    Eigen::Vector3d q_ext;
+    ASSERT_TRUE(
+        kin.InverseKinematics(i, kin.FootPosition(i, q) - Eigen::Vector3d(0, 0, 0.01), &q_ext));
+    EXPECT_GT(cmd.tau.segment<3>(3 * i).dot(q_ext - q), 0.0) << "leg " << i;
+  }
+}
+
+TEST(JumpMpc, ReferenceAbovePushesHarder) {
+  const RobotParams robot;
+  const WorldParams world;
+  JumpMpcParams params;
+  JumpMpc mpc(params, robot, world);
+  const RobotState s = Standing(robot);
+  const Srbm3d::State x = mpc.MeasuredState(s);
+  const double hover = TotalFz(mpc.Compute(s, Constant(x, s.t, s.t + 0.2), s.t));
+  Srbm3d::State above = x;
+  above(Srbm3d::kPos + 2) += 0.1;
+  above(Srbm3d::kVel + 2) = 1.0;
+  const JointCommand push = mpc.Compute(s, Constant(above, s.t, s.t + 0.2), s.t);
+  ASSERT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
+  EXPECT_GT(TotalFz(push), 1.3 * hover);
+  for (const auto& f : push.grf_W) {
+    EXPECT_LE(f.z(), params.force_max + 1e-6);
+    EXPECT_LE(std::abs(f.x()), params.friction * f.z() + 1e-6);
+  }
+}
+
+TEST(JumpMpc, FeetOutOfContactGetNothing) {
+  const RobotParams robot;
+  JumpMpc mpc(JumpMpcParams{}, robot, WorldParams{});
+  RobotState s = Standing(robot);
+  s.contact = {true, false, true, true};
+  const Srbm3d::State x = mpc.MeasuredState(s);
+  const JointCommand cmd = mpc.Compute(s, Constant(x, s.t, s.t + 0.1), s.t);
+  ASSERT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
+  EXPECT_EQ(cmd.grf_W[kFL], Eigen::Vector3d::Zero());
+  EXPECT_EQ(cmd.tau.segment<3>(3 * kFL), Eigen::Vector3d::Zero());
+  EXPECT_GT(cmd.grf_W[kFR].z(), 0.0);
+  s.contact = {false, false, false, false};
+  const JointCommand none = mpc.Compute(s, Constant(x, s.t, s.t + 0.1), s.t);
+  EXPECT_NE(mpc.last().qp.status, qp::QpStatus::kSolved);
+  EXPECT_EQ(none.tau, Vector12d::Zero());
+}
+
+TEST(JumpMpc, ReferenceFromPlanAndInterpolation) {
+  Plan plan;
+  plan.t = {0.08, 0.18, 0.28};
+  plan.t_takeoff = 0.28;
+  Vector6d a, b, c;
+  a << 0.0, 0.30, 0.0, 0.0, 0.0, 0.0;
+  b << 0.05, 0.38, 0.1, 0.5, 1.0, 0.4;
+  c << 0.12, 0.46, 0.2, 0.9, 1.6, 0.5;
+  plan.states = {a, b, c};
+  const JumpReference ref = JumpReferenceFromPlan(plan, 2.0, 9.81);
+  EXPECT_DOUBLE_EQ(ref.t_takeoff, 2.28);
+  const Srbm3d::State mid = ref.At(2.13);  // halfway between knots 0 and 1
+  EXPECT_NEAR(mid(Srbm3d::kPos + 0), 0.025, 1e-12);
+  EXPECT_NEAR(mid(Srbm3d::kPos + 2), 0.34, 1e-12);
+  EXPECT_NEAR(mid(Srbm3d::kTheta + 1), 0.05, 1e-12);
+  EXPECT_NEAR(mid(Srbm3d::kOmega + 1), 0.2, 1e-12);
+  EXPECT_NEAR(mid(Srbm3d::kVel + 2), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(mid(Srbm3d::kGravity), 9.81);
+  EXPECT_EQ(ref.At(0.0), ref.x.front());
+  EXPECT_EQ(ref.At(5.0), ref.x.back());
+  JumpReference bad = ref;
+  bad.t[1] = bad.t[0];
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
+  EXPECT_THROW(JumpReferenceFromPlan(Plan{}, 0.0, 9.81), std::invalid_argument);
+}
+
+TEST(JumpMpc, MeasuredStateIsTheCom) {
+  JumpMpcParams p;
+  p.com_offset = {0.01, -0.02, 0.03};
+  const JumpMpc mpc(p, RobotParams{}, WorldParams{});
+  RobotState s;
+  const double roll = 0.1, pitch = -0.2, yaw = 0.3;
+  s.q_WB = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+           Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+  s.p_WB = Eigen::Vector3d(1.0, 2.0, 0.3);
+  s.v_WB = Eigen::Vector3d(0.5, 0.0, 1.0);
+  s.w_B = Eigen::Vector3d(0.0, 2.0, 0.0);
+  const Srbm3d::State x = mpc.MeasuredState(s);
+  EXPECT_NEAR(x(Srbm3d::kTheta + 0), roll, 1e-12);
+  EXPECT_NEAR(x(Srbm3d::kTheta + 1), pitch, 1e-12);
+  EXPECT_NEAR(x(Srbm3d::kTheta + 2), yaw, 1e-12);
+  const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+  const Eigen::Vector3d c_B(0.01, -0.02, 0.03);
+  EXPECT_LE((x.segment<3>(Srbm3d::kPos) - (s.p_WB + R * c_B)).norm(), 1e-12);
+  EXPECT_LE((x.segment<3>(Srbm3d::kOmega) - R * s.w_B).norm(), 1e-12);
+  // Velocity of the CoM point by finite differences of its position along the motion.
+  constexpr double kDt = 1e-7;  // s
+  const Eigen::Matrix3d R_next =
+      R * Eigen::AngleAxisd(kDt * s.w_B.norm(), s.w_B.normalized()).toRotationMatrix();
+  const Eigen::Vector3d v_fd = ((s.p_WB + kDt * s.v_WB + R_next * c_B) - (s.p_WB + R * c_B)) / kDt;
+  EXPECT_LE((x.segment<3>(Srbm3d::kVel) - v_fd).norm(), 1e-6);
+  EXPECT_DOUBLE_EQ(x(Srbm3d::kGravity), WorldParams{}.gravity);
+}
+
+TEST(JumpMpc, BadParametersThrow) {
+  JumpMpcParams p;
+  p.terminal_scale = 0.5;
+  EXPECT_THROW(JumpMpc(p, RobotParams{}, WorldParams{}), std::invalid_argument);
+  p = JumpMpcParams{};
+  p.horizon = 0;
+  EXPECT_THROW(JumpMpc(p, RobotParams{}, WorldParams{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace bbq
