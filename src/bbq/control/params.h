@@ -4,6 +4,9 @@
 #pragma once
 
 #include <array>
+#include <string>
+
+#include "bbq/control/jump_mpc_params.h"
 
 namespace bbq {
 
@@ -40,12 +43,104 @@ struct StandParams {
   }
 };
 
+// Flight controller (control/flight.h): joint PD freeze from take-off to t_hit + delay, then a
+// Cartesian impedance moving the feet to landing positions held in the heading frame H
+// (W rotated by the take-off yaw); positions relative to the base origin.
+struct FlightParams {
+  double impedance_delay = 0.03;  // s, after the planned t_hit before the feet swing out
+  std::array<double, 3> freeze_kp = {60.0, 60.0, 60.0};  // N m/rad, [hip, thigh, calf]
+  std::array<double, 3> freeze_kd = {2.0, 2.0, 2.0};     // N m s/rad
+  std::array<double, 3> impedance_kp = {500.0, 500.0, 500.0};  // N/m, [x, y, z] in B
+  std::array<double, 3> impedance_kd = {15.0, 15.0, 15.0};     // N s/m
+  // Landing feet in H relative to the base origin (z: as at take-off): under the hips by default
+  // (hip_x, hip_y + thigh_offset_y).
+  double landing_front_x = 0.2407;     // m, front feet
+  double landing_rear_x = -0.2407;     // m, rear feet
+  double landing_half_width = 0.1378;  // m, |y| of every foot
+  double swing_time = 0.1;  // s, blend from the feet at the switch to the targets (0: a step)
+
+  template <class V>
+  void visit(V& v) {
+    v("impedance_delay", impedance_delay, 0.0, 2.0, "s");
+    v("freeze_kp", freeze_kp, 0.0, 1000.0, "N m/rad");
+    v("freeze_kd", freeze_kd, 0.0, 100.0, "N m s/rad");
+    v("impedance_kp", impedance_kp, 0.0, 20000.0, "N/m");
+    v("impedance_kd", impedance_kd, 0.0, 2000.0, "N s/m");
+    v("landing_front_x", landing_front_x, -1.0, 1.0, "m");
+    v("landing_rear_x", landing_rear_x, -1.0, 1.0, "m");
+    v("landing_half_width", landing_half_width, 0.0, 1.0, "m");
+    v("swing_time", swing_time, 0.0, 2.0, "s");
+  }
+};
+
+// Landing controller (control/land.h): on first contact a damping joint PD holding the
+// touchdown joints (plus gravity compensation m g / n_contact per stance foot), then a squat to
+// the rest pose with the stand controller's law, held.
+struct LandParams {
+  double damp_time = 0.15;  // s, damping phase after the first contact
+  std::array<double, 3> damp_kp = {40.0, 60.0, 60.0};  // N m/rad, [hip, thigh, calf]
+  std::array<double, 3> damp_kd = {3.0, 4.0, 4.0};     // N m s/rad
+  bool damp_gravity_compensation = true;
+  double squat_time = 0.8;    // s, joints from the end of damping to the rest pose
+  double rest_height = 0.25;  // m, hip-to-foot height of the rest squat (StandJoints)
+  std::array<double, 3> squat_kp = {40.0, 100.0, 100.0};  // N m/rad
+  std::array<double, 3> squat_kd = {1.5, 2.5, 2.5};       // N m s/rad
+  bool squat_level_feedback = true;  // level the trunk as the stand controller does
+
+  template <class V>
+  void visit(V& v) {
+    v("damp_time", damp_time, 0.0, 5.0, "s");
+    v("damp_kp", damp_kp, 0.0, 1000.0, "N m/rad");
+    v("damp_kd", damp_kd, 0.0, 100.0, "N m s/rad");
+    v("damp_gravity_compensation", damp_gravity_compensation);
+    v("squat_time", squat_time, 0.01, 10.0, "s");
+    v("rest_height", rest_height, 0.1, 0.5, "m");
+    v("squat_kp", squat_kp, 0.0, 1000.0, "N m/rad");
+    v("squat_kd", squat_kd, 0.0, 100.0, "N m s/rad");
+    v("squat_level_feedback", squat_level_feedback);
+  }
+};
+
+// Episode logic (control/phase_machine.h): planning time, take-off and landing detection.
+struct PhaseParams {
+  // The plan is available planning_budget after the release at the earliest, or after the
+  // measured solve time if longer; `planning_clock` picks which measurement: "wall" (elapsed)
+  // or "cpu" (CPU time of the planning thread, immune to other load on the machine).
+  double planning_budget = 0.08;   // s
+  std::string planning_clock = "wall";
+  // Take-off: all feet off the ground from t_takeoff - takeoff_window on, or t >= t_takeoff.
+  double takeoff_window = 0.03;    // s
+  // Landing: a foot contact at least min_flight_time after all feet left the ground (or any
+  // contact once t >= t_hit if they never did).
+  double min_flight_time = 0.05;   // s
+  // Point of the trunk whose planar state is recorded as the take-off state (B, m): the base
+  // origin by default; the whole-robot CoM is a few cm away and moves with the legs.
+  std::array<double, 3> state_point_B = {0.0, 0.0, 0.0};  // m
+
+  template <class V>
+  void visit(V& v) {
+    v("planning_budget", planning_budget, 0.0, 5.0, "s");
+    v("planning_clock", planning_clock);
+    v("takeoff_window", takeoff_window, 0.0, 1.0, "s");
+    v("min_flight_time", min_flight_time, 0.0, 2.0, "s");
+    v("state_point_B", state_point_B, -1.0, 1.0, "m");
+  }
+};
+
 struct ControlParams {
   StandParams stand;
+  JumpMpcParams jump_mpc;
+  FlightParams flight;
+  LandParams land;
+  PhaseParams phases;
 
   template <class V>
   void visit(V& v) {
     v.section("stand", stand);
+    v.section("jump_mpc", jump_mpc);
+    v.section("flight", flight);
+    v.section("land", land);
+    v.section("phases", phases);
   }
 };
 

@@ -1,0 +1,28 @@
+// The trunk's orientation as Euler angles and the planar CoM state of the planner, read from a
+// RobotState.
+//
+// Euler angles (srbm3d.h, DESIGN.md §2): R_WB = R_z(ψ) R_y(θ) R_x(φ), roll φ, pitch θ (about +y,
+// positive nose down), yaw ψ. Their rates from the body angular velocity ω_B (exact for ZYX):
+//   φ̇ = ω_x + tan θ (sin φ ω_y + cos φ ω_z),   θ̇ = cos φ ω_y − sin φ ω_z,
+//   ψ̇ = (sin φ ω_y + cos φ ω_z) / cos θ.
+//
+// Planar state [x, z, θ, ẋ, ż, θ̇] (plan/plan.h) of the point c at offset c_B from the base
+// origin (the CoM if c_B is the CoM offset; the base origin itself if c_B = 0):
+//   p_c = p_WB + R_WB c_B,   v_c = v_WB + R_WB (ω_B × c_B).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "bbq/control/robot_state.h"
+#include "bbq/plan/plan.h"
+
+namespace bbq {
+
+// (φ, θ, ψ), rad, of R_WB.
+Eigen::Vector3d EulerZyx(const Eigen::Matrix3d& R_WB);
+// (φ̇, θ̇, ψ̇), rad/s, from the body angular velocity ω_B at the angles (φ, θ, ψ).
+Eigen::Vector3d EulerZyxRates(const Eigen::Vector3d& euler, const Eigen::Vector3d& w_B);
+// The planar [x, z, θ, ẋ, ż, θ̇] of the point at c_B (m, in B) on the trunk.
+Vector6d PlanarState(const RobotState& state, const Eigen::Vector3d& c_B);
+
+}  // namespace bbq

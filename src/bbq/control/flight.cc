@@ -1,0 +1,81 @@
+#include "bbq/control/flight.h"
+
+#include <stdexcept>
+
+#include "bbq/control/base_state.h"
+#include "bbq/control/ease.h"
+
+namespace bbq {
+
+FlightController::FlightController(const FlightParams& params, const RobotParams& robot)
+    : p_(params), kin_(robot) {}
+
+Eigen::Vector3d FlightController::FootInH(int leg, const RobotState& state) const {
+  const Eigen::Vector3d p_B = kin_.FootPosition(leg, state.q.segment<3>(3 * leg));
+  return R_WH_.transpose() * (state.q_WB.toRotationMatrix() * p_B);
+}
+
+void FlightController::Begin(const RobotState& takeoff, double t_impedance) {
+  begun_ = true;
+  impedance_ = false;
+  t_impedance_ = t_impedance;
+  q0_ = takeoff.q;
+  const double yaw = EulerZyx(takeoff.q_WB.toRotationMatrix())[2];
+  R_WH_ = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int i = 0; i < kNumLegs; ++i) {
+    const double x = LegKinematics::SignX(i) > 0.0 ? p_.landing_front_x : p_.landing_rear_x;
+    const double y = LegKinematics::SignY(i) * p_.landing_half_width;
+    p0_H_[i] = Eigen::Vector3d(x, y, FootInH(i, takeoff)[2]);
+    r_start_H_[i] = FootInH(i, takeoff);
+  }
+}
+
+Eigen::Vector3d FlightController::FootTarget_B(int leg, const RobotState& state,
+                                               Eigen::Vector3d* v_des_B) const {
+  const Eigen::Vector3d start_H = impedance_ ? r_start_H_[leg] : FootInH(leg, state);
+  const Eigen::Vector3d delta_H = p0_H_[leg] - start_H;
+  Eigen::Vector3d r_H = p0_H_[leg];
+  Eigen::Vector3d dr_H = Eigen::Vector3d::Zero();
+  if (p_.swing_time > 0.0) {
+    double ds = 0.0;
+    const double s = CubicEase((state.t - t_impedance_) / p_.swing_time, &ds);
+    r_H = start_H + s * delta_H;
+    dr_H = (ds / p_.swing_time) * delta_H;
+  }
+  const Eigen::Matrix3d R_BH = state.q_WB.toRotationMatrix().transpose() * R_WH_;
+  const Eigen::Vector3d p_des_B = R_BH * r_H;
+  if (v_des_B) *v_des_B = -state.w_B.cross(p_des_B) + R_BH * dr_H;
+  return p_des_B;
+}
+
+JointCommand FlightController::Compute(const RobotState& state) {
+  if (!begun_) throw std::logic_error("FlightController::Compute before Begin");
+  JointCommand cmd;
+  if (state.t < t_impedance_) {
+    for (int k = 0; k < kNumJoints; ++k) {
+      const int j = k % 3;
+      cmd.tau[k] = p_.freeze_kp[j] * (q0_[k] - state.q[k]) - p_.freeze_kd[j] * state.dq[k];
+    }
+    return cmd;
+  }
+  if (!impedance_) {
+    for (int i = 0; i < kNumLegs; ++i) r_start_H_[i] = FootInH(i, state);
+    impedance_ = true;
+  }
+  const Eigen::Vector3d kp(p_.impedance_kp[0], p_.impedance_kp[1], p_.impedance_kp[2]);
+  const Eigen::Vector3d kd(p_.impedance_kd[0], p_.impedance_kd[1], p_.impedance_kd[2]);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d q = state.q.segment<3>(3 * i);
+    const Eigen::Vector3d dq = state.dq.segment<3>(3 * i);
+    const Eigen::Matrix3d J = kin_.FootJacobian(i, q);
+    const Eigen::Vector3d p_B = kin_.FootPosition(i, q);
+    const Eigen::Vector3d v_B = J * dq;
+    Eigen::Vector3d v_des_B;
+    const Eigen::Vector3d p_des_B = FootTarget_B(i, state, &v_des_B);
+    const Eigen::Vector3d force_B = kp.cwiseProduct(p_des_B - p_B) + kd.cwiseProduct(v_des_B - v_B);
+    cmd.tau.segment<3>(3 * i) = J.transpose() * force_B;
+  }
+  return cmd;
+}
+
+}  // namespace bbq

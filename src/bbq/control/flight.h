@@ -1,0 +1,83 @@
+// Flight controller (paper §IV-B): from take-off to the hit the legs are frozen, then the feet
+// are swung to landing positions under a Cartesian impedance. Pure: no simulator, no clock;
+// its only state is what Begin latches at take-off and the feet latched on the first impedance
+// tick.
+//
+// Frames (DESIGN.md §2, control/robot_state.h):
+//   W  world (x forward, y left, z up).
+//   B  base (trunk) frame; R_WB = q_WB. Leg kinematics (model/leg_kinematics.h) give the foot
+//      centre p_B = FK(q) relative to the base origin and J = dp_B/dq, both in B.
+//   H  heading frame: W rotated about z by the yaw ψ0 of the trunk at take-off, R_WH = R_z(ψ0),
+//      fixed for the whole flight. Its z axis is vertical whatever the trunk's pitch and roll,
+//      so "feet under the trunk" means the same thing for a pitched trunk.
+//
+// Phase 1, "freeze" (t < t_impedance, the owner passes t_hit + delay):
+//   τ = K_q (q0 − q) − D_q dq,      q0 = joints at take-off.
+// No gravity term: in flight the whole robot falls freely, gravity does not load the joints.
+//
+// Phase 2, "impedance" (t ≥ t_impedance): per leg i
+//   τ_i = J_iᵀ [K_p (p_i^des_B − p_i_B) + K_d (v_i^des_B − v_i_B)]
+// with v_i_B = J_i dq_i the foot velocity relative to the base, in B, and K_p, K_d diagonal in
+// B. The target is the paper's p^des_i = p + p⁰_i taken relative to the trunk and held in H:
+//   r_i^des_H(t) = r_i^start_H + s(u) (p⁰_i_H − r_i^start_H),   u = (t − t_impedance) / T_swing
+// where s is a cubic ease (s(0) = 0, s(1) = 1, zero end slopes; a step if T_swing = 0),
+// r_i^start_H the foot relative to the base origin in H on the first impedance tick, and
+//   p⁰_i_H = (±landing x, ±landing y, z_i^takeoff):  x and y from FlightParams, z the foot's
+//   height relative to the base origin in H at take-off (the paper: "as at take-off").
+// In B:  p_i^des_B = R_WBᵀ R_WH r_i^des_H, and since d(R_WBᵀ)/dt = −[ω_B]× R_WBᵀ,
+//   v_i^des_B = −ω_B × p_i^des_B + R_WBᵀ R_WH ṙ_i^des_H.
+// The paper's p is the CoM; we use the base origin. The two differ by a constant offset in B
+// (a few mm to cm), which only shifts the configured landing x, y, and it keeps the target
+// independent of a CoM estimate.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <string_view>
+
+#include "bbq/control/params.h"
+#include "bbq/control/robot_state.h"
+#include "bbq/model/leg_kinematics.h"
+#include "bbq/model/params.h"
+
+namespace bbq {
+
+class FlightController {
+ public:
+  FlightController(const FlightParams& params, const RobotParams& robot);
+
+  // Latches the take-off: joints to hold, heading ψ0, feet heights in H. From `t_impedance`
+  // (s, same clock as RobotState::t) on, the impedance law runs.
+  void Begin(const RobotState& takeoff, double t_impedance);
+  // Requires Begin (throws std::logic_error otherwise). No heap allocation.
+  JointCommand Compute(const RobotState& state);
+  // "freeze" before t_impedance, "impedance" after (of the last Compute).
+  std::string_view Phase() const { return impedance_ ? "impedance" : "freeze"; }
+
+  // The impedance target of `leg` at `state` in B (m) and its velocity in B (m/s, optional).
+  // Before the first impedance tick the start of the swing is the current foot.
+  Eigen::Vector3d FootTarget_B(int leg, const RobotState& state,
+                               Eigen::Vector3d* v_des_B = nullptr) const;
+  // p⁰_i in H (m): the landing foot position relative to the base origin. Requires Begin.
+  const Eigen::Vector3d& landing_offset_H(int leg) const { return p0_H_[leg]; }
+  const Vector12d& frozen_joints() const { return q0_; }
+  const Eigen::Matrix3d& R_WH() const { return R_WH_; }
+  double t_impedance() const { return t_impedance_; }
+
+ private:
+  // Foot `leg` relative to the base origin, in H.
+  Eigen::Vector3d FootInH(int leg, const RobotState& state) const;
+
+  FlightParams p_;
+  LegKinematics kin_;
+  bool begun_ = false;
+  bool impedance_ = false;  // the first impedance tick has latched r_start_H_
+  double t_impedance_ = 0.0;
+  Vector12d q0_ = Vector12d::Zero();
+  Eigen::Matrix3d R_WH_ = Eigen::Matrix3d::Identity();
+  std::array<Eigen::Vector3d, kNumLegs> p0_H_{};
+  std::array<Eigen::Vector3d, kNumLegs> r_start_H_{};
+};
+
+}  // namespace bbq

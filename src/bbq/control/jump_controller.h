@@ -1,0 +1,23 @@
+// The jump (stance) phase's controller as the phase machine sees it. The convex MPC
+// (control/jump_mpc.h) plugs in through a thin adapter; PlanFeedforwardJump
+// (control/plan_feedforward.h) is the open-loop baseline.
+#pragma once
+
+#include "bbq/control/robot_state.h"
+#include "bbq/plan/plan.h"
+
+namespace bbq {
+
+class JumpController {
+ public:
+  virtual ~JumpController() = default;
+  // The jump's first tick, just before the first Compute: reset whatever the controller
+  // carries between ticks (warm starts, latched feet). t as in Compute.
+  virtual void Start(const RobotState& state, const Plan& plan, double t) = 0;
+  // One control tick of the stance phase of `plan` (plan.status == kSolved), from t_jump until
+  // take-off is detected. t (s) is the time since the ball's release: the plan's clock, so
+  // the plan's t_jump <= t and t is about state.t − release time.
+  virtual JointCommand Compute(const RobotState& state, const Plan& plan, double t) = 0;
+};
+
+}  // namespace bbq

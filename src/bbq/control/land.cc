@@ -1,0 +1,92 @@
+#include "bbq/control/land.h"
+
+#include <stdexcept>
+
+namespace bbq {
+
+StandParams LandController::SquatParams(const LandParams& p) {
+  StandParams s;
+  s.stand_height = p.rest_height;
+  s.crouch_height = p.rest_height;
+  s.rise_time = p.squat_time;
+  s.hold_time = 0.0;
+  // Lowering from the rest height to itself keeps the joints: any positive duration will do.
+  s.lower_time = p.squat_time;
+  s.gravity_ramp_time = 0.0;
+  s.level_feedback = p.squat_level_feedback;
+  s.kp = p.squat_kp;
+  s.kd = p.squat_kd;
+  return s;
+}
+
+LandController::LandController(const LandParams& params, const RobotParams& robot,
+                               const WorldParams& world)
+    : p_(params),
+      robot_(robot),
+      g_(world.gravity),
+      kin_(robot),
+      squat_(SquatParams(params), robot, world) {}
+
+void LandController::Begin(const RobotState& touchdown) {
+  begun_ = true;
+  squat_begun_ = false;
+  t_td_ = touchdown.t;
+  q_td_ = touchdown.q;
+  stage_ = Stage::kDamp;
+}
+
+double LandController::RestTime() const {
+  return t_td_ + p_.damp_time + p_.squat_time;
+}
+
+LandController::Stage LandController::StageAt(double t) const {
+  if (t < t_td_ + p_.damp_time) return Stage::kDamp;
+  if (t < RestTime()) return Stage::kSquat;
+  return Stage::kRest;
+}
+
+std::string_view LandController::Phase() const {
+  switch (stage_) {
+    case Stage::kDamp:
+      return "land";
+    case Stage::kSquat:
+      return "squat";
+    case Stage::kRest:
+      return "rest";
+  }
+  return "land";
+}
+
+JointCommand LandController::Compute(const RobotState& state) {
+  if (!begun_) throw std::logic_error("LandController::Compute before Begin");
+  stage_ = StageAt(state.t);
+  if (stage_ != Stage::kDamp) {
+    if (!squat_begun_) {
+      squat_.Begin(state);
+      squat_begun_ = true;
+    }
+    return squat_.Compute(state);
+  }
+
+  JointCommand cmd;
+  int n_contact = 0;
+  for (bool c : state.contact) n_contact += c ? 1 : 0;
+  const bool feed_forward = p_.damp_gravity_compensation && n_contact > 0;
+  const Eigen::Vector3d f_W(0.0, 0.0, feed_forward ? robot_.mass * g_ / n_contact : 0.0);
+  const Eigen::Vector3d f_B = state.q_WB.toRotationMatrix().transpose() * f_W;
+  for (int i = 0; i < kNumLegs; ++i) {
+    Eigen::Vector3d tau;
+    for (int j = 0; j < 3; ++j) {
+      const int k = 3 * i + j;
+      tau[j] = p_.damp_kp[j] * (q_td_[k] - state.q[k]) - p_.damp_kd[j] * state.dq[k];
+    }
+    if (feed_forward && state.contact[i]) {
+      tau -= kin_.FootJacobian(i, state.q.segment<3>(3 * i)).transpose() * f_B;
+      cmd.grf_W[i] = f_W;
+    }
+    cmd.tau.segment<3>(3 * i) = tau;
+  }
+  return cmd;
+}
+
+}  // namespace bbq

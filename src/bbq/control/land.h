@@ -1,0 +1,67 @@
+// Landing controller (paper §IV-C): on the first foot contact, a joint-space PD that damps the
+// impact, then a squat to a rest pose which is held. Pure: no simulator, no clock; its state is
+// the touchdown (latched by Begin) and the start of the squat (latched on its first tick).
+//
+// Frames: W world, B base (robot_state.h); J_i the foot Jacobian in B (leg_kinematics.h).
+//
+// Phase "land" (t_td <= t < t_td + damp_time):
+//   τ = K_d (q_td − q) − D_d dq − Σ_{i in contact} J_iᵀ R_WBᵀ f_W,   f_W = (0, 0, m g / n_c)
+// q_td the joints at touchdown, n_c the number of feet in contact at this tick (no
+// feed-forward if none; off if damp_gravity_compensation is false). f_W is the force of the
+// ground on the robot, hence the minus sign (DESIGN.md §3.5). The PD is soft in position and
+// stiff in damping: it absorbs the impact rather than holding a pose.
+//
+// Phase "squat" (t_td + damp_time <= t < t_td + damp_time + squat_time) and "rest" after:
+// the stand controller's law (control/stand.h) with the stance and crouch both at the rest
+// height: joints eased from the joints at the end of damping to StandJoints(rest_height) over
+// squat_time, joint PD with the squat gains, trunk levelling, and gravity compensation
+// m g / 4 on every foot (all four are down by then). The rest pose is held indefinitely.
+#pragma once
+
+#include <string_view>
+
+#include "bbq/control/params.h"
+#include "bbq/control/robot_state.h"
+#include "bbq/control/stand.h"
+#include "bbq/model/leg_kinematics.h"
+#include "bbq/model/params.h"
+
+namespace bbq {
+
+class LandController {
+ public:
+  enum class Stage { kDamp, kSquat, kRest };
+
+  // Throws std::invalid_argument if rest_height is not reachable.
+  LandController(const LandParams& params, const RobotParams& robot, const WorldParams& world);
+
+  // Latches the touchdown: time and joints of `state`.
+  void Begin(const RobotState& touchdown);
+  // Requires Begin (throws std::logic_error otherwise). No heap allocation.
+  JointCommand Compute(const RobotState& state);
+
+  // Stage at time t (s, RobotState clock); requires Begin.
+  Stage StageAt(double t) const;
+  // "land", "squat" or "rest" of the last Compute ("land" before any).
+  std::string_view Phase() const;
+  // Time (s) from which the rest pose is held; requires Begin.
+  double RestTime() const;
+  const Vector12d& touchdown_joints() const { return q_td_; }
+  const Eigen::Vector3d& rest_joints() const { return squat_.crouch_joints(); }
+
+ private:
+  static StandParams SquatParams(const LandParams& p);
+
+  LandParams p_;
+  RobotParams robot_;
+  double g_;
+  LegKinematics kin_;
+  StandController squat_;
+  bool begun_ = false;
+  bool squat_begun_ = false;
+  double t_td_ = 0.0;
+  Vector12d q_td_ = Vector12d::Zero();
+  Stage stage_ = Stage::kDamp;
+};
+
+}  // namespace bbq

@@ -1,0 +1,186 @@
+// Flight controller: the joint freeze, the impedance law (frames, sign via the Jacobian,
+// equilibrium at the target, damping) and the target's velocity against finite differences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bbq/control/base_state.h"
+#include "bbq/control/flight.h"
+#include "states.h"
+
+namespace bbq {
+namespace {
+
+using testing::PoseState;
+using testing::Turn;
+
+// Take-off: legs nearly extended, trunk pitched nose-up by 0.15 rad and yawed by 0.3 rad.
+RobotState TakeoffState() {
+  RobotState s = PoseState(1.0, 0.38);
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                              Eigen::AngleAxisd(-0.15, Eigen::Vector3d::UnitY()));
+  s.contact = {false, false, false, false};
+  s.q[1] += 0.1;  // FR thigh: the legs are not all alike
+  s.q[8] -= 0.2;  // RR calf
+  return s;
+}
+
+TEST(Flight, FreezeGivesZeroTorqueAtTheCapturedPoseAndRestoresAwayFromIt) {
+  FlightParams p;
+  FlightController flight(p, RobotParams{});
+  const RobotState takeoff = TakeoffState();
+  flight.Begin(takeoff, 1.2);
+  RobotState s = takeoff;
+  s.t = 1.05;
+  s.q_WB = Turn(takeoff.q_WB, Eigen::Vector3d(0.0, 0.5, 0.0), 0.05);  // the trunk turns
+  EXPECT_EQ(flight.Compute(s).tau.norm(), 0.0);
+  EXPECT_EQ(flight.Phase(), "freeze");
+
+  for (int k = 0; k < kNumJoints; ++k) {
+    RobotState d = s;
+    d.q[k] += 0.05;
+    const Vector12d tau = flight.Compute(d).tau;
+    EXPECT_NEAR(tau[k], -p.freeze_kp[k % 3] * 0.05, 1e-12) << "joint " << k;
+    EXPECT_NEAR(tau.norm(), std::abs(tau[k]), 1e-12);  // only that joint is pushed
+    d = s;
+    d.dq[k] = 2.0;
+    EXPECT_NEAR(flight.Compute(d).tau[k], -p.freeze_kd[k % 3] * 2.0, 1e-12);
+  }
+}
+
+TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
+  FlightParams p;
+  const RobotParams robot;
+  const LegKinematics kin(robot);
+  FlightController flight(p, robot);
+  const RobotState takeoff = TakeoffState();
+  flight.Begin(takeoff, 1.2);
+  const Eigen::Matrix3d R_WB0 = takeoff.q_WB.toRotationMatrix();
+  // H: vertical z, heading of the trunk.
+  EXPECT_NEAR((flight.R_WH() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ()).norm(), 0.0,
+              1e-12);
+  EXPECT_NEAR(EulerZyx(flight.R_WH())[2], 0.3, 1e-12);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d foot_W = R_WB0 * kin.FootPosition(i, takeoff.q.segment<3>(3 * i));
+    const Eigen::Vector3d p0 = flight.landing_offset_H(i);
+    EXPECT_NEAR(p0.z(), foot_W.z(), 1e-12) << "z as at take-off, leg " << i;
+    EXPECT_EQ(p0.x(), i < 2 ? p.landing_front_x : p.landing_rear_x);
+    EXPECT_EQ(p0.y(), LegKinematics::SignY(i) * p.landing_half_width);
+  }
+  // After the swing, whatever the trunk's pitch, the target in W is R_WH p0 from the base.
+  RobotState s = takeoff;
+  s.t = 1.2;
+  flight.Compute(s);  // latches the swing start
+  s.t = 1.2 + p.swing_time + 0.01;
+  s.q_WB = Turn(takeoff.q_WB, Eigen::Vector3d(0.1, 0.6, 0.0), 0.3);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d target_W = s.q_WB.toRotationMatrix() * flight.FootTarget_B(i, s);
+    EXPECT_NEAR((target_W - flight.R_WH() * flight.landing_offset_H(i)).norm(), 0.0, 1e-12);
+  }
+}
+
+TEST(Flight, ImpedanceTorqueDrivesADisplacedFootBackAndVanishesAtTheTarget) {
+  FlightParams p;
+  const RobotParams robot;
+  const LegKinematics kin(robot);
+  FlightController flight(p, robot);
+  const RobotState takeoff = TakeoffState();
+  flight.Begin(takeoff, 1.2);
+  RobotState s = takeoff;
+  s.t = 1.2;
+  flight.Compute(s);
+  EXPECT_EQ(flight.Phase(), "impedance");
+  s.t = 1.2 + p.swing_time;  // the target has reached p0 and is at rest in H
+  const JointCommand cmd = flight.Compute(s);
+  const Eigen::Vector3d kp(p.impedance_kp[0], p.impedance_kp[1], p.impedance_kp[2]);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d q = s.q.segment<3>(3 * i);
+    const Eigen::Vector3d tau = cmd.tau.segment<3>(3 * i);
+    const Eigen::Vector3d target = flight.FootTarget_B(i, s);
+    ASSERT_GT((target - kin.FootPosition(i, q)).norm(), 0.01) << "foot displaced, leg " << i;
+    // τ = −∂V/∂q for V = ½ eᵀ K_p e, e = p_des − FK(q): a small step along τ lowers V.
+    auto V = [&](const Eigen::Vector3d& qq) {
+      const Eigen::Vector3d e = target - kin.FootPosition(i, qq);
+      return 0.5 * e.dot(kp.cwiseProduct(e));
+    };
+    const double eps = 1e-4;
+    EXPECT_LT(V(q + eps * tau), V(q)) << "leg " << i;
+    // And τ is the gradient itself (central differences of V).
+    Eigen::Vector3d grad;
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3d h = Eigen::Vector3d::Zero();
+      h[j] = 1e-6;
+      grad[j] = (V(q + h) - V(q - h)) / 2e-6;
+    }
+    EXPECT_NEAR((tau + grad).norm(), 0.0, 1e-5 * (1.0 + tau.norm())) << "leg " << i;
+    // At the target (foot placed there by IK) the torque vanishes.
+    RobotState at = s;
+    Eigen::Vector3d q_target;
+    ASSERT_TRUE(kin.InverseKinematics(i, target, &q_target)) << "leg " << i;
+    at.q.segment<3>(3 * i) = q_target;
+    EXPECT_NEAR(flight.Compute(at).tau.segment<3>(3 * i).norm(), 0.0, 1e-9) << "leg " << i;
+  }
+}
+
+TEST(Flight, ImpedanceDampsFootVelocityRelativeToTheTarget) {
+  FlightParams p;
+  const RobotParams robot;
+  const LegKinematics kin(robot);
+  FlightController flight(p, robot);
+  RobotState s = TakeoffState();
+  flight.Begin(s, 1.0);
+  s.t = 1.0 + p.swing_time + 0.05;
+  flight.Compute(s);
+  // Put each foot exactly at its target so only the damping acts; move the joints.
+  for (int i = 0; i < kNumLegs; ++i) {
+    Eigen::Vector3d q_target;
+    ASSERT_TRUE(kin.InverseKinematics(i, flight.FootTarget_B(i, s), &q_target));
+    s.q.segment<3>(3 * i) = q_target;
+  }
+  s.dq.setConstant(1.5);
+  const Vector12d tau = flight.Compute(s).tau;
+  const Eigen::Vector3d kd(p.impedance_kd[0], p.impedance_kd[1], p.impedance_kd[2]);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Matrix3d J = kin.FootJacobian(i, s.q.segment<3>(3 * i));
+    const Eigen::Vector3d dq = s.dq.segment<3>(3 * i);
+    const Eigen::Vector3d expected = -J.transpose() * kd.cwiseProduct(J * dq);
+    EXPECT_NEAR((tau.segment<3>(3 * i) - expected).norm(), 0.0, 1e-9);
+    EXPECT_LT(tau.segment<3>(3 * i).dot(dq), 0.0) << "damping dissipates, leg " << i;
+  }
+}
+
+TEST(Flight, TargetVelocityMatchesFiniteDifferencesOfTheTarget) {
+  FlightParams p;
+  p.swing_time = 0.2;
+  FlightController flight(p, RobotParams{});
+  RobotState s = TakeoffState();
+  flight.Begin(s, 1.0);
+  s.t = 1.0;
+  flight.Compute(s);  // latch the swing start
+  // Mid-swing, the trunk turning about all three body axes.
+  s.w_B = Eigen::Vector3d(0.4, -1.1, 0.7);
+  const double t_mid = 1.0 + 0.37 * p.swing_time;
+  auto at = [&](double tau) {
+    RobotState r = s;
+    r.t = t_mid + tau;
+    r.q_WB = Turn(s.q_WB, s.w_B, tau);
+    return r;
+  };
+  for (int i = 0; i < kNumLegs; ++i) {
+    Eigen::Vector3d v_des;
+    flight.FootTarget_B(i, at(0.0), &v_des);
+    const double h = 1e-6;
+    const Eigen::Vector3d fd =
+        (flight.FootTarget_B(i, at(h)) - flight.FootTarget_B(i, at(-h))) / (2.0 * h);
+    EXPECT_NEAR((v_des - fd).norm(), 0.0, 1e-7) << "leg " << i;
+    EXPECT_GT(v_des.norm(), 0.05);  // the check is not vacuous
+  }
+}
+
+TEST(Flight, ComputeBeforeBeginThrows) {
+  FlightController flight(FlightParams{}, RobotParams{});
+  EXPECT_THROW(flight.Compute(PoseState(0.0, 0.3)), std::logic_error);
+}
+
+}  // namespace
+}  // namespace bbq
