@@ -70,6 +70,20 @@ control:
     level_feedback: true
     kp: [40, 100, 100]                      # N m/rad, [0, 1000]
     kd: [1.5, 2.5, 2.5]                     # N m s/rad, [0, 100]
+  jump_mpc:
+    horizon: 10                             # knots, [1, 16]
+    dt_min: 0.01                            # s, [0.0001, 0.1]
+    model_mass: 24.9                        # kg, [1, 200]
+    friction: 0.6                           # -, [0.01, 5]
+    force_max: 250                          # N, [1, 5000]
+    q_angle: [20, 20, 5]                    # 1/rad^2, [0, 1000000]
+    q_position: [50, 50, 100]               # 1/m^2, [0, 1000000]
+    q_angular_velocity: [1, 1, 1]           # s^2/rad^2, [0, 1000000]
+    q_velocity: [5, 5, 10]                  # s^2/m^2, [0, 1000000]
+    terminal_scale: 5                       # -, [1, 1000]
+    force_weight: 1e-05                     # 1/N^2, [1e-12, 1]
+    com_offset: [0, 0, 0]                   # m, [-0.5, 0.5]
+    warm_start: true
 sim:
   scene: "models/scene.xml"
   timestep: 0.0005                          # s, [1e-05, 0.01]
