@@ -11,6 +11,11 @@ namespace bbq {
 class JumpController {
  public:
   virtual ~JumpController() = default;
+  // Once per episode, when the plan is accepted (at the ball's release, outside the control
+  // ticks, so it may allocate): build whatever the controller derives from the plan.
+  // t_release (s) is the release on the RobotState clock. May throw std::invalid_argument
+  // for a plan it cannot track; the phase machine then does not jump.
+  virtual void Prepare(const Plan& plan, double t_release) = 0;
   // The jump's first tick, just before the first Compute: reset whatever the controller
   // carries between ticks (warm starts, latched feet). t as in Compute.
   virtual void Start(const RobotState& state, const Plan& plan, double t) = 0;

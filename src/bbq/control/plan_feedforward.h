@@ -21,6 +21,8 @@ class PlanFeedforwardJump final : public JumpController {
  public:
   explicit PlanFeedforwardJump(const RobotParams& robot);
 
+  // Nothing to prepare or reset: the command is a function of (state, plan, t) alone.
+  void Prepare(const Plan&, double) override {}
   void Start(const RobotState&, const Plan&, double) override {}
   // Throws std::invalid_argument if the plan has no inputs. No heap allocation.
   JointCommand Compute(const RobotState& state, const Plan& plan, double t) override;

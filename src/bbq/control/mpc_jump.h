@@ -1,0 +1,36 @@
+// The convex jump MPC (control/jump_mpc.h) as the phase machine's JumpController: the thin
+// adapter between the two interfaces.
+//   Prepare:  reference = JumpReferenceFromPlan(plan, t_release, g)  (times on the RobotState
+//             clock: t_release + the plan's times; positions as in the plan's frame).
+//   Compute:  JumpMpc::Compute(state, reference, t_release + t), t the plan's clock.
+#pragma once
+
+#include "bbq/control/jump_controller.h"
+#include "bbq/control/jump_mpc.h"
+#include "bbq/control/jump_mpc_params.h"
+#include "bbq/model/params.h"
+
+namespace bbq {
+
+class MpcJump final : public JumpController {
+ public:
+  MpcJump(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world);
+
+  void Prepare(const Plan& plan, double t_release) override;
+  // The MPC's only carry-over is a QP warm start (speed, not the solution): nothing to reset.
+  void Start(const RobotState&, const Plan&, double) override {}
+  // Requires Prepare (throws std::logic_error otherwise).
+  JointCommand Compute(const RobotState& state, const Plan& plan, double t) override;
+
+  const JumpMpc& mpc() const { return mpc_; }
+  const JumpReference& reference() const { return reference_; }
+
+ private:
+  JumpMpc mpc_;
+  double gravity_;
+  JumpReference reference_;
+  double t_release_ = 0.0;
+  bool prepared_ = false;
+};
+
+}  // namespace bbq

@@ -1,0 +1,233 @@
+#include "bbq/control/phase_machine.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <stdexcept>
+#include <utility>
+
+#include "bbq/control/base_state.h"
+
+namespace bbq {
+namespace {
+
+std::string Format(const char* fmt, double a, double b) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), fmt, a, b);
+  return buf;
+}
+
+bool AnyContact(const RobotState& s) {
+  return std::any_of(s.contact.begin(), s.contact.end(), [](bool c) { return c; });
+}
+
+}  // namespace
+
+const char* ToString(EpisodePhase phase) {
+  switch (phase) {
+    case EpisodePhase::kStand:
+      return "stand";
+    case EpisodePhase::kCrouch:
+      return "crouch";
+    case EpisodePhase::kPlan:
+      return "plan";
+    case EpisodePhase::kReady:
+      return "ready";
+    case EpisodePhase::kJump:
+      return "jump";
+    case EpisodePhase::kFlight:
+      return "flight";
+    case EpisodePhase::kLand:
+      return "land";
+    case EpisodePhase::kSquat:
+      return "squat";
+    case EpisodePhase::kRest:
+      return "rest";
+    case EpisodePhase::kHold:
+      return "hold";
+  }
+  return "?";
+}
+
+const char* ToString(TakeoffTrigger trigger) {
+  switch (trigger) {
+    case TakeoffTrigger::kNone:
+      return "none";
+    case TakeoffTrigger::kFeetOff:
+      return "feet_off";
+    case TakeoffTrigger::kTime:
+      return "time";
+  }
+  return "?";
+}
+
+PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot,
+                           const WorldParams& world, JumpController& jump, PlannerFn planner)
+    : params_(params),
+      jump_(jump),
+      planner_(std::move(planner)),
+      stand_(params.stand, robot, world),
+      flight_(params.flight, robot),
+      land_(params.land, robot, world) {
+  const std::string& clock = params.phases.planning_clock;
+  if (clock != "wall" && clock != "cpu")
+    throw std::invalid_argument("control.phases.planning_clock: \"" + clock +
+                                "\" is not one of wall, cpu");
+  if (!planner_) throw std::invalid_argument("PhaseMachine: no planner");
+}
+
+void PhaseMachine::ReleaseBall(double t_release, const JumpRequest& request) {
+  if (events_.released) throw std::logic_error("PhaseMachine::ReleaseBall called twice");
+  EpisodeEvents& e = events_;
+  e.released = true;
+  e.release_time = t_release;
+  e.request = request;
+  e.crouched_at_release = stand_begun_ && t_release >= stand_.CrouchTime();
+
+  try {
+    plan_ = planner_(request);
+  } catch (const std::exception& ex) {
+    plan_ = Plan{};
+    plan_.status = PlanStatus::kFailed;
+    plan_.message = std::string("planner threw: ") + ex.what();
+  }
+  e.planned = true;
+  e.plan_status = plan_.status;
+  e.plan_message = plan_.message;
+  e.plan_solve_ms = plan_.solve_ms;
+  e.plan_cpu_ms = plan_.cpu_ms;
+  const double measured_s =
+      1e-3 * (params_.phases.planning_clock == "cpu" ? plan_.cpu_ms : plan_.solve_ms);
+  e.plan_ready_after = std::max(measured_s, params_.phases.planning_budget);
+
+  if (plan_.status != PlanStatus::kSolved) {
+    e.no_jump_reason = std::string("plan ") + ToString(plan_.status) + ": " + plan_.message;
+  } else if (e.plan_ready_after > plan_.t_jump) {
+    e.no_jump_reason =
+        Format("plan late: ready %.1f ms after the release, the jump was due at %.1f ms",
+               1e3 * e.plan_ready_after, 1e3 * plan_.t_jump);
+  } else if (!e.crouched_at_release) {
+    e.no_jump_reason =
+        stand_begun_ ? Format("not crouched: ball released at %.3f s, crouch reached at %.3f s",
+                              t_release, stand_.CrouchTime())
+                     : std::string("not crouched: ball released before the first control tick");
+  } else if (plan_.inputs.empty() || plan_.t_takeoff <= plan_.t_jump ||
+             plan_.t_hit < plan_.t_takeoff) {
+    e.no_jump_reason = "plan malformed: no stance inputs or times out of order";
+  }
+  if (e.no_jump_reason.empty()) {
+    try {
+      jump_.Prepare(plan_, t_release);
+    } catch (const std::exception& ex) {
+      e.no_jump_reason = std::string("jump controller rejected the plan: ") + ex.what();
+    }
+  }
+  e.jump_allowed = e.no_jump_reason.empty();
+}
+
+void PhaseMachine::Enter(EpisodePhase to, double t) {
+  if (to == phase_) return;
+  if (events_.num_transitions < EpisodeEvents::kMaxTransitions)
+    events_.transitions[events_.num_transitions++] = PhaseTransition{t, phase_, to};
+  phase_ = to;
+}
+
+void PhaseMachine::Advance(const RobotState& state) {
+  EpisodeEvents& e = events_;
+  const double t = state.t;
+  const double t_rel = t - e.release_time;
+
+  if (phase_ == EpisodePhase::kStand || phase_ == EpisodePhase::kCrouch) {
+    if (e.released && t >= e.release_time) {
+      Enter(EpisodePhase::kPlan, t);
+    } else {
+      // The stand controller's own stage at this tick: rising/holding, or lowering/crouched.
+      const bool standing = t < stand_.CrouchTime() - params_.stand.lower_time;
+      Enter(standing ? EpisodePhase::kStand : EpisodePhase::kCrouch, t);
+    }
+  }
+  if (phase_ == EpisodePhase::kPlan && t_rel >= e.plan_ready_after)
+    Enter(e.jump_allowed ? EpisodePhase::kReady : EpisodePhase::kHold, t);
+  if (phase_ == EpisodePhase::kReady && t_rel >= plan_.t_jump) {
+    Enter(EpisodePhase::kJump, t);
+    e.jumped = true;
+    e.jump_time = t;
+    jump_.Start(state, plan_, t_rel);
+  }
+  if (phase_ == EpisodePhase::kJump) {
+    const bool all_off = !AnyContact(state);
+    TakeoffTrigger trigger = TakeoffTrigger::kNone;
+    if (all_off && t_rel >= plan_.t_takeoff - params_.phases.takeoff_window)
+      trigger = TakeoffTrigger::kFeetOff;
+    else if (t_rel >= plan_.t_takeoff)
+      trigger = TakeoffTrigger::kTime;
+    if (trigger != TakeoffTrigger::kNone) {
+      Enter(EpisodePhase::kFlight, t);
+      e.took_off = true;
+      e.takeoff_time = t;
+      e.takeoff_trigger = trigger;
+      if (trigger == TakeoffTrigger::kFeetOff) {
+        e.airborne = true;
+        e.airborne_time = t;
+      }
+      const Eigen::Vector3d c_B(params_.phases.state_point_B[0], params_.phases.state_point_B[1],
+                                params_.phases.state_point_B[2]);
+      e.takeoff_state = PlanarState(state, c_B);
+      flight_.Begin(state, e.release_time + plan_.t_hit + params_.flight.impedance_delay);
+      return;  // a foot still touching at this tick is not a landing
+    }
+  }
+  if (phase_ == EpisodePhase::kFlight) {
+    const bool any = AnyContact(state);
+    if (!any && !e.airborne) {
+      e.airborne = true;
+      e.airborne_time = t;
+    }
+    const bool touchdown =
+        any &&
+        (e.airborne ? t - e.airborne_time >= params_.phases.min_flight_time : t_rel >= plan_.t_hit);
+    if (touchdown) {
+      Enter(EpisodePhase::kLand, t);
+      e.landed = true;
+      e.touchdown_time = t;
+      e.touchdown_contact = state.contact;
+      land_.Begin(state);
+    }
+  }
+  if (phase_ == EpisodePhase::kLand || phase_ == EpisodePhase::kSquat) {
+    const LandController::Stage stage = land_.StageAt(t);
+    if (stage == LandController::Stage::kSquat) Enter(EpisodePhase::kSquat, t);
+    if (stage == LandController::Stage::kRest) {
+      Enter(EpisodePhase::kRest, t);
+      e.rested = true;
+      e.rest_time = t;
+    }
+  }
+}
+
+JointCommand PhaseMachine::Compute(const RobotState& state) {
+  if (!stand_begun_) {
+    stand_.Begin(state);
+    stand_begun_ = true;
+  }
+  Advance(state);
+  switch (phase_) {
+    case EpisodePhase::kStand:
+    case EpisodePhase::kCrouch:
+    case EpisodePhase::kPlan:
+    case EpisodePhase::kReady:
+    case EpisodePhase::kHold:
+      return stand_.Compute(state);
+    case EpisodePhase::kJump:
+      return jump_.Compute(state, plan_, state.t - events_.release_time);
+    case EpisodePhase::kFlight:
+      return flight_.Compute(state);
+    case EpisodePhase::kLand:
+    case EpisodePhase::kSquat:
+    case EpisodePhase::kRest:
+      return land_.Compute(state);
+  }
+  return stand_.Compute(state);
+}
+
+}  // namespace bbq
