@@ -5,19 +5,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "bbq/control/base_state.h"
+
 namespace bbq {
 namespace {
 
 // Largest QP of a horizon of h knots: 12 forces and 5 rows (4 friction, 1 normal) per knot.
 constexpr int kRowsPerKnot = 5 * qp::MpcQp::kFeet;
-
-// ZYX Euler angles (φ, θ, ψ) of R_WB = R_z(ψ) R_y(θ) R_x(φ) (srbm3d.h):
-// R(2,0) = −sin θ, R(2,1) = cos θ sin φ, R(2,2) = cos θ cos φ, R(1,0) = cos θ sin ψ,
-// R(0,0) = cos θ cos ψ.
-Eigen::Vector3d EulerZyx(const Eigen::Matrix3d& R) {
-  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
-          std::atan2(R(1, 0), R(0, 0))};
-}
 
 JumpMpcParams Checked(const JumpMpcParams& p) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("JumpMpc: " + what); };
