@@ -197,6 +197,28 @@ TEST(DenseQpSolver, SparseRowsGiveTheSameSolution) {
   EXPECT_EQ(sparse.Solve(qp.H, qp.g, rows, qp.l, qp.u).status, QpStatus::kInvalidInput);
 }
 
+TEST(DenseQpSolver, DuplicatedRowsGiveTheSameSolution) {
+  // Every row twice (and once more scaled by 2): linearly dependent candidates all the way.
+  std::mt19937 rng(17);
+  const RandomQp qp = MakeRandomQp(20, 40, 0, rng);
+  RandomQp dup = qp;
+  const int m = int(qp.C.rows());
+  dup.C.resize(3 * m, qp.C.cols());
+  dup.C << qp.C, qp.C, 2.0 * qp.C;
+  dup.l.resize(3 * m);
+  dup.u.resize(3 * m);
+  dup.l << qp.l, qp.l, 2.0 * qp.l;
+  dup.u << qp.u, qp.u, 2.0 * qp.u;
+  DenseQpSolver a(20, 40), b(20, 120);
+  const QpInfo ia = a.Solve(qp.H, qp.g, qp.C, qp.l, qp.u);
+  const QpInfo ib = b.Solve(dup.H, dup.g, dup.C, dup.l, dup.u);
+  ASSERT_EQ(ia.status, QpStatus::kSolved);
+  ASSERT_EQ(ib.status, QpStatus::kSolved);
+  EXPECT_GT(ia.active_constraints, 0);
+  EXPECT_LE((a.solution() - b.solution()).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_LE(ib.kkt_residual, 1e-8);
+}
+
 TEST(DenseQpSolver, InfeasibleIsReported) {
   DenseQpSolver solver(3, 4);
   const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);

@@ -166,6 +166,35 @@ TEST(MpcQp, ForceBoundsAndFrictionHoldWhenActive) {
   EXPECT_TRUE(at_friction);
 }
 
+TEST(MpcQp, DegenerateZeroForcesMatchIpopt) {
+  // A reference far below: the robot should let itself fall, f_z = 0 at many knots. There
+  // the friction rows z_x ∓ μ z_z and z_z ≥ 0 meet in a point (three normals in a plane):
+  // degenerate, linearly dependent active sets.
+  const int h = 10;
+  MpcQp mpc(h);
+  MpcQp::StateVector ref = StandingState(0.1);
+  ref(Srbm3d::kVel + 2) = -2.0;
+  ref(Srbm3d::kPos) = 0.05;  // and a little forward: x forces want to be nonzero
+  FillStanding(&mpc, h, 0.02, ref);
+  mpc.Build(StandingState(0.3), h, JumpQpScenario::DefaultWeights(), 0.6, 250.0);
+  DenseQpSolver solver(mpc.num_variables(), mpc.num_constraints());
+  const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());
+  ASSERT_EQ(info.status, QpStatus::kSolved);
+  EXPECT_LE(info.kkt_residual, 1e-9);
+  int zero_feet = 0;
+  for (int k = 0; k < h; ++k) {
+    const MpcQp::InputVector u = mpc.Force(solver.solution(), k);
+    for (int f = 0; f < 4; ++f) zero_feet += u(3 * f + 2) < 1e-9;
+  }
+  EXPECT_GT(zero_feet, 8);
+  IpoptQpReference ipopt;
+  const IpoptQpResult r =
+      ipopt.Solve(mpc.H(), mpc.g(), mpc.DenseConstraints(), mpc.lower(), mpc.upper());
+  ASSERT_TRUE(r.solved);
+  EXPECT_LE((solver.solution() - r.z).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE(info.objective, r.objective + 1e-9 * (1.0 + std::abs(r.objective)));
+}
+
 TEST(MpcQp, JumpQpsMatchIpopt) {
   std::mt19937 rng(42);
   const JumpQpScenario scenario;
