@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "bbq/control/jump_mpc.h"
+#include "bbq/model/leg_kinematics.h"
 #include "bbq/model/params.h"
 #include "bbq/qp/dense_qp_solver.h"
 #include "bbq/qp/mpc_qp.h"
@@ -91,6 +93,39 @@ void BM_MpcQpSolveWarm(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MpcQpSolveWarm)->Arg(10)->Unit(benchmark::kMicrosecond);
+
+// The whole jump-MPC tick (state, 10 knots of SRBM dynamics, condensing, QP, torques) on a
+// crouched robot tracking a push from z = 0.30 m to ż = 1.6 m/s in 0.2 s.
+void BM_JumpMpcCompute(benchmark::State& state) {
+  const RobotParams robot;
+  JumpMpc mpc(JumpMpcParams{}, robot, WorldParams{});
+  const LegKinematics kin(robot);
+  RobotState s;
+  const double crouch = 0.25;  // m, hip-to-foot height
+  const Eigen::Vector3d q_leg = kin.StandJoints(crouch);
+  for (int i = 0; i < kNumLegs; ++i) s.q.segment<3>(3 * i) = q_leg;
+  s.p_WB = Eigen::Vector3d(0.0, 0.0, crouch + robot.foot_radius);
+  s.contact = {true, true, true, true};
+  JumpReference ref;
+  constexpr double kPush = 0.2, kVz = 1.6;  // s, m/s
+  for (int k = 0; k <= 20; ++k) {
+    const double t = kPush * k / 20;
+    Srbm3d::State x = mpc.MeasuredState(s);
+    x(Srbm3d::kPos + 2) += 0.5 * kVz / kPush * t * t;
+    x(Srbm3d::kVel + 2) = kVz / kPush * t;
+    ref.t.push_back(t);
+    ref.x.push_back(x);
+  }
+  ref.t_takeoff = kPush;
+  int i = 0;
+  for (auto _ : state) {
+    const JointCommand cmd = mpc.Compute(s, ref, 0.005 * (i % 20));
+    benchmark::DoNotOptimize(cmd.tau.data());
+    if (mpc.last().qp.status != QpStatus::kSolved) state.SkipWithError("QP not solved");
+    ++i;
+  }
+}
+BENCHMARK(BM_JumpMpcCompute)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace bbq::qp
