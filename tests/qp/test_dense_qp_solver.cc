@@ -219,6 +219,24 @@ TEST(DenseQpSolver, DuplicatedRowsGiveTheSameSolution) {
   EXPECT_LE(ib.kkt_residual, 1e-8);
 }
 
+TEST(DenseQpSolver, VertexWithMoreActiveRowsThanVariables) {
+  // min ½‖z − (5, 5, 5)‖²  s.t.  z_i ≤ 1,  z_0 + z_1 + z_2 ≤ 3,  z_0 − z_1 ≥ 0: all five rows
+  // hold with equality at the solution (1, 1, 1), in three dimensions.
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);
+  const Eigen::VectorXd g = Eigen::VectorXd::Constant(3, -5.0);
+  Eigen::MatrixXd C(5, 3);
+  C << 1, 1, 1, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, -1, 0;
+  Eigen::VectorXd l(5), u(5);
+  l << -kInf, -kInf, -kInf, -kInf, 0.0;
+  u << 3.0, 1.0, 1.0, 1.0, kInf;
+  DenseQpSolver solver(3, 5);
+  const QpInfo info = solver.Solve(H, g, C, l, u);
+  ASSERT_EQ(info.status, QpStatus::kSolved);
+  EXPECT_LE((solver.solution() - Eigen::Vector3d::Ones()).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LE(info.active_constraints, 3);
+  EXPECT_LE(info.kkt_residual, 1e-12);
+}
+
 TEST(DenseQpSolver, InfeasibleIsReported) {
   DenseQpSolver solver(3, 4);
   const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);

@@ -278,7 +278,8 @@ QpStatus DenseQpSolver::AddForced(int row, double sign, bool equality, bool* add
   const double delta = n_dot - ell_.head(q).squaredNorm();
   const double b = sign > 0 ? lo_[row] : -hi_[row];
   const double s = sign * RowDot(row, z_.data()) - b;
-  if (!(delta > settings_.dependency_tolerance * n_dot)) {
+  // (q = n: the active normals span everything; only rounding could make delta look > 0.)
+  if (!(delta > settings_.dependency_tolerance * n_dot) || q == n) {
     // Dependent on the active set: an equality must already hold, a guess is skipped.
     if (equality && std::abs(s) > settings_.primal_tolerance * row_norm_[row]) {
       return QpStatus::kInfeasible;
@@ -446,7 +447,7 @@ QpInfo DenseQpSolver::Run(const MatrixRef& H, const VectorRef& g, const VectorRe
       }
       // Full step: makes p active.
       const double sp = psign * RowDot(p, z_.data()) - bp;
-      const bool independent = delta > settings_.dependency_tolerance * n_dot;
+      const bool independent = delta > settings_.dependency_tolerance * n_dot && q < n_;
       const double t2 = independent ? -sp / delta : kInf;
       const double t = std::min(t1, t2);
       if (t == kInf) {
