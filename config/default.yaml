@@ -84,6 +84,32 @@ control:
     force_weight: 1e-05                     # 1/N^2, [1e-12, 1]
     com_offset: [0, 0, 0]                   # m, [-0.5, 0.5]
     warm_start: true
+  flight:
+    impedance_delay: 0.03                   # s, [0, 2]
+    freeze_kp: [60, 60, 60]                 # N m/rad, [0, 1000]
+    freeze_kd: [2, 2, 2]                    # N m s/rad, [0, 100]
+    impedance_kp: [500, 500, 500]           # N/m, [0, 20000]
+    impedance_kd: [15, 15, 15]              # N s/m, [0, 2000]
+    landing_front_x: 0.2407                 # m, [-1, 1]
+    landing_rear_x: -0.2407                 # m, [-1, 1]
+    landing_half_width: 0.1378              # m, [0, 1]
+    swing_time: 0.1                         # s, [0, 2]
+  land:
+    damp_time: 0.15                         # s, [0, 5]
+    damp_kp: [30, 30, 30]                   # N m/rad, [0, 1000]
+    damp_kd: [3, 4, 4]                      # N m s/rad, [0, 100]
+    damp_gravity_compensation: true
+    squat_time: 0.5                         # s, [0.01, 10]
+    rest_height: 0.25                       # m, [0.1, 0.5]
+    squat_kp: [40, 100, 100]                # N m/rad, [0, 1000]
+    squat_kd: [1.5, 2.5, 2.5]               # N m s/rad, [0, 100]
+    squat_level_feedback: false
+  phases:
+    planning_budget: 0.08                   # s, [0, 5]
+    planning_clock: "wall"
+    takeoff_window: 0.03                    # s, [0, 1]
+    min_flight_time: 0.05                   # s, [0, 2]
+    state_point_B: [0, 0, 0]                # m, [-1, 1]
 sim:
   scene: "models/scene.xml"
   timestep: 0.0005                          # s, [1e-05, 0.01]

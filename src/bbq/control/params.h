@@ -78,14 +78,19 @@ struct FlightParams {
 // the rest pose with the stand controller's law, held.
 struct LandParams {
   double damp_time = 0.15;  // s, damping phase after the first contact
-  std::array<double, 3> damp_kp = {40.0, 60.0, 60.0};  // N m/rad, [hip, thigh, calf]
+  // Soft in position, so the legs do not spring the trunk back up (measured in bbq sim at 0 and
+  // 8 ms latency: 60 N m/rad bounced feet off the ground after the damping, 30 did not).
+  std::array<double, 3> damp_kp = {30.0, 30.0, 30.0};  // N m/rad, [hip, thigh, calf]
   std::array<double, 3> damp_kd = {3.0, 4.0, 4.0};     // N m s/rad
   bool damp_gravity_compensation = true;
-  double squat_time = 0.8;    // s, joints from the end of damping to the rest pose
+  double squat_time = 0.5;    // s, joints from the end of damping to the rest pose
   double rest_height = 0.25;  // m, hip-to-foot height of the rest squat (StandJoints)
   std::array<double, 3> squat_kp = {40.0, 100.0, 100.0};  // N m/rad
   std::array<double, 3> squat_kd = {1.5, 2.5, 2.5};       // N m s/rad
-  bool squat_level_feedback = true;  // level the trunk as the stand controller does
+  // Level the trunk as the stand controller does. Off: equal joints on flat ground already
+  // level the trunk, and levelling from the landing pitch (~0.15 rad) at once jerked the legs
+  // (measured at 8 ms latency: pitch rate peaks 2 rad/s with it, 1 rad/s without).
+  bool squat_level_feedback = false;
 
   template <class V>
   void visit(V& v) {

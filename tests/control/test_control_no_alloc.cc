@@ -1,0 +1,151 @@
+// The controllers' Compute does not touch the heap: a whole episode through the phase machine
+// (stand, crouch, plan, ready, jump, flight, land, squat, rest), with the open-loop jump and
+// with the MPC adapter. ReleaseBall (the planner) is not counted.
+//
+// This executable replaces malloc & co. (forwarding to glibc's __libc_* entry points, as
+// tests/qp/test_qp_no_alloc.cc does) and counts calls while a flag is set; Eigen allocates with
+// malloc and operator new ends in malloc, so every heap allocation is seen. Under
+// AddressSanitizer (which owns malloc) only the global operator new is replaced.
+// Only one file of test_control may do this.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "bbq/control/mpc_jump.h"
+#include "bbq/control/phase_machine.h"
+#include "bbq/control/plan_feedforward.h"
+#include "bbq/plan/planner.h"
+#include "states.h"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+int* volatile g_sink = nullptr;  // keeps the test allocation from being optimised away
+void Count() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+}
+}  // namespace
+
+#if defined(__SANITIZE_ADDRESS__)
+void* operator new(std::size_t n) {
+  Count();
+  if (void* p = std::malloc(n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+#else
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+void* malloc(size_t n) {
+  Count();
+  return __libc_malloc(n);
+}
+void* calloc(size_t n, size_t s) {
+  Count();
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, size_t n) {
+  Count();
+  return __libc_realloc(p, n);
+}
+void* memalign(size_t a, size_t n) {
+  Count();
+  return __libc_memalign(a, n);
+}
+void* aligned_alloc(size_t a, size_t n) {
+  Count();
+  return __libc_memalign(a, n);
+}
+int posix_memalign(void** p, size_t a, size_t n) {
+  Count();
+  *p = __libc_memalign(a, n);
+  return *p != nullptr ? 0 : 12;  // ENOMEM
+}
+}
+#endif
+
+namespace bbq {
+namespace {
+
+TEST(ControlNoAlloc, CounterSeesAllocations) {
+  g_allocations = 0;
+  g_counting = true;
+  Eigen::VectorXd v(100);  // Eigen: malloc
+  g_sink = new int[10];    // operator new
+  g_counting = false;
+  delete[] g_sink;
+  EXPECT_GE(g_allocations.load(), 2);
+  EXPECT_EQ(v.size(), 100);
+}
+
+// Runs an episode of synthetic states; returns the allocations counted in Compute, the number
+// of distinct phases reached and the sum of the torque norms (the controllers did act).
+long Episode(JumpController& jump, int* phases_seen, double* torque_sum) {
+  ControlParams c;
+  c.stand.rise_time = 0.2;
+  c.stand.hold_time = 0.05;
+  c.stand.lower_time = 0.2;
+  c.phases.planning_clock = "cpu";
+  c.phases.planning_budget = 0.05;
+  JumpPlanner planner{PlannerSetup{}};
+  PhaseMachine m(c, RobotParams{}, WorldParams{}, jump,
+                 [&](const JumpRequest& r) { return planner.Solve(r); });
+  const double t_release = 0.6;
+  JumpRequest request;  // the paper's showcase
+  request.ball_z = 1.56;
+  request.target_x = 1.0;
+  long allocations = 0;
+  *torque_sum = 0.0;
+  unsigned seen = 0;
+  RobotState s = testing::PoseState(0.0, c.stand.crouch_height);
+  for (int k = 0; k < 2500; ++k) {
+    const double t = 1e-3 * k;
+    if (k == 600) m.ReleaseBall(t_release, request);
+    s.t = t;
+    const double t_rel = t - t_release;
+    const bool airborne =
+        m.events().jumped && t_rel > m.plan().t_takeoff - 0.005 && t_rel < m.plan().t_hit + 0.2;
+    s.contact.fill(!airborne);
+    s.dq.setConstant(0.1 * std::sin(t));
+    g_allocations = 0;
+    g_counting = true;
+    const JointCommand cmd = m.Compute(s);
+    g_counting = false;
+    allocations += g_allocations.load();
+    seen |= 1u << static_cast<int>(m.phase());
+    *torque_sum += cmd.tau.norm();
+  }
+  *phases_seen = __builtin_popcount(seen);
+  return allocations;
+}
+
+TEST(ControlNoAlloc, WholeEpisodeWithTheOpenLoopJump) {
+  PlanFeedforwardJump jump{RobotParams{}};
+  int phases = 0;
+  double torque = 0.0;
+  EXPECT_EQ(Episode(jump, &phases, &torque), 0);
+  EXPECT_GT(torque, 0.0);
+  EXPECT_EQ(phases, 9);  // every phase but "hold" ran
+}
+
+TEST(ControlNoAlloc, WholeEpisodeWithTheMpc) {
+  MpcJump jump(JumpMpcParams{}, RobotParams{}, WorldParams{});
+  int phases = 0;
+  double torque = 0.0;
+  EXPECT_EQ(Episode(jump, &phases, &torque), 0);
+  EXPECT_GT(torque, 0.0);
+  EXPECT_EQ(phases, 9);
+}
+
+}  // namespace
+}  // namespace bbq
