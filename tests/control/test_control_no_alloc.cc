@@ -6,7 +6,6 @@
 // tests/qp/test_qp_no_alloc.cc does) and counts calls while a flag is set; Eigen allocates with
 // malloc and operator new ends in malloc, so every heap allocation is seen. Under
 // AddressSanitizer (which owns malloc) only the global operator new is replaced.
-// Only one file of test_control may do this.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -19,25 +18,29 @@
 #include "bbq/plan/planner.h"
 #include "states.h"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-int* volatile g_sink = nullptr;  // keeps the test allocation from being optimised away
-void Count() {
+// The counter's symbols are weak: tests/alloc_counter.h (the MPC's no-allocation test includes
+// it in this executable) defines the same ones strongly, and then the linker keeps those and
+// both tests share one counter; without it these are used.
+#define BBQ_WEAK __attribute__((weak))
+namespace alloc_counter {
+BBQ_WEAK std::atomic<bool> g_counting{false};
+BBQ_WEAK std::atomic<long> g_allocations{0};
+BBQ_WEAK int* volatile g_sink = nullptr;
+BBQ_WEAK void Count() {
   if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
 }
-}  // namespace
+}  // namespace alloc_counter
 
 #if defined(__SANITIZE_ADDRESS__)
-void* operator new(std::size_t n) {
-  Count();
+BBQ_WEAK void* operator new(std::size_t n) {
+  alloc_counter::Count();
   if (void* p = std::malloc(n)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept {
+BBQ_WEAK void operator delete(void* p) noexcept {
   std::free(p);
 }
-void operator delete(void* p, std::size_t) noexcept {
+BBQ_WEAK void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
 #else
@@ -46,33 +49,39 @@ void* __libc_malloc(size_t);
 void* __libc_calloc(size_t, size_t);
 void* __libc_realloc(void*, size_t);
 void* __libc_memalign(size_t, size_t);
-void* malloc(size_t n) {
-  Count();
+BBQ_WEAK void* malloc(size_t n) noexcept {
+  alloc_counter::Count();
   return __libc_malloc(n);
 }
-void* calloc(size_t n, size_t s) {
-  Count();
+BBQ_WEAK void* calloc(size_t n, size_t s) noexcept {
+  alloc_counter::Count();
   return __libc_calloc(n, s);
 }
-void* realloc(void* p, size_t n) {
-  Count();
+BBQ_WEAK void* realloc(void* p, size_t n) noexcept {
+  alloc_counter::Count();
   return __libc_realloc(p, n);
 }
-void* memalign(size_t a, size_t n) {
-  Count();
+BBQ_WEAK void* memalign(size_t a, size_t n) noexcept {
+  alloc_counter::Count();
   return __libc_memalign(a, n);
 }
-void* aligned_alloc(size_t a, size_t n) {
-  Count();
+BBQ_WEAK void* aligned_alloc(size_t a, size_t n) noexcept {
+  alloc_counter::Count();
   return __libc_memalign(a, n);
 }
-int posix_memalign(void** p, size_t a, size_t n) {
-  Count();
+BBQ_WEAK int posix_memalign(void** p, size_t a, size_t n) noexcept {
+  alloc_counter::Count();
   *p = __libc_memalign(a, n);
   return *p != nullptr ? 0 : 12;  // ENOMEM
 }
 }
 #endif
+
+namespace {
+using alloc_counter::g_allocations;
+using alloc_counter::g_counting;
+using alloc_counter::g_sink;
+}  // namespace
 
 namespace bbq {
 namespace {
