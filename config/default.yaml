@@ -134,7 +134,7 @@ sim:
   impratio: 10                              # -, [1, 100]
   noslip_iterations: 2                      # -, [0, 100]
   foot_solref: [0.005, 1]                   # s, -, [0, 1]
-  ball_trunk_solref: [0.02, 0.08]           # s, -, [0, 1]
+  ball_trunk_solref: [0.03, 0.075]          # s, -, [0, 1]
   ball_trunk_solimp: [0.99, 0.99, 0.001]    # -, -, m, [0, 1]
   ball_floor_solref: [0.02, 0.1]            # s, -, [0, 1]
   ball_floor_solimp: [0.99, 0.99, 0.001]    # -, -, m, [0, 1]

@@ -9,7 +9,7 @@
   <default>
     <default class="aliengo">
       <geom contype="2" conaffinity="0" condim="3" friction="0.6 0.005 0.0001"/>
-      <joint damping="0" frictionloss="0" armature="0"/>
+      <joint damping="0.1" frictionloss="0.1" armature="0.0104"/>
       <site group="4" rgba="1 0 0 0.3"/>
       <default class="leg">
         <geom conaffinity="4" rgba="0.25 0.25 0.25 1"/>
@@ -35,7 +35,7 @@
           <geom name="FR_thigh" class="leg" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.25"/>
           <body name="FR_calf" pos="0 0 -0.25">
             <inertial pos="0.00215605617978 4.88426966292e-5 -0.166671258427" mass="0.267" fullinertia="0.00268351357273 0.00269605714764 5.47969441596e-5 3.08501076404e-8 -8.14723381888e-6 -8.30982643146e-7"/>
-            <joint name="FR_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238"/>
+            <joint name="FR_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238" armature="0.0225"/>
             <geom name="FR_calf" class="leg" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.2235"/>
             <geom name="FR_foot" class="foot" type="sphere" size="0.0265" pos="0 0 -0.25"/>
             <site name="FR_foot" type="sphere" size="0.03" pos="0 0 -0.25"/>
@@ -52,7 +52,7 @@
           <geom name="FL_thigh" class="leg" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.25"/>
           <body name="FL_calf" pos="0 0 -0.25">
             <inertial pos="0.00215605617978 4.88426966292e-5 -0.166671258427" mass="0.267" fullinertia="0.00268351357273 0.00269605714764 5.47969441596e-5 3.08501076404e-8 -8.14723381888e-6 -8.30982643146e-7"/>
-            <joint name="FL_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238"/>
+            <joint name="FL_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238" armature="0.0225"/>
             <geom name="FL_calf" class="leg" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.2235"/>
             <geom name="FL_foot" class="foot" type="sphere" size="0.0265" pos="0 0 -0.25"/>
             <site name="FL_foot" type="sphere" size="0.03" pos="0 0 -0.25"/>
@@ -69,7 +69,7 @@
           <geom name="RR_thigh" class="leg" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.25"/>
           <body name="RR_calf" pos="0 0 -0.25">
             <inertial pos="0.00215605617978 4.88426966292e-5 -0.166671258427" mass="0.267" fullinertia="0.00268351357273 0.00269605714764 5.47969441596e-5 3.08501076404e-8 -8.14723381888e-6 -8.30982643146e-7"/>
-            <joint name="RR_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238"/>
+            <joint name="RR_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238" armature="0.0225"/>
             <geom name="RR_calf" class="leg" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.2235"/>
             <geom name="RR_foot" class="foot" type="sphere" size="0.0265" pos="0 0 -0.25"/>
             <site name="RR_foot" type="sphere" size="0.03" pos="0 0 -0.25"/>
@@ -86,7 +86,7 @@
           <geom name="RL_thigh" class="leg" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.25"/>
           <body name="RL_calf" pos="0 0 -0.25">
             <inertial pos="0.00215605617978 4.88426966292e-5 -0.166671258427" mass="0.267" fullinertia="0.00268351357273 0.00269605714764 5.47969441596e-5 3.08501076404e-8 -8.14723381888e-6 -8.30982643146e-7"/>
-            <joint name="RL_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238"/>
+            <joint name="RL_calf_joint" axis="0 1 0" range="-2.77507351067 -0.645771823238" armature="0.0225"/>
             <geom name="RL_calf" class="leg" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.2235"/>
             <geom name="RL_foot" class="foot" type="sphere" size="0.0265" pos="0 0 -0.25"/>
             <site name="RL_foot" type="sphere" size="0.03" pos="0 0 -0.25"/>

@@ -12,8 +12,9 @@ What it does with the URDF:
 - Visual meshes are dropped; collision geometry is primitive: trunk box, hip cylinders, capsule
   thigh and calf, sphere feet (r from the URDF collision sphere).
 - Joint axes, offsets and limits as in the URDF. Thigh joints are `continuous` in the URDF and
-  stay unlimited here. Damping, friction loss and armature are placeholders here: the harness
-  (src/bbq/sim) overwrites them from config at load time.
+  stay unlimited here. Damping, friction loss and armature (reflected rotor inertia) are the
+  shipped defaults of config/default.yaml (sim section); the harness (src/bbq/sim) overwrites
+  them from config at load time, so these values matter only to the viewer.
 - Motors are torque-limited (ctrlrange = URDF effort).
 No numpy: plain Python 3 so it runs on any machine.
 """
@@ -124,7 +125,7 @@ def main():
     w('  <default>\n')
     w('    <default class="aliengo">\n')
     w('      <geom contype="2" conaffinity="0" condim="3" friction="0.6 0.005 0.0001"/>\n')
-    w('      <joint damping="0" frictionloss="0" armature="0"/>\n')
+    w('      <joint damping="0.1" frictionloss="0.1" armature="0.0104"/>\n')
     w('      <site group="4" rgba="1 0 0 0.3"/>\n')
     w('      <default class="leg">\n')
     w('        <geom conaffinity="4" rgba="0.25 0.25 0.25 1"/>\n')
@@ -170,7 +171,7 @@ def main():
         w('          <body name="%s_calf" pos="%s">\n' % (leg, fv(cj["xyz"])))
         w(inertial_xml(m, c, I, "            "))
         lo, hi = float(cj["limit"]["lower"]), float(cj["limit"]["upper"])
-        w('            <joint name="%s_calf_joint" axis="%s" range="%s %s"/>\n'
+        w('            <joint name="%s_calf_joint" axis="%s" range="%s %s" armature="0.0225"/>\n'
           % (leg, fv(cj["axis"]), f(lo), f(hi)))
         # The capsule stops short of the foot sphere so only the foot touches flat ground.
         foot = fj["xyz"]

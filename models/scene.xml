@@ -10,11 +10,12 @@
 <mujoco model="bbq_scene">
   <include file="aliengo.xml"/>
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.0005" cone="elliptic" impratio="10" gravity="0 0 -9.81"/>
+  <option timestep="0.0005" cone="elliptic" impratio="10" noslip_iterations="2" gravity="0 0 -9.81"/>
   <size nconmax="200" njmax="600"/>
   <visual>
     <global offwidth="1280" offheight="720" azimuth="90" elevation="-15"/>
-    <quality shadowsize="2048"/>
+    <!-- No multisampling offscreen: bbq sim --video renders in software (OSMesa). -->
+    <quality shadowsize="2048" offsamples="0"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1"/>
   </visual>
   <asset>
@@ -43,9 +44,9 @@
   <contact>
     <!-- solref (timeconst s, dampratio -), solimp (dmin, dmax, width m): see the calibration
          test. Values here are overwritten from config (sim.ball_trunk_solref ...). -->
-    <pair name="ball_trunk" geom1="ball" geom2="trunk" condim="1" solref="0.02 0.08"
+    <pair name="ball_trunk" geom1="ball" geom2="trunk" condim="1" solref="0.03 0.075"
           solimp="0.99 0.99 0.001"/>
     <pair name="ball_floor" geom1="ball" geom2="floor" condim="3" friction="0.6 0.6 0.005 0.0001 0.0001"
-          solref="0.02 0.08" solimp="0.99 0.99 0.001"/>
+          solref="0.02 0.1" solimp="0.99 0.99 0.001"/>
   </contact>
 </mujoco>

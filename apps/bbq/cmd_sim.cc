@@ -1,7 +1,194 @@
+// bbq sim --ball X,Z[,VX,VZ] --target X[,Z] [--latency-ms L] [--seed S] [--out DIR] [--video]
+//         [--duration S] [--config FILE]
+// One simulated episode (DESIGN.md §7). Until the jump controllers exist the robot stands up,
+// crouches and waits; the ball is released at sim.release_time and falls past or onto it.
+// Writes DIR/log.csv and DIR/summary.json (and DIR/video.mp4, DIR/strip.png with --video),
+// prints the summary's headline and the simulation speed.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
 #include "apps/bbq/commands.h"
+#include "bbq/control/stand.h"
+#include "bbq/io/config.h"
+#include "bbq/sim/episode.h"
+#include "bbq/sim/renderer.h"
+#include "bbq/sim/simulation.h"
 
 namespace bbq::app {
+namespace {
 
-void RegisterSim(CLI::App& app) { (void)app; }
+struct SimArgs {
+  std::string ball, target, out = "out/sim", config;
+  double latency_ms = -1.0, duration = -1.0;
+  int seed = -1;
+  bool video = false;
+};
+
+// Parses "a,b[,c,d]" into 2 or 4 numbers (or 1-2 for the target); throws with the flag's name.
+std::vector<double> ParseList(const std::string& flag, const std::string& text, size_t min_n,
+                              size_t max_n) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(x))
+      throw std::invalid_argument(flag + " '" + text + "': '" + item + "' is not a number");
+    v.push_back(x);
+  }
+  if (v.size() < min_n || v.size() > max_n || (max_n == 4 && v.size() == 3))
+    throw std::invalid_argument(flag + " '" + text + "': expected " +
+                                (max_n == 4 ? "X,Z or X,Z,VX,VZ" : "X or X,Z") + " (m, m/s)");
+  return v;
+}
+
+int RunSim(const SimArgs& a) {
+  Config config = LoadConfigOrDefault(a.config);
+  if (a.latency_ms >= 0) {
+    if (a.latency_ms > 20.0)
+      throw std::invalid_argument("--latency-ms " + std::to_string(a.latency_ms) +
+                                  " is out of range; allowed: [0, 20] ms");
+    config.sim.latency_ms = a.latency_ms;
+  }
+  if (a.seed >= 0) config.sim.seed = a.seed;
+  if (a.duration >= 0) {
+    if (a.duration < 0.01 || a.duration > 600)
+      throw std::invalid_argument("--duration " + std::to_string(a.duration) +
+                                  " is out of range; allowed: [0.01, 600] s");
+    config.sim.duration = a.duration;
+  }
+  const std::vector<double> ball = ParseList("--ball", a.ball, 2, 4);
+  const std::vector<double> target = ParseList("--target", a.target, 1, 2);
+  EpisodeSpec spec;
+  spec.ball_xz = Eigen::Vector2d(ball[0], ball[1]);
+  if (ball.size() == 4) spec.ball_v_xz = Eigen::Vector2d(ball[2], ball[3]);
+  spec.target_xz = Eigen::Vector2d(target[0], target.size() > 1 ? target[1] : 0.0);
+  if (spec.ball_xz.y() <= config.ball.radius)
+    throw std::invalid_argument("--ball: Z must be above the ground (> ball radius " +
+                                std::to_string(config.ball.radius) + " m)");
+  if (spec.target_xz.y() < 0.0)
+    throw std::invalid_argument("--target: Z must be >= 0 m");
+
+  std::filesystem::create_directories(a.out);
+  Simulation sim(config);
+  sim.SetTargetMarker(Eigen::Vector3d(spec.target_xz.x(), 0.0, spec.target_xz.y()));
+  StandController stand(config.control.stand, config.robot, config.world);
+  ControllerRef<StandController> controller(stand);
+
+  std::ofstream log(a.out + "/log.csv");
+  if (!log) throw std::runtime_error("cannot write " + a.out + "/log.csv");
+
+  EpisodeHooks hooks;
+  const bool tty = isatty(fileno(stderr));
+  hooks.on_progress = [tty](double t, double duration, double rtf) {
+    if (tty)
+      std::fprintf(stderr, "\rbbq sim: t = %5.2f / %.2f s  (%.1fx real time)", t, duration, rtf);
+  };
+  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<VideoWriter> video;
+  std::vector<std::pair<double, Image>> keep;  // candidate strip frames (time, image)
+  double render_ms_total = 0.0;
+  int frames = 0;
+  if (a.video) {
+    const int w = config.sim.video_width, h = config.sim.video_height;
+    renderer = std::make_unique<Renderer>(sim, w, h);
+    video = std::make_unique<VideoWriter>(a.out + "/video.mp4", w, h, config.sim.video_fps);
+    hooks.frame_period = 1.0 / config.sim.video_fps;
+    CameraView view;
+    view.lookat_x = 0.5 * (0.0 + std::max(spec.target_xz.x(), spec.ball_xz.x()));
+    view.lookat_z = 0.55;
+    view.distance = std::max(2.0, 1.2 + 1.2 * std::abs(spec.target_xz.x()));
+    hooks.on_frame = [&, view](const Simulation& s) {
+      const auto t0 = std::chrono::steady_clock::now();
+      Image img = renderer->Render(s, view);
+      render_ms_total +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      ++frames;
+      video->Write(img);
+      // Keep every third frame from shortly before the release for the strip.
+      if (s.time() >= config.sim.release_time - 0.1 && frames % 3 == 0)
+        keep.emplace_back(s.time(), std::move(img));
+    };
+  }
+
+  nlohmann::json summary = RunEpisode(sim, controller, spec, &log, hooks);
+  log.close();
+  if (tty) std::fprintf(stderr, "\n");
+  if (a.video) {
+    video->Close();
+    // The strip: strip_frames frames evenly spaced over the kept ones (release to end).
+    std::vector<Image> strip;
+    const int n = std::min<int>(config.sim.strip_frames, static_cast<int>(keep.size()));
+    for (int i = 0; i < n; ++i) {
+      const size_t k = n == 1 ? 0 : static_cast<size_t>(std::lround(
+                                        double(i) * (keep.size() - 1) / (n - 1)));
+      strip.push_back(keep[k].second);
+    }
+    if (!strip.empty()) WriteStripPng(a.out + "/strip.png", strip);
+    summary["video"] = {{"mp4", a.out + "/video.mp4"},
+                        {"strip_png", a.out + "/strip.png"},
+                        {"frames", frames},
+                        {"render_ms_per_frame", frames ? render_ms_total / frames : 0.0}};
+  }
+  std::ofstream(a.out + "/summary.json") << summary.dump(2) << "\n";
+
+  std::printf("bbq sim: release at %.3f s, hit: %s", summary["release_time"].get<double>(),
+              summary["hit"].get<bool>() ? "yes" : "no");
+  if (summary["hit"].get<bool>()) std::printf(" (t_hit %.3f s)", summary["t_hit"].get<double>());
+  if (!summary["landing"].is_null())
+    std::printf(", landing x = %.3f m (target %.3f m, error %.3f m)",
+                summary["landing"][0].get<double>(), spec.target_xz.x(),
+                summary["landing_error_m"].get<double>());
+  std::printf(", upright: %s, success: %s\n", summary["upright_at_end"].get<bool>() ? "yes" : "no",
+              summary["success"].get<bool>() ? "yes" : "no");
+  std::printf("bbq sim: %.2f s simulated in %.2f s wall, %.2f s CPU: %.1fx real time (%.1fx per "
+              "CPU second, one core)%s\n",
+              summary["sim_time"].get<double>(), summary["wall_time_s"].get<double>(),
+              summary["cpu_time_s"].get<double>(), summary["realtime_factor"].get<double>(),
+              summary["realtime_factor_cpu"].get<double>(), a.video ? ", with rendering" : "");
+  if (a.video)
+    std::printf("bbq sim: %d frames, %.1f ms per %dx%d frame; %s/video.mp4, %s/strip.png\n", frames,
+                summary["video"]["render_ms_per_frame"].get<double>(), config.sim.video_width,
+                config.sim.video_height, a.out.c_str(), a.out.c_str());
+  if (!summary["mujoco_warnings"].get<std::string>().empty())
+    std::printf("bbq sim: MuJoCo warnings: %s\n",
+                summary["mujoco_warnings"].get<std::string>().c_str());
+  std::printf("bbq sim: wrote %s/log.csv, %s/summary.json\n", a.out.c_str(), a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterSim(CLI::App& app) {
+  auto a = std::make_shared<SimArgs>();
+  CLI::App* cmd = app.add_subcommand("sim", "simulate one episode in MuJoCo (log, summary, video)");
+  cmd->add_option("--ball", a->ball, "ball release state X,Z[,VX,VZ] (m, m/s)")->required();
+  cmd->add_option("--target", a->target, "desired landing point X[,Z] (m)")->required();
+  cmd->add_option("--latency-ms", a->latency_ms, "loop latency, ms [0, 20] (default: config)");
+  cmd->add_option("--seed", a->seed, "sensor-noise seed (default: config)")
+      ->check(CLI::Range(0, 1000000000));
+  cmd->add_option("--out", a->out, "output directory (default: out/sim)");
+  cmd->add_flag("--video", a->video, "render DIR/video.mp4 and DIR/strip.png (OSMesa + ffmpeg)");
+  cmd->add_option("--duration", a->duration, "longest episode, simulated s (default: config)");
+  cmd->add_option("--config", a->config, "YAML file loaded on top of config/default.yaml");
+  Verbs().push_back({cmd, [a] { return RunSim(*a); }});
+}
 
 }  // namespace bbq::app

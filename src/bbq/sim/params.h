@@ -50,7 +50,12 @@ struct SimParams {
   // forces); 2 stops the creep (< 0.02 mm in 5 s) for ~12 % more step time.
   int noslip_iterations = 2;  // -
   std::array<double, 2> foot_solref = {0.005, 1.0};    // s, -: feet on the floor
-  std::array<double, 2> ball_trunk_solref = {0.02, 0.08};   // s, -: sets e (calibrated)
+  // Ball-trunk (frictionless pair): a linear spring-damper, e ~ exp(-pi z / sqrt(1 - z^2)) for
+  // damping ratio z, but the 0.5 ms step scatters e with the phase of the first contact step by
+  // ~ omega dt (omega = 1 / (dmax tc z)). tc = 0.03 s keeps the scatter within +-0.013 of 0.80
+  // over 1-6 m/s and 0-60 deg (tests/sim/contact_calibration_test.cc), at 12 mm penetration at
+  // 6 m/s and a 6.5 ms contact (a real tennis ball: ~5 ms). 0.02 s scattered +-0.02.
+  std::array<double, 2> ball_trunk_solref = {0.03, 0.075};  // s, -: sets e (calibrated)
   std::array<double, 3> ball_trunk_solimp = {0.99, 0.99, 0.001};  // -, -, m
   std::array<double, 2> ball_floor_solref = {0.02, 0.1};    // s, -: tennis ball on a hard floor
   std::array<double, 3> ball_floor_solimp = {0.99, 0.99, 0.001};  // -, -, m

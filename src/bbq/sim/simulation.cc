@@ -213,6 +213,14 @@ void Simulation::SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterni
   mj_forward(I.h.m, d);
 }
 
+void Simulation::SetTargetMarker(const Eigen::Vector3d& p_W) {
+  mjModel* m = impl_->h.m;
+  const int site = mj_name2id(m, mjOBJ_SITE, "target");
+  if (site < 0) return;
+  for (int k = 0; k < 3; ++k) m->site_pos[3 * site + k] = p_W[k];
+  mj_kinematics(m, impl_->h.d);
+}
+
 TickInfo Simulation::Tick(Controller& controller) {
   Impl& I = *impl_;
   const mjModel* m = I.h.m;

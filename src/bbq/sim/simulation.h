@@ -64,6 +64,9 @@ class Simulation {
   void SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
                     const Vector12d& q);
 
+  // Moves the (visual only) target marker of the scene to p_W.
+  void SetTargetMarker(const Eigen::Vector3d& p_W);
+
   // One control tick (see the header comment). Returns what happened.
   TickInfo Tick(Controller& controller);
 

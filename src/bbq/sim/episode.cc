@@ -1,0 +1,220 @@
+#include "bbq/sim/episode.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+
+namespace bbq {
+
+Eigen::Vector3d RollPitchYaw(const Eigen::Quaterniond& q_WB) {
+  const Eigen::Matrix3d R = q_WB.toRotationMatrix();
+  return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), std::asin(-std::clamp(R(2, 0), -1.0, 1.0)),
+                         std::atan2(R(1, 0), R(0, 0)));
+}
+
+namespace {
+
+std::string JointName(int k) {
+  return std::string(kLegNames[k / 3]) + "_" + kJointNames[k % 3];
+}
+
+void WriteHeader(std::ostream& os) {
+  os << "t,phase,base_x,base_y,base_z,base_roll,base_pitch,base_yaw,base_vx,base_vy,base_vz,"
+        "base_wx,base_wy,base_wz,com_x,com_y,com_z,ball_x,ball_y,ball_z,ball_vx,ball_vy,ball_vz";
+  for (const char* pre : {"q_", "dq_", "tau_", "tau_cmd_"})
+    for (int k = 0; k < kNumJoints; ++k) os << "," << pre << JointName(k);
+  for (int i = 0; i < kNumLegs; ++i)
+    for (const char* ax : {"x", "y", "z"}) os << ",grf_" << kLegNames[i] << "_" << ax;
+  for (int i = 0; i < kNumLegs; ++i) os << ",contact_" << kLegNames[i];
+  os << ",ball_trunk_contact\n";
+}
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// Fast CSV row building (std::to_chars, 7 significant digits): ostream formatting of ~110
+// numbers per tick would cost more than the physics.
+class Row {
+ public:
+  void Num(double x) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof(buf), x, std::chars_format::general, 7);
+    s_.push_back(',');
+    s_.append(buf, res.ptr);
+  }
+  void First(double t) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof(buf), t, std::chars_format::fixed, 4);
+    s_.append(buf, res.ptr);
+  }
+  void Text(std::string_view v) {
+    s_.push_back(',');
+    s_.append(v);
+  }
+  void End() { s_.push_back('\n'); }
+  std::string& str() { return s_; }
+
+ private:
+  std::string s_;
+};
+
+}  // namespace
+
+nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
+                          std::ostream* log, const EpisodeHooks& hooks) {
+  const Config& c = sim.config();
+  const SimParams& sp = c.sim;
+  const double r = c.ball.radius;
+  BallRelease release;
+  release.time = sp.release_time;
+  release.p_W = Eigen::Vector3d(spec.ball_xz.x(), 0.0, spec.ball_xz.y());
+  release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), 0.0, spec.ball_v_xz.y());
+  sim.Reset(release);
+  Row row;
+  if (log) WriteHeader(*log);
+
+  const double z_land = spec.target_xz.y() + r;
+  std::optional<double> t_hit, t_land;
+  std::optional<Eigen::Vector3d> p_land;
+  Eigen::Vector3d ball_prev = sim.Ball().p_W;
+  double t_prev = sim.time();
+  Vector12d peak = Vector12d::Zero();
+  double next_frame = 0.0, next_progress = 0.25, t_settled = -1.0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = ThreadCpuSeconds();
+  auto wall_s = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  };
+  if (hooks.on_frame && hooks.frame_period > 0) {
+    hooks.on_frame(sim);
+    next_frame = hooks.frame_period;
+  }
+
+  while (sim.time() < sp.duration - 1e-9) {
+    const TickInfo info = sim.Tick(controller);
+    const double t = sim.time();
+    const RobotState s = sim.TrueState();
+    const BallState b = sim.Ball();
+    for (int k = 0; k < kNumJoints; ++k) peak[k] = std::max(peak[k], std::abs(info.tau_applied[k]));
+    if (info.ball_trunk_contact && !t_hit) t_hit = t;
+    // Landing: descending crossing of z_land after the hit (or the release without a hit).
+    if (sim.BallReleased() && !p_land && b.v_W.z() < 0 && ball_prev.z() > z_land && b.p_W.z() <= z_land &&
+        (!t_hit || t >= *t_hit)) {
+      const double a = (ball_prev.z() - z_land) / (ball_prev.z() - b.p_W.z());
+      p_land = ball_prev + a * (b.p_W - ball_prev);
+      t_land = t_prev + a * (t - t_prev);
+    }
+    ball_prev = b.p_W;
+    t_prev = t;
+
+    if (log) {
+      const Eigen::Vector3d rpy = RollPitchYaw(s.q_WB);
+      const Eigen::Vector3d com = sim.RobotCoM();
+      row.First(t);
+      row.Text(controller.Phase());
+      for (double x : {s.p_WB.x(), s.p_WB.y(), s.p_WB.z(), rpy.x(), rpy.y(), rpy.z(), s.v_WB.x(),
+                       s.v_WB.y(), s.v_WB.z(), s.w_B.x(), s.w_B.y(), s.w_B.z(), com.x(), com.y(),
+                       com.z(), b.p_W.x(), b.p_W.y(), b.p_W.z(), b.v_W.x(), b.v_W.y(), b.v_W.z()})
+        row.Num(x);
+      for (int k = 0; k < kNumJoints; ++k) row.Num(s.q[k]);
+      for (int k = 0; k < kNumJoints; ++k) row.Num(s.dq[k]);
+      for (int k = 0; k < kNumJoints; ++k) row.Num(info.tau_applied[k]);
+      for (int k = 0; k < kNumJoints; ++k) row.Num(info.command.tau[k]);
+      for (int i = 0; i < kNumLegs; ++i)
+        for (int a = 0; a < 3; ++a) row.Num(info.command.grf_W[i][a]);
+      for (int i = 0; i < kNumLegs; ++i) row.Text(s.contact[i] ? "1" : "0");
+      row.Text(info.ball_trunk_contact ? "1" : "0");
+      row.End();
+      if (row.str().size() > (1 << 20)) {
+        log->write(row.str().data(), static_cast<std::streamsize>(row.str().size()));
+        row.str().clear();
+      }
+    }
+    if (hooks.on_frame && hooks.frame_period > 0 && t >= next_frame - 1e-9) {
+      hooks.on_frame(sim);
+      next_frame += hooks.frame_period;
+    }
+    if (hooks.on_progress && t >= next_progress - 1e-9) {
+      hooks.on_progress(t, sp.duration, t / std::max(wall_s(), 1e-9));
+      next_progress += 0.25;
+    }
+    // Done: the ball has landed and the robot has been still for 0.2 s.
+    const bool still = s.v_WB.norm() < sp.settle_speed && s.w_B.norm() < 10 * sp.settle_speed;
+    if (p_land && still) {
+      if (t_settled < 0) t_settled = t;
+      if (t - t_settled >= 0.2) break;
+    } else {
+      t_settled = -1.0;
+    }
+  }
+  if (log) log->write(row.str().data(), static_cast<std::streamsize>(row.str().size()));
+  const double wall = wall_s();
+  const double cpu = ThreadCpuSeconds() - cpu0;
+
+  const RobotState s_end = sim.TrueState();
+  const Eigen::Vector3d rpy_end = RollPitchYaw(s_end.q_WB);
+  const bool upright = std::abs(rpy_end.x()) < sp.upright_tilt_max &&
+                       std::abs(rpy_end.y()) < sp.upright_tilt_max &&
+                       s_end.p_WB.z() > 2 * c.robot.foot_radius + c.robot.trunk_height / 2;
+
+  using nlohmann::json;
+  json j;
+  j["release_time"] = release.time;
+  j["release_state"] = {{"position", {release.p_W.x(), release.p_W.y(), release.p_W.z()}},
+                        {"velocity", {release.v_W.x(), release.v_W.y(), release.v_W.z()}}};
+  j["target"] = {spec.target_xz.x(), spec.target_xz.y()};
+  j["hit"] = t_hit.has_value();
+  j["t_hit"] = t_hit ? json(*t_hit - release.time) : json(nullptr);
+  if (p_land) {
+    j["landing"] = {p_land->x(), p_land->z()};
+    j["landing_y"] = p_land->y();
+    j["t_landing"] = *t_land - release.time;
+    j["landing_error_m"] = std::hypot(p_land->x() - spec.target_xz.x(), p_land->y());
+  } else {
+    j["landing"] = nullptr;
+    j["landing_y"] = nullptr;
+    j["t_landing"] = nullptr;
+    j["landing_error_m"] = nullptr;
+  }
+  // No planner/jump controller at this stage: the plan and take-off states are absent.
+  j["plan"] = nullptr;
+  j["planned_takeoff_state"] = nullptr;
+  j["achieved_takeoff_state"] = nullptr;
+  j["upright_at_end"] = upright;
+  j["final_base"] = {{"position", {s_end.p_WB.x(), s_end.p_WB.y(), s_end.p_WB.z()}},
+                     {"rpy", {rpy_end.x(), rpy_end.y(), rpy_end.z()}}};
+  json torques = json::object();
+  double worst = 0.0;
+  for (int k = 0; k < kNumJoints; ++k) {
+    const double lim = sim.TorqueLimit(k);
+    torques[JointName(k)] = {{"peak", peak[k]}, {"limit", lim}, {"ratio", peak[k] / lim}};
+    worst = std::max(worst, peak[k] / lim);
+  }
+  j["peak_torque"] = torques;
+  j["peak_torque_ratio_max"] = worst;
+  j["mujoco_warnings"] = sim.WarningText();
+  const bool success = t_hit && p_land && upright && sim.WarningCount() == 0 &&
+                       j["landing_error_m"].get<double>() <= sp.success_radius;
+  j["success"] = success;
+  j["sim_time"] = sim.time();
+  j["wall_time_s"] = wall;
+  j["realtime_factor"] = sim.time() / std::max(wall, 1e-9);
+  // CPU time of this thread: the speed on one core, independent of other load on the machine.
+  j["cpu_time_s"] = cpu;
+  j["realtime_factor_cpu"] = sim.time() / std::max(cpu, 1e-9);
+  j["latency_ms"] = sp.latency_ms;
+  j["seed"] = sp.seed;
+  j["timestep"] = sp.timestep;
+  j["control_dt"] = sp.control_dt;
+  return j;
+}
+
+}  // namespace bbq

@@ -1,0 +1,46 @@
+// One bbq sim episode (DESIGN.md §1, §7): the robot starts, the ball is released at
+// config.sim.release_time from a given state, the controller runs until the ball has landed
+// and the robot has settled (or the duration runs out). Writes the per-tick log and returns
+// the summary. Until the jump controllers exist the controller is the stand controller.
+//
+// Landing: the first time after the hit (or after the release if there is no hit) that the
+// descending ball centre crosses z = target_z + r, linearly interpolated between ticks.
+// Times in the summary are relative to the release (t = 0 at release), like a plan's.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "bbq/io/config.h"
+#include "bbq/sim/controller.h"
+#include "bbq/sim/simulation.h"
+
+namespace bbq {
+
+struct EpisodeSpec {
+  Eigen::Vector2d ball_xz = Eigen::Vector2d(0.3, 1.8);  // m, ball centre at release (y = 0)
+  Eigen::Vector2d ball_v_xz = Eigen::Vector2d::Zero();   // m/s
+  Eigen::Vector2d target_xz = Eigen::Vector2d(1.0, 0.0);  // m, desired landing point
+};
+
+struct EpisodeHooks {
+  // Called every `frame_period` s of simulated time (0 = never) after the tick, e.g. to render.
+  double frame_period = 0.0;
+  std::function<void(const Simulation&)> on_frame;
+  // Called about every 0.25 s of simulated time with (t, duration, real-time factor so far).
+  std::function<void(double, double, double)> on_progress;
+};
+
+// Runs the episode. `log` (may be null) receives the CSV log, header first. Returns the summary
+// JSON (release_time, hit, t_hit, landing, landing_error_m, target, upright_at_end, peak
+// torques, success, ...). MuJoCo warnings are reported in `mujoco_warnings` and make `success`
+// false. The wall time (and real-time factor) includes logging and the hooks.
+nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
+                          std::ostream* log, const EpisodeHooks& hooks = {});
+
+// Roll, pitch, yaw (rad) of R = R_z(yaw) R_y(pitch) R_x(roll).
+Eigen::Vector3d RollPitchYaw(const Eigen::Quaterniond& q_WB);
+
+}  // namespace bbq

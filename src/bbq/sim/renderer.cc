@@ -1,0 +1,180 @@
+#include "bbq/sim/renderer.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include "bbq/sim/mujoco_handles.h"
+
+namespace bbq {
+namespace {
+
+// The few OSMesa entry points we need (GL/osmesa.h), resolved with dlsym.
+using OSMesaContext = void*;
+using CreateContextExtFn = OSMesaContext (*)(unsigned format, int depth, int stencil, int accum,
+                                             OSMesaContext share);
+using MakeCurrentFn = unsigned char (*)(OSMesaContext, void* buffer, unsigned type, int w, int h);
+using DestroyContextFn = void (*)(OSMesaContext);
+constexpr unsigned kGlRgba = 0x1908;          // GL_RGBA = OSMESA_RGBA
+constexpr unsigned kGlUnsignedByte = 0x1401;  // GL_UNSIGNED_BYTE
+
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  void* lib = nullptr;
+  DestroyContextFn destroy = nullptr;
+  OSMesaContext ctx = nullptr;
+  std::vector<unsigned char> buffer;  // OSMesa's window buffer (RGBA)
+  int width = 0, height = 0;
+  mjvScene scn;
+  mjvCamera cam;
+  mjvOption opt;
+  mjrContext con;
+  bool made = false;
+};
+
+Renderer::Renderer(const Simulation& sim, int width, int height) : impl_(std::make_unique<Impl>()) {
+  Impl& I = *impl_;
+  const mjModel* m = sim.handles().m;
+  if (width > m->vis.global.offwidth || height > m->vis.global.offheight)
+    throw std::runtime_error("video size " + std::to_string(width) + "x" + std::to_string(height) +
+                             " exceeds the scene's offscreen buffer " +
+                             std::to_string(m->vis.global.offwidth) + "x" +
+                             std::to_string(m->vis.global.offheight));
+  // RTLD_GLOBAL: MuJoCo's GL loader looks OSMesa up among the loaded libraries.
+  for (const char* name : {"libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"}) {
+    I.lib = dlopen(name, RTLD_NOW | RTLD_GLOBAL);
+    if (I.lib) break;
+  }
+  if (!I.lib) throw std::runtime_error("cannot load libOSMesa (install libosmesa6)");
+  auto create = reinterpret_cast<CreateContextExtFn>(dlsym(I.lib, "OSMesaCreateContextExt"));
+  auto make_current = reinterpret_cast<MakeCurrentFn>(dlsym(I.lib, "OSMesaMakeCurrent"));
+  I.destroy = reinterpret_cast<DestroyContextFn>(dlsym(I.lib, "OSMesaDestroyContext"));
+  if (!create || !make_current || !I.destroy) throw std::runtime_error("libOSMesa lacks symbols");
+  I.ctx = create(kGlRgba, 24, 8, 0, nullptr);
+  if (!I.ctx) throw std::runtime_error("OSMesaCreateContextExt failed");
+  // The window buffer only needs to exist; MuJoCo renders to its own offscreen framebuffer.
+  I.buffer.resize(static_cast<size_t>(m->vis.global.offwidth) * m->vis.global.offheight * 4);
+  if (!make_current(I.ctx, I.buffer.data(), kGlUnsignedByte, m->vis.global.offwidth,
+                    m->vis.global.offheight))
+    throw std::runtime_error("OSMesaMakeCurrent failed");
+  I.width = width;
+  I.height = height;
+  mjv_defaultScene(&I.scn);
+  mjv_defaultCamera(&I.cam);
+  mjv_defaultOption(&I.opt);
+  mjr_defaultContext(&I.con);
+  mjv_makeScene(m, &I.scn, 2000);
+  // Software GL: shadows, reflections and the skybox cost most of a frame (~250 ms -> see
+  // `bbq sim --video` printout); the side view does not need them.
+  I.scn.flags[mjRND_SHADOW] = 0;
+  I.scn.flags[mjRND_REFLECTION] = 0;
+  I.scn.flags[mjRND_SKYBOX] = 0;
+  mjr_makeContext(m, &I.con, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &I.con);
+  if (I.con.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("no offscreen GL buffer");
+  I.made = true;
+}
+
+Renderer::~Renderer() {
+  Impl& I = *impl_;
+  if (I.made) {
+    mjr_freeContext(&I.con);
+    mjv_freeScene(&I.scn);
+  }
+  if (I.ctx && I.destroy) I.destroy(I.ctx);
+  // The library stays loaded: MuJoCo keeps function pointers into it.
+}
+
+Image Renderer::Render(const Simulation& sim, const CameraView& view) {
+  Impl& I = *impl_;
+  const Simulation::Handles& h = sim.handles();
+  I.cam.type = mjCAMERA_FREE;
+  I.cam.lookat[0] = view.lookat_x;
+  I.cam.lookat[1] = view.lookat_y;
+  I.cam.lookat[2] = view.lookat_z;
+  I.cam.distance = view.distance;
+  I.cam.azimuth = view.azimuth;
+  I.cam.elevation = view.elevation;
+  mjv_updateScene(h.m, h.d, &I.opt, nullptr, &I.cam, mjCAT_ALL, &I.scn);
+  const mjrRect rect{0, 0, I.width, I.height};
+  mjr_render(rect, &I.scn, &I.con);
+  Image img;
+  img.width = I.width;
+  img.height = I.height;
+  std::vector<unsigned char> raw(static_cast<size_t>(I.width) * I.height * 3);
+  mjr_readPixels(raw.data(), nullptr, rect, &I.con);
+  // GL rows are bottom to top.
+  img.rgb.resize(raw.size());
+  const size_t row = static_cast<size_t>(I.width) * 3;
+  for (int y = 0; y < I.height; ++y)
+    std::memcpy(img.rgb.data() + y * row, raw.data() + (I.height - 1 - y) * row, row);
+  return img;
+}
+
+VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps)
+    : width_(width), height_(height), path_(path) {
+  const std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
+                          std::to_string(width) + "x" + std::to_string(height) + " -r " +
+                          std::to_string(fps) + " -i - -c:v libx264 -pix_fmt yuv420p " +
+                          "-preset veryfast -crf 23 " + ShellQuote(path);
+  pipe_ = popen(cmd.c_str(), "w");
+  if (!pipe_) throw std::runtime_error("cannot start ffmpeg for " + path);
+}
+
+VideoWriter::~VideoWriter() {
+  if (pipe_) pclose(pipe_);
+}
+
+void VideoWriter::Write(const Image& frame) {
+  if (!pipe_) throw std::runtime_error("video " + path_ + " already closed");
+  if (frame.width != width_ || frame.height != height_)
+    throw std::runtime_error("frame size differs from the video's");
+  if (std::fwrite(frame.rgb.data(), 1, frame.rgb.size(), pipe_) != frame.rgb.size())
+    throw std::runtime_error("ffmpeg stopped while writing " + path_);
+}
+
+void VideoWriter::Close() {
+  if (!pipe_) return;
+  const int rc = pclose(pipe_);
+  pipe_ = nullptr;
+  if (rc != 0) throw std::runtime_error("ffmpeg failed to write " + path_);
+}
+
+void WriteStripPng(const std::string& path, const std::vector<Image>& frames) {
+  if (frames.empty()) throw std::runtime_error("no frames for " + path);
+  constexpr int kGap = 4;  // px, white
+  const int h = frames[0].height;
+  int w = 0;
+  for (const Image& f : frames) {
+    if (f.height != h) throw std::runtime_error("strip frames differ in height");
+    w += f.width;
+  }
+  w += kGap * (static_cast<int>(frames.size()) - 1);
+  std::vector<uint8_t> strip(static_cast<size_t>(w) * h * 3, 255);
+  int x0 = 0;
+  for (const Image& f : frames) {
+    for (int y = 0; y < h; ++y)
+      std::memcpy(strip.data() + (static_cast<size_t>(y) * w + x0) * 3,
+                  f.rgb.data() + static_cast<size_t>(y) * f.width * 3,
+                  static_cast<size_t>(f.width) * 3);
+    x0 += f.width + kGap;
+  }
+  const std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
+                          std::to_string(w) + "x" + std::to_string(h) +
+                          " -i - -frames:v 1 " + ShellQuote(path);
+  std::FILE* p = popen(cmd.c_str(), "w");
+  if (!p) throw std::runtime_error("cannot start ffmpeg for " + path);
+  const bool ok = std::fwrite(strip.data(), 1, strip.size(), p) == strip.size();
+  if (pclose(p) != 0 || !ok) throw std::runtime_error("ffmpeg failed to write " + path);
+}
+
+}  // namespace bbq
