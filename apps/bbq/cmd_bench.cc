@@ -3,6 +3,7 @@
 // retry policy) on every case, and with --warm each case again from a neighbouring case's
 // solution. Writes DIR/summary.json, DIR/cases.jsonl and DIR/solve_time_hist.png.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -89,7 +90,7 @@ std::string CpuName() {
 
 void Histogram(const std::string& dir, const std::vector<double>& cold,
                const std::vector<double>& warm, size_t cases, size_t solved) {
-  constexpr double kBinMs = 1.0;
+  constexpr double kBinMs = 2.0;
   const double top = *std::max_element(cold.begin(), cold.end());
   const int bins = static_cast<int>(top / kBinMs) + 1;
   PlotData d{"solve_time_hist", {"bin_centre_ms", "cold", "warm"}, {}};
@@ -103,7 +104,7 @@ void Histogram(const std::string& dir, const std::vector<double>& cold,
   std::string script =
       "set terminal pngcairo size 900,500 font ',11'\nset output 'solve_time_hist.png'\n"
       "set title '" + std::string(title) + "'\nset xlabel 'solve time [ms]'\n"
-      "set xrange [0:*]\nset ylabel 'cases'\nset style fill solid 0.6 border -1\nset boxwidth " +
+      "set ylabel 'cases'\nset style fill solid 0.6 border -1\nset boxwidth " +
       std::to_string(kBinMs * 0.9) + "\nset grid ytics\nset key top right\n"
       "plot 'solve_time_hist.dat' using 1:2 with boxes lc rgb '#1f77b4' title 'cold start (paper guess + retries)'";
   if (!warm.empty())
@@ -112,92 +113,215 @@ void Histogram(const std::string& dir, const std::vector<double>& cold,
   RenderPlot(dir, "solve_time_hist", script, {d});
 }
 
-int RunBenchPlanner(const BenchOptions& o) {
-  if (o.grid != "paper") throw std::invalid_argument("--grid '" + o.grid + "': allowed: paper");
-  Config config = LoadConfigOrDefault(o.config);
-  if (!o.solver.empty()) config.planner.solver = o.solver;
-  if (config.planner.solver != "ipopt")
-    throw std::invalid_argument("--solver '" + config.planner.solver +
-                                "': allowed: ipopt (the fast solver is not built yet)");
-  const auto grid = PaperGrid(o.per_axis);
-  JumpPlanner planner(MakePlannerSetup(config));
-  std::filesystem::create_directories(o.out);
-  std::ofstream cases_out(std::filesystem::path(o.out) / "cases.jsonl");
+// Both solvers on the same cases: one histogram per solver and start, log-spaced bins so that
+// sub-millisecond and 10 ms solves are both readable.
+void HistogramBoth(const std::string& dir, const std::vector<std::string>& names,
+                   const std::vector<std::vector<double>>& series, const std::string& title) {
+  double lo = 1e300, hi = 0.0;
+  for (const auto& v : series)
+    for (double t : v) {
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+  if (hi <= 0.0) return;
+  lo = std::max(lo, 1e-3);  // ms: the clock's resolution is far below this
+  constexpr int kBinsPerDecade = 20;
+  const double l0 = std::floor(std::log10(lo) * kBinsPerDecade) / kBinsPerDecade;
+  const int bins = static_cast<int>(std::ceil((std::log10(hi) - l0) * kBinsPerDecade)) + 1;
+  std::vector<std::string> cols = {"bin_centre_ms"};
+  for (const auto& n : names) cols.push_back(n);
+  PlotData d{"solve_time_hist", cols, {}};
+  std::vector<std::vector<double>> h(series.size(), std::vector<double>(bins, 0.0));
+  for (size_t s = 0; s < series.size(); ++s)
+    for (double t : series[s]) {
+      const int b = static_cast<int>((std::log10(std::max(t, lo)) - l0) * kBinsPerDecade);
+      h[s][std::clamp(b, 0, bins - 1)] += 1;
+    }
+  for (int b = 0; b < bins; ++b) {
+    std::vector<double> row = {std::pow(10.0, l0 + (b + 0.5) / kBinsPerDecade)};
+    for (const auto& hs : h) row.push_back(hs[b]);
+    d.rows.push_back(row);
+  }
+  static const char* kColours[] = {"#1f77b4", "#aec7e8", "#d62728", "#ff9896"};
+  std::string script =
+      "set terminal pngcairo size 1000,520 font ',11'\nset output 'solve_time_hist.png'\n"
+      "set title '" + title + "'\nset xlabel 'solve time per case [ms] (log scale)'\n"
+      "set logscale x\nset ylabel 'cases'\nset grid xtics ytics\nset key top right\n"
+      "set style fill transparent solid 0.45 noborder\nplot ";
+  for (size_t s = 0; s < names.size(); ++s)
+    script += std::string(s ? ", " : "") + "'solve_time_hist.dat' using 1:" + std::to_string(s + 2) +
+              " with steps lw 2 lc rgb '" + kColours[s % 4] + "' title '" + names[s] + "'";
+  script += "\n";
+  RenderPlot(dir, "solve_time_hist", script, {d});
+}
 
+// One solver over the grid: cold start on every case, and with --warm every case again from
+// its grid neighbour's cold solution. A fast-solver case counts as solved only if the fast
+// solver itself produced the plan (not IPOPT's fallback).
+struct SolverRun {
+  std::string solver;
+  size_t cases = 0, solved = 0, retried = 0, fallback = 0, warm_solved = 0, warm_fallback = 0;
+  std::vector<double> cold_ms, cold_cpu, warm_ms, warm_cpu, cold_iterations, warm_iterations;
+};
+
+SolverRun RunSolver(const std::string& solver, Config config, const std::vector<JumpRequest>& grid,
+                    bool warm, std::ofstream& cases_out) {
+  config.planner.solver = solver;
+  JumpPlanner planner(MakePlannerSetup(config));
+  SolverRun run;
+  run.solver = solver;
+  run.cases = grid.size();
   std::vector<Plan> cold(grid.size());
-  std::vector<double> cold_ms, warm_ms, cold_cpu, warm_cpu;
-  size_t solved = 0, warm_solved = 0, retried = 0;
-  Progress progress("bench planner (cold)", grid.size());
+  auto own = [&](const Plan& p) { return p.status == PlanStatus::kSolved && p.solver == solver; };
+  Progress progress("bench planner (" + solver + ", cold)", grid.size());
   for (size_t i = 0; i < grid.size(); ++i) {
     cold[i] = planner.Solve(grid[i]);
-    const bool ok = cold[i].status == PlanStatus::kSolved;
-    solved += ok;
-    retried += cold[i].attempts > 1;
+    const bool ok = own(cold[i]);
+    run.solved += ok;
+    run.fallback += cold[i].status == PlanStatus::kSolved && !ok;
+    run.retried += ok && cold[i].attempts > 1;
     if (ok) {
-      cold_ms.push_back(cold[i].solve_ms);
-      cold_cpu.push_back(cold[i].cpu_ms);
+      run.cold_ms.push_back(cold[i].solve_ms);
+      run.cold_cpu.push_back(cold[i].cpu_ms);
+      run.cold_iterations.push_back(cold[i].iterations);
     }
     nlohmann::ordered_json j = {{"case", i},
                                 {"ball", {grid[i].ball_x, grid[i].ball_z}},
-                                {"target", {grid[i].target_x, grid[i].target_z}}};
+                                {"target", {grid[i].target_x, grid[i].target_z}},
+                                {"run", solver}};
     j.update(PlanToJson(cold[i], false));
     cases_out << j.dump() << "\n";
     progress.Step();
   }
   progress.Done();
-  if (o.warm) {
-    Progress wp("bench planner (warm)", grid.size() - 1);
+  if (warm) {
+    Progress wp("bench planner (" + solver + ", warm)", grid.size() - 1);
     for (size_t i = 1; i < grid.size(); ++i) {
       const Plan& prev = cold[i - 1].status == PlanStatus::kSolved ? cold[i - 1] : cold[i];
       const Plan p = planner.SolveWarm(grid[i], prev);
-      if (p.status == PlanStatus::kSolved) {
-        ++warm_solved;
-        warm_ms.push_back(p.solve_ms);
-        warm_cpu.push_back(p.cpu_ms);
+      if (own(p)) {
+        ++run.warm_solved;
+        run.warm_ms.push_back(p.solve_ms);
+        run.warm_cpu.push_back(p.cpu_ms);
+        run.warm_iterations.push_back(p.iterations);
+      } else if (p.status == PlanStatus::kSolved) {
+        ++run.warm_fallback;
       }
       wp.Step();
     }
     wp.Done();
   }
+  return run;
+}
 
-  const Stats cs = Summarise(cold_ms), ws = Summarise(warm_ms);
-  nlohmann::ordered_json ipopt = {{"cases", grid.size()},
-                                  {"solved", solved},
-                                  {"success_rate", double(solved) / grid.size()},
-                                  {"retried", retried},
-                                  {"solve_ms", ToJson(cs)},
-                                  {"cpu_ms", ToJson(Summarise(cold_cpu))}};
-  if (o.warm)
-    ipopt["warm"] = {{"cases", grid.size() - 1},
-                     {"solved", warm_solved},
-                     {"success_rate", double(warm_solved) / (grid.size() - 1)},
-                     {"solve_ms", ToJson(ws)},
-                     {"cpu_ms", ToJson(Summarise(warm_cpu))}};
-  nlohmann::ordered_json summary = ipopt;
-  summary["solver"] = "ipopt";
+nlohmann::ordered_json RunJson(const SolverRun& r, bool warm) {
+  nlohmann::ordered_json j = {{"cases", r.cases},
+                              {"solved", r.solved},
+                              {"success_rate", double(r.solved) / r.cases},
+                              {"retried", r.retried},
+                              {"solve_ms", ToJson(Summarise(r.cold_ms))},
+                              {"cpu_ms", ToJson(Summarise(r.cold_cpu))},
+                              {"iterations", ToJson(Summarise(r.cold_iterations))}};
+  if (r.solver == "fast") j["solved_by_ipopt_fallback"] = r.fallback;
+  if (warm) {
+    j["warm"] = {{"cases", r.cases - 1},
+                 {"solved", r.warm_solved},
+                 {"success_rate", double(r.warm_solved) / (r.cases - 1)},
+                 {"solve_ms", ToJson(Summarise(r.warm_ms))},
+                 {"cpu_ms", ToJson(Summarise(r.warm_cpu))},
+                 {"iterations", ToJson(Summarise(r.warm_iterations))}};
+    if (r.solver == "fast") j["warm"]["solved_by_fallback"] = r.warm_fallback;
+  }
+  return j;
+}
+
+void PrintRun(const SolverRun& r, bool warm) {
+  const Stats cs = Summarise(r.cold_ms), ws = Summarise(r.warm_ms);
+  const Stats cc = Summarise(r.cold_cpu), wc = Summarise(r.warm_cpu);
+  const std::string tag = r.solver == "fast" ? " (no fallback)" : "";
+  std::printf("%-34s %8zu %8.2f%% %9.3f %9.3f %9.3f %9.3f\n",
+              ("cold " + r.solver + tag).c_str(), r.solved, 100.0 * r.solved / r.cases, cs.mean,
+              cs.median, cs.p99, cs.max);
+  std::printf("%-34s %8s %9s %9.3f %9.3f %9.3f %9.3f\n", "  cold, thread CPU time", "", "",
+              cc.mean, cc.median, cc.p99, cc.max);
+  if (warm) {
+    std::printf("%-34s %8zu %8.2f%% %9.3f %9.3f %9.3f %9.3f\n", ("warm " + r.solver + tag).c_str(),
+                r.warm_solved, 100.0 * r.warm_solved / (r.cases - 1), ws.mean, ws.median, ws.p99,
+                ws.max);
+    std::printf("%-34s %8s %9s %9.3f %9.3f %9.3f %9.3f\n", "  warm, thread CPU time", "", "",
+                wc.mean, wc.median, wc.p99, wc.max);
+  }
+  const Stats it = Summarise(r.cold_iterations);
+  std::printf("  %s: cold iterations median %.0f, max %.0f; %zu cases needed a retry", r.solver.c_str(),
+              it.median, it.max, r.retried);
+  if (r.solver == "fast") std::printf(", %zu solved only by the IPOPT fallback", r.fallback);
+  std::printf("\n");
+}
+
+int RunBenchPlanner(const BenchOptions& o) {
+  if (o.grid != "paper") throw std::invalid_argument("--grid '" + o.grid + "': allowed: paper");
+  Config config = LoadConfigOrDefault(o.config);
+  if (!o.solver.empty()) config.planner.solver = o.solver;
+  const std::string& which = config.planner.solver;
+  if (which != "ipopt" && which != "fast" && which != "both")
+    throw std::invalid_argument("--solver '" + which + "': allowed: fast, ipopt, both");
+  const auto grid = PaperGrid(o.per_axis);
+  std::filesystem::create_directories(o.out);
+  std::ofstream cases_out(std::filesystem::path(o.out) / "cases.jsonl");
+  const std::vector<std::string> solvers =
+      which == "both" ? std::vector<std::string>{"fast", "ipopt"} : std::vector<std::string>{which};
+  std::vector<SolverRun> runs;
+  for (const std::string& s : solvers) runs.push_back(RunSolver(s, config, grid, o.warm, cases_out));
+
+  nlohmann::ordered_json summary;
+  if (runs.size() == 1) {
+    summary = RunJson(runs[0], o.warm);
+    summary["solver"] = which;
+  } else {
+    for (const SolverRun& r : runs) summary[r.solver] = RunJson(r, o.warm);
+    const double fast_med = Summarise(runs[0].cold_ms).median;
+    const double fast_cpu = Summarise(runs[0].cold_cpu).median;
+    summary["speedup"] = fast_med > 0 ? Summarise(runs[1].cold_ms).median / fast_med : 0.0;
+    summary["speedup_cpu"] = fast_cpu > 0 ? Summarise(runs[1].cold_cpu).median / fast_cpu : 0.0;
+    if (o.warm) {
+      const double wf = Summarise(runs[0].warm_ms).median;
+      summary["speedup_warm"] = wf > 0 ? Summarise(runs[1].warm_ms).median / wf : 0.0;
+    }
+  }
   summary["grid"] = o.grid;
   summary["machine"] = {{"cpu", CpuName()}, {"cores", std::thread::hardware_concurrency()}};
   std::ofstream(std::filesystem::path(o.out) / "summary.json") << summary.dump(2) << "\n";
-  Histogram(o.out, cold_ms, warm_ms, grid.size(), solved);
+  if (runs.size() == 1) {
+    Histogram(o.out, runs[0].cold_ms, runs[0].warm_ms, grid.size(), runs[0].solved);
+  } else {
+    std::vector<std::string> names;
+    std::vector<std::vector<double>> series;
+    for (const SolverRun& r : runs) {
+      names.push_back(r.solver + ", cold start (" + std::to_string(r.solved) + " solved)");
+      series.push_back(r.cold_ms);
+      if (o.warm) {
+        names.push_back(r.solver + ", warm start (" + std::to_string(r.warm_solved) + " solved)");
+        series.push_back(r.warm_ms);
+      }
+    }
+    char title[256];
+    std::snprintf(title, sizeof title,
+                  "Planner solve time on %zu grid cases: fast (Riccati interior point) vs IPOPT",
+                  grid.size());
+    HistogramBoth(o.out, names, series, title);
+  }
 
-  std::printf("\nplanner bench: %zu cases (paper grid), solver ipopt, %s, %u cores\n",
-              grid.size(), CpuName().c_str(), std::thread::hardware_concurrency());
-  std::printf("%-28s %8s %9s %9s %9s %9s %9s\n", "", "solved", "rate", "mean ms", "median",
-              "p99", "max");
-  std::printf("%-28s %8zu %8.2f%% %9.2f %9.2f %9.2f %9.2f\n", "cold (paper guess+retries)",
-              solved, 100.0 * solved / grid.size(), cs.mean, cs.median, cs.p99, cs.max);
-  if (o.warm)
-    std::printf("%-28s %8zu %8.2f%% %9.2f %9.2f %9.2f %9.2f\n", "warm (neighbouring case)",
-                warm_solved, 100.0 * warm_solved / (grid.size() - 1), ws.mean, ws.median, ws.p99,
-                ws.max);
-  const Stats cc = Summarise(cold_cpu), wc = Summarise(warm_cpu);
-  std::printf("%-28s %8s %9s %9.2f %9.2f %9.2f %9.2f\n", "  cold, thread CPU time", "", "",
-              cc.mean, cc.median, cc.p99, cc.max);
-  if (o.warm)
-    std::printf("%-28s %8s %9s %9.2f %9.2f %9.2f %9.2f\n", "  warm, thread CPU time", "", "",
-                wc.mean, wc.median, wc.p99, wc.max);
-  std::printf("(times are elapsed ms per solve unless marked CPU; cold: %zu cases needed a retry)\nwrote %s/summary.json, cases.jsonl, solve_time_hist.png\n",
-              retried, o.out.c_str());
+  std::printf("\nplanner bench: %zu cases (paper grid), solver %s, %s, %u cores\n", grid.size(),
+              which.c_str(), CpuName().c_str(), std::thread::hardware_concurrency());
+  std::printf("%-34s %8s %9s %9s %9s %9s %9s\n", "", "solved", "rate", "mean ms", "median", "p99",
+              "max");
+  for (const SolverRun& r : runs) PrintRun(r, o.warm);
+  if (runs.size() == 2)
+    std::printf("speedup (IPOPT median / fast median, cold): %.1fx elapsed, %.1fx thread CPU\n",
+                summary["speedup"].get<double>(), summary["speedup_cpu"].get<double>());
+  std::printf("(times are elapsed ms per solved case unless marked CPU)\nwrote %s/summary.json, "
+              "cases.jsonl, solve_time_hist.png\n",
+              o.out.c_str());
   return 0;
 }
 
@@ -210,7 +334,7 @@ void RegisterBench(CLI::App& app) {
   CLI::App* cmd = bench->add_subcommand("planner", "the paper's 10^4-case planner test");
   cmd->add_option("--grid", o->grid, "case grid: paper");
   cmd->add_flag("--warm", o->warm, "also warm-start each case from its grid neighbour");
-  cmd->add_option("--solver", o->solver, "ipopt");
+  cmd->add_option("--solver", o->solver, "fast | ipopt | both (default from config)");
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
   cmd->add_option("--per-axis", o->per_axis, "grid values per axis (paper: 10)")

@@ -23,9 +23,8 @@ struct PlanOptions {
 int RunPlan(const PlanOptions& o) {
   Config config = LoadConfigOrDefault(o.config);
   if (!o.solver.empty()) config.planner.solver = o.solver;
-  if (config.planner.solver != "ipopt")
-    throw std::invalid_argument("--solver '" + config.planner.solver +
-                                "': allowed: ipopt (the fast solver is not built yet)");
+  if (config.planner.solver != "ipopt" && config.planner.solver != "fast")
+    throw std::invalid_argument("--solver '" + config.planner.solver + "': allowed: fast, ipopt");
   JumpPlanner planner(MakePlannerSetup(config));
   if (o.cases.empty()) {
     if (o.ball.empty() || o.target.empty())
@@ -80,7 +79,7 @@ void RegisterPlan(CLI::App& app) {
   cmd->add_option("--ball", o->ball, "ball release state X,Z[,VX,VZ] (m, m/s)");
   cmd->add_option("--target", o->target, "landing target X[,Z] (m)");
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
-  cmd->add_option("--solver", o->solver, "ipopt (default from config)");
+  cmd->add_option("--solver", o->solver, "fast | ipopt (default from config)");
   cmd->add_option("--cases", o->cases, "CASES.csv: one plan per row");
   cmd->add_option("--out", o->out, "RESULTS.jsonl for --cases");
   cmd->add_flag("--quiet", o->quiet, "no summary on stderr");

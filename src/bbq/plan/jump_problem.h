@@ -78,6 +78,8 @@ class JumpProblem {
   int U(int k) const { return k * (kNx + kNu) + kNx; }  // index of U_k in w
   int G(int i) const { return (N_ - 1) * (kNx + kNu) + kNx + i; }
   int event_row() const { return event_row_; }
+  // First row of interval k's dynamics block X_{k+1} − f(X_k, U_k, δt) (6 rows, then 4 friction).
+  int dynamics_row(int k) const { return 10 * k; }
 
   void Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi) const;
   double Cost(const double* w) const;

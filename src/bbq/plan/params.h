@@ -39,6 +39,11 @@ struct PlannerParams {
   double landing_tolerance = 1e-3;     // m, independent forward-simulation check
   int retries = 2;                // -, extra attempts from other initial guesses
   std::string solver = "ipopt";   // ipopt | fast
+  // FastSolver (plan/fast_solver.h): barrier parameter and interior push of the start.
+  double fast_mu_init = 0.1;          // -, μ_0 of a cold start
+  double fast_warm_mu_init = 1e-4;    // -, μ_0 of a warm start
+  double fast_bound_push = 1e-2;      // -, cold start: distance to the bounds, × max(1, |bound|)
+  double fast_warm_bound_push = 1e-6; // -, warm start: same, and the floor of the multipliers
 
   template <class V>
   void visit(V& v) {
@@ -72,6 +77,10 @@ struct PlannerParams {
     v("landing_tolerance", landing_tolerance, 1e-9, 1.0, "m");
     v("retries", retries, 0, 10, "-");
     v("solver", solver);
+    v("fast_mu_init", fast_mu_init, 1e-12, 1e3, "-");
+    v("fast_warm_mu_init", fast_warm_mu_init, 1e-12, 1e3, "-");
+    v("fast_bound_push", fast_bound_push, 1e-12, 0.5, "-");
+    v("fast_warm_bound_push", fast_warm_bound_push, 1e-12, 0.5, "-");
   }
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace bbq {
 
@@ -61,7 +62,17 @@ JumpPlanner::JumpPlanner(const PlannerSetup& setup)
     : setup_(setup),
       problem_(MakeProblemData(setup)),
       ipopt_(setup.planner),
-      guess_(problem_.num_variables()) {}
+      fast_(problem_, setup.planner),
+      use_fast_(setup.planner.solver == "fast"),
+      guess_(problem_.num_variables()) {
+  if (setup.planner.solver != "ipopt" && setup.planner.solver != "fast")
+    throw std::invalid_argument("planner.solver = '" + setup.planner.solver +
+                                "': allowed: ipopt, fast");
+}
+
+NlpResult JumpPlanner::RunSolver(bool fast, const NlpStart& start, bool warm) {
+  return fast ? fast_.Solve(problem_, start, warm) : ipopt_.Solve(problem_, start, warm);
+}
 
 bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) const {
   const std::string bad = ValidateRequest(request);
@@ -86,9 +97,20 @@ bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) const {
 
 Plan JumpPlanner::Solve(const JumpRequest& request) {
   Plan plan;
-  plan.solver = "ipopt";
+  plan.solver = use_fast_ ? "fast" : "ipopt";
   if (!Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
+  if (!use_fast_) return ColdAttempts(false);
+  const Plan fast = ColdAttempts(true);
+  if (fast.status == PlanStatus::kSolved) return fast;
+  Plan p = ColdAttempts(false);  // IPOPT, the reference, as the fallback
+  p.solve_ms += fast.solve_ms;
+  p.cpu_ms += fast.cpu_ms;
+  p.attempts += fast.attempts;
+  return p;
+}
+
+Plan JumpPlanner::ColdAttempts(bool fast) {
   const int attempts = 1 + setup_.planner.retries;
   double total_ms = 0.0, total_cpu_ms = 0.0;
   NlpResult last;
@@ -101,16 +123,16 @@ Plan JumpPlanner::Solve(const JumpRequest& request) {
     if (a == 2) guess_[problem_.G(JumpProblem::kTh)] = 0.5;  // a later hit
     NlpStart start;
     start.w = guess_.data();
-    last = ipopt_.Solve(problem_, start, false);
+    last = RunSolver(fast, start, false);
     total_ms += last.wall_ms;
     total_cpu_ms += last.cpu_ms;
     any_infeasible |= last.status == NlpResult::Status::kInfeasible;
     if (last.status == NlpResult::Status::kConverged) {
-      Plan p = Finish(last, a + 1, total_ms, total_cpu_ms);
+      Plan p = Finish(last, a + 1, total_ms, total_cpu_ms, fast);
       if (p.status == PlanStatus::kSolved) return p;
     }
   }
-  Plan p = Finish(last, attempts, total_ms, total_cpu_ms);
+  Plan p = Finish(last, attempts, total_ms, total_cpu_ms, fast);
   if (p.status != PlanStatus::kSolved && any_infeasible &&
       last.status == NlpResult::Status::kInfeasible) {
     p.status = PlanStatus::kInfeasible;
@@ -131,9 +153,9 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
   start.lambda = previous.multipliers.data();
   start.z_lo = previous.bound_multipliers_lo.data();
   start.z_hi = previous.bound_multipliers_hi.data();
-  const NlpResult r = ipopt_.Solve(problem_, start, true);
+  const NlpResult r = RunSolver(use_fast_, start, true);
   if (r.status == NlpResult::Status::kConverged) {
-    Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms);
+    Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_);
     if (p.status == PlanStatus::kSolved) return p;
   }
   Plan p = Solve(request);
@@ -143,9 +165,10 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
   return p;
 }
 
-Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms) {
+Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms,
+                         bool fast) {
   Plan p;
-  p.solver = "ipopt";
+  p.solver = fast ? "fast" : "ipopt";
   p.solve_ms = total_ms;
   p.cpu_ms = cpu_ms;
   p.iterations = r.iterations;

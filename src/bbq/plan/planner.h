@@ -7,6 +7,7 @@
 #include <string>
 
 #include "bbq/model/params.h"
+#include "bbq/plan/fast_solver.h"
 #include "bbq/plan/ipopt_solver.h"
 #include "bbq/plan/jump_problem.h"
 #include "bbq/plan/plan.h"
@@ -31,21 +32,27 @@ class JumpPlanner {
  public:
   explicit JumpPlanner(const PlannerSetup& setup);
 
-  // Cold start from the paper's guess, then up to `retries` other guesses.
+  // Cold start from the paper's guess, then up to `retries` other guesses. With
+  // planner.solver = "fast", FastSolver makes these attempts and IPOPT repeats them only if
+  // none passes (Plan::solver says which one produced the plan).
   Plan Solve(const JumpRequest& request);
-  // Warm start from a previous plan's solution (e.g. a neighbouring request); falls back to
-  // Solve() if the warm attempt fails.
+  // Warm start from a previous plan's solution (e.g. a neighbouring request) with the
+  // configured solver; falls back to Solve() if the warm attempt fails.
   Plan SolveWarm(const JumpRequest& request, const Plan& previous);
 
   const JumpProblem& problem() const { return problem_; }
 
  private:
-  Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms);
+  Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms, bool fast);
+  Plan ColdAttempts(bool fast);  // the retry policy with one solver
+  NlpResult RunSolver(bool fast, const NlpStart& start, bool warm);
   bool Precheck(const JumpRequest& request, Plan* plan) const;
 
   PlannerSetup setup_;
   JumpProblem problem_;
   IpoptSolver ipopt_;
+  FastSolver fast_;
+  bool use_fast_;
   std::vector<double> guess_;
 };
 
