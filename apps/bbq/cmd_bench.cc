@@ -90,7 +90,7 @@ std::string CpuName() {
 
 void Histogram(const std::string& dir, const std::vector<double>& cold,
                const std::vector<double>& warm, size_t cases, size_t solved) {
-  constexpr double kBinMs = 2.0;
+  constexpr double kBinMs = 1.0;
   const double top = *std::max_element(cold.begin(), cold.end());
   const int bins = static_cast<int>(top / kBinMs) + 1;
   PlotData d{"solve_time_hist", {"bin_centre_ms", "cold", "warm"}, {}};
@@ -104,7 +104,7 @@ void Histogram(const std::string& dir, const std::vector<double>& cold,
   std::string script =
       "set terminal pngcairo size 900,500 font ',11'\nset output 'solve_time_hist.png'\n"
       "set title '" + std::string(title) + "'\nset xlabel 'solve time [ms]'\n"
-      "set ylabel 'cases'\nset style fill solid 0.6 border -1\nset boxwidth " +
+      "set xrange [0:*]\nset ylabel 'cases'\nset style fill solid 0.6 border -1\nset boxwidth " +
       std::to_string(kBinMs * 0.9) + "\nset grid ytics\nset key top right\n"
       "plot 'solve_time_hist.dat' using 1:2 with boxes lc rgb '#1f77b4' title 'cold start (paper guess + retries)'";
   if (!warm.empty())
