@@ -119,7 +119,8 @@ struct PhaseParams {
   // contact once t >= t_hit if they never did).
   double min_flight_time = 0.05;   // s
   // Point of the trunk whose planar state is recorded as the take-off state (B, m): the base
-  // origin by default; the whole-robot CoM is a few cm away and moves with the legs.
+  // origin by default. The whole-robot CoM moves with the legs; measured in bbq sim it is at
+  // (-0.004, 0.002, -0.011) m in B in the crouch and (0.000, 0.002, -0.017) m at take-off.
   std::array<double, 3> state_point_B = {0.0, 0.0, 0.0};  // m
 
   template <class V>
