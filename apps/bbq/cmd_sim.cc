@@ -83,8 +83,7 @@ int RunSim(const SimArgs& a) {
   if (spec.ball_xz.y() <= config.ball.radius)
     throw std::invalid_argument("--ball: Z must be above the ground (> ball radius " +
                                 std::to_string(config.ball.radius) + " m)");
-  if (spec.target_xz.y() < 0.0)
-    throw std::invalid_argument("--target: Z must be >= 0 m");
+  if (spec.target_xz.y() < 0.0) throw std::invalid_argument("--target: Z must be >= 0 m");
 
   std::filesystem::create_directories(a.out);
   Simulation sim(config);
@@ -137,8 +136,8 @@ int RunSim(const SimArgs& a) {
     std::vector<Image> strip;
     const int n = std::min<int>(config.sim.strip_frames, static_cast<int>(keep.size()));
     for (int i = 0; i < n; ++i) {
-      const size_t k = n == 1 ? 0 : static_cast<size_t>(std::lround(
-                                        double(i) * (keep.size() - 1) / (n - 1)));
+      const size_t k =
+          n == 1 ? 0 : static_cast<size_t>(std::lround(double(i) * (keep.size() - 1) / (n - 1)));
       strip.push_back(keep[k].second);
     }
     if (!strip.empty()) WriteStripPng(a.out + "/strip.png", strip);
@@ -158,11 +157,12 @@ int RunSim(const SimArgs& a) {
                 summary["landing_error_m"].get<double>());
   std::printf(", upright: %s, success: %s\n", summary["upright_at_end"].get<bool>() ? "yes" : "no",
               summary["success"].get<bool>() ? "yes" : "no");
-  std::printf("bbq sim: %.2f s simulated in %.2f s wall, %.2f s CPU: %.1fx real time (%.1fx per "
-              "CPU second, one core)%s\n",
-              summary["sim_time"].get<double>(), summary["wall_time_s"].get<double>(),
-              summary["cpu_time_s"].get<double>(), summary["realtime_factor"].get<double>(),
-              summary["realtime_factor_cpu"].get<double>(), a.video ? ", with rendering" : "");
+  std::printf(
+      "bbq sim: %.2f s simulated in %.2f s wall, %.2f s CPU: %.1fx real time (%.1fx per "
+      "CPU second, one core)%s\n",
+      summary["sim_time"].get<double>(), summary["wall_time_s"].get<double>(),
+      summary["cpu_time_s"].get<double>(), summary["realtime_factor"].get<double>(),
+      summary["realtime_factor_cpu"].get<double>(), a.video ? ", with rendering" : "");
   if (a.video)
     std::printf("bbq sim: %d frames, %.1f ms per %dx%d frame; %s/video.mp4, %s/strip.png\n", frames,
                 summary["video"]["render_ms_per_frame"].get<double>(), config.sim.video_width,

@@ -24,9 +24,8 @@ namespace {
 std::string CalibrationMjcf(const Config& c) {
   const SimParams& s = c.sim;
   char buf[4096];
-  std::snprintf(
-      buf, sizeof(buf),
-      R"(<mujoco>
+  std::snprintf(buf, sizeof(buf),
+                R"(<mujoco>
   <option timestep="%.9g" gravity="0 0 0" cone="elliptic" impratio="%.9g" noslip_iterations="%d"/>
   <worldbody>
     <geom name="trunk" type="box" size="%.9g %.9g %.9g" contype="0" conaffinity="0"/>
@@ -40,9 +39,10 @@ std::string CalibrationMjcf(const Config& c) {
     <pair geom1="ball" geom2="trunk" condim="1" solref="%.9g %.9g" solimp="%.9g %.9g %.9g"/>
   </contact>
 </mujoco>)",
-      s.timestep, s.impratio, s.noslip_iterations, c.robot.trunk_length / 2, c.robot.trunk_width / 2,
-      c.robot.trunk_height / 2, c.ball.mass, c.ball.radius, s.ball_trunk_solref[0],
-      s.ball_trunk_solref[1], s.ball_trunk_solimp[0], s.ball_trunk_solimp[1], s.ball_trunk_solimp[2]);
+                s.timestep, s.impratio, s.noslip_iterations, c.robot.trunk_length / 2,
+                c.robot.trunk_width / 2, c.robot.trunk_height / 2, c.ball.mass, c.ball.radius,
+                s.ball_trunk_solref[0], s.ball_trunk_solref[1], s.ball_trunk_solimp[0],
+                s.ball_trunk_solimp[1], s.ball_trunk_solimp[2]);
   return buf;
 }
 

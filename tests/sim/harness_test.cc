@@ -14,7 +14,9 @@
 namespace bbq {
 namespace {
 
-Config Defaults() { return LoadConfigOrDefault(""); }
+Config Defaults() {
+  return LoadConfigOrDefault("");
+}
 
 BallRelease FarAway() {
   BallRelease r;
@@ -26,9 +28,11 @@ BallRelease FarAway() {
 // A deliberately broken model: 10 spheres resting on a plane with room for 2 contacts.
 TEST(Harness, WarningCheckCatchesContactBufferFull) {
   InstallMujocoHandlers();
-  std::string xml = "<mujoco><size nconmax=\"2\"/><worldbody><geom type=\"plane\" size=\"1 1 .1\"/>";
+  std::string xml =
+      "<mujoco><size nconmax=\"2\"/><worldbody><geom type=\"plane\" size=\"1 1 .1\"/>";
   for (int i = 0; i < 10; ++i)
-    xml += "<body pos=\"" + std::to_string(0.1 * i) + " 0 0.05\"><freejoint/><geom type=\"sphere\" size=\"0.05\"/></body>";
+    xml += "<body pos=\"" + std::to_string(0.1 * i) +
+           " 0 0.05\"><freejoint/><geom type=\"sphere\" size=\"0.05\"/></body>";
   xml += "</worldbody></mujoco>";
   const std::string path = testing::TempDir() + "/contactfull.xml";
   FILE* f = std::fopen(path.c_str(), "w");
@@ -65,7 +69,8 @@ TEST(Harness, LatencyDelaysTheCommandAndTorquesAreClamped) {
     const TickInfo info = sim.Tick(ctl);
     if (t_first < 0 && info.tau_applied.cwiseAbs().maxCoeff() > 0) {
       t_first = t;
-      for (int k = 0; k < kNumJoints; ++k) EXPECT_DOUBLE_EQ(info.tau_applied[k], sim.TorqueLimit(k));
+      for (int k = 0; k < kNumJoints; ++k)
+        EXPECT_DOUBLE_EQ(info.tau_applied[k], sim.TorqueLimit(k));
     }
   }
   // The command computed at 0.100 s acts from the physics step at 0.108 s, i.e. in the tick

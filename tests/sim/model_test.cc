@@ -23,7 +23,7 @@ namespace {
 
 struct Lumped {
   double mass = 0.0;
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();  // in the owner body's frame
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      // in the owner body's frame
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about com, owner frame axes
 };
 
@@ -42,7 +42,8 @@ std::map<std::string, Lumped> LumpBodies(const mjModel* m) {
   };
   auto owner_name = [&](int b) {
     const int o = owner(b);
-    if (m->body_jntnum[o] == 0 || m->jnt_type[m->body_jntadr[o]] == mjJNT_FREE) return std::string("trunk");
+    if (m->body_jntnum[o] == 0 || m->jnt_type[m->body_jntadr[o]] == mjJNT_FREE)
+      return std::string("trunk");
     return std::string(mj_id2name(m, mjOBJ_BODY, o));
   };
   // Frame of each owner: the body that carries the joint, or the trunk body for the root.
@@ -62,12 +63,15 @@ std::map<std::string, Lumped> LumpBodies(const mjModel* m) {
     Lumped L;
     for (int b : bodies) L.mass += m->body_mass[b];
     for (int b : bodies)
-      L.com += m->body_mass[b] / L.mass * (R_f.transpose() * (Eigen::Vector3d(d->xipos + 3 * b) - p_f));
+      L.com +=
+          m->body_mass[b] / L.mass * (R_f.transpose() * (Eigen::Vector3d(d->xipos + 3 * b) - p_f));
     for (int b : bodies) {
       const Eigen::Matrix3d R = R_f.transpose() * Mat(d->ximat + 9 * b);
-      const Eigen::Matrix3d I_b = R * Eigen::Vector3d(m->body_inertia + 3 * b).asDiagonal() * R.transpose();
+      const Eigen::Matrix3d I_b =
+          R * Eigen::Vector3d(m->body_inertia + 3 * b).asDiagonal() * R.transpose();
       const Eigen::Vector3d c = R_f.transpose() * (Eigen::Vector3d(d->xipos + 3 * b) - p_f) - L.com;
-      L.inertia += I_b + m->body_mass[b] * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+      L.inertia += I_b + m->body_mass[b] *
+                             (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
     }
     out[o] = L;
   }
@@ -83,7 +87,8 @@ mjModel* LoadUrdfUnfused() {
   const std::string tag = "<robot name=\"aliengo\">";
   const size_t at = urdf.find(tag);
   EXPECT_NE(at, std::string::npos);
-  urdf.insert(at + tag.size(), "<mujoco><compiler fusestatic=\"false\" discardvisual=\"true\"/></mujoco>");
+  urdf.insert(at + tag.size(),
+              "<mujoco><compiler fusestatic=\"false\" discardvisual=\"true\"/></mujoco>");
   const std::string path = testing::TempDir() + "/aliengo_unfused.urdf";
   std::ofstream(path) << urdf;
   char err[1000] = "";
@@ -94,7 +99,8 @@ mjModel* LoadUrdfUnfused() {
 
 mjModel* LoadOurs() {
   char err[1000] = "";
-  mjModel* m = mj_loadXML(ResolveSourcePath("models/aliengo.xml").c_str(), nullptr, err, sizeof(err));
+  mjModel* m =
+      mj_loadXML(ResolveSourcePath("models/aliengo.xml").c_str(), nullptr, err, sizeof(err));
   EXPECT_NE(m, nullptr) << err;
   return m;
 }
@@ -103,7 +109,8 @@ TEST(AliengoModel, BodiesMatchUrdfWithRotorsLumped) {
   mjModel* urdf = LoadUrdfUnfused();
   mjModel* ours = LoadOurs();
   ASSERT_TRUE(urdf && ours);
-  EXPECT_EQ(urdf->nbody, 1 + 3 + 4 * 7);  // world, base, trunk, imu; per leg 3 links + 3 rotors + foot
+  EXPECT_EQ(urdf->nbody,
+            1 + 3 + 4 * 7);  // world, base, trunk, imu; per leg 3 links + 3 rotors + foot
   const auto ref = LumpBodies(urdf);
   const auto got = LumpBodies(ours);
   ASSERT_EQ(ref.size(), 13u);
@@ -119,7 +126,8 @@ TEST(AliengoModel, BodiesMatchUrdfWithRotorsLumped) {
     // round trip is exact to ~5e-7 relative, not to machine precision (a lumping
     // error, e.g. a rotor 1 cm off, would be ~1e-5 absolute).
     const double tol = 1e-10 + 2e-6 * r.inertia.cwiseAbs().maxCoeff();
-    EXPECT_LT((g.inertia - r.inertia).cwiseAbs().maxCoeff(), tol) << g.inertia << "\nvs\n" << r.inertia;
+    EXPECT_LT((g.inertia - r.inertia).cwiseAbs().maxCoeff(), tol) << g.inertia << "\nvs\n"
+                                                                  << r.inertia;
     total += g.mass;
   }
   EXPECT_NEAR(total, 24.937, 1e-9);
@@ -159,7 +167,8 @@ TEST(AliengoModel, JointsLimitsAndLegGeometryMatchUrdf) {
         EXPECT_NEAR(ours->jnt_range[2 * jm], urdf->jnt_range[2 * ju], 1e-8);
         EXPECT_NEAR(ours->jnt_range[2 * jm + 1], urdf->jnt_range[2 * ju + 1], 1e-8);
       }
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(ours->jnt_axis[3 * jm + k], urdf->jnt_axis[3 * ju + k], 1e-12);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(ours->jnt_axis[3 * jm + k], urdf->jnt_axis[3 * ju + k], 1e-12);
       // Joint offsets from the parent joint (or trunk origin), in the trunk frame at q = 0.
       const int bu = urdf->jnt_bodyid[ju], bm = ours->jnt_bodyid[jm];
       for (int k = 0; k < 3; ++k)
@@ -184,8 +193,10 @@ TEST(AliengoModel, JointsLimitsAndLegGeometryMatchUrdf) {
     const int foot_u = mj_name2id(urdf, mjOBJ_BODY, (leg + "_foot").c_str());
     const int trunk_u = mj_name2id(urdf, mjOBJ_BODY, "trunk");
     const int trunk_m = mj_name2id(ours, mjOBJ_BODY, "trunk");
-    const Eigen::Vector3d pu = Eigen::Vector3d(du->xpos + 3 * foot_u) - Eigen::Vector3d(du->xpos + 3 * trunk_u);
-    const Eigen::Vector3d pm = Eigen::Vector3d(dm->geom_xpos + 3 * foot) - Eigen::Vector3d(dm->xpos + 3 * trunk_m);
+    const Eigen::Vector3d pu =
+        Eigen::Vector3d(du->xpos + 3 * foot_u) - Eigen::Vector3d(du->xpos + 3 * trunk_u);
+    const Eigen::Vector3d pm =
+        Eigen::Vector3d(dm->geom_xpos + 3 * foot) - Eigen::Vector3d(dm->xpos + 3 * trunk_m);
     EXPECT_LT((pu - pm).norm(), 1e-12);
   }
   const int trunk_geom = mj_name2id(ours, mjOBJ_GEOM, "trunk");

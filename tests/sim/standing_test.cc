@@ -52,14 +52,16 @@ TEST_P(StandingTest, HoldsCrouchTenSeconds) {
     if (s.t < t_pose + 5.0) feet5 = feet;
     for (int i = 0; i < kNumLegs; ++i) {
       max_creep = std::max(max_creep, (feet[i] - feet0[i]).head<2>().norm());
-      if (s.t >= t_pose + 5.0) late_creep = std::max(late_creep, (feet[i] - feet5[i]).head<2>().norm());
+      if (s.t >= t_pose + 5.0)
+        late_creep = std::max(late_creep, (feet[i] - feet5[i]).head<2>().norm());
     }
     for (int i = 0; i < kNumLegs; ++i) ASSERT_TRUE(s.contact[i]) << "foot " << i << " t " << s.t;
   }
   RecordProperty("trunk_z", std::to_string(s0.p_WB.z()));
-  std::printf("latency %.0f ms: trunk z %.4f m, CoM z %.4f m, max |dz| %.2e m, max tilt %.2e rad, "
-              "max foot creep %.2e m (%.2e m in the last 5 s)\n",
-              GetParam(), s0.p_WB.z(), com0.z(), max_dz, max_tilt, max_creep, late_creep);
+  std::printf(
+      "latency %.0f ms: trunk z %.4f m, CoM z %.4f m, max |dz| %.2e m, max tilt %.2e rad, "
+      "max foot creep %.2e m (%.2e m in the last 5 s)\n",
+      GetParam(), s0.p_WB.z(), com0.z(), max_dz, max_tilt, max_creep, late_creep);
   EXPECT_LT(max_dz, 0.01);
   EXPECT_LT(max_tilt, 0.02);
   // Feet stay put (without the noslip solver they creep ~0.2 mm/s; see sim/params.h).

@@ -58,9 +58,8 @@ JointCommand StandController::Compute(const RobotState& state) {
   if (!t0_) Begin(state);
   t_last_ = state.t;
   double ds_unused = 0.0;
-  const double w = p_.gravity_ramp_time > 0.0
-                       ? Ease((state.t - *t0_) / p_.gravity_ramp_time, &ds_unused)
-                       : 1.0;
+  const double w =
+      p_.gravity_ramp_time > 0.0 ? Ease((state.t - *t0_) / p_.gravity_ramp_time, &ds_unused) : 1.0;
   const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
   const Eigen::Vector3d f_W(0.0, 0.0, w * robot_.mass * g_ / kNumLegs);
   const Eigen::Vector3d f_B = R_WB.transpose() * f_W;
@@ -74,8 +73,7 @@ JointCommand StandController::Compute(const RobotState& state) {
     Eigen::Vector3d q_ref = Reference(i, state.t, &dq_ref);
     if (p_.level_feedback) {
       Eigen::Vector3d q_level;
-      if (kin_.InverseKinematics(i, R_rp * kin_.FootPosition(i, q_ref), &q_level))
-        q_ref = q_level;
+      if (kin_.InverseKinematics(i, R_rp * kin_.FootPosition(i, q_ref), &q_level)) q_ref = q_level;
     }
     const Eigen::Vector3d q = state.q.segment<3>(3 * i);
     const Eigen::Vector3d dq = state.dq.segment<3>(3 * i);

@@ -41,7 +41,7 @@ class ControllerRef final : public Controller {
 
 // Adapts a callable JointCommand(const RobotState&) with a fixed phase name.
 template <class F>
-  requires std::invocable<F&, const RobotState&>
+requires std::invocable<F&, const RobotState&>
 class FunctionController final : public Controller {
  public:
   FunctionController(F f, std::string_view phase) : f_(std::move(f)), phase_(phase) {}

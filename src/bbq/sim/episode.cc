@@ -106,8 +106,8 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
     for (int k = 0; k < kNumJoints; ++k) peak[k] = std::max(peak[k], std::abs(info.tau_applied[k]));
     if (info.ball_trunk_contact && !t_hit) t_hit = t;
     // Landing: descending crossing of z_land after the hit (or the release without a hit).
-    if (sim.BallReleased() && !p_land && b.v_W.z() < 0 && ball_prev.z() > z_land && b.p_W.z() <= z_land &&
-        (!t_hit || t >= *t_hit)) {
+    if (sim.BallReleased() && !p_land && b.v_W.z() < 0 && ball_prev.z() > z_land &&
+        b.p_W.z() <= z_land && (!t_hit || t >= *t_hit)) {
       const double a = (ball_prev.z() - z_land) / (ball_prev.z() - b.p_W.z());
       p_land = ball_prev + a * (b.p_W - ball_prev);
       t_land = t_prev + a * (t - t_prev);
@@ -120,9 +120,10 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
       const Eigen::Vector3d com = sim.RobotCoM();
       row.First(t);
       row.Text(controller.Phase());
-      for (double x : {s.p_WB.x(), s.p_WB.y(), s.p_WB.z(), rpy.x(), rpy.y(), rpy.z(), s.v_WB.x(),
-                       s.v_WB.y(), s.v_WB.z(), s.w_B.x(), s.w_B.y(), s.w_B.z(), com.x(), com.y(),
-                       com.z(), b.p_W.x(), b.p_W.y(), b.p_W.z(), b.v_W.x(), b.v_W.y(), b.v_W.z()})
+      for (double x :
+           {s.p_WB.x(), s.p_WB.y(), s.p_WB.z(), rpy.x(),   rpy.y(),   rpy.z(),   s.v_WB.x(),
+            s.v_WB.y(), s.v_WB.z(), s.w_B.x(),  s.w_B.y(), s.w_B.z(), com.x(),   com.y(),
+            com.z(),    b.p_W.x(),  b.p_W.y(),  b.p_W.z(), b.v_W.x(), b.v_W.y(), b.v_W.z()})
         row.Num(x);
       for (int k = 0; k < kNumJoints; ++k) row.Num(s.q[k]);
       for (int k = 0; k < kNumJoints; ++k) row.Num(s.dq[k]);

@@ -20,8 +20,8 @@
 namespace bbq {
 
 struct EpisodeSpec {
-  Eigen::Vector2d ball_xz = Eigen::Vector2d(0.3, 1.8);  // m, ball centre at release (y = 0)
-  Eigen::Vector2d ball_v_xz = Eigen::Vector2d::Zero();   // m/s
+  Eigen::Vector2d ball_xz = Eigen::Vector2d(0.3, 1.8);    // m, ball centre at release (y = 0)
+  Eigen::Vector2d ball_v_xz = Eigen::Vector2d::Zero();    // m/s
   Eigen::Vector2d target_xz = Eigen::Vector2d(1.0, 0.0);  // m, desired landing point
 };
 

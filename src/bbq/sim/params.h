@@ -12,27 +12,27 @@ namespace bbq {
 struct SimParams {
   // Stepping and loop.
   std::string scene = "models/scene.xml";  // MJCF; relative paths are from the source tree
-  double timestep = 0.0005;    // s, MuJoCo step (ball impacts need <= 0.5 ms, DESIGN.md §6)
-  double control_dt = 0.001;   // s, control loop period (1 kHz); a multiple of timestep
-  double latency_ms = 0.0;     // ms, sensor-to-actuator loop latency (command applied late)
-  int seed = 1;                // -, seed of the sensor noise
-  double duration = 4.0;       // s, longest episode (simulated time)
+  double timestep = 0.0005;   // s, MuJoCo step (ball impacts need <= 0.5 ms, DESIGN.md §6)
+  double control_dt = 0.001;  // s, control loop period (1 kHz); a multiple of timestep
+  double latency_ms = 0.0;    // ms, sensor-to-actuator loop latency (command applied late)
+  int seed = 1;               // -, seed of the sensor noise
+  double duration = 4.0;      // s, longest episode (simulated time)
 
   // Sensor noise: zero-mean Gaussian, standard deviations, added to what controllers see.
-  double noise_joint_pos = 0.0005;   // rad
-  double noise_joint_vel = 0.02;     // rad/s
-  double noise_base_pos = 0.001;     // m
-  double noise_base_rot = 0.002;     // rad, small rotation applied to q_WB
-  double noise_base_vel = 0.01;      // m/s
-  double noise_gyro = 0.005;         // rad/s
-  double foot_contact_force = 5.0;   // N, touch-sensor normal force above which a foot is in contact
+  double noise_joint_pos = 0.0005;  // rad
+  double noise_joint_vel = 0.02;    // rad/s
+  double noise_base_pos = 0.001;    // m
+  double noise_base_rot = 0.002;    // rad, small rotation applied to q_WB
+  double noise_base_vel = 0.01;     // m/s
+  double noise_gyro = 0.005;        // rad/s
+  double foot_contact_force = 5.0;  // N, touch-sensor normal force above which a foot is in contact
 
   // Joints and motors (applied on top of models/aliengo.xml at load time).
-  double joint_damping = 0.1;        // N m s/rad, viscous, every joint
+  double joint_damping = 0.1;  // N m s/rad, viscous, every joint
   // Coulomb joint friction, smoothed: tau_f = -joint_friction tanh(w / joint_friction_speed),
   // applied as a joint torque by the harness (MuJoCo's frictionloss constraint costs ~25 % of
   // the step time here).
-  double joint_friction = 0.1;       // N m, every joint
+  double joint_friction = 0.1;         // N m, every joint
   double joint_friction_speed = 0.05;  // rad/s, smoothing speed of the friction
   // Reflected rotor inertia I_rotor N^2: URDF rotor spin inertia times an assumed gear ratio
   // N = 8.66 (hip/thigh) and 13.0 (calf); the URDF does not give N.
@@ -45,35 +45,35 @@ struct SimParams {
   double motor_knee_fraction = 0.6;  // -, fraction of the speed limit where torque starts to fall
 
   // Contacts.
-  double impratio = 10.0;                              // -, elliptic cone (scene.xml)
+  double impratio = 10.0;  // -, elliptic cone (scene.xml)
   // MuJoCo noslip solver: 0 = off (loaded feet creep ~0.2 mm/s under the stand's internal
   // forces); 2 stops the creep (< 0.02 mm in 5 s) for ~12 % more step time.
-  int noslip_iterations = 2;  // -
-  std::array<double, 2> foot_solref = {0.005, 1.0};    // s, -: feet on the floor
+  int noslip_iterations = 2;                         // -
+  std::array<double, 2> foot_solref = {0.005, 1.0};  // s, -: feet on the floor
   // Ball-trunk (frictionless pair): a linear spring-damper, e ~ exp(-pi z / sqrt(1 - z^2)) for
   // damping ratio z, but the 0.5 ms step scatters e with the phase of the first contact step by
   // ~ omega dt (omega = 1 / (dmax tc z)). tc = 0.03 s keeps the scatter within +-0.013 of 0.80
   // over 1-6 m/s and 0-60 deg (tests/sim/contact_calibration_test.cc), at 12 mm penetration at
   // 6 m/s and a 6.5 ms contact (a real tennis ball: ~5 ms). 0.02 s scattered +-0.02.
-  std::array<double, 2> ball_trunk_solref = {0.03, 0.075};  // s, -: sets e (calibrated)
+  std::array<double, 2> ball_trunk_solref = {0.03, 0.075};        // s, -: sets e (calibrated)
   std::array<double, 3> ball_trunk_solimp = {0.99, 0.99, 0.001};  // -, -, m
-  std::array<double, 2> ball_floor_solref = {0.02, 0.1};    // s, -: tennis ball on a hard floor
+  std::array<double, 2> ball_floor_solref = {0.02, 0.1};  // s, -: tennis ball on a hard floor
   std::array<double, 3> ball_floor_solimp = {0.99, 0.99, 0.001};  // -, -, m
 
   // Initial state: joints of every leg [hip, thigh, calf] and the trunk dropped so the lowest
   // foot is `init_clearance` above the floor.
   std::array<double, 3> init_joints = {0.0, 0.8, -1.6};  // rad
-  double init_clearance = 0.0;                            // m
+  double init_clearance = 0.0;                           // m
 
   // Episode (bbq sim).
-  double release_time = 2.5;     // s, ball release after the start (robot is crouched by then)
-  double settle_speed = 0.05;    // m/s, base speed below which the robot counts as settled
-  double upright_tilt_max = 0.3; // rad, |roll| and |pitch| limit for `upright_at_end`
-  double success_radius = 0.1;   // m, landing error that still counts as success
-  double video_fps = 30.0;       // Hz
-  int video_width = 640;         // px
-  int video_height = 360;        // px
-  int strip_frames = 6;          // -, frames in the snapshot strip PNG
+  double release_time = 2.5;      // s, ball release after the start (robot is crouched by then)
+  double settle_speed = 0.05;     // m/s, base speed below which the robot counts as settled
+  double upright_tilt_max = 0.3;  // rad, |roll| and |pitch| limit for `upright_at_end`
+  double success_radius = 0.1;    // m, landing error that still counts as success
+  double video_fps = 30.0;        // Hz
+  int video_width = 640;          // px
+  int video_height = 360;         // px
+  int strip_frames = 6;           // -, frames in the snapshot strip PNG
 
   template <class V>
   void visit(V& v) {

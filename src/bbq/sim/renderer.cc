@@ -169,8 +169,8 @@ void WriteStripPng(const std::string& path, const std::vector<Image>& frames) {
     x0 += f.width + kGap;
   }
   const std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
-                          std::to_string(w) + "x" + std::to_string(h) +
-                          " -i - -frames:v 1 " + ShellQuote(path);
+                          std::to_string(w) + "x" + std::to_string(h) + " -i - -frames:v 1 " +
+                          ShellQuote(path);
   std::FILE* p = popen(cmd.c_str(), "w");
   if (!p) throw std::runtime_error("cannot start ffmpeg for " + path);
   const bool ok = std::fwrite(strip.data(), 1, strip.size(), p) == strip.size();

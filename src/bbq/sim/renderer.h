@@ -22,9 +22,9 @@ struct Image {
 // Side view (camera on -y looking at +y, x to the right) following the scene's action area.
 struct CameraView {
   double lookat_x = 0.5, lookat_y = 0.0, lookat_z = 0.5;  // m
-  double distance = 2.8;      // m
-  double azimuth = 90.0;      // deg (MuJoCo free camera)
-  double elevation = -8.0;    // deg
+  double distance = 2.8;                                  // m
+  double azimuth = 90.0;                                  // deg (MuJoCo free camera)
+  double elevation = -8.0;                                // deg
 };
 
 class Renderer {

@@ -14,7 +14,9 @@
 namespace bbq {
 namespace {
 
-void PrintMujocoWarning(const char* msg) { std::fprintf(stderr, "MuJoCo warning: %s\n", msg); }
+void PrintMujocoWarning(const char* msg) {
+  std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
+}
 
 int Id(const mjModel* m, mjtObj type, const std::string& name) {
   const int id = mj_name2id(m, type, name.c_str());
@@ -128,7 +130,8 @@ Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_
       if (m->actuator_trnid[2 * aid] != jid) throw std::runtime_error("actuator " + name);
       m->actuator_ctrlrange[2 * aid] = -I.tau_max[k];
       m->actuator_ctrlrange[2 * aid + 1] = I.tau_max[k];
-      if (aid != k) throw std::runtime_error("actuators must be in FR FL RR RL hip thigh calf order");
+      if (aid != k)
+        throw std::runtime_error("actuators must be in FR FL RR RL hip thigh calf order");
     }
     const std::string leg = kLegNames[i];
     I.foot_geom[i] = Id(m, mjOBJ_GEOM, leg + "_foot");
@@ -171,7 +174,9 @@ Simulation::~Simulation() {
   mj_deleteModel(impl_->h.m);
 }
 
-const Simulation::Handles& Simulation::handles() const { return impl_->h; }
+const Simulation::Handles& Simulation::handles() const {
+  return impl_->h;
+}
 
 void Simulation::Reset(const BallRelease& release) {
   Impl& I = *impl_;
@@ -191,7 +196,8 @@ void Simulation::Reset(const BallRelease& release) {
   SetRobotPose(Eigen::Vector3d(0, 0, 1.0), Eigen::Quaterniond::Identity(), q);
   double z_min = 1e9;
   for (int i = 0; i < kNumLegs; ++i)
-    z_min = std::min(z_min, d->geom_xpos[3 * I.foot_geom[i] + 2] - m->geom_size[3 * I.foot_geom[i]]);
+    z_min =
+        std::min(z_min, d->geom_xpos[3 * I.foot_geom[i] + 2] - m->geom_size[3 * I.foot_geom[i]]);
   // Put the robot's CoM above the origin (DESIGN.md §2: the CoM starts at x = 0, y = 0).
   const Eigen::Vector3d com = RobotCoM();
   SetRobotPose(Eigen::Vector3d(-com.x(), -com.y(), 1.0 - z_min + config_.sim.init_clearance),
@@ -286,7 +292,9 @@ TickInfo Simulation::Tick(Controller& controller) {
   return info;
 }
 
-double Simulation::time() const { return impl_->h.d->time; }
+double Simulation::time() const {
+  return impl_->h.d->time;
+}
 
 RobotState Simulation::TrueState() const {
   const Impl& I = *impl_;
@@ -316,7 +324,9 @@ BallState Simulation::Ball() const {
   return b;
 }
 
-bool Simulation::BallReleased() const { return impl_->released; }
+bool Simulation::BallReleased() const {
+  return impl_->released;
+}
 
 std::array<Eigen::Vector3d, kNumLegs> Simulation::FootPositions() const {
   std::array<Eigen::Vector3d, kNumLegs> p;
@@ -330,9 +340,15 @@ Eigen::Vector3d Simulation::RobotCoM() const {
   return Eigen::Map<const Eigen::Vector3d>(impl_->h.d->subtree_com + 3 * impl_->trunk_body);
 }
 
-int Simulation::WarningCount() const { return MujocoWarningCount(impl_->h.d); }
-std::string Simulation::WarningText() const { return MujocoWarningText(impl_->h.d); }
+int Simulation::WarningCount() const {
+  return MujocoWarningCount(impl_->h.d);
+}
+std::string Simulation::WarningText() const {
+  return MujocoWarningText(impl_->h.d);
+}
 
-double Simulation::TorqueLimit(int joint) const { return impl_->tau_max.at(joint); }
+double Simulation::TorqueLimit(int joint) const {
+  return impl_->tau_max.at(joint);
+}
 
 }  // namespace bbq

@@ -28,9 +28,9 @@
 namespace bbq {
 
 struct BallRelease {
-  double time = 0.0;                                // s, simulation time of the release
-  Eigen::Vector3d p_W = Eigen::Vector3d(0, 0, 2);   // m, ball centre at release
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();    // m/s, ball velocity at release
+  double time = 0.0;                               // s, simulation time of the release
+  Eigen::Vector3d p_W = Eigen::Vector3d(0, 0, 2);  // m, ball centre at release
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();   // m/s, ball velocity at release
 };
 
 struct BallState {
@@ -40,9 +40,9 @@ struct BallState {
 
 // Per-tick record of what happened (for logs and episode bookkeeping).
 struct TickInfo {
-  JointCommand command;       // what the controller asked for
+  JointCommand command;                       // what the controller asked for
   Vector12d tau_applied = Vector12d::Zero();  // N m, after clamping, as active at the tick end
-  bool ball_trunk_contact = false;  // ball touched the trunk during this tick
+  bool ball_trunk_contact = false;            // ball touched the trunk during this tick
   bool ball_released = false;
 };
 
@@ -71,7 +71,7 @@ class Simulation {
   TickInfo Tick(Controller& controller);
 
   double time() const;
-  RobotState TrueState() const;       // noise-free, now
+  RobotState TrueState() const;  // noise-free, now
   BallState Ball() const;
   bool BallReleased() const;
   // World position of each foot centre (m), true.
