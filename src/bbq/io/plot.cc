@@ -13,12 +13,13 @@ void RenderPlot(const std::string& dir, const std::string& stem, const std::stri
   fs::create_directories(dir);
   for (const PlotData& d : data) {
     std::ofstream f(fs::path(dir) / (d.name + ".dat"));
-    f << "#";
-    for (const auto& c : d.columns) f << " " << c;
+    const char* sep = d.csv ? "," : " ";
+    if (!d.csv) f << "# ";
+    for (size_t i = 0; i < d.columns.size(); ++i) f << (i ? sep : "") << d.columns[i];
     f << "\n";
     f.precision(9);
     for (const auto& row : d.rows) {
-      for (size_t i = 0; i < row.size(); ++i) f << (i ? " " : "") << row[i];
+      for (size_t i = 0; i < row.size(); ++i) f << (i ? sep : "") << row[i];
       f << "\n";
     }
   }

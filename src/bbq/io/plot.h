@@ -11,6 +11,7 @@ struct PlotData {
   std::string name;                       // file stem, referenced in the script as '<name>.dat'
   std::vector<std::string> columns;       // header (written as a comment)
   std::vector<std::vector<double>> rows;  // one vector per row
+  bool csv = false;  // comma-separated with a plain header row (for `set datafile columnheaders`)
 };
 
 // Writes DIR/<stem>.gp and the data files, runs gnuplot in DIR to produce DIR/<stem>.png.
