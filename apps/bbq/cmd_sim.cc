@@ -28,6 +28,12 @@
 namespace bbq::app {
 namespace {
 
+std::string Num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 struct SimArgs {
   std::string ball, target, out = "out/sim", config;
   double latency_ms = -1.0, duration = -1.0;
@@ -63,14 +69,14 @@ int RunSim(const SimArgs& a) {
   Config config = LoadConfigOrDefault(a.config);
   if (a.latency_ms >= 0) {
     if (a.latency_ms > 20.0)
-      throw std::invalid_argument("--latency-ms " + std::to_string(a.latency_ms) +
+      throw std::invalid_argument("--latency-ms " + Num(a.latency_ms) +
                                   " is out of range; allowed: [0, 20] ms");
     config.sim.latency_ms = a.latency_ms;
   }
   if (a.seed >= 0) config.sim.seed = a.seed;
   if (a.duration >= 0) {
     if (a.duration < 0.01 || a.duration > 600)
-      throw std::invalid_argument("--duration " + std::to_string(a.duration) +
+      throw std::invalid_argument("--duration " + Num(a.duration) +
                                   " is out of range; allowed: [0.01, 600] s");
     config.sim.duration = a.duration;
   }
@@ -82,7 +88,7 @@ int RunSim(const SimArgs& a) {
   spec.target_xz = Eigen::Vector2d(target[0], target.size() > 1 ? target[1] : 0.0);
   if (spec.ball_xz.y() <= config.ball.radius)
     throw std::invalid_argument("--ball: Z must be above the ground (> ball radius " +
-                                std::to_string(config.ball.radius) + " m)");
+                                Num(config.ball.radius) + " m)");
   if (spec.target_xz.y() < 0.0) throw std::invalid_argument("--target: Z must be >= 0 m");
 
   std::filesystem::create_directories(a.out);
