@@ -20,6 +20,9 @@ void Count() {
 }  // namespace alloc_counter
 
 #if defined(__SANITIZE_ADDRESS__)
+// operator new is malloc-based here, so free() in operator delete matches it; GCC cannot see
+// that across the replacement.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   alloc_counter::Count();
   if (void* p = std::malloc(n)) return p;
