@@ -6,6 +6,8 @@
 #include <map>
 #include <utility>
 
+#include <Eigen/Core>
+
 #include "bbq/model/jet.h"
 
 namespace bbq {
@@ -173,6 +175,111 @@ void JumpProblem::ReachBlock(const T* in, T* out) const {
   }
 }
 
+void JumpProblem::DynamicsHessian(const double* in, const double* lam, double* hess) const {
+  // Σ_i lam_i ∇² f_i for f = PlanarStep(X, U, δt(t_t)), in: [x z θ ẋ ż θ̇ | u0..u3 | t_t].
+  // Only a_θ is curved in (X, U) (r × f is bilinear in CoM position and force), and t_t enters
+  // through δt = c (t_t − t_j), c = 1/(N − 1):
+  //   f_p = p + δt v + ½ δt² a(X, U),  f_v = v + δt a(X, U)   (p, v, a per axis x, z, θ).
+  const PlanarModel& m = data_.robot;
+  constexpr int kT = kNx + kNu, kU = kNx;
+  const double c = 1.0 / (N_ - 1), dt = (in[kT] - data_.params.t_jump) * c;
+  const double* u = in + kU;
+  const double inv_m = 1.0 / m.mass, inv_i = 1.0 / m.inertia;
+  const double rfx = m.foot_front_x - in[0], rfz = m.foot_front_z - in[1];
+  const double rrx = m.foot_rear_x - in[0], rrz = m.foot_rear_z - in[1];
+  double a[3];
+  PlanarAcceleration(m, in, u, a);
+  // ∇a_i over the 11 inputs (zero in θ, rates and t_t).
+  double da[3][kDynVars] = {};
+  da[0][kU + 0] = da[0][kU + 2] = inv_m;
+  da[1][kU + 1] = da[1][kU + 3] = inv_m;
+  da[2][0] = (u[1] + u[3]) * inv_i;
+  da[2][1] = -(u[0] + u[2]) * inv_i;
+  da[2][kU + 0] = rfz * inv_i;
+  da[2][kU + 1] = -rfx * inv_i;
+  da[2][kU + 2] = rrz * inv_i;
+  da[2][kU + 3] = -rrx * inv_i;
+  std::fill(hess, hess + kDynVars * kDynVars, 0.0);
+  auto add = [hess](int i, int j, double v) {
+    hess[i * kDynVars + j] += v;
+    if (i != j) hess[j * kDynVars + i] += v;
+  };
+  double tt = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    tt += lam[i] * c * c * a[i];
+    add(kT, i + 3, lam[i] * c);                           // ∂²(δt v)/∂t ∂v
+    const double wt = lam[i] * dt * c + lam[i + 3] * c;  // ∂²/∂t ∂y of ½δt² a, δt a
+    for (int y = 0; y < kT; ++y)
+      if (da[i][y] != 0.0) add(kT, y, wt * da[i][y]);
+  }
+  add(kT, kT, tt);
+  // ∇²a_θ: ∂²/∂x ∂u_fz = ∂²/∂x ∂u_rz = 1/I, ∂²/∂z ∂u_fx = ∂²/∂z ∂u_rx = −1/I.
+  const double wyy = (0.5 * dt * dt * lam[2] + dt * lam[5]) * inv_i;
+  add(kU + 1, 0, wyy);
+  add(kU + 3, 0, wyy);
+  add(kU + 0, 1, -wyy);
+  add(kU + 2, 1, -wyy);
+}
+
+void JumpProblem::ReachHessian(const double* in, const double* lam, double* hess) const {
+  // Σ lam_r ∇² ReachBlock_r over X = [x z θ ẋ ż θ̇], by the chain rule on ReachBlock's
+  // intermediates (d = foot − CoM − hip, S = −d · ṗ_hip, C = cos of the knee angle):
+  //   ∇²|d|² = 2(∇d_x ∇d_xᵀ + ∇d_z ∇d_zᵀ + d_x ∇²d_x + d_z ∇²d_z),
+  //   ∇²(S² − K(1 − C²)) = 2(∇S ∇Sᵀ + S ∇²S) + 2K(∇C ∇Cᵀ + C ∇²C).
+  using V = Eigen::Matrix<double, kReachVars, 1>;
+  using M = Eigen::Matrix<double, kReachVars, kReachVars>;
+  const PlanarModel& r = data_.robot;
+  const double l1 = data_.thigh_length, l2 = data_.calf_length;
+  const double omega = data_.params.leg_speed_fraction * data_.calf_speed_limit;
+  const double K = omega * omega * l1 * l1 * l2 * l2, inv2l = 1.0 / (2.0 * l1 * l2);
+  const double foot_x[2] = {r.foot_front_x, r.foot_rear_x};
+  const double hip[2] = {data_.hip_x, -data_.hip_x};
+  const double ct = std::cos(in[2]), st = std::sin(in[2]);
+  const double vx = in[3], vz = in[4], vt = in[5];
+  M H = M::Zero();
+  for (int leg = 0; leg < 2; ++leg) {
+    const double hx = ct * hip[leg], hz = -st * hip[leg];  // R(θ) (h, 0); ∂hx/∂θ = hz, ∂hz/∂θ = −hx
+    const double dx = foot_x[leg] - in[0] - hx, dz = data_.foot_center_z - in[1] - hz;
+    V gdx = V::Zero(), gdz = V::Zero();
+    gdx(0) = -1.0;
+    gdx(2) = -hz;
+    gdz(1) = -1.0;
+    gdz(2) = hx;
+    M hdx = M::Zero(), hdz = M::Zero();
+    hdx(2, 2) = hx;
+    hdz(2, 2) = hz;
+    const double len2 = dx * dx + dz * dz;
+    const V glen = 2.0 * (dx * gdx + dz * gdz);
+    const M hlen = 2.0 * (gdx * gdx.transpose() + gdz * gdz.transpose() + dx * hdx + dz * hdz);
+    // S = −(dx A + dz B), A = ẋ + θ̇ hz, B = ż − θ̇ hx.
+    const double A = vx + vt * hz, B = vz - vt * hx;
+    V gA = V::Zero(), gB = V::Zero();
+    gA(3) = 1.0;
+    gA(5) = hz;
+    gA(2) = -vt * hx;
+    gB(4) = 1.0;
+    gB(5) = -hx;
+    gB(2) = -vt * hz;
+    M hA = M::Zero(), hB = M::Zero();
+    hA(2, 5) = hA(5, 2) = -hx;
+    hA(2, 2) = -vt * hz;
+    hB(2, 5) = hB(5, 2) = -hz;
+    hB(2, 2) = vt * hx;
+    const double S = -(dx * A + dz * B);
+    const V gS = -(A * gdx + dx * gA + B * gdz + dz * gB);
+    const M hS = -(gdx * gA.transpose() + gA * gdx.transpose() + A * hdx + dx * hA +
+                   gdz * gB.transpose() + gB * gdz.transpose() + B * hdz + dz * hB);
+    const double C = (len2 - (l1 * l1 + l2 * l2)) * inv2l;
+    const V gC = inv2l * glen;
+    const M hC = inv2l * hlen;
+    H += lam[leg] * hlen;
+    H += lam[2 + leg] * (2.0 * (gS * gS.transpose() + S * hS) + 2.0 * K * (gC * gC.transpose() + C * hC));
+  }
+  using RowMajorM = Eigen::Matrix<double, kReachVars, kReachVars, Eigen::RowMajor>;
+  Eigen::Map<RowMajorM> out(hess);
+  out = H;
+}
+
 void JumpProblem::GatherDynamics(const double* w, int k, double* local) const {
   std::copy(w + X(k), w + X(k) + kNx + kNu, local);
   local[kNx + kNu] = w[G(kTt)];
@@ -311,16 +418,14 @@ void JumpProblem::JacobianValues(const double* w, double* values) const {
 
 void JumpProblem::HessianValues(const double* w, double sigma, const double* lambda,
                                 double* values) const {
-  const auto dyn = [this](const auto* a, auto* b) { DynamicsBlock(a, b); };
   const auto event = [this](const auto* a, auto* b) { EventBlock(a, b); };
-  const auto reach = [this](const auto* a, auto* b) { ReachBlock(a, b); };
   std::fill(values, values + hessian_nnz(), 0.0);
   double local[kEventVars], hess[kEventVars * kEventVars], lam[kEventRows];
   int s = 0;
   for (int k = 0; k + 1 < N_; ++k) {
     GatherDynamics(w, k, local);
     for (int i = 0; i < kNx; ++i) lam[i] = -lambda[10 * k + i];  // rows are X_{k+1} − f
-    BlockHessian<kDynVars, kNx>(dyn, local, lam, hess);
+    DynamicsHessian(local, lam, hess);
     for (int i = 0; i < kDynVars; ++i)
       for (int j = 0; j <= i; ++j) values[hess_dyn_[s++]] += hess[i * kDynVars + j];
   }
@@ -331,8 +436,7 @@ void JumpProblem::HessianValues(const double* w, double sigma, const double* lam
     for (int j = 0; j <= i; ++j) values[hess_event_[s++]] += hess[i * kEventVars + j];
   s = 0;
   for (int k = 1; k < N_; ++k) {
-    BlockHessian<kReachVars, kReachRows>(reach, w + X(k), lambda + reach_row_ + kReachRows * (k - 1),
-                                         hess);
+    ReachHessian(w + X(k), lambda + reach_row_ + kReachRows * (k - 1), hess);
     for (int i = 0; i < kReachVars; ++i)
       for (int j = 0; j <= i; ++j) values[hess_reach_[s++]] += hess[i * kReachVars + j];
   }

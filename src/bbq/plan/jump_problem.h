@@ -111,6 +111,11 @@ class JumpProblem {
   // Block evaluators; their local variable lists are fixed by the layout above.
   template <class T>
   void DynamicsBlock(const T* in, T* out) const;  // in: X_k, U_k, t_t (11) -> f(...) (6)
+  // Σ_i lam_i ∇² DynamicsBlock_i (11×11, row-major), in closed form: the dynamics are
+  // polynomial and this is the solvers' most frequent second derivative.
+  void DynamicsHessian(const double* in, const double* lam, double* hess) const;
+  // Σ_r lam_r ∇² ReachBlock_r (6×6, row-major), in closed form (same reason).
+  void ReachHessian(const double* in, const double* lam, double* hess) const;
   template <class T>
   void EventBlock(const T* in, T* out) const;     // in: X_{N−1}, globals (11) -> 9 rows
   template <class T>
