@@ -2,12 +2,13 @@
 // Times the MPC QP solver (condensing + dense dual active set, bbq::qp) against IPOPT on the
 // same jump-MPC QPs (qp/mpc_scenario.h: CoM pushed from 0.30 m to ż = 1.6 m/s in 0.2 s,
 // 24.9 kg model, 4 feet in contact, μ = 0.6, random measured state, seeded), in one run.
-// Ours is timed R times per QP (cold each time; build = condensing, solve = QP; wall clock and
-// thread CPU time) and R times as a warm re-solve (the next 1 kHz tick: x_0 moved by 1 ms of
-// motion, warm-started from the previous active set); then IPOPT once per QP (OptimizeTNLP
-// only, same condensed QP, regenerated from the same seed) in a second pass, so that IPOPT's
-// memory traffic does not evict our workspace between our timed solves.
-// Writes DIR/summary.json (DESIGN.md §7).
+// Ours is timed R times per QP in a control loop paced at --rate (1 kHz: sleep to the next tick,
+// build + solve cold; the headline ours_ms), then R times back to back (cold each time;
+// build = condensing, solve = QP; wall clock and thread CPU time) and R times as a warm re-solve
+// (the next 1 kHz tick: x_0 moved by 1 ms of motion, warm-started from the previous active set);
+// then IPOPT once per QP (OptimizeTNLP only, same condensed QP, regenerated from the same seed) in
+// a second pass, so that IPOPT's memory traffic does not evict our workspace between our timed
+// solves. Writes DIR/summary.json (DESIGN.md §7).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,6 +42,7 @@ struct BenchMpcOptions {
   int horizon = 10;
   int repeats = 20;
   unsigned seed = 1;
+  double rate_hz = 1000.0;  // control rate of the paced loop, Hz
 };
 
 struct Quantiles {
@@ -162,6 +164,35 @@ int RunBenchMpc(const BenchMpcOptions& o) {
     warm_iterations_total += winfo.iterations;
   }
 
+  // Phase 1b: ours in a control loop at rate_hz, as it will run: wait for the next tick
+  // (sleep, then spin for the last 0.2 ms), build + solve, repeat. A controller that sleeps
+  // between ticks wakes with a fresh scheduler slice, so back-to-back timing above is the
+  // pessimistic case on a loaded machine (other processes preempt a busy loop).
+  std::vector<double> paced;
+  {
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate_hz));
+    constexpr auto kSpin = std::chrono::microseconds(200);
+    std::mt19937 paced_rng(o.seed);
+    auto next = Clock::now() + period;
+    for (int i = 0; i < o.qps; ++i) {
+      const MpcQp::StateVector x0 = qp::SampleJumpQp(scenario, robot, paced_rng, &mpc);
+      for (int r = 0; r < o.repeats; ++r) {
+        std::this_thread::sleep_until(next - kSpin);
+        while (Clock::now() < next) {
+        }
+        const auto t0 = Clock::now();
+        mpc.Build(x0, h, scenario.weights, scenario.mu, scenario.f_max);
+        const qp::QpInfo info =
+            solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());
+        paced.push_back(Ms(Clock::now() - t0));
+        if (info.status != qp::QpStatus::kSolved) ++failures;
+        next += period;
+        if (next < Clock::now()) next = Clock::now() + period;  // overran: restart the grid
+      }
+    }
+  }
+
   // Phase 2: the reference on the same QPs (same seed, same samples).
   qp::IpoptQpReference ipopt;
   rng.seed(o.seed);
@@ -184,24 +215,31 @@ int RunBenchMpc(const BenchMpcOptions& o) {
     if (objectives[i] > ref.objective + 1e-9 * (1.0 + std::abs(ref.objective))) ++objective_worse;
   }
 
-  const Quantiles q_ours = Summarise(ours), q_build = Summarise(build), q_solve = Summarise(solve),
-                  q_warm = Summarise(warm), q_ref = Summarise(reference),
-                  q_cpu = Summarise(ours_cpu);
+  // Headline (ours_ms): the paced 1 kHz loop, the condition the targets are stated for;
+  // back-to-back wall and CPU times are reported beside it.
+  const Quantiles q_ours = Summarise(paced), q_b2b = Summarise(ours), q_build = Summarise(build),
+                  q_solve = Summarise(solve), q_warm = Summarise(warm),
+                  q_ref = Summarise(reference), q_cpu = Summarise(ours_cpu);
   const double speedup = q_ref.median / q_ours.median;
   const int n = MpcQp::kNu * h, m = 5 * MpcQp::kFeet * h;
 
   std::printf(
       "bbq bench mpc: %d QPs, horizon %d (%d variables, %d rows), seed %u, %d timed "
-      "solves per QP\n",
+      "solves per QP and mode\n",
       o.qps, h, n, m, o.seed, o.repeats);
-  std::printf("  %-34s %10s %10s\n", "", "median ms", "p99 ms");
-  std::printf("  %-34s %10.4f %10.4f\n", "ours: build + solve (cold)", q_ours.median, q_ours.p99);
-  std::printf("  %-34s %10.4f %10.4f\n", "  same, thread CPU time", q_cpu.median, q_cpu.p99);
-  std::printf("  %-34s %10.4f %10.4f\n", "  condensing (MpcQp::Build)", q_build.median,
+  std::printf("  %-40s %10s %10s\n", "", "median ms", "p99 ms");
+  std::printf("  %-40s %10.4f %10.4f\n", "ours: build + solve, paced loop (cold)", q_ours.median,
+              q_ours.p99);
+  std::printf("  %-40s %10.4f %10.4f\n", "  same, back to back", q_b2b.median, q_b2b.p99);
+  std::printf("  %-40s %10.4f %10.4f\n", "  same, back to back, thread CPU time", q_cpu.median,
+              q_cpu.p99);
+  std::printf("  %-40s %10.4f %10.4f\n", "    condensing (MpcQp::Build)", q_build.median,
               q_build.p99);
-  std::printf("  %-34s %10.4f %10.4f\n", "  dual active set (Solve)", q_solve.median, q_solve.p99);
-  std::printf("  %-34s %10.4f %10.4f\n", "ours: next tick, warm start", q_warm.median, q_warm.p99);
-  std::printf("  %-34s %10.4f %10.4f\n", "reference: IPOPT 3.11 (MUMPS)", q_ref.median, q_ref.p99);
+  std::printf("  %-40s %10.4f %10.4f\n", "    dual active set (Solve)", q_solve.median,
+              q_solve.p99);
+  std::printf("  %-40s %10.4f %10.4f\n", "ours: next tick, warm start, back to back", q_warm.median,
+              q_warm.p99);
+  std::printf("  %-40s %10.4f %10.4f\n", "reference: IPOPT 3.11 (MUMPS)", q_ref.median, q_ref.p99);
   std::printf("  speedup (reference median / ours median): %.1fx\n", speedup);
   std::printf("  active constraints per QP: %.2f mean; iterations %.2f cold, %.2f warm (mean)\n",
               double(active_total) / o.qps, double(iterations_total) / o.qps,
@@ -213,7 +251,7 @@ int RunBenchMpc(const BenchMpcOptions& o) {
   std::printf("  failures: ours %d, IPOPT %d; ours' objective above IPOPT's + 1e-9 rel: %d\n",
               failures, reference_failures, objective_worse);
   std::printf(
-      "  targets (h = 10): median <= 0.3 ms %s, p99 <= 1 ms %s, KKT <= 1e-6 %s, "
+      "  targets (h = 10, paced loop): median <= 0.3 ms %s, p99 <= 1 ms %s, KKT <= 1e-6 %s, "
       "speedup >= 10x %s\n",
       q_ours.median <= 0.3 ? "met" : "MISSED", q_ours.p99 <= 1.0 ? "met" : "MISSED",
       max_kkt <= 1e-6 ? "met" : "MISSED", speedup >= 10.0 ? "met" : "MISSED");
@@ -223,13 +261,15 @@ int RunBenchMpc(const BenchMpcOptions& o) {
   j["qps"] = o.qps;
   j["variables"] = n;
   j["constraints"] = m;
-  j["ours_ms"] = ToJson(q_ours);
+  j["ours_ms"] = ToJson(q_ours);  // build + solve in the paced loop
   j["reference_ms"] = ToJson(q_ref);
   j["speedup"] = speedup;
   j["max_kkt_residual"] = max_kkt;
   j["max_solution_diff"] = max_diff;  // QP variables (force / f_max), infinity norm
   j["max_force_diff_N"] = max_diff * scenario.f_max;
-  j["ours_cpu_ms"] = ToJson(q_cpu);
+  j["paced_rate_hz"] = o.rate_hz;
+  j["ours_back_to_back_ms"] = ToJson(q_b2b);
+  j["ours_back_to_back_cpu_ms"] = ToJson(q_cpu);
   j["ours_build_ms"] = ToJson(q_build);
   j["ours_solve_ms"] = ToJson(q_solve);
   j["ours_warm_ms"] = ToJson(q_warm);
@@ -261,6 +301,8 @@ void RegisterBenchMpc(CLI::App* bench) {
   cmd->add_option("--repeats", o->repeats, "timed cold solves of each QP")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", o->seed, "random seed of the initial states");
+  cmd->add_option("--rate", o->rate_hz, "control rate of the paced loop, Hz")
+      ->check(CLI::Range(10.0, 10000.0));
   Verbs().push_back({cmd, [o] { return RunBenchMpc(*o); }});
 }
 
