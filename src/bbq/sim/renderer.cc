@@ -73,11 +73,11 @@ Renderer::Renderer(const Simulation& sim, int width, int height) : impl_(std::ma
   mjv_defaultOption(&I.opt);
   mjr_defaultContext(&I.con);
   mjv_makeScene(m, &I.scn, 2000);
-  // Software GL: shadows, reflections and the skybox cost most of a frame (~250 ms -> see
+  // Software GL: shadows and reflections cost most of a frame (~250 ms -> see
   // `bbq sim --video` printout); the side view does not need them.
   I.scn.flags[mjRND_SHADOW] = 0;
   I.scn.flags[mjRND_REFLECTION] = 0;
-  I.scn.flags[mjRND_SKYBOX] = 0;
+
   mjr_makeContext(m, &I.con, mjFONTSCALE_100);
   mjr_setBuffer(mjFB_OFFSCREEN, &I.con);
   if (I.con.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("no offscreen GL buffer");
