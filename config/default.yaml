@@ -58,7 +58,11 @@ planner:
   constraint_tolerance: 1e-06               # -, [1e-14, 1]
   landing_tolerance: 0.001                  # m, [1e-09, 1]
   retries: 2                                # -, [0, 10]
-  solver: "ipopt"
+  solver: "fast"
+  fast_mu_init: 0.1                         # -, [1e-12, 1000]
+  fast_warm_mu_init: 0.0001                 # -, [1e-12, 1000]
+  fast_bound_push: 0.01                     # -, [1e-12, 0.5]
+  fast_warm_bound_push: 1e-06               # -, [1e-12, 0.5]
 control:
   stand:
     stand_height: 0.35                      # m, [0.1, 0.5]

@@ -76,7 +76,8 @@ TEST(Planner, UnreachableTargetIsNotSolvedAndStopsWithinLimits) {
   const Plan p = planner.Solve(r);
   EXPECT_NE(p.status, PlanStatus::kSolved);
   EXPECT_FALSE(p.message.empty());
-  EXPECT_LE(p.attempts, 1 + s.planner.retries);
+  // Each solver makes at most 1 + retries attempts (fast, then IPOPT as its fallback).
+  EXPECT_LE(p.attempts, (s.planner.solver == "fast" ? 2 : 1) * (1 + s.planner.retries));
 }
 
 TEST(Planner, WarmStartFromANeighbourConvergesFasterToTheSameKindOfPlan) {

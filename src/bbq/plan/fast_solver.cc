@@ -1,13 +1,9 @@
 #include "bbq/plan/fast_solver.h"
 
 #include <algorithm>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -159,8 +155,6 @@ FastSolver::FastSolver(const JumpProblem& p, const PlannerParams& params)
       fail("dynamics row " + std::to_string(r) + " touches column " + std::to_string(c));
   }
   // Hessian triplets (lower triangle) into the blocks, both orientations.
-  hr_ = p.hessian_rows();
-  hc_ = p.hessian_cols();
   hess_dst_a_.assign(nnz_h_, nullptr);
   hess_dst_b_.assign(nnz_h_, nullptr);
   for (int t = 0; t < nnz_h_; ++t) {
@@ -539,54 +533,6 @@ double FastSolver::BarrierError(double mu, double* primal) const {
   return std::max({stat / s_d, prim, compl_err / s_c});
 }
 
-void FastSolver::DebugCheck(double mu, double delta_w, double delta_c) {
-  const int len = n_ + m_;
-  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(len, len);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(len), sol(len);
-  const JumpProblem* dummy = nullptr;
-  (void)dummy;
-  for (int t = 0; t < nnz_h_; ++t) {
-    // rows/cols from the set-up are not kept; rebuild from destinations is circular, so use
-    // the stored triplet arrays.
-    K(hr_[t], hc_[t]) += hess_[t];
-    if (hr_[t] != hc_[t]) K(hc_[t], hr_[t]) += hess_[t];
-  }
-  for (int i = 0; i < n_; ++i) {
-    if (fixed_[i]) { K.row(i).setZero(); K.col(i).setZero(); K(i, i) = 1; continue; }
-    K(i, i) += sig_w_[i] + delta_w;
-  }
-  for (int t = 0; t < nnz_j_; ++t) {
-    if (fixed_[jcol_[t]]) continue;
-    K(n_ + jrow_[t], jcol_[t]) = jac_[t];
-    K(jcol_[t], n_ + jrow_[t]) = jac_[t];
-  }
-  for (int r = 0; r < m_; ++r) {
-    if (row_eq_[r]) {
-      K(n_ + r, n_ + r) = dyn_row_of_[r] >= 0 ? 0.0 : -delta_c;
-      rhs(n_ + r) = -csoc_[r];
-    } else {
-      K(n_ + r, n_ + r) = -1.0 / sig_s_[r];
-      rhs(n_ + r) = fold_d_[r];
-    }
-  }
-  for (int i = 0; i < n_; ++i) {
-    if (fixed_[i]) continue;
-    double r = -gradL_[i];
-    if (has_lo_[i]) r += mu / (w_[i] - w_lo_[i]);
-    if (has_hi_[i]) r -= mu / (w_hi_[i] - w_[i]);
-    rhs(i) = r;
-  }
-  sol = K.partialPivLu().solve(rhs);
-  double err = 0, nrm = 0;
-  for (int i = 0; i < n_; ++i) { err = std::max(err, std::abs(sol(i) - step_.dw[i])); nrm = std::max(nrm, std::abs(sol(i))); }
-  double errl = 0;
-  for (int r = 0; r < m_; ++r) errl = std::max(errl, std::abs(sol(n_ + r) - step_.dlam[r]));
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(K);
-  int neg = 0, zero = 0;
-  for (int i = 0; i < len; ++i) { if (es.eigenvalues()(i) < -1e-12) ++neg; else if (es.eigenvalues()(i) < 1e-12) ++zero; }
-  std::fprintf(stderr, "   check: |dw err| %.2e (|dw| %.2e) |dl err| %.2e  neg %d (m %d) zero %d\n", err, nrm, errl, neg, m_, zero);
-}
-
 NlpResult FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool warm) {
   NlpResult r;
   Solve(problem, start, warm, &r);
@@ -711,12 +657,6 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
       filter_size_ = 0;
     }
     const double tau = std::max(kTauMin, 1.0 - mu);
-    static const bool trace = std::getenv("BBQ_FAST_TRACE") != nullptr;  // DEV
-    if (trace) {
-      double pr;
-      const double e0 = BarrierError(0.0, &pr);
-      std::fprintf(stderr, "it %2d mu %.1e E0 %.2e prim %.2e f %.6g dw %.1e\n", iter, mu, e0, pr, f_, delta_w_last);
-    }
 
     // Factorise with inertia correction (IPOPT §3.1).
     BuildBlocks();
@@ -736,7 +676,6 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
           continue;
         }
         if (fac == Factor::kOk) break;
-        if (trace) std::fprintf(stderr, "   fac %d dw %.1e dc %.1e\n", int(fac), delta_w, delta_c);
         delta_w *= delta_w_last == 0.0 ? kKappaWPlusBar : kKappaWPlus;
         if (delta_w > kDeltaWMax) {
           finish(NlpResult::Status::kError, "regularisation cannot fix the inertia");
@@ -747,7 +686,6 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
     }
     Residual(g_.data(), s_.data(), &csoc_);
     ComputeStep(mu, csoc_, &step_);
-    if (trace && std::getenv("BBQ_FAST_CHECK")) DebugCheck(mu, delta_w, delta_c);
     if (!AllFinite(step_.dw) || !AllFinite(step_.dlam)) {
       finish(NlpResult::Status::kError, "Newton step not finite");
       return;
@@ -878,7 +816,6 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
         }
       }
       alpha *= 0.5;
-      if (trace) std::fprintf(stderr, "   ls alpha %.2e th %.3e theta %.3e ph %.6g phi %.6g dphi %.3e\n", alpha*2, th, theta, ph, phi, dphi);
       if (alpha < alpha_min) {
         finish(NlpResult::Status::kError, "line search failed");
         return;

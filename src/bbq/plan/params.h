@@ -38,7 +38,7 @@ struct PlannerParams {
   double constraint_tolerance = 1e-6;  // -, independent check on the constraint violation
   double landing_tolerance = 1e-3;     // m, independent forward-simulation check
   int retries = 2;                // -, extra attempts from other initial guesses
-  std::string solver = "ipopt";   // ipopt | fast
+  std::string solver = "fast";    // fast (real time; IPOPT as its fallback) | ipopt (reference)
   // FastSolver (plan/fast_solver.h): barrier parameter and interior push of the start.
   double fast_mu_init = 0.1;          // -, μ_0 of a cold start
   double fast_warm_mu_init = 1e-4;    // -, μ_0 of a warm start

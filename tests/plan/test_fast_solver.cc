@@ -1,0 +1,246 @@
+// FastSolver (plan/fast_solver.h) against IPOPT, the reference: same optima on a sample of the
+// paper grid, every fast plan passes the independent check, multipliers satisfy the KKT
+// conditions, warm starts converge in a few iterations, bad input and impossible requests end
+// with a clear status, and a solve does not touch the heap.
+//
+// Allocations are counted by tests/alloc_counter.h (malloc & co. replaced in this executable).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "../alloc_counter.h"
+#include "bbq/plan/fast_solver.h"
+#include "bbq/plan/ipopt_solver.h"
+#include "bbq/plan/planner.h"
+
+namespace bbq {
+namespace {
+
+// Case i of the paper grid with n values per axis (bbq bench planner's axes, plain order).
+JumpRequest GridCase(int i, int n) {
+  auto at = [n](double lo, double hi, int k) { return lo + (hi - lo) * k / (n - 1); };
+  JumpRequest r;
+  r.ball_x = at(0.0, 0.5, i / (n * n * n) % n);
+  r.ball_z = at(1.5, 2.0, i / (n * n) % n);
+  r.target_x = at(0.5, 1.5, i / n % n);
+  r.target_z = at(0.0, 0.5, i % n);
+  return r;
+}
+
+PlannerSetup WithSolver(const char* solver) {
+  PlannerSetup s;
+  s.planner.solver = solver;
+  return s;
+}
+
+TEST(FastSolver, SameOptimumAsIpoptAndPassesTheIndependentCheckOnAGridSample) {
+  JumpPlanner fast(WithSolver("fast")), ipopt(WithSolver("ipopt"));
+  constexpr int kPerAxis = 10, kCases = 10000, kSample = 30;
+  int compared = 0;
+  for (int s = 0; s < kSample; ++s) {
+    const int i = (s * 337 + 11) % kCases;  // spread over all four axes
+    const JumpRequest req = GridCase(i, kPerAxis);
+    const Plan pf = fast.Solve(req);
+    ASSERT_EQ(pf.status, PlanStatus::kSolved) << "case " << i << ": " << pf.message;
+    EXPECT_EQ(pf.solver, "fast") << "case " << i << " needed the IPOPT fallback";
+    EXPECT_TRUE(VerifyPlan(fast.problem(), RobotParams{}, const_cast<Plan*>(&pf)));
+    EXPECT_LE(pf.max_violation, 1e-6);
+    EXPECT_LE(pf.landing_error, 1e-3);
+    const Plan pi = ipopt.Solve(req);
+    if (pi.status != PlanStatus::kSolved) continue;
+    ++compared;
+    // The same local optimum, or a better one.
+    EXPECT_LE(pf.cost, pi.cost * (1.0 + 1e-6) + 1e-9)
+        << "case " << i << ": fast " << pf.cost << " vs IPOPT " << pi.cost;
+    if (std::abs(pf.cost - pi.cost) <= 1e-6 * std::abs(pi.cost)) {
+      EXPECT_NEAR(pf.t_takeoff, pi.t_takeoff, 1e-4) << "case " << i;
+      EXPECT_NEAR(pf.t_hit, pi.t_hit, 1e-4) << "case " << i;
+    }
+  }
+  EXPECT_GE(compared, kSample - 1);
+}
+
+TEST(FastSolver, MultipliersSatisfyTheKktConditions) {
+  const JumpProblem problem(MakeProblemData(PlannerSetup{}));
+  JumpProblem p = problem;
+  p.SetRequest(GridCase(4321, 10));
+  FastSolver solver(p, PlannerParams{});
+  std::vector<double> w(p.num_variables());
+  p.PaperGuess(w.data());
+  NlpStart start;
+  start.w = w.data();
+  const NlpResult r = solver.Solve(p, start, false);
+  ASSERT_EQ(r.status, NlpResult::Status::kConverged) << r.message;
+  // ∇f + Jᵀλ − z_lo + z_hi = 0 on every free variable, independently of the solver's algebra.
+  const int n = p.num_variables();
+  std::vector<double> g(n), jv(p.jacobian_nnz()), lo(n), hi(n), glo(p.num_constraints()),
+      ghi(p.num_constraints()), gval(p.num_constraints());
+  p.Bounds(lo.data(), hi.data(), glo.data(), ghi.data());
+  p.CostGradient(r.w.data(), g.data());
+  p.JacobianValues(r.w.data(), jv.data());
+  for (int e = 0; e < p.jacobian_nnz(); ++e)
+    g[p.jacobian_cols()[e]] += r.lambda[p.jacobian_rows()[e]] * jv[e];
+  double stat = 0.0, scale = 1.0;
+  for (int i = 0; i < n; ++i) {
+    if (lo[i] == hi[i]) continue;
+    stat = std::max(stat, std::abs(g[i] - r.z_lo[i] + r.z_hi[i]));
+    scale = std::max(scale, std::abs(r.z_lo[i]) + std::abs(r.z_hi[i]));
+  }
+  EXPECT_LE(stat, 1e-6 * scale);
+  // Sign conventions as IPOPT's: λ ≥ 0 on rows at their upper bound, ≤ 0 at the lower one.
+  p.Constraints(r.w.data(), gval.data());
+  int active = 0;
+  for (int row = 0; row < p.num_constraints(); ++row) {
+    if (glo[row] == ghi[row]) continue;
+    if (gval[row] > ghi[row] - 1e-7) {
+      EXPECT_GE(r.lambda[row], -1e-6) << "row " << row;
+      ++active;
+    }
+    if (gval[row] < glo[row] + 1e-7) {
+      EXPECT_LE(r.lambda[row], 1e-6) << "row " << row;
+      ++active;
+    }
+  }
+  EXPECT_GT(active, 0);
+  EXPECT_NEAR(r.cost, p.Cost(r.w.data()), 1e-12 * std::abs(r.cost));
+}
+
+TEST(FastSolver, WarmStartFromAGridNeighbourConvergesInAFewIterations) {
+  JumpPlanner planner(WithSolver("fast"));
+  int checked = 0;
+  for (int i : {123, 2345, 5678, 8765}) {
+    const Plan a = planner.Solve(GridCase(i, 10));
+    ASSERT_EQ(a.status, PlanStatus::kSolved) << a.message;
+    const JumpRequest next = GridCase(i + 1, 10);  // one step in target z
+    const Plan warm = planner.SolveWarm(next, a);
+    const Plan cold = planner.Solve(next);
+    ASSERT_EQ(warm.status, PlanStatus::kSolved) << warm.message;
+    ASSERT_EQ(cold.status, PlanStatus::kSolved) << cold.message;
+    EXPECT_EQ(warm.solver, "fast");
+    EXPECT_EQ(warm.attempts, 1) << "case " << i + 1 << ": warm start failed, fell back";
+    EXPECT_LE(warm.iterations, 10) << "case " << i + 1;
+    EXPECT_LT(warm.iterations, cold.iterations) << "case " << i + 1;
+    EXPECT_NEAR(warm.cost, cold.cost, 1e-6 * cold.cost) << "case " << i + 1;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);
+}
+
+TEST(FastSolver, BadInputEndsWithAClearStatus) {
+  JumpProblem p(MakeProblemData(PlannerSetup{}));
+  p.SetRequest(GridCase(0, 10));
+  FastSolver solver(p, PlannerParams{});
+  NlpStart none;
+  NlpResult r = solver.Solve(p, none, false);
+  EXPECT_EQ(r.status, NlpResult::Status::kError);
+  EXPECT_NE(r.message.find("initial guess"), std::string::npos) << r.message;
+
+  std::vector<double> w(p.num_variables());
+  p.PaperGuess(w.data());
+  w[p.U(3)] = std::numeric_limits<double>::quiet_NaN();
+  NlpStart start;
+  start.w = w.data();
+  r = solver.Solve(p, start, false);
+  EXPECT_EQ(r.status, NlpResult::Status::kError);
+  EXPECT_NE(r.message.find("finite"), std::string::npos) << r.message;
+
+  // A problem of another structure (more knots) is refused, not misread.
+  PlannerSetup other;
+  other.planner.knots = 25;
+  JumpProblem q(MakeProblemData(other));
+  std::vector<double> wq(q.num_variables());
+  q.PaperGuess(wq.data());
+  start.w = wq.data();
+  r = solver.Solve(q, start, false);
+  EXPECT_EQ(r.status, NlpResult::Status::kError);
+  EXPECT_NE(r.message.find("structure"), std::string::npos) << r.message;
+}
+
+TEST(FastSolver, ImpossibleTargetStopsAtTheLimitsWithAStatus) {
+  PlannerParams params;
+  params.max_iterations = 60;
+  JumpProblem p(MakeProblemData(PlannerSetup{}));
+  JumpRequest req = GridCase(0, 10);
+  req.target_x = 40.0;  // needs a ball speed the bounded take-off cannot give
+  p.SetRequest(req);
+  FastSolver solver(p, params);
+  std::vector<double> w(p.num_variables());
+  p.PaperGuess(w.data());
+  NlpStart start;
+  start.w = w.data();
+  const NlpResult r = solver.Solve(p, start, false);
+  EXPECT_NE(r.status, NlpResult::Status::kConverged);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_LE(r.iterations, params.max_iterations);
+  // And through the planner (fast, then the IPOPT fallback): a result, not a crash.
+  JumpPlanner planner(WithSolver("fast"));
+  const Plan plan = planner.Solve(req);
+  EXPECT_NE(plan.status, PlanStatus::kSolved);
+  EXPECT_FALSE(plan.message.empty());
+  // Invalid requests are refused before any solver runs.
+  req.ball_z = std::nan("");
+  const Plan bad = planner.Solve(req);
+  EXPECT_EQ(bad.status, PlanStatus::kFailed);
+  EXPECT_NE(bad.message.find("ball_z"), std::string::npos) << bad.message;
+}
+
+TEST(FastSolver, CpuTimeLimitIsHonoured) {
+  PlannerParams params;
+  params.max_cpu_s = 1e-3;  // far below one solve
+  params.max_iterations = 100000;
+  JumpProblem p(MakeProblemData(PlannerSetup{}));
+  JumpRequest req = GridCase(0, 10);
+  req.target_x = 40.0;
+  p.SetRequest(req);
+  FastSolver solver(p, params);
+  std::vector<double> w(p.num_variables());
+  p.PaperGuess(w.data());
+  NlpStart start;
+  start.w = w.data();
+  const NlpResult r = solver.Solve(p, start, false);
+  EXPECT_NE(r.status, NlpResult::Status::kConverged);
+  EXPECT_LT(r.iterations, 1000);  // stopped by time (or an earlier failure), not by iterations
+}
+
+TEST(FastSolver, SolveDoesNotAllocate) {
+  alloc_counter::Start();
+  alloc_counter::g_sink = new int[10];  // the counter sees operator new in this executable
+  const long seen = alloc_counter::Stop();
+  delete[] alloc_counter::g_sink;
+  ASSERT_GE(seen, 1);
+  JumpProblem p(MakeProblemData(PlannerSetup{}));
+  FastSolver solver(p, PlannerParams{});
+  std::vector<double> w(p.num_variables());
+  NlpResult result, previous;
+  NlpStart start;
+  start.w = w.data();
+  p.SetRequest(GridCase(100, 10));
+  p.PaperGuess(w.data());
+  solver.Solve(p, start, false, &previous);  // sizes the result vectors
+  ASSERT_EQ(previous.status, NlpResult::Status::kConverged) << previous.message;
+  solver.Solve(p, start, false, &result);
+  int iterations = 0;
+  for (int i : {101, 102, 111, 1100}) {
+    p.SetRequest(GridCase(i, 10));
+    p.PaperGuess(w.data());
+    alloc_counter::Start();
+    solver.Solve(p, start, false, &result);
+    NlpStart warm;
+    warm.w = previous.w.data();
+    warm.lambda = previous.lambda.data();
+    warm.z_lo = previous.z_lo.data();
+    warm.z_hi = previous.z_hi.data();
+    solver.Solve(p, warm, true, &previous);
+    EXPECT_EQ(alloc_counter::Stop(), 0) << "case " << i;
+    EXPECT_EQ(result.status, NlpResult::Status::kConverged) << result.message;
+    EXPECT_EQ(previous.status, NlpResult::Status::kConverged) << previous.message;
+    iterations += result.iterations + previous.iterations;
+  }
+  EXPECT_GT(iterations, 8);  // real solves ran inside the counted region
+}
+
+}  // namespace
+}  // namespace bbq
