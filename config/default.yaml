@@ -63,6 +63,7 @@ planner:
   fast_warm_mu_init: 0.0001                 # -, [1e-12, 1000]
   fast_bound_push: 0.01                     # -, [1e-12, 0.5]
   fast_warm_bound_push: 1e-06               # -, [1e-12, 0.5]
+  fast_acceptable_tol: 1e-06                # -, [1e-14, 0.01]
 control:
   stand:
     stand_height: 0.35                      # m, [0.1, 0.5]

@@ -817,6 +817,14 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
       }
       alpha *= 0.5;
       if (alpha < alpha_min) {
+        // No restoration phase; a point at IPOPT's "acceptable" level is returned as converged
+        // (the planner's independent check still has the last word).
+        double prim = 0.0;
+        const double err = BarrierError(0.0, &prim);
+        if (err <= params_.fast_acceptable_tol && prim <= viol_tol) {
+          finish(NlpResult::Status::kConverged, "");
+          return;
+        }
         finish(NlpResult::Status::kError, "line search failed");
         return;
       }

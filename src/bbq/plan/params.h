@@ -9,9 +9,9 @@ struct PlannerParams {
   int knots = 20;                 // N, stance knots from t_j to t_t
   double t_jump = 0.08;           // s, jump start after release (the planning budget)
   // Crouched initial state (DESIGN.md §6): CoM height and the feet under the hips.
-  double init_height = 0.30;      // m, CoM height of the crouched waiting pose
-  double foot_front_x = 0.2407;   // m, front foot x relative to the initial CoM
-  double foot_rear_x = -0.2407;   // m, rear foot x relative to the initial CoM
+  double init_height = 0.266;     // m, CoM height of the crouched waiting pose (measured in sim)
+  double foot_front_x = 0.245;    // m, front foot x relative to the initial CoM (measured in sim)
+  double foot_rear_x = -0.236;    // m, rear foot x relative to the initial CoM (measured in sim)
   // Stance duration and take-off state bounds (chosen deliberately, see DESIGN.md §4).
   double stance_min = 0.10;       // s, t_t - t_j lower bound
   double stance_max = 0.50;       // s, t_t - t_j upper bound
@@ -44,6 +44,7 @@ struct PlannerParams {
   double fast_warm_mu_init = 1e-4;    // -, μ_0 of a warm start
   double fast_bound_push = 1e-2;      // -, cold start: distance to the bounds, × max(1, |bound|)
   double fast_warm_bound_push = 1e-6; // -, warm start: same, and the floor of the multipliers
+  double fast_acceptable_tol = 1e-6;  // -, scaled KKT error accepted when the line search stalls
 
   template <class V>
   void visit(V& v) {
@@ -81,6 +82,7 @@ struct PlannerParams {
     v("fast_warm_mu_init", fast_warm_mu_init, 1e-12, 1e3, "-");
     v("fast_bound_push", fast_bound_push, 1e-12, 0.5, "-");
     v("fast_warm_bound_push", fast_warm_bound_push, 1e-12, 0.5, "-");
+    v("fast_acceptable_tol", fast_acceptable_tol, 1e-14, 1e-2, "-");
   }
 };
 
