@@ -86,7 +86,7 @@ control:
     q_angular_velocity: [1, 1, 1]           # s^2/rad^2, [0, 1000000]
     q_velocity: [5, 5, 10]                  # s^2/m^2, [0, 1000000]
     terminal_scale: 5                       # -, [1, 1000]
-    force_weight: 1e-05                     # 1/N^2, [1e-12, 1]
+    force_weight: 1e-06                     # 1/N^2, [1e-12, 1]
     com_offset: [0, 0, 0]                   # m, [-0.5, 0.5]
     warm_start: true
   flight:

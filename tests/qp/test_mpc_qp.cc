@@ -142,7 +142,9 @@ TEST(MpcQp, ForceBoundsAndFrictionHoldWhenActive) {
   ref(Srbm3d::kPos) = 0.5;
   FillStanding(&mpc, h, 0.02, ref);
   const double mu = 0.6, f_max = 150.0;
-  mpc.Build(StandingState(0.3), h, JumpQpScenario::DefaultWeights(), mu, f_max);
+  MpcQp::Weights w = JumpQpScenario::DefaultWeights();
+  w.W.setConstant(1e-5);  // 1/N²: with this force cost the optimum sits on both kinds of bound
+  mpc.Build(StandingState(0.3), h, w, mu, f_max);
   DenseQpSolver solver(mpc.num_variables(), mpc.num_constraints());
   const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());
   ASSERT_EQ(info.status, QpStatus::kSolved);

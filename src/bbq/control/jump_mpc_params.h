@@ -18,7 +18,9 @@ struct JumpMpcParams {
   std::array<double, 3> q_angular_velocity = {1.0, 1.0, 1.0};  // s²/rad²
   std::array<double, 3> q_velocity = {5.0, 5.0, 10.0};         // s²/m²
   double terminal_scale = 5.0;  // Q_p = terminal_scale Q at the last knot (≥ 1: Q_p ≥ Q), -
-  double force_weight = 1e-5;   // W, 1/N² (same cost units as Q)
+  // W, 1/N² (same cost units as Q). In MuJoCo (8 ms latency, push to ż = 1.6 m/s in 0.2 s)
+  // 1e-6 reached ż = 1.55, ẋ = 0.495 m/s at take-off (ref. 1.6, 0.5); 1e-5 only 1.52, 0.475.
+  double force_weight = 1e-6;
   // CoM in the base frame B (m): the SRBM state is the CoM's, RobotState gives the base origin.
   std::array<double, 3> com_offset = {0.0, 0.0, 0.0};
   bool warm_start = true;  // start each QP from the previous tick's active set (speed only)

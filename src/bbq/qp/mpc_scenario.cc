@@ -11,7 +11,7 @@ MpcQp::Weights JumpQpScenario::DefaultWeights() {
   MpcQp::Weights w;
   w.Q << 20, 20, 5, 50, 50, 100, 1, 1, 1, 5, 5, 10, 0;
   w.Q_terminal = 5.0 * w.Q;
-  w.W.setConstant(1e-5);
+  w.W.setConstant(1e-6);
   return w;
 }
 

@@ -35,7 +35,8 @@ struct JumpQpScenario {
   double yaw_range = 0.3;
   MpcQp::Weights weights = DefaultWeights();
 
-  // Q: Θ 20 20 5, p 50 50 100, ω 1 1 1, ṗ 5 5 10, g 0;  Q_p = 5 Q;  W = 1e-5 / N².
+  // Q: Θ 20 20 5, p 50 50 100, ω 1 1 1, ṗ 5 5 10, g 0;  Q_p = 5 Q;  W = 1e-6 / N²
+  // (the defaults of JumpMpcParams).
   static MpcQp::Weights DefaultWeights();
 };
 
