@@ -40,9 +40,9 @@ struct PlannerParams {
   int retries = 2;                // -, extra attempts from other initial guesses
   std::string solver = "fast";    // fast (real time; IPOPT as its fallback) | ipopt (reference)
   // FastSolver (plan/fast_solver.h): barrier parameter and interior push of the start.
-  double fast_mu_init = 0.1;          // -, μ_0 of a cold start
-  double fast_warm_mu_init = 1e-4;    // -, μ_0 of a warm start
-  double fast_bound_push = 1e-2;      // -, cold start: distance to the bounds, × max(1, |bound|)
+  double fast_mu_init = 1.0;          // -, μ_0 of a cold start (0.01–1 measured: 1 fewest iterations)
+  double fast_warm_mu_init = 1e-6;    // -, μ_0 of a warm start (1e-3–1e-6 measured: 1e-6 best p99)
+  double fast_bound_push = 1e-3;      // -, cold start: distance to the bounds, × max(1, |bound|)
   double fast_warm_bound_push = 1e-6; // -, warm start: same, and the floor of the multipliers
   double fast_acceptable_tol = 1e-6;  // -, scaled KKT error accepted when the line search stalls
 
