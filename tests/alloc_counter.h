@@ -3,7 +3,7 @@
 // It replaces malloc & co. (forwarding to glibc's __libc_* entry points) and counts calls
 // while counting is on; Eigen allocates with malloc and operator new ends in malloc, so every
 // heap allocation is seen. Under AddressSanitizer (which owns malloc) only the global
-// operator new is replaced (Eigen's allocations are then not seen).
+// operator new and new[] are replaced (Eigen's allocations are then not seen).
 #pragma once
 
 #include <atomic>
