@@ -307,7 +307,7 @@ FastSolver::Factor FastSolver::Factorize(double delta_w, double delta_c) {
 
   // Border columns of K_cb and the Schur complement.
   const int nb = kNg + n_border_eq_, len = n_ + m_;
-  std::fill(kcb_.begin(), kcb_.end(), 0.0);
+  // (Every column writes the same structural positions each time; the rest stays 0.)
   for (int j = 0; j < kNg; ++j) {
     double* col = &kcb_[static_cast<size_t>(j) * len];
     for (int k = 1; k < N_; ++k) {  // k = 0: only u_0 (x_0 is fixed)
@@ -333,13 +333,19 @@ FastSolver::Factor FastSolver::Factorize(double delta_w, double delta_c) {
     const double* col = &kcb_[static_cast<size_t>(b) * len];
     double* y = &y_[static_cast<size_t>(b) * len];
     SolveChain(col, col + n_, y, y + n_);
+    // Nonzero range of the column: only t_t's spans the chain, the others sit on X_{N−1}.
+    int first = 0, last = len - 1;
+    while (first < len && col[first] == 0.0) ++first;
+    while (last > first && col[last] == 0.0) --last;
+    col_first_[b] = first;
+    col_last_[b] = last;
   }
   for (int a = 0; a < nb; ++a) {
     const double* ca = &kcb_[static_cast<size_t>(a) * len];
     for (int b = 0; b <= a; ++b) {
       const double* yb = &y_[static_cast<size_t>(b) * len];
       double dot = 0.0;
-      for (int i = 0; i < len; ++i) dot += ca[i] * yb[i];
+      for (int i = col_first_[a]; i <= col_last_[a]; ++i) dot += ca[i] * yb[i];
       S_(a, b) = S_(b, a) = Kbb_(a, b) - dot;
     }
   }
@@ -394,8 +400,9 @@ void FastSolver::SolveKkt(const double* rw, const double* rl, double* dw, double
   for (int b = 0; b < nb; ++b) {
     const double* col = &kcb_[static_cast<size_t>(b) * len];
     double dot = 0.0;
-    for (int i = 0; i < n_; ++i) dot += col[i] * dw[i];
-    for (int i = 0; i < m_; ++i) dot += col[n_ + i] * dl[i];
+    const int first = col_first_[b], last = col_last_[b];
+    for (int i = first; i <= std::min(last, n_ - 1); ++i) dot += col[i] * dw[i];
+    for (int i = std::max(first, n_); i <= last; ++i) dot += col[i] * dl[i - n_];
     rb(b) = (b < kNg ? rw[g0_ + b] : rl[border_eq_rows_[b - kNg]]) - dot;
   }
   VecB db = S_eig_.eigenvectors().transpose() * s_scale_.asDiagonal() * rb;

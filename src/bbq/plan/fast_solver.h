@@ -55,6 +55,7 @@
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <vector>
@@ -161,6 +162,7 @@ class FastSolver {
   mutable std::vector<Eigen::Matrix<double, kNu, 1>> kff_;
   // Border: columns of K_cb (n + m each), Y = K_cc⁻¹ K_cb, Schur factors.
   std::vector<double> kcb_, y_;
+  std::array<int, kMaxBorder> col_first_{}, col_last_{};  // nonzero range of each K_cb column
   MatB Kbb_, S_;
   Eigen::SelfAdjointEigenSolver<MatB> S_eig_;  // of D S D
   VecB s_scale_;
