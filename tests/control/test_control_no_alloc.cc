@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
 
 #include "bbq/control/mpc_jump.h"
 #include "bbq/control/phase_machine.h"
@@ -89,24 +90,30 @@ namespace {
 TEST(ControlNoAlloc, CounterSeesAllocations) {
   g_allocations = 0;
   g_counting = true;
-  Eigen::VectorXd v(100);  // Eigen: malloc
-  g_sink = new int[10];    // operator new
+  Eigen::VectorXd v(100);  // Eigen: malloc (not seen under AddressSanitizer)
+  g_sink = new int(7);     // operator new
   g_counting = false;
-  delete[] g_sink;
+  delete g_sink;
+#if defined(__SANITIZE_ADDRESS__)
+  EXPECT_GE(g_allocations.load(), 1);
+#else
   EXPECT_GE(g_allocations.load(), 2);
+#endif
   EXPECT_EQ(v.size(), 100);
 }
 
 // Runs an episode of synthetic states; returns the allocations counted in Compute, the number
 // of distinct phases reached and the sum of the torque norms (the controllers did act).
-long Episode(JumpController& jump, int* phases_seen, double* torque_sum) {
+long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::string* why) {
   ControlParams c;
   c.stand.rise_time = 0.2;
   c.stand.hold_time = 0.05;
   c.stand.lower_time = 0.2;
   c.phases.planning_clock = "cpu";
-  c.phases.planning_budget = 0.05;
-  JumpPlanner planner{PlannerSetup{}};
+  c.phases.planning_budget = 0.2;  // s, with t_jump 0.25 s: a wide margin for the solve time
+  PlannerSetup setup;
+  setup.planner.t_jump = 0.25;
+  JumpPlanner planner{setup};
   PhaseMachine m(c, RobotParams{}, WorldParams{}, jump,
                  [&](const JumpRequest& r) { return planner.Solve(r); });
   const double t_release = 0.6;
@@ -135,6 +142,7 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum) {
     *torque_sum += cmd.tau.norm();
   }
   *phases_seen = __builtin_popcount(seen);
+  *why = m.events().no_jump_reason;
   return allocations;
 }
 
@@ -142,18 +150,20 @@ TEST(ControlNoAlloc, WholeEpisodeWithTheOpenLoopJump) {
   PlanFeedforwardJump jump{RobotParams{}};
   int phases = 0;
   double torque = 0.0;
-  EXPECT_EQ(Episode(jump, &phases, &torque), 0);
+  std::string why;
+  EXPECT_EQ(Episode(jump, &phases, &torque, &why), 0);
   EXPECT_GT(torque, 0.0);
-  EXPECT_EQ(phases, 9);  // every phase but "hold" ran
+  EXPECT_EQ(phases, 9) << why;  // every phase but "hold" ran
 }
 
 TEST(ControlNoAlloc, WholeEpisodeWithTheMpc) {
   MpcJump jump(JumpMpcParams{}, RobotParams{}, WorldParams{});
   int phases = 0;
   double torque = 0.0;
-  EXPECT_EQ(Episode(jump, &phases, &torque), 0);
+  std::string why;
+  EXPECT_EQ(Episode(jump, &phases, &torque, &why), 0);
   EXPECT_GT(torque, 0.0);
-  EXPECT_EQ(phases, 9);
+  EXPECT_EQ(phases, 9) << why;
 }
 
 }  // namespace

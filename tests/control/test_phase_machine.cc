@@ -20,15 +20,26 @@ using testing::PoseState;
 
 constexpr double kDt = 0.001;  // s, control tick
 
+// The planner's jump start for these tests (s after release): later than the default 0.08 s
+// so that the planning budget below leaves a wide margin for the measured solve time even on a
+// loaded machine or under a sanitizer (a plan measured later than t_jump would be "late").
+constexpr double kTestJumpStart = 0.25;
+
+PlannerSetup TestPlanner() {
+  PlannerSetup s;
+  s.planner.t_jump = kTestJumpStart;
+  return s;
+}
+
 ControlParams FastParams() {
   ControlParams c;
   c.stand.rise_time = 0.2;
   c.stand.hold_time = 0.05;
   c.stand.lower_time = 0.2;  // crouched at 0.45 s
-  // The CPU time of the planning thread: unaffected by other processes on the machine. The
-  // budget is below the planner's t_jump (0.08 s), so the "ready" phase exists.
+  // The CPU time of the planning thread: less sensitive to other processes on the machine.
+  // The budget is below the planner's t_jump, so the "ready" phase exists.
   c.phases.planning_clock = "cpu";
-  c.phases.planning_budget = 0.05;
+  c.phases.planning_budget = 0.2;
   return c;
 }
 
@@ -44,7 +55,7 @@ JumpRequest Showcase() {
 struct Rig {
   explicit Rig(const ControlParams& c = FastParams())
       : params(c),
-        planner(PlannerSetup{}),
+        planner(TestPlanner()),
         jump(RobotParams{}),
         machine(params, RobotParams{}, WorldParams{}, jump,
                 [this](const JumpRequest& r) { return planner.Solve(r); }) {}
@@ -283,7 +294,7 @@ TEST(PhaseMachine, FailedPlanKeepsTheCrouch) {
 
 TEST(PhaseMachine, LatePlanDoesNotJump) {
   ControlParams c = FastParams();
-  c.phases.planning_budget = PlannerParams{}.t_jump + 0.02;  // ready 20 ms after t_j
+  c.phases.planning_budget = kTestJumpStart + 0.02;  // ready 20 ms after t_j
   Rig rig(c);
   PhaseMachine& m = rig.machine;
   double t = rig.Run(0.0, 0.6);
