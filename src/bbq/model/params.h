@@ -23,8 +23,9 @@ struct RobotParams {
   double trunk_length = 0.647;     // m, collision box
   double trunk_width = 0.15;       // m
   double trunk_height = 0.112;     // m
-  double contact_height = 0.0668;  // m, CoM to trunk top along body z (h of DESIGN.md §2): half the
-                                   // box height 0.056 + the CoM 0.0108 m below the trunk origin
+  double contact_height = 0.056;   // m, reference point to trunk top along body z (h of DESIGN.md §2).
+                                   // The planar model's point is the trunk (base) origin, which the
+                                   // controllers measure; the whole-robot CoM is 10.8 mm below it.
   double hip_thigh_torque_limit = 35.278;  // N m
   double calf_torque_limit = 44.4;         // N m
   double hip_thigh_speed_limit = 20.0;     // rad/s

@@ -9,9 +9,11 @@ struct PlannerParams {
   int knots = 20;                 // N, stance knots from t_j to t_t
   double t_jump = 0.08;           // s, jump start after release (the planning budget)
   // Crouched initial state (DESIGN.md §6): CoM height and the feet under the hips.
-  double init_height = 0.266;     // m, CoM height of the crouched waiting pose (measured in sim)
-  double foot_front_x = 0.245;    // m, front foot x relative to the initial CoM (measured in sim)
-  double foot_rear_x = -0.236;    // m, rear foot x relative to the initial CoM (measured in sim)
+  // The planar state is that of the trunk origin (what the controllers measure; the CoM is
+  // 10.8 mm below and 3.5 mm behind it). Values measured in the simulated crouch.
+  double init_height = 0.2766;    // m, trunk-origin height of the crouched waiting pose
+  double foot_front_x = 0.2415;   // m, front foot x relative to the initial trunk origin
+  double foot_rear_x = -0.2395;   // m, rear foot x relative to the initial trunk origin
   // Stance duration and take-off state bounds (chosen deliberately, see DESIGN.md §4).
   double stance_min = 0.10;       // s, t_t - t_j lower bound
   double stance_max = 0.50;       // s, t_t - t_j upper bound
