@@ -68,6 +68,13 @@ class JumpProblem {
   explicit JumpProblem(const JumpProblemData& data);
 
   void SetRequest(const JumpRequest& request) { request_ = request; }
+  // The robot's state at the jump start and its stance feet (W), e.g. as measured at the
+  // ball's release; replaces the configured crouched pose for the following solves.
+  void SetStart(const double* x0, double foot_front_x, double foot_rear_x) {
+    for (int i = 0; i < kNx; ++i) data_.initial_state[i] = x0[i];
+    data_.robot.foot_front_x = foot_front_x;
+    data_.robot.foot_rear_x = foot_rear_x;
+  }
   const JumpRequest& request() const { return request_; }
   const JumpProblemData& data() const { return data_; }
 
