@@ -14,27 +14,27 @@ namespace {
 // Algorithm constants: the defaults of Wächter & Biegler (2006), "On the implementation of an
 // interior-point filter line-search algorithm for large-scale nonlinear programming", Math.
 // Prog. 106 (the IPOPT paper), section and symbol given. All dimensionless.
-constexpr double kBoundInf = 1e19;      // |bound| ≥ this is no bound (IPOPT nlp_*_bound_inf)
-constexpr double kKappaEps = 10.0;      // §2.1: leave μ when E_μ ≤ κ_ε μ
-constexpr double kKappaMu = 0.2;        // §2.1 (7): μ ← min(κ_μ μ, μ^θ_μ)
+constexpr double kBoundInf = 1e19;  // |bound| ≥ this is no bound (IPOPT nlp_*_bound_inf)
+constexpr double kKappaEps = 10.0;  // §2.1: leave μ when E_μ ≤ κ_ε μ
+constexpr double kKappaMu = 0.2;    // §2.1 (7): μ ← min(κ_μ μ, μ^θ_μ)
 constexpr double kThetaMu = 1.5;
-constexpr double kTauMin = 0.99;        // §2.2 (8): fraction to the boundary
-constexpr double kKappaSigma = 1e10;    // §2.2 (16): z stays within [μ/(κ_Σ d), κ_Σ μ/d]
-constexpr double kGammaTheta = 1e-5;    // §2.3: filter margins
+constexpr double kTauMin = 0.99;      // §2.2 (8): fraction to the boundary
+constexpr double kKappaSigma = 1e10;  // §2.2 (16): z stays within [μ/(κ_Σ d), κ_Σ μ/d]
+constexpr double kGammaTheta = 1e-5;  // §2.3: filter margins
 constexpr double kGammaPhi = 1e-8;
-constexpr double kDelta = 1.0;          // §2.3 (19): switching condition
+constexpr double kDelta = 1.0;  // §2.3 (19): switching condition
 constexpr double kSTheta = 1.1;
 constexpr double kSPhi = 2.3;
-constexpr double kEta = 1e-4;           // §2.3 (20): Armijo
-constexpr double kGammaAlpha = 0.05;    // §2.3 (23): α_min safety factor
-constexpr double kKappaSoc = 0.99;      // §2.4: second-order corrections must cut θ this much
+constexpr double kEta = 1e-4;         // §2.3 (20): Armijo
+constexpr double kGammaAlpha = 0.05;  // §2.3 (23): α_min safety factor
+constexpr double kKappaSoc = 0.99;    // §2.4: second-order corrections must cut θ this much
 constexpr int kMaxSoc = 4;
-constexpr double kSMax = 100.0;         // §2.1 (5): scaling of the optimality error
-constexpr double kDeltaW0 = 1e-4;       // §3.1: first, growth and shrink of δ_w
+constexpr double kSMax = 100.0;    // §2.1 (5): scaling of the optimality error
+constexpr double kDeltaW0 = 1e-4;  // §3.1: first, growth and shrink of δ_w
 constexpr double kDeltaWMin = 1e-20, kDeltaWMax = 1e40;
 constexpr double kKappaWPlusBar = 100.0, kKappaWPlus = 8.0, kKappaWMinus = 1.0 / 3.0;
 constexpr double kDeltaC = 1e-8, kKappaC = 0.25;  // §3.1: δ_c = 1e-8 μ^¼
-constexpr double kBoundFrac = 1e-2;     // §3.6: initial push relative to the bound range
+constexpr double kBoundFrac = 1e-2;               // §3.6: initial push relative to the bound range
 constexpr double kEpsMach = std::numeric_limits<double>::epsilon();
 // A pivot of the unit-diagonal (Jacobi-scaled) R̂_k or border matrix below this is zero.
 constexpr double kSingularRel = 1e-12;
@@ -70,8 +70,7 @@ FastSolver::FastSolver(const JumpProblem& p, const PlannerParams& params)
   auto fail = [](const std::string& why) {
     throw std::invalid_argument("FastSolver: unsupported problem structure: " + why);
   };
-  if (N_ < 2 || p.X(1) != kNs || p.U(0) != kNx || g0_ != (N_ - 1) * kNs + kNx ||
-      n_ != g0_ + kNg)
+  if (N_ < 2 || p.X(1) != kNs || p.U(0) != kNx || g0_ != (N_ - 1) * kNs + kNx || n_ != g0_ + kNg)
     fail("variable layout");
   w_lo_.resize(n_);
   w_hi_.resize(n_);
@@ -185,8 +184,8 @@ FastSolver::FastSolver(const JumpProblem& p, const PlannerParams& params)
   auto size = [](std::vector<double>& v, int len) { v.assign(len, 0.0); };
   for (auto* v : {&w_, &zl_, &zu_, &grad_, &gradL_, &wt_, &dw_, &rw_, &dtmp_, &sig_w_})
     size(*v, n_);
-  for (auto* v : {&s_, &lam_, &vl_, &vu_, &g_, &st_, &gt_, &rl_, &ltmp_, &sig_s_, &fold_d_,
-                  &csoc_, &rl_soc_})
+  for (auto* v :
+       {&s_, &lam_, &vl_, &vu_, &g_, &st_, &gt_, &rl_, &ltmp_, &sig_s_, &fold_d_, &csoc_, &rl_soc_})
     size(*v, m_);
   size(jac_, nnz_j_);
   size(hess_, nnz_h_);
@@ -323,8 +322,10 @@ FastSolver::Factor FastSolver::Factorize(double delta_w, double delta_c) {
     const int r = border_eq_rows_[e];
     for (int a = jrow_start_[r]; a < jrow_start_[r + 1]; ++a) {
       const int t = jentry_[a], c = jcol_[t];
-      if (c < g0_) col[c] = jac_[t];
-      else Kbb_(kNg + e, c - g0_) = Kbb_(c - g0_, kNg + e) = jac_[t];
+      if (c < g0_)
+        col[c] = jac_[t];
+      else
+        Kbb_(kNg + e, c - g0_) = Kbb_(c - g0_, kNg + e) = jac_[t];
     }
     for (int e2 = 0; e2 < n_border_eq_; ++e2) Kbb_(kNg + e, kNg + e2) = e == e2 ? -delta_c : 0.0;
   }
@@ -360,8 +361,8 @@ FastSolver::Factor FastSolver::Factorize(double delta_w, double delta_c) {
     if (std::abs(ev(i)) <= kSingularRel) return Factor::kBorderSingular;
     neg += ev(i) < 0.0;
   }
-  if (neg != n_border_eq_) return neg > n_border_eq_ ? Factor::kBorderNotConvex
-                                                     : Factor::kBorderSingular;
+  if (neg != n_border_eq_)
+    return neg > n_border_eq_ ? Factor::kBorderNotConvex : Factor::kBorderSingular;
   return Factor::kOk;
 }
 
@@ -440,8 +441,8 @@ void FastSolver::ComputeStep(double mu, const std::vector<double>& c, Step* st) 
     double rs = lam_[r];
     if (s_lo_[r]) rs += mu / (s_[r] - g_lo_[r]);
     if (s_hi_[r]) rs -= mu / (g_hi_[r] - s_[r]);
-    ltmp_[r] = rs;                                 // r_s
-    fold_d_[r] = -c[r] + rs / sig_s_[r];           // rhs_I
+    ltmp_[r] = rs;                        // r_s
+    fold_d_[r] = -c[r] + rs / sig_s_[r];  // rhs_I
     for (int a = jrow_start_[r]; a < jrow_start_[r + 1]; ++a) {
       const int t = jentry_[a];
       rw_[jcol_[t]] += jac_[t] * sig_s_[r] * fold_d_[r];
@@ -463,13 +464,17 @@ void FastSolver::ComputeStep(double mu, const std::vector<double>& c, Step* st) 
     st->dlam[r] = dlam;
     const double ds = (ltmp_[r] + dlam) / sig_s_[r];
     st->ds[r] = ds;
-    st->dvl[r] = s_lo_[r] ? mu / (s_[r] - g_lo_[r]) - vl_[r] - vl_[r] / (s_[r] - g_lo_[r]) * ds : 0.0;
-    st->dvu[r] = s_hi_[r] ? mu / (g_hi_[r] - s_[r]) - vu_[r] + vu_[r] / (g_hi_[r] - s_[r]) * ds : 0.0;
+    st->dvl[r] =
+        s_lo_[r] ? mu / (s_[r] - g_lo_[r]) - vl_[r] - vl_[r] / (s_[r] - g_lo_[r]) * ds : 0.0;
+    st->dvu[r] =
+        s_hi_[r] ? mu / (g_hi_[r] - s_[r]) - vu_[r] + vu_[r] / (g_hi_[r] - s_[r]) * ds : 0.0;
   }
   for (int i = 0; i < n_; ++i) {
     const double d = st->dw[i];
-    st->dzl[i] = has_lo_[i] ? mu / (w_[i] - w_lo_[i]) - zl_[i] - zl_[i] / (w_[i] - w_lo_[i]) * d : 0.0;
-    st->dzu[i] = has_hi_[i] ? mu / (w_hi_[i] - w_[i]) - zu_[i] + zu_[i] / (w_hi_[i] - w_[i]) * d : 0.0;
+    st->dzl[i] =
+        has_lo_[i] ? mu / (w_[i] - w_lo_[i]) - zl_[i] - zl_[i] / (w_[i] - w_lo_[i]) * d : 0.0;
+    st->dzu[i] =
+        has_hi_[i] ? mu / (w_hi_[i] - w_[i]) - zu_[i] + zu_[i] / (w_hi_[i] - w_[i]) * d : 0.0;
   }
 }
 
@@ -621,11 +626,11 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
     double x = g_[r];
     const double range = g_hi_[r] - g_lo_[r];
     if (s_lo_[r])
-      x = std::max(x, g_lo_[r] + std::min(push * std::max(1.0, std::abs(g_lo_[r])),
-                                          kBoundFrac * range));
+      x = std::max(
+          x, g_lo_[r] + std::min(push * std::max(1.0, std::abs(g_lo_[r])), kBoundFrac * range));
     if (s_hi_[r])
-      x = std::min(x, g_hi_[r] - std::min(push * std::max(1.0, std::abs(g_hi_[r])),
-                                          kBoundFrac * range));
+      x = std::min(
+          x, g_hi_[r] - std::min(push * std::max(1.0, std::abs(g_hi_[r])), kBoundFrac * range));
     s_[r] = x;
     vl_[r] = s_lo_[r] ? (use_mult ? std::max(-lam_[r], mult_push) : 1.0) : 0.0;
     vu_[r] = s_hi_[r] ? (use_mult ? std::max(lam_[r], mult_push) : 1.0) : 0.0;
@@ -674,8 +679,7 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
       fac = Factorize(delta_w, delta_c);
     }
     if (fac != Factor::kOk) {
-      delta_w = delta_w_last == 0.0 ? kDeltaW0
-                                    : std::max(kDeltaWMin, kKappaWMinus * delta_w_last);
+      delta_w = delta_w_last == 0.0 ? kDeltaW0 : std::max(kDeltaWMin, kKappaWMinus * delta_w_last);
       for (;;) {
         fac = Factorize(delta_w, delta_c);
         if (fac == Factor::kBorderSingular && delta_c == 0.0) {

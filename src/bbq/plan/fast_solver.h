@@ -1,21 +1,23 @@
 // FastSolver: a primal-dual interior-point method for the jump NLP (plan/jump_problem.h) whose
 // Newton systems are solved by a Riccati recursion over the knots, bordered by the 5 global
 // variables and the equality rows of the hit event. Same problem, same layout, same results
-// as IPOPT (plan/ipopt_solver.h, the reference and fallback), ~10x cheaper per solve.
+// as IPOPT (plan/ipopt_solver.h, the reference and fallback); on the paper grid ≈ 8× less
+// CPU time per solve (bbq bench planner --solver both).
 //
 // Problem (JumpProblem):  min f(w)  s.t.  g_lo ≤ g(w) ≤ g_hi,  w_lo ≤ w ≤ w_hi.
 // Each inequality row i gets a slack s_i (g_i(w) − s_i = 0, g_lo,i ≤ s_i ≤ g_hi,i); equality
 // rows (g_lo = g_hi) stay as they are; variables with w_lo = w_hi (the initial state X_0) are
 // fixed and leave the problem. The barrier problem
-//   min φ_μ(w, s) = f(w) − μ Σ ln(w − w_lo) − μ Σ ln(w_hi − w) − μ Σ ln(s − s_lo) − μ Σ ln(s_hi − s)
-//   s.t. c(w, s) = [g_E(w) − g_lo,E ; g_I(w) − s] = 0
+//   min φ_μ(w, s) = f(w) − μ Σ ln(w − w_lo) − μ Σ ln(w_hi − w) − μ Σ ln(s − s_lo) − μ Σ ln(s_hi −
+//   s) s.t. c(w, s) = [g_E(w) − g_lo,E ; g_I(w) − s] = 0
 // is solved for a decreasing sequence μ_j (Fiacco–McCormick, "monotone" as in IPOPT:
 // μ ← max(tol/10, min(κ_μ μ, μ^θ_μ)) once the barrier error E_μ ≤ κ_ε μ), with the primal-dual
 // Newton step of Wächter & Biegler (2006) and their filter line search (θ = ‖c‖₁ vs φ_μ, the
-// switching condition with Armijo on φ_μ, a second-order correction on the first trial, the
+// switching condition with Armijo on φ_μ, up to 4 second-order corrections on the first trial,
+// the
 // fraction-to-the-boundary rule τ = max(τ_min, 1 − μ), separate primal and bound-dual steps,
 // and the κ_Σ safeguard on the bound multipliers). The exact Hessian of the Lagrangian comes
-// from the problem (forward AD).
+// from the problem (closed form for the dynamics and leg-reach blocks, forward AD elsewhere).
 //
 // The Newton system. Eliminating the bound multipliers gives Σ_w = Z_l/(w − w_lo) + Z_u/(w_hi − w)
 // and Σ_s alike; eliminating the slacks, and then the inequality multipliers, folds every
@@ -31,18 +33,23 @@
 // K_cc is an LQ problem with fixed x_0 and is factorised by the backward Riccati recursion
 //   R̂_k = R_k + B_kᵀ P_{k+1} B_k,  Ŝ_k = S_k + B_kᵀ P_{k+1} A_k,  K_k = −R̂_k⁻¹ Ŝ_k,
 //   P_k = Q_k + A_kᵀ P_{k+1} A_k + Ŝ_kᵀ K_k,   P_{N−1} = Q_{N−1},
-// with a Cholesky factorisation of each 4×4 R̂_k; the border is eliminated by the 10×10 Schur
-// complement S = K_bb − K_bc K_cc⁻¹ K_cb (10 extra chain solves, one per border column),
-// itself factorised as S_pp = L Lᵀ and −(S_νν − S_νp S_pp⁻¹ S_pν) = M Mᵀ. By Sylvester's law
-// the inertia of K is right (n positive, m_E negative eigenvalues: the reduced Hessian is
-// positive definite) exactly when all these Cholesky factorisations succeed, so that is the
-// inertia test of IPOPT's regularisation: on failure δ_w grows (first 1e-4, then ×100, later
-// starting from δ_w,last/3 and ×8), on a failing −T, δ_c = 1e-8 μ^¼. A solve then costs
-// O(N (n_x³ + n_u³)) plus 11 O(N n_x²) substitutions: ≈ 60k flops for N = 20, against a
-// general sparse LDLᵀ of the 437-row KKT matrix.
+// with an LDLᵀ factorisation of each Jacobi-scaled 4×4 R̂_k (its pivots are the reduced
+// Hessian's, so their signs are K_cc's inertia); the border is eliminated by the 10×10 Schur
+// complement S = K_bb − K_bc K_cc⁻¹ K_cb (one extra chain solve per border column), factorised
+// by a symmetric eigendecomposition of D S D (D Jacobi scaling: S's diagonal spans many decades
+// once bounds are nearly active). By Sylvester's law of inertia, inertia(K) = inertia(K_cc) +
+// inertia(S), so K has the inertia IPOPT asks for (n positive, m_E negative eigenvalues: the
+// Hessian is positive definite on the null space of the linearised equalities) exactly when
+// the negative R̂_k pivots and negative eigenvalues of S number n_ν = 5 and none is (near)
+// zero. That is the inertia test of IPOPT's regularisation: otherwise δ_w grows (first 1e-4,
+// then ×100; later starting from δ_w,last/3 and ×8); a singular border gets δ_c = 1e-8 μ^¼ on
+// the event rows. A KKT solve costs O(N (n_x³ + n_u³)) for the recursion plus 11 O(N n_x²)
+// substitutions, ≈ 10⁵ flops for N = 20, where IPOPT hands MUMPS a general 475-row sparse
+// LDLᵀ (73 % of its time).
 //
 // Termination: scaled KKT error E_0 ≤ tol (IPOPT's s_d, s_c scaling with s_max = 100) and
-// ‖c‖∞ ≤ constraint_tolerance/10. Failures are reported, never thrown: iteration limit,
+// ‖c‖∞ ≤ constraint_tolerance/10; when the line search stalls, E_0 ≤ fast_acceptable_tol
+// (IPOPT's acceptable level) is accepted too. Failures are reported, never thrown: iteration limit,
 // thread-CPU limit, line search failure (no restoration phase: the caller falls back to
 // IPOPT), non-finite function values, a regularisation that does not restore the inertia.
 //
@@ -51,13 +58,13 @@
 //
 // Allocation: all workspace is sized in the constructor for the problem's structure; Solve()
 // with a caller-held NlpResult whose vectors already have the right size does not touch the
-// heap (tests/plan/test_fast_solver.cc counts operator new).
+// heap (tests/plan/test_fast_solver.cc counts malloc and operator new).
 #pragma once
 
 #include <Eigen/Cholesky>
-#include <array>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <vector>
 
 #include "bbq/plan/jump_problem.h"
@@ -79,7 +86,7 @@ class FastSolver {
 
  private:
   static constexpr int kNx = JumpProblem::kNx, kNu = JumpProblem::kNu, kNg = JumpProblem::kNg;
-  static constexpr int kNs = kNx + kNu;  // stage variables (x_k, u_k)
+  static constexpr int kNs = kNx + kNu;   // stage variables (x_k, u_k)
   static constexpr int kMaxBorderEq = 8;  // equality rows outside the dynamics (event: 5)
   static constexpr int kMaxBorder = kNg + kMaxBorderEq;
   using Mat10 = Eigen::Matrix<double, kNs, kNs>;
@@ -108,7 +115,7 @@ class FastSolver {
   void Residual(const double* g, const double* s, std::vector<double>* c) const;
   double BarrierError(double mu, double* primal) const;
   void DebugCheck(double mu, double delta_w, double delta_c);  // DEV
-  std::vector<int> hr_, hc_;  // DEV  // E_μ; *primal = ‖c‖∞
+  std::vector<int> hr_, hc_;                                   // DEV  // E_μ; *primal = ‖c‖∞
   double Theta(const double* g, const double* s) const;
   double Phi(double f, const double* w, const double* s, double mu) const;
 
@@ -117,15 +124,15 @@ class FastSolver {
   int n_border_eq_;
   std::vector<double> w_lo_, w_hi_, g_lo_, g_hi_;
   std::vector<char> fixed_, has_lo_, has_hi_, row_eq_, s_lo_, s_hi_;
-  std::vector<int> dyn_row_of_;            // row -> interval k, or −1
-  std::vector<int> border_eq_rows_;        // equality rows outside the dynamics
-  std::vector<int> jrow_start_, jentry_;   // CSR of the Jacobian triplets (entry indices)
+  std::vector<int> dyn_row_of_;           // row -> interval k, or −1
+  std::vector<int> border_eq_rows_;       // equality rows outside the dynamics
+  std::vector<int> jrow_start_, jentry_;  // CSR of the Jacobian triplets (entry indices)
   std::vector<int> jrow_, jcol_;
-  std::vector<double*> hess_dst_a_, hess_dst_b_;   // per Hessian triplet
-  std::vector<double*> jac_dst_;                   // dynamics triplets -> Jx/Ju/Jg, else nullptr
-  std::vector<int> fold_start_;                    // per inequality row: fold pairs
+  std::vector<double*> hess_dst_a_, hess_dst_b_;  // per Hessian triplet
+  std::vector<double*> jac_dst_;                  // dynamics triplets -> Jx/Ju/Jg, else nullptr
+  std::vector<int> fold_start_;                   // per inequality row: fold pairs
   std::vector<double*> fold_dst_;
-  std::vector<int> fold_a_, fold_b_;               // triplet indices of the pair
+  std::vector<int> fold_a_, fold_b_;  // triplet indices of the pair
 
   // Iterates and their derivatives.
   std::vector<double> w_, s_, lam_, zl_, zu_, vl_, vu_;
@@ -140,18 +147,18 @@ class FastSolver {
   std::vector<int> dyn_start_;  // first row of interval k's dynamics
 
   // Blocks (stage k: x_k, u_k; stage N−1: x only, top-left 6×6).
-  std::vector<Mat10> W_;                              // W̃ + δ_w I on stage k
-  Eigen::Matrix<double, kNg, kNg> Hpp_;               // W̃ + δ_w I on the globals
-  std::vector<Mat10> Wb_;                             // W̃ before δ_w
-  std::vector<Eigen::Matrix<double, kNs, kNg>> Cb_;   // W̃(stage k, globals)
+  std::vector<Mat10> W_;                             // W̃ + δ_w I on stage k
+  Eigen::Matrix<double, kNg, kNg> Hpp_;              // W̃ + δ_w I on the globals
+  std::vector<Mat10> Wb_;                            // W̃ before δ_w
+  std::vector<Eigen::Matrix<double, kNs, kNg>> Cb_;  // W̃(stage k, globals)
   Eigen::Matrix<double, kNg, kNg> Hppb_;
-  std::vector<Mat6> Jx_;                              // ∂g_k/∂x_k = −A_k
-  std::vector<Eigen::Matrix<double, kNx, kNu>> Ju_;   // ∂g_k/∂u_k = −B_k
-  std::vector<Eigen::Matrix<double, kNx, kNg>> Jg_;   // ∂g_k/∂p
+  std::vector<Mat6> Jx_;                             // ∂g_k/∂x_k = −A_k
+  std::vector<Eigen::Matrix<double, kNx, kNu>> Ju_;  // ∂g_k/∂u_k = −B_k
+  std::vector<Eigen::Matrix<double, kNx, kNg>> Jg_;  // ∂g_k/∂p
   // Riccati factorisation.
   std::vector<Mat6> P_;
   std::vector<Eigen::Matrix<double, kNu, kNx>> Su_, K_;
-  std::vector<Eigen::LDLT<Mat4>> Ru_;                // of D_k R̂_k D_k
+  std::vector<Eigen::LDLT<Mat4>> Ru_;                    // of D_k R̂_k D_k
   std::vector<Eigen::Matrix<double, kNu, 1>> ru_scale_;  // D_k
   template <class M>
   auto RuSolve(int k, const M& b) const {  // R̂_k⁻¹ b
