@@ -19,7 +19,8 @@
 #include <vector>
 
 #include "apps/bbq/commands.h"
-#include "bbq/control/stand.h"
+#include "bbq/io/episode_plots.h"
+#include "bbq/sim/closed_loop.h"
 #include "bbq/io/config.h"
 #include "bbq/sim/episode.h"
 #include "bbq/sim/renderer.h"
@@ -94,8 +95,6 @@ int RunSim(const SimArgs& a) {
   std::filesystem::create_directories(a.out);
   Simulation sim(config);
   sim.SetTargetMarker(Eigen::Vector3d(spec.target_xz.x(), 0.0, spec.target_xz.y()));
-  StandController stand(config.control.stand, config.robot, config.world);
-  ControllerRef<StandController> controller(stand);
 
   std::ofstream log(a.out + "/log.csv");
   if (!log) throw std::runtime_error("cannot write " + a.out + "/log.csv");
@@ -133,8 +132,10 @@ int RunSim(const SimArgs& a) {
     };
   }
 
-  nlohmann::json summary = RunEpisode(sim, controller, spec, &log, hooks);
+  Plan plan;
+  nlohmann::json summary = RunClosedLoopEpisode(sim, spec, &log, hooks, &plan);
   log.close();
+  RenderEpisodePlots(a.out, &plan, config.sim.release_time);
   if (tty) std::fprintf(stderr, "\n");
   if (a.video) {
     video->Close();

@@ -1,0 +1,112 @@
+#include "bbq/sim/closed_loop.h"
+
+#include <cmath>
+
+#include "bbq/control/base_state.h"
+#include "bbq/io/plan_json.h"
+
+namespace bbq {
+namespace {
+
+JumpRequest RequestOf(const EpisodeSpec& spec) {
+  JumpRequest r;
+  r.ball_x = spec.ball_xz.x();
+  r.ball_z = spec.ball_xz.y();
+  r.ball_vx = spec.ball_v_xz.x();
+  r.ball_vz = spec.ball_v_xz.y();
+  r.target_x = spec.target_xz.x();
+  r.target_z = spec.target_xz.y();
+  return r;
+}
+
+nlohmann::ordered_json Array6(const Vector6d& v) {
+  return nlohmann::ordered_json::array({v[0], v[1], v[2], v[3], v[4], v[5]});
+}
+
+}  // namespace
+
+EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& spec)
+    : config_(config),
+      request_(RequestOf(spec)),
+      release_time_(config.sim.release_time),
+      legs_(config.robot),
+      planner_(MakePlannerSetup(config)),
+      jump_(config.control.jump_mpc, config.robot, config.world),
+      machine_(config.control, config.robot, config.world, jump_,
+               [this](const JumpRequest& r) { return planner_.Solve(r); }) {}
+
+JointCommand EpisodeController::Compute(const RobotState& state) {
+  if (!released_ && state.t + 1e-9 >= release_time_) {
+    // The measured start: trunk-origin planar state and the stance feet in W.
+    const auto& c = config_.control.phases.state_point_B;
+    start_state_ = PlanarState(state, Eigen::Vector3d(c[0], c[1], c[2]));
+    const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
+    double foot_x[kNumLegs];
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const Eigen::Vector3d p_B = legs_.FootPosition(leg, state.q.segment<3>(3 * leg));
+      foot_x[leg] = (state.p_WB + R_WB * p_B).x();
+    }
+    planner_.SetStart(start_state_, 0.5 * (foot_x[kFR] + foot_x[kFL]),
+                      0.5 * (foot_x[kRR] + foot_x[kRL]));
+    machine_.ReleaseBall(release_time_, request_);
+    released_ = true;
+  }
+  return machine_.Compute(state);
+}
+
+nlohmann::ordered_json EpisodeController::Summary() const {
+  const EpisodeEvents& e = machine_.events();
+  const Plan& p = machine_.plan();
+  nlohmann::ordered_json j;
+  j["plan"] = e.planned ? PlanToJson(p) : nlohmann::ordered_json(nullptr);
+  j["plan_status"] = e.planned ? ToString(e.plan_status) : "none";
+  j["plan_message"] = e.plan_message;
+  j["plan_ready_after"] = e.plan_ready_after;
+  j["jump_allowed"] = e.jump_allowed;
+  j["no_jump_reason"] = e.no_jump_reason;
+  j["start_state"] = Array6(start_state_);
+  const bool have_plan = e.planned && !p.solution.empty();
+  j["planned_t_jump"] = have_plan ? nlohmann::ordered_json(p.t_jump) : nullptr;
+  j["planned_t_takeoff"] = have_plan ? nlohmann::ordered_json(p.t_takeoff) : nullptr;
+  j["planned_t_hit"] = have_plan ? nlohmann::ordered_json(p.t_hit) : nullptr;
+  j["planned_takeoff_state"] = have_plan ? Array6(p.takeoff_state) : nlohmann::ordered_json(nullptr);
+  j["jumped"] = e.jumped;
+  j["t_jump"] = e.jumped ? nlohmann::ordered_json(e.jump_time - release_time_) : nullptr;
+  j["took_off"] = e.took_off;
+  j["t_takeoff"] = e.took_off ? nlohmann::ordered_json(e.takeoff_time - release_time_) : nullptr;
+  j["takeoff_trigger"] = ToString(e.takeoff_trigger);
+  j["achieved_takeoff_state"] = e.took_off ? Array6(e.takeoff_state) : nlohmann::ordered_json(nullptr);
+  if (have_plan && e.took_off) {
+    const Vector6d d = e.takeoff_state - p.takeoff_state;
+    j["takeoff_error"] = {{"position_m", std::hypot(d[0], d[1])},
+                          {"velocity_mps", std::hypot(d[3], d[4])},
+                          {"pitch_rad", d[2]},
+                          {"pitch_rate_radps", d[5]},
+                          {"time_s", e.takeoff_time - release_time_ - p.t_takeoff},
+                          {"state", Array6(d)}};
+  } else {
+    j["takeoff_error"] = nullptr;
+  }
+  j["landed"] = e.landed;
+  j["t_touchdown"] = e.landed ? nlohmann::ordered_json(e.touchdown_time - release_time_) : nullptr;
+  nlohmann::ordered_json phases = nlohmann::ordered_json::array();
+  for (int i = 0; i < e.num_transitions; ++i)
+    phases.push_back({{"t", e.transitions[i].t}, {"to", ToString(e.transitions[i].to)}});
+  j["phases"] = phases;
+  return j;
+}
+
+nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
+                                    const EpisodeHooks& hooks, Plan* plan_out) {
+  EpisodeController controller(sim.config(), spec);
+  nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks);
+  const nlohmann::ordered_json extra = controller.Summary();
+  for (auto it = extra.begin(); it != extra.end(); ++it)
+    summary[it.key()] = nlohmann::json::parse(it.value().dump());
+  // Success needs a hit of a planned jump too (RunEpisode judges the landing and the robot).
+  summary["success"] = summary["success"].get<bool>() && controller.machine().events().jumped;
+  if (plan_out) *plan_out = controller.plan();
+  return summary;
+}
+
+}  // namespace bbq

@@ -1,0 +1,57 @@
+// The whole bbq episode's controller (DESIGN.md §1): the phase machine (stand, crouch, plan,
+// jump MPC, flight, land, rest) with the planner, driven by the ball releaser.
+//
+// At the release the releaser tells the robot the ball's state (the paper's assumption) and
+// the robot its own measured start: the trunk-origin planar state and the stance feet, read
+// from the RobotState of that tick. The planner plans from that start, so the plan is in the
+// world frame; the request is the ball's release state and the target, both in W.
+//
+// No MuJoCo here beyond the Controller interface of sim/controller.h.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string_view>
+
+#include "bbq/control/mpc_jump.h"
+#include "bbq/control/phase_machine.h"
+#include "bbq/io/config.h"
+#include "bbq/model/leg_kinematics.h"
+#include "bbq/plan/planner.h"
+#include "bbq/sim/controller.h"
+#include "bbq/sim/episode.h"
+
+namespace bbq {
+
+class EpisodeController final : public Controller {
+ public:
+  // The ball is released at config.sim.release_time (s, simulation clock) as in `spec`.
+  EpisodeController(const Config& config, const EpisodeSpec& spec);
+
+  JointCommand Compute(const RobotState& state) override;
+  std::string_view Phase() const override { return machine_.Phase(); }
+
+  const PhaseMachine& machine() const { return machine_; }
+  const Plan& plan() const { return machine_.plan(); }
+  // The episode's controller-side summary: plan (with trajectory), planned and achieved
+  // take-off state and time, take-off errors, phase transitions, why there was no jump.
+  nlohmann::ordered_json Summary() const;
+
+ private:
+  Config config_;
+  JumpRequest request_;
+  double release_time_;
+  bool released_ = false;
+  LegKinematics legs_;
+  JumpPlanner planner_;
+  MpcJump jump_;
+  PhaseMachine machine_;
+  Vector6d start_state_ = Vector6d::Zero();
+};
+
+// Runs one closed-loop episode: RunEpisode (sim/episode.h) with an EpisodeController, and the
+// controller's summary merged into the episode's (`plan`, `planned_takeoff_state`,
+// `achieved_takeoff_state`, ...). `plan_out` (may be null) receives the plan.
+nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
+                                    const EpisodeHooks& hooks, Plan* plan_out = nullptr);
+
+}  // namespace bbq
