@@ -145,11 +145,15 @@ void HistogramBoth(const std::string& dir, const std::vector<std::string>& names
   static const char* kColours[] = {"#1f77b4", "#aec7e8", "#d62728", "#ff9896"};
   std::string script =
       "set terminal pngcairo size 1000,520 font ',11'\nset output 'solve_time_hist.png'\n"
-      "set title '" + title + "'\nset xlabel 'solve time per case [ms] (log scale)'\n"
+      "set title '" +
+      title +
+      "'\nset xlabel 'elapsed solve time per solved case [ms] (log scale; thread CPU time in "
+      "summary.json)'\n"
       "set logscale x\nset ylabel 'cases'\nset grid xtics ytics\nset key top right\n"
       "set style fill transparent solid 0.45 noborder\nplot ";
   for (size_t s = 0; s < names.size(); ++s)
-    script += std::string(s ? ", " : "") + "'solve_time_hist.dat' using 1:" + std::to_string(s + 2) +
+    script += std::string(s ? ", " : "") +
+              "'solve_time_hist.dat' using 1:" + std::to_string(s + 2) +
               " with steps lw 2 lc rgb '" + kColours[s % 4] + "' title '" + names[s] + "'";
   script += "\n";
   RenderPlot(dir, "solve_time_hist", script, {d});
@@ -239,11 +243,10 @@ void PrintRun(const SolverRun& r, bool warm) {
   const Stats cs = Summarise(r.cold_ms), ws = Summarise(r.warm_ms);
   const Stats cc = Summarise(r.cold_cpu), wc = Summarise(r.warm_cpu);
   const std::string tag = r.solver == "fast" ? " (no fallback)" : "";
-  std::printf("%-34s %8zu %8.2f%% %9.3f %9.3f %9.3f %9.3f\n",
-              ("cold " + r.solver + tag).c_str(), r.solved, 100.0 * r.solved / r.cases, cs.mean,
-              cs.median, cs.p99, cs.max);
-  std::printf("%-34s %8s %9s %9.3f %9.3f %9.3f %9.3f\n", "  cold, thread CPU time", "", "",
-              cc.mean, cc.median, cc.p99, cc.max);
+  std::printf("%-34s %8zu %8.2f%% %9.3f %9.3f %9.3f %9.3f\n", ("cold " + r.solver + tag).c_str(),
+              r.solved, 100.0 * r.solved / r.cases, cs.mean, cs.median, cs.p99, cs.max);
+  std::printf("%-34s %8s %9s %9.3f %9.3f %9.3f %9.3f\n", "  cold, thread CPU time", "", "", cc.mean,
+              cc.median, cc.p99, cc.max);
   if (warm) {
     std::printf("%-34s %8zu %8.2f%% %9.3f %9.3f %9.3f %9.3f\n", ("warm " + r.solver + tag).c_str(),
                 r.warm_solved, 100.0 * r.warm_solved / (r.cases - 1), ws.mean, ws.median, ws.p99,
@@ -252,8 +255,8 @@ void PrintRun(const SolverRun& r, bool warm) {
                 wc.mean, wc.median, wc.p99, wc.max);
   }
   const Stats it = Summarise(r.cold_iterations);
-  std::printf("  %s: cold iterations median %.0f, max %.0f; %zu cases needed a retry", r.solver.c_str(),
-              it.median, it.max, r.retried);
+  std::printf("  %s: cold iterations median %.0f, max %.0f; %zu cases needed a retry",
+              r.solver.c_str(), it.median, it.max, r.retried);
   if (r.solver == "fast") std::printf(", %zu solved only by the IPOPT fallback", r.fallback);
   std::printf("\n");
 }
@@ -271,7 +274,8 @@ int RunBenchPlanner(const BenchOptions& o) {
   const std::vector<std::string> solvers =
       which == "both" ? std::vector<std::string>{"fast", "ipopt"} : std::vector<std::string>{which};
   std::vector<SolverRun> runs;
-  for (const std::string& s : solvers) runs.push_back(RunSolver(s, config, grid, o.warm, cases_out));
+  for (const std::string& s : solvers)
+    runs.push_back(RunSolver(s, config, grid, o.warm, cases_out));
 
   nlohmann::ordered_json summary;
   if (runs.size() == 1) {
@@ -319,9 +323,10 @@ int RunBenchPlanner(const BenchOptions& o) {
   if (runs.size() == 2)
     std::printf("speedup (IPOPT median / fast median, cold): %.1fx elapsed, %.1fx thread CPU\n",
                 summary["speedup"].get<double>(), summary["speedup_cpu"].get<double>());
-  std::printf("(times are elapsed ms per solved case unless marked CPU)\nwrote %s/summary.json, "
-              "cases.jsonl, solve_time_hist.png\n",
-              o.out.c_str());
+  std::printf(
+      "(times are elapsed ms per solved case unless marked CPU)\nwrote %s/summary.json, "
+      "cases.jsonl, solve_time_hist.png\n",
+      o.out.c_str());
   return 0;
 }
 
