@@ -42,7 +42,7 @@ planner:
   takeoff_vz_max: 2                         # m/s, [0, 10]
   takeoff_vx_max: 1.5                       # m/s, [0, 10]
   takeoff_pitch_max: 0.25                   # rad, [0, 1.5]
-  takeoff_pitch_rate_max: 0.5                 # rad/s, [0, 20]
+  takeoff_pitch_rate_max: 0.1                 # rad/s, [0, 20]
   hit_pitch_max: 0.35                       # rad, [0, 1.5]
   hit_l_max: 0.22                           # m, [0, 1]
   leg_length_min: 0.18                      # m, [0, 1]

@@ -23,7 +23,10 @@ struct PlannerParams {
   double takeoff_vz_max = 2.0;    // m/s
   double takeoff_vx_max = 1.5;    // m/s, |ẋ| at take-off
   double takeoff_pitch_max = 0.25;      // rad, |θ| at take-off
-  double takeoff_pitch_rate_max = 0.5;  // rad/s, |θ̇| at take-off (paper: 0.5); more spins the trunk into the landing
+  // rad/s, |θ̇| at take-off (paper: 0.5). Small on purpose: the trunk rate at take-off is not
+  // the whole body's (legs still swing), and in MuJoCo freezing the legs after take-off changed
+  // the trunk rate by ~0.3 rad/s; aiming with the take-off pitch angle transfers better.
+  double takeoff_pitch_rate_max = 0.1;
   double hit_pitch_max = 0.35;    // rad, |θ_h|
   double hit_l_max = 0.22;        // m, |l_h|: contact point along the trunk from the CoM
   double leg_length_min = 0.18;   // m, hip-to-foot distance (sagittal) at every stance knot
