@@ -12,6 +12,7 @@ void RegisterCommands(CLI::App& app) {
   RegisterPlan(app);
   RegisterBench(app);
   RegisterSim(app);
+  RegisterBatch(app);
 }
 
 int Run(CLI::App& app) {

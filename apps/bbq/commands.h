@@ -26,5 +26,6 @@ void RegisterPlan(CLI::App& app);
 void RegisterBench(CLI::App& app);
 void RegisterBenchMpc(CLI::App* bench);  // adds `mpc` under the `bench` subcommand
 void RegisterSim(CLI::App& app);
+void RegisterBatch(CLI::App& app);
 
 }  // namespace bbq::app

@@ -1,0 +1,151 @@
+// bbq batch --cases CASES.csv --out DIR [--jobs N] [--config FILE]
+// Many closed-loop episodes (one per row of CASES.csv, DESIGN.md §7), N at a time. Each case
+// writes DIR/<id>/log.csv, summary.json, trajectory.png and grf.png; the batch writes
+// DIR/batch.csv (one line per case) and DIR/summary.json (counts and landing-error figures).
+// Per-row `latency_ms` and `seed` override the config. Broken rows are reported and skipped.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "apps/bbq/commands.h"
+#include "bbq/io/cases.h"
+#include "bbq/io/config.h"
+#include "bbq/io/episode_plots.h"
+#include "bbq/sim/closed_loop.h"
+
+namespace bbq::app {
+namespace {
+
+struct BatchOptions {
+  std::string cases, out, config;
+  int jobs = 1;
+};
+
+double Num(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
+}
+
+int RunBatch(const BatchOptions& o) {
+  const Config base = LoadConfigOrDefault(o.config);
+  const CaseFile file = ReadCases(o.cases);
+  for (const CaseError& e : file.errors)
+    std::cerr << o.cases << ":" << e.line << ": skipped: " << e.message << "\n";
+  if (file.cases.empty()) throw std::invalid_argument(o.cases + ": no usable case rows");
+  std::filesystem::create_directories(o.out);
+
+  const size_t n = file.cases.size();
+  std::vector<nlohmann::json> results(n);
+  std::atomic<size_t> next{0}, done{0};
+  std::mutex io_mutex;  // MuJoCo's model loading and the progress lines
+  auto worker = [&] {
+    for (size_t i = next++; i < n; i = next++) {
+      const Case& c = file.cases[i];
+      Config config = base;
+      if (c.latency_ms >= 0) {
+        if (c.latency_ms > 20.0)
+          throw std::invalid_argument(o.cases + ":" + std::to_string(c.line) +
+                                      ": latency_ms must be in [0, 20]");
+        config.sim.latency_ms = c.latency_ms;
+      }
+      if (c.seed >= 0) config.sim.seed = c.seed;
+      EpisodeSpec spec;
+      spec.ball_xz = {c.request.ball_x, c.request.ball_z};
+      spec.ball_v_xz = {c.request.ball_vx, c.request.ball_vz};
+      spec.target_xz = {c.request.target_x, c.request.target_z};
+      const std::string dir = o.out + "/" + c.id;
+      std::filesystem::create_directories(dir);
+      nlohmann::json summary;
+      try {
+        std::unique_ptr<Simulation> sim;
+        {
+          std::lock_guard<std::mutex> lock(io_mutex);
+          sim = std::make_unique<Simulation>(config);
+        }
+        sim->SetTargetMarker({spec.target_xz.x(), 0.0, spec.target_xz.y()});
+        std::ofstream log(dir + "/log.csv");
+        Plan plan;
+        summary = RunClosedLoopEpisode(*sim, spec, &log, {}, &plan);
+        log.close();
+        RenderEpisodePlots(dir, &plan, config.sim.release_time);
+      } catch (const std::exception& e) {
+        summary = {{"error", e.what()}, {"success", false}};
+      }
+      summary["id"] = c.id;
+      summary["line"] = c.line;
+      std::ofstream(dir + "/summary.json") << summary.dump(2) << "\n";
+      results[i] = summary;
+      std::lock_guard<std::mutex> lock(io_mutex);
+      const size_t k = ++done;
+      std::fprintf(stderr, "batch %zu/%zu  %-10s landing error %s  %s\n", k, n, c.id.c_str(),
+                   std::isnan(Num(summary, "landing_error_m"))
+                       ? "   -   "
+                       : (std::to_string(Num(summary, "landing_error_m")).substr(0, 6) + " m").c_str(),
+                   summary.value("success", false) ? "success" : "no success");
+    }
+  };
+  std::vector<std::thread> pool;
+  const int jobs = std::clamp(o.jobs, 1, 64);
+  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+
+  std::ofstream csv(o.out + "/batch.csv");
+  csv << "id,ball_x,ball_z,ball_vx,ball_vz,target_x,target_z,latency_ms,seed,plan_status,hit,"
+         "landing_x,landing_error_m,takeoff_position_error_m,takeoff_velocity_error_mps,"
+         "upright_at_end,success\n";
+  std::vector<double> errors;
+  size_t successes = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Case& c = file.cases[i];
+    const nlohmann::json& s = results[i];
+    const double err = Num(s, "landing_error_m");
+    if (!std::isnan(err)) errors.push_back(err);
+    successes += s.value("success", false);
+    const bool has_to = s.contains("takeoff_error") && s["takeoff_error"].is_object();
+    csv << c.id << "," << c.request.ball_x << "," << c.request.ball_z << "," << c.request.ball_vx
+        << "," << c.request.ball_vz << "," << c.request.target_x << "," << c.request.target_z
+        << "," << Num(s, "latency_ms") << "," << (s.contains("seed") ? s["seed"].dump() : "")
+        << "," << s.value("plan_status", std::string("error")) << "," << s.value("hit", false)
+        << "," << (s.contains("landing") && s["landing"].is_array() ? s["landing"][0].dump() : "")
+        << "," << (std::isnan(err) ? "" : std::to_string(err)) << ","
+        << (has_to ? s["takeoff_error"]["position_m"].dump() : "") << ","
+        << (has_to ? s["takeoff_error"]["velocity_mps"].dump() : "") << ","
+        << s.value("upright_at_end", false) << "," << s.value("success", false) << "\n";
+  }
+  std::sort(errors.begin(), errors.end());
+  nlohmann::ordered_json summary = {
+      {"cases", n},
+      {"skipped_rows", file.errors.size()},
+      {"success", successes},
+      {"landed", errors.size()},
+      {"landing_error_m",
+       errors.empty() ? nlohmann::ordered_json(nullptr)
+                      : nlohmann::ordered_json{{"median", errors[errors.size() / 2]},
+                                               {"max", errors.back()}}}};
+  std::ofstream(o.out + "/summary.json") << summary.dump(2) << "\n";
+  std::printf("bbq batch: %zu cases, %zu successes, %zu landed", n, successes, errors.size());
+  if (!errors.empty())
+    std::printf(", landing error median %.3f m, max %.3f m", errors[errors.size() / 2],
+                errors.back());
+  std::printf("; wrote %s/batch.csv, %s/summary.json\n", o.out.c_str(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterBatch(CLI::App& app) {
+  auto o = std::make_shared<BatchOptions>();
+  CLI::App* cmd = app.add_subcommand("batch", "run many closed-loop episodes from a case file");
+  cmd->add_option("--cases", o->cases, "CASES.csv (DESIGN.md §7)")->required();
+  cmd->add_option("--out", o->out, "output directory")->required();
+  cmd->add_option("--jobs", o->jobs, "episodes in parallel")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
+  Verbs().push_back({cmd, [o] { return RunBatch(*o); }});
+}
+
+}  // namespace bbq::app
