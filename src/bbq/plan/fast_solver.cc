@@ -225,10 +225,10 @@ double* FastSolver::HessSlot(int a, int b) {
   return &Hppb_(a - g0_, b - g0_);
 }
 
-bool FastSolver::EvalAt(const JumpProblem& p) {
+bool FastSolver::EvalAt(const JumpProblem& p, bool have_g) {
   f_ = p.Cost(w_.data());
   p.CostGradient(w_.data(), grad_.data());
-  p.Constraints(w_.data(), g_.data());
+  if (!have_g) p.Constraints(w_.data(), g_.data());
   p.JacobianValues(w_.data(), jac_.data());
   p.HessianValues(w_.data(), 1.0, lam_.data(), hess_.data());
   if (!std::isfinite(f_) || !AllFinite(g_) || !AllFinite(jac_) || !AllFinite(hess_) ||
@@ -635,7 +635,7 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
     vl_[r] = s_lo_[r] ? (use_mult ? std::max(-lam_[r], mult_push) : 1.0) : 0.0;
     vu_[r] = s_hi_[r] ? (use_mult ? std::max(lam_[r], mult_push) : 1.0) : 0.0;
   }
-  if (!EvalAt(problem)) {
+  if (!EvalAt(problem, false)) {
     finish(NlpResult::Status::kError, "derivatives not finite at the initial guess");
     return;
   }
@@ -874,7 +874,8 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
                             kKappaSigma * mu / dist);
       }
     }
-    if (!EvalAt(problem)) {
+    std::swap(g_, gt_);  // the accepted trial's constraint values
+    if (!EvalAt(problem, true)) {
       finish(NlpResult::Status::kError, "derivatives not finite");
       return;
     }

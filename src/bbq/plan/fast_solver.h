@@ -105,7 +105,8 @@ class FastSolver {
   int StageOf(int v) const { return v < g0_ ? v / kNs : -1; }
 
   // One iteration's pieces.
-  bool EvalAt(const JumpProblem& problem);  // g, ∇f, J, W at w_
+  // f, ∇f, J, W (and g unless have_g: g_ already holds g(w_)) at w_; false if not finite.
+  bool EvalAt(const JumpProblem& problem, bool have_g);
   void BuildBlocks();                       // W̃ and the dynamics blocks from J, W, Σ
   Factor Factorize(double delta_w, double delta_c);
   void SolveChain(const double* rw, const double* rl, double* dw, double* dl) const;
