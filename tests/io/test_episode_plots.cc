@@ -31,7 +31,7 @@ TEST(EpisodePlots, RendersTrajectoryAndGrfFromALog) {
   {
     // A log with the columns the plots read: the plan's own stance, sampled at 1 kHz.
     std::ofstream log(dir / "log.csv");
-    log << "t,phase,com_x,com_z,base_pitch,base_vx,base_vz,base_wy";
+    log << "t,phase,base_x,base_z,base_pitch,base_vx,base_vz,base_wy";
     for (const char* leg : {"FR", "FL", "RR", "RL"})
       for (const char* ax : {"x", "y", "z"}) log << ",grf_" << leg << "_" << ax;
     log << "\n";
