@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "bbq/io/episode_plots.h"
 #include "bbq/sim/closed_loop.h"
@@ -42,30 +43,6 @@ struct SimArgs {
   bool video = false;
 };
 
-// Parses "a,b[,c,d]" into 2 or 4 numbers (or 1-2 for the target); throws with the flag's name.
-std::vector<double> ParseList(const std::string& flag, const std::string& text, size_t min_n,
-                              size_t max_n) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    double x = 0.0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(x))
-      throw std::invalid_argument(flag + " '" + text + "': '" + item + "' is not a number");
-    v.push_back(x);
-  }
-  if (v.size() < min_n || v.size() > max_n || (max_n == 4 && v.size() == 3))
-    throw std::invalid_argument(flag + " '" + text + "': expected " +
-                                (max_n == 4 ? "X,Z or X,Z,VX,VZ" : "X or X,Z") + " (m, m/s)");
-  return v;
-}
-
 int RunSim(const SimArgs& a) {
   Config config = LoadConfigOrDefault(a.config);
   if (a.latency_ms >= 0) {
@@ -81,12 +58,11 @@ int RunSim(const SimArgs& a) {
                                   " is out of range; allowed: [0.01, 600] s");
     config.sim.duration = a.duration;
   }
-  const std::vector<double> ball = ParseList("--ball", a.ball, 2, 4);
-  const std::vector<double> target = ParseList("--target", a.target, 1, 2);
+  const JumpRequest r = ParseRequest(a.ball, a.target);
   EpisodeSpec spec;
-  spec.ball_xz = Eigen::Vector2d(ball[0], ball[1]);
-  if (ball.size() == 4) spec.ball_v_xz = Eigen::Vector2d(ball[2], ball[3]);
-  spec.target_xz = Eigen::Vector2d(target[0], target.size() > 1 ? target[1] : 0.0);
+  spec.ball_xz = Eigen::Vector2d(r.ball_x, r.ball_z);
+  spec.ball_v_xz = Eigen::Vector2d(r.ball_vx, r.ball_vz);
+  spec.target_xz = Eigen::Vector2d(r.target_x, r.target_z);
   if (spec.ball_xz.y() <= config.ball.radius)
     throw std::invalid_argument("--ball: Z must be above the ground (> ball radius " +
                                 Num(config.ball.radius) + " m)");
@@ -135,7 +111,11 @@ int RunSim(const SimArgs& a) {
   Plan plan;
   nlohmann::json summary = RunClosedLoopEpisode(sim, spec, &log, hooks, &plan);
   log.close();
-  RenderEpisodePlots(a.out, &plan, config.sim.release_time);
+  try {
+    RenderEpisodePlots(a.out, &plan, config.sim.release_time);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bbq sim: warning: no plots: %s\n", e.what());
+  }
   if (tty) std::fprintf(stderr, "\n");
   if (a.video) {
     video->Close();

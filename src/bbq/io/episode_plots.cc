@@ -1,6 +1,9 @@
 #include "bbq/io/episode_plots.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <stdexcept>
 
@@ -61,7 +64,19 @@ void RenderEpisodePlots(const std::string& dir, const Plan* plan, double release
     t_lo = release_time + plan->t_jump - 0.1;
     t_hi = release_time + plan->t_hit + 0.3;
   }
-  const std::string range = "set xrange [" + Fmt("%.4f", t_lo) + ":" + Fmt("%.4f", t_hi) + "]\n";
+  // The time range: around the jump, within what the log covers (else all of it).
+  double t_end = 0.0;
+  {
+    std::ifstream log(fs::path(dir) / "log.csv");
+    std::string line, last;
+    while (std::getline(log, line))
+      if (!line.empty()) last = line;
+    t_end = std::atof(last.c_str());
+  }
+  const std::string range =
+      t_lo < t_end ? "set xrange [" + Fmt("%.4f", t_lo) + ":" + Fmt("%.4f", std::min(t_hi, t_end)) +
+                         "]\n"
+                   : "";
   const std::string events = EventLines(plan, release_time);
   const std::string common =
       "set datafile separator ','\nset datafile columnheaders\nset grid\n"
