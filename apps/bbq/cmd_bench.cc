@@ -91,6 +91,7 @@ std::string CpuName() {
 void Histogram(const std::string& dir, const std::vector<double>& cold,
                const std::vector<double>& warm, size_t cases, size_t solved) {
   constexpr double kBinMs = 1.0;
+  if (cold.empty()) return;  // nothing solved: no histogram (the table says so)
   const double top = *std::max_element(cold.begin(), cold.end());
   const int bins = static_cast<int>(top / kBinMs) + 1;
   PlotData d{"solve_time_hist", {"bin_centre_ms", "cold", "warm"}, {}};

@@ -18,7 +18,29 @@ const char* ToString(PlanStatus s) {
   return "failed";
 }
 
+namespace {
+
+// Pairs of bounds that ranges alone cannot check. Throws std::invalid_argument.
+void CheckBoundPairs(const PlannerParams& p) {
+  const struct {
+    const char *lo_name, *hi_name;
+    double lo, hi;
+  } pairs[] = {{"stance_min", "stance_max", p.stance_min, p.stance_max},
+               {"flight_min", "flight_max", p.flight_min, p.flight_max},
+               {"takeoff_vz_min", "takeoff_vz_max", p.takeoff_vz_min, p.takeoff_vz_max},
+               {"leg_length_min", "leg_length_max", p.leg_length_min, p.leg_length_max},
+               {"force_z_min", "force_z_max", p.force_z_min, p.force_z_max}};
+  for (const auto& q : pairs)
+    if (q.lo > q.hi)
+      throw std::invalid_argument("config: planner." + std::string(q.lo_name) + " = " +
+                                  std::to_string(q.lo) + " exceeds planner." + q.hi_name + " = " +
+                                  std::to_string(q.hi));
+}
+
+}  // namespace
+
 JumpProblemData MakeProblemData(const PlannerSetup& s) {
+  CheckBoundPairs(s.planner);
   JumpProblemData d;
   d.params = s.planner;
   d.robot.mass = s.robot.mass;
