@@ -110,21 +110,24 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   c.stand.hold_time = 0.05;
   c.stand.lower_time = 0.2;
   c.phases.planning_clock = "cpu";
-  c.phases.planning_budget = 0.2;  // s, with t_jump 0.25 s: a wide margin for the solve time
+  // The solve time is not what this test is about: a late jump start (0.6 s after the
+  // release, the ball released high enough for it) leaves room for a slow solve in a Debug +
+  // sanitizer build (measured there: ~0.35 s), so the plan is never "late".
+  c.phases.planning_budget = 0.55;  // s
   PlannerSetup setup;
-  setup.planner.t_jump = 0.25;
+  setup.planner.t_jump = 0.6;
   JumpPlanner planner{setup};
   PhaseMachine m(c, RobotParams{}, WorldParams{}, jump,
                  [&](const JumpRequest& r) { return planner.Solve(r); });
   const double t_release = 0.6;
-  JumpRequest request;  // the paper's showcase
-  request.ball_z = 1.56;
+  JumpRequest request;  // the showcase's target, the ball released from higher up
+  request.ball_z = 6.0;
   request.target_x = 1.0;
   long allocations = 0;
   *torque_sum = 0.0;
   unsigned seen = 0;
   RobotState s = testing::PoseState(0.0, c.stand.crouch_height);
-  for (int k = 0; k < 2500; ++k) {
+  for (int k = 0; k < 3200; ++k) {
     const double t = 1e-3 * k;
     if (k == 600) m.ReleaseBall(t_release, request);
     s.t = t;
