@@ -150,11 +150,6 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
 }
 
 TEST(ControlNoAlloc, WholeEpisodeWithTheOpenLoopJump) {
-#if defined(__SANITIZE_ADDRESS__)
-  // A Debug+ASan solve takes ~0.4-0.7 s, so the plan arrives after the jump start and the robot
-  // (rightly) holds; the allocation check of a whole episode runs in the Release build.
-  GTEST_SKIP() << "timing-dependent episode: checked in the Release build";
-#endif
   PlanFeedforwardJump jump{RobotParams{}};
   int phases = 0;
   double torque = 0.0;
@@ -165,11 +160,6 @@ TEST(ControlNoAlloc, WholeEpisodeWithTheOpenLoopJump) {
 }
 
 TEST(ControlNoAlloc, WholeEpisodeWithTheMpc) {
-#if defined(__SANITIZE_ADDRESS__)
-  // A Debug+ASan solve takes ~0.4-0.7 s, so the plan arrives after the jump start and the robot
-  // (rightly) holds; the allocation check of a whole episode runs in the Release build.
-  GTEST_SKIP() << "timing-dependent episode: checked in the Release build";
-#endif
   MpcJump jump(JumpMpcParams{}, RobotParams{}, WorldParams{});
   int phases = 0;
   double torque = 0.0;
