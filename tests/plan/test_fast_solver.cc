@@ -33,6 +33,9 @@ JumpRequest GridCase(int i, int n) {
 PlannerSetup WithSolver(const char* solver) {
   PlannerSetup s;
   s.planner.solver = solver;
+  // These tests compare optima, not speed: a CPU-time limit that a Debug+sanitizer build can
+  // hit would turn a slow fast-solver attempt into an IPOPT fallback.
+  s.planner.max_cpu_s = 60.0;
   return s;
 }
 
