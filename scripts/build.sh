@@ -12,5 +12,6 @@ case "$kind" in
   Debug-san) dir=build-san; args=(-DCMAKE_BUILD_TYPE=Debug -DBBQ_SANITIZE=ON) ;;
   *) echo "build.sh: unknown build kind '$kind' (Release | Debug-san)" >&2; exit 2 ;;
 esac
-cmake -S . -B "$dir" "${args[@]}" -DBBQ_WERROR=$werror > "$dir.cmake.log" 2>&1 || { cat "$dir.cmake.log"; exit 1; }
+mkdir -p "$dir"
+cmake -S . -B "$dir" "${args[@]}" -DBBQ_WERROR=$werror > "$dir/cmake-configure.log" 2>&1 || { cat "$dir/cmake-configure.log"; exit 1; }
 cmake --build "$dir" -j "$jobs"

@@ -2,10 +2,8 @@
 // (stand, crouch, plan, ready, jump, flight, land, squat, rest), with the open-loop jump and
 // with the MPC adapter. ReleaseBall (the planner) is not counted.
 //
-// This executable replaces malloc & co. (forwarding to glibc's __libc_* entry points, as
-// tests/qp/test_qp_no_alloc.cc does) and counts calls while a flag is set; Eigen allocates with
-// malloc and operator new ends in malloc, so every heap allocation is seen. Under
-// AddressSanitizer (which owns malloc) only the global operator new is replaced.
+// The allocations are counted by tests/alloc_counter.h (malloc & co. replaced; under
+// AddressSanitizer only operator new / new[]).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -19,64 +17,7 @@
 #include "bbq/plan/planner.h"
 #include "states.h"
 
-// The counter's symbols are weak: tests/alloc_counter.h (the MPC's no-allocation test includes
-// it in this executable) defines the same ones strongly, and then the linker keeps those and
-// both tests share one counter; without it these are used.
-#define BBQ_WEAK __attribute__((weak))
-namespace alloc_counter {
-BBQ_WEAK std::atomic<bool> g_counting{false};
-BBQ_WEAK std::atomic<long> g_allocations{0};
-BBQ_WEAK int* volatile g_sink = nullptr;
-BBQ_WEAK void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace alloc_counter
-
-#if defined(__SANITIZE_ADDRESS__)
-BBQ_WEAK void* operator new(std::size_t n) {
-  alloc_counter::Count();
-  if (void* p = std::malloc(n)) return p;
-  throw std::bad_alloc();
-}
-BBQ_WEAK void operator delete(void* p) noexcept {
-  std::free(p);
-}
-BBQ_WEAK void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#else
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-BBQ_WEAK void* malloc(size_t n) noexcept {
-  alloc_counter::Count();
-  return __libc_malloc(n);
-}
-BBQ_WEAK void* calloc(size_t n, size_t s) noexcept {
-  alloc_counter::Count();
-  return __libc_calloc(n, s);
-}
-BBQ_WEAK void* realloc(void* p, size_t n) noexcept {
-  alloc_counter::Count();
-  return __libc_realloc(p, n);
-}
-BBQ_WEAK void* memalign(size_t a, size_t n) noexcept {
-  alloc_counter::Count();
-  return __libc_memalign(a, n);
-}
-BBQ_WEAK void* aligned_alloc(size_t a, size_t n) noexcept {
-  alloc_counter::Count();
-  return __libc_memalign(a, n);
-}
-BBQ_WEAK int posix_memalign(void** p, size_t a, size_t n) noexcept {
-  alloc_counter::Count();
-  *p = __libc_memalign(a, n);
-  return *p != nullptr ? 0 : 12;  // ENOMEM
-}
-}
-#endif
+#include "../alloc_counter.h"  // the counter (defined once per test executable)
 
 namespace {
 using alloc_counter::g_allocations;
