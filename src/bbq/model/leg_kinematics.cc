@@ -47,28 +47,30 @@ Eigen::Vector3d LegKinematics::HipPosition(int leg) const {
   return {SignX(leg) * robot_.hip_x, SignY(leg) * robot_.hip_y, 0.0};
 }
 
+LegKinematics::LegChain LegKinematics::Chain(int leg, const Eigen::Vector3d& q) const {
+  LegChain c;
+  c.y_H = SignY(leg) * robot_.thigh_offset_y;
+  c.s12 = std::sin(q(1) + q(2));
+  c.c12 = std::cos(q(1) + q(2));
+  c.x_H = -robot_.thigh_length * std::sin(q(1)) - robot_.calf_length * c.s12;
+  c.z_H = -robot_.thigh_length * std::cos(q(1)) - robot_.calf_length * c.c12;
+  c.s0 = std::sin(q(0));
+  c.c0 = std::cos(q(0));
+  return c;
+}
+
 Eigen::Vector3d LegKinematics::FootPosition(int leg, const Eigen::Vector3d& q) const {
-  const double l1 = robot_.thigh_length;
-  const double l2 = robot_.calf_length;
-  const double y_H = SignY(leg) * robot_.thigh_offset_y;
-  const double s1 = std::sin(q(1)), c1 = std::cos(q(1));
-  const double s12 = std::sin(q(1) + q(2)), c12 = std::cos(q(1) + q(2));
-  const double x_H = -l1 * s1 - l2 * s12;
-  const double z_H = -l1 * c1 - l2 * c12;
-  const double s0 = std::sin(q(0)), c0 = std::cos(q(0));
+  const LegChain c = Chain(leg, q);
   // p_B = p_hip + R_x(q_hip) (x_H, y_H, z_H).
-  return HipPosition(leg) + Eigen::Vector3d(x_H, c0 * y_H - s0 * z_H, s0 * y_H + c0 * z_H);
+  return HipPosition(leg) + Eigen::Vector3d(c.x_H, c.c0 * c.y_H - c.s0 * c.z_H,
+                                            c.s0 * c.y_H + c.c0 * c.z_H);
 }
 
 Eigen::Matrix3d LegKinematics::FootJacobian(int leg, const Eigen::Vector3d& q) const {
-  const double l1 = robot_.thigh_length;
+  const LegChain c = Chain(leg, q);
   const double l2 = robot_.calf_length;
-  const double y_H = SignY(leg) * robot_.thigh_offset_y;
-  const double s1 = std::sin(q(1)), c1 = std::cos(q(1));
-  const double s12 = std::sin(q(1) + q(2)), c12 = std::cos(q(1) + q(2));
-  const double x_H = -l1 * s1 - l2 * s12;
-  const double z_H = -l1 * c1 - l2 * c12;
-  const double s0 = std::sin(q(0)), c0 = std::cos(q(0));
+  const double y_H = c.y_H, x_H = c.x_H, z_H = c.z_H, s0 = c.s0, c0 = c.c0;
+  const double s12 = c.s12, c12 = c.c12;
 
   Eigen::Matrix3d J_B;
   // Hip: d/dq_hip R_x v = e_x x (R_x v) = (0, -z, y) of the rotated vector.

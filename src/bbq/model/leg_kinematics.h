@@ -70,6 +70,13 @@ class LegKinematics {
   const RobotParams& robot() const { return robot_; }
 
  private:
+  // The chain before the hip rotation: the foot at (x_H, y_H, z_H) in the hip frame, and the
+  // sines and cosines FootPosition and FootJacobian share.
+  struct LegChain {
+    double x_H, y_H, z_H, s0, c0, s12, c12;
+  };
+  LegChain Chain(int leg, const Eigen::Vector3d& q) const;
+
   RobotParams robot_;
   LegJointLimits limits_;
 };
