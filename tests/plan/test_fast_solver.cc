@@ -162,9 +162,8 @@ TEST(FastSolver, BadInputEndsWithAClearStatus) {
   EXPECT_NE(r.message.find("structure"), std::string::npos) << r.message;
 }
 
-TEST(FastSolver, ImpossibleTargetStopsAtTheLimitsWithAStatus) {
-  PlannerParams params;
-  params.max_iterations = 60;
+// A cold fast solve from the paper's guess of a grid case sent to an unreachable target.
+NlpResult UnreachableColdSolve(const PlannerParams& params) {
   JumpProblem p(MakeProblemData(PlannerSetup{}));
   JumpRequest req = GridCase(0, 10);
   req.target_x = 40.0;  // needs a ball speed the bounded take-off cannot give
@@ -174,11 +173,19 @@ TEST(FastSolver, ImpossibleTargetStopsAtTheLimitsWithAStatus) {
   p.PaperGuess(w.data());
   NlpStart start;
   start.w = w.data();
-  const NlpResult r = solver.Solve(p, start, false);
+  return solver.Solve(p, start, false);
+}
+
+TEST(FastSolver, ImpossibleTargetStopsAtTheLimitsWithAStatus) {
+  PlannerParams params;
+  params.max_iterations = 60;
+  const NlpResult r = UnreachableColdSolve(params);
   EXPECT_NE(r.status, NlpResult::Status::kConverged);
   EXPECT_FALSE(r.message.empty());
   EXPECT_LE(r.iterations, params.max_iterations);
   // And through the planner (fast, then the IPOPT fallback): a result, not a crash.
+  JumpRequest req = GridCase(0, 10);
+  req.target_x = 40.0;
   JumpPlanner planner(WithSolver("fast"));
   const Plan plan = planner.Solve(req);
   EXPECT_NE(plan.status, PlanStatus::kSolved);
@@ -194,16 +201,7 @@ TEST(FastSolver, CpuTimeLimitIsHonoured) {
   PlannerParams params;
   params.max_cpu_s = 1e-3;  // far below one solve
   params.max_iterations = 100000;
-  JumpProblem p(MakeProblemData(PlannerSetup{}));
-  JumpRequest req = GridCase(0, 10);
-  req.target_x = 40.0;
-  p.SetRequest(req);
-  FastSolver solver(p, params);
-  std::vector<double> w(p.num_variables());
-  p.PaperGuess(w.data());
-  NlpStart start;
-  start.w = w.data();
-  const NlpResult r = solver.Solve(p, start, false);
+  const NlpResult r = UnreachableColdSolve(params);
   EXPECT_NE(r.status, NlpResult::Status::kConverged);
   EXPECT_LT(r.iterations, 1000);  // stopped by time (or an earlier failure), not by iterations
 }

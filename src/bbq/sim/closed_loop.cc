@@ -102,7 +102,7 @@ nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, st
   nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks);
   const nlohmann::ordered_json extra = controller.Summary();
   for (auto it = extra.begin(); it != extra.end(); ++it)
-    summary[it.key()] = nlohmann::json::parse(it.value().dump());
+    summary[it.key()] = nlohmann::json(it.value());
   // Success needs a hit of a planned jump too (RunEpisode judges the landing and the robot).
   summary["success"] = summary["success"].get<bool>() && controller.machine().events().jumped;
   if (plan_out) *plan_out = controller.plan();
