@@ -3,7 +3,7 @@
 robot:
   mass: 24.937                              # kg, [1, 200]
   inertia_xx: 0.3                           # kg m^2, [0.001, 100]
-  inertia_yy: 1                             # kg m^2, [0.001, 100]
+  inertia_yy: 1.06                          # kg m^2, [0.001, 100]
   inertia_zz: 1.1                           # kg m^2, [0.001, 100]
   hip_x: 0.2407                             # m, [0.01, 2]
   hip_y: 0.051                              # m, [0, 1]
@@ -15,6 +15,8 @@ robot:
   trunk_width: 0.15                         # m, [0.01, 3]
   trunk_height: 0.112                       # m, [0.01, 3]
   contact_height: 0.056                     # m, [0, 1]
+  takeoff_com_x: 0.0015                     # m, [-0.5, 0.5]
+  takeoff_com_z: -0.0178                    # m, [-0.5, 0.5]
   hip_thigh_torque_limit: 35.278            # N m, [0.1, 1000]
   calf_torque_limit: 44.4                   # N m, [0.1, 1000]
   hip_thigh_speed_limit: 20                 # rad/s, [0.1, 1000]
@@ -31,9 +33,9 @@ world:
 planner:
   knots: 20                                 # -, [5, 200]
   t_jump: 0.08                              # s, [0, 5]
-  init_height: 0.2766                       # m, [0.1, 0.6]
-  foot_front_x: 0.2415                      # m, [-1, 1]
-  foot_rear_x: -0.2395                      # m, [-1, 1]
+  init_height: 0.2662                       # m, [0.1, 0.6]
+  foot_front_x: 0.2455                      # m, [-1, 1]
+  foot_rear_x: -0.2355                      # m, [-1, 1]
   stance_min: 0.1                           # s, [0.01, 2]
   stance_max: 0.5                           # s, [0.01, 2]
   flight_min: 0.08                          # s, [0, 2]
@@ -114,7 +116,6 @@ control:
     planning_clock: "wall"
     takeoff_window: 0.03                    # s, [0, 1]
     min_flight_time: 0.05                   # s, [0, 2]
-    state_point_B: [0, 0, 0]                # m, [-1, 1]
 sim:
   scene: "models/scene.xml"
   timestep: 0.0005                          # s, [1e-05, 0.01]

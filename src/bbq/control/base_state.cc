@@ -32,4 +32,13 @@ Vector6d PlanarState(const RobotState& state, const Eigen::Vector3d& c_B) {
   return x;
 }
 
+Vector6d MeasuredPlanarState(const RobotState& state) {
+  if (!state.has_centroidal) return PlanarState(state, Eigen::Vector3d::Zero());
+  const double pitch = EulerZyx(state.q_WB.toRotationMatrix())[1];
+  const Eigen::Vector3d w_locked = state.Ic_W.ldlt().solve(state.L_W);
+  Vector6d x;
+  x << state.com_W.x(), state.com_W.z(), pitch, state.vcom_W.x(), state.vcom_W.z(), w_locked.y();
+  return x;
+}
+
 }  // namespace bbq

@@ -24,5 +24,13 @@ Eigen::Vector3d EulerZyx(const Eigen::Matrix3d& R_WB);
 Eigen::Vector3d EulerZyxRates(const Eigen::Vector3d& euler, const Eigen::Vector3d& w_B);
 // The planar [x, z, θ, ẋ, ż, θ̇] of the point at c_B (m, in B) on the trunk.
 Vector6d PlanarState(const RobotState& state, const Eigen::Vector3d& c_B);
+// The planner's state as measured (the planar point is the whole-robot CoM):
+//   [c_x, c_z, θ, ċ_x, ċ_z, ω_y],  ω = Ic⁻¹ L
+// with θ the trunk's pitch and ω_y the pitch rate of the locked robot, the rate the
+// trunk turns at once the legs stop moving relative to it (as in flight: L is conserved; the
+// trunk's own rate is not while the legs still swing). Without a centroidal estimate
+// (state.has_centroidal false: a hand-made state, hardware without the model) it is the
+// trunk origin's PlanarState.
+Vector6d MeasuredPlanarState(const RobotState& state);
 
 }  // namespace bbq

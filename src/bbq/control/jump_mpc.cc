@@ -123,13 +123,19 @@ void JumpMpc::DiscretizeSrbm(const Srbm3d::StateMatrix& A, const Srbm3d::InputMa
 
 Srbm3d::State JumpMpc::MeasuredState(const RobotState& state) const {
   const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
-  const Eigen::Vector3d c_B(p_.com_offset[0], p_.com_offset[1], p_.com_offset[2]);
   Srbm3d::State x;
   x.segment<3>(Srbm3d::kTheta) = EulerZyx(R_WB);
+  x(Srbm3d::kGravity) = gravity_;
+  if (state.has_centroidal) {
+    x.segment<3>(Srbm3d::kPos) = state.com_W;
+    x.segment<3>(Srbm3d::kOmega) = state.Ic_W.ldlt().solve(state.L_W);
+    x.segment<3>(Srbm3d::kVel) = state.vcom_W;
+    return x;
+  }
+  const Eigen::Vector3d c_B(p_.com_offset[0], p_.com_offset[1], p_.com_offset[2]);
   x.segment<3>(Srbm3d::kPos) = state.p_WB + R_WB * c_B;
   x.segment<3>(Srbm3d::kOmega) = R_WB * state.w_B;
   x.segment<3>(Srbm3d::kVel) = state.v_WB + R_WB * state.w_B.cross(c_B);
-  x(Srbm3d::kGravity) = gravity_;
   return x;
 }
 
@@ -161,6 +167,22 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     return cmd;
   }
 
+  // The trunk turns at its own rate, not at the locked ω, while the legs extend: the offset
+  // d = ω_trunk − ω (W), measured now, is held over the horizon, Θ̇ = R_zᵀ (ω + d), as an
+  // affine term through the constant gravity state (A(Θ, g) = R_zᵀ d / g). The plan's angles
+  // assume Θ̇ = R_zᵀ ω, so their reference is bent to the same rate offset, meeting the plan
+  // at take-off: Θ_ref(τ) = Θ_plan(τ) − R_zᵀ d (t_t − τ). The take-off state, the one the
+  // flight keeps, is then the plan's in both angle and locked rate.
+  const Eigen::Vector3d trunk_rate_offset =
+      state.has_centroidal ? Eigen::Vector3d(R_WB * state.w_B - x0.segment<3>(Srbm3d::kOmega))
+                           : Eigen::Vector3d::Zero();
+  auto reference_at = [&](double tau) {
+    Srbm3d::State xr = reference.At(tau);
+    const Eigen::Matrix3d R_z = Srbm3d::RotZ(xr(Srbm3d::kTheta + 2));
+    xr.segment<3>(Srbm3d::kTheta) -=
+        R_z.transpose() * trunk_rate_offset * std::max(0.0, reference.t_takeoff - tau);
+    return xr;
+  };
   for (int k = 0; k < h; ++k) {
     const Srbm3d::State xr = reference.At(t + k * dt);
     Srbm3d::FootVectors r_W;
@@ -168,9 +190,12 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     Srbm3d::StateMatrix A;
     Srbm3d::InputMatrix B;
     model_.Continuous(xr(Srbm3d::kTheta + 2), r_W, &A, &B);
+    if (gravity_ > 0.0)
+      A.block<3, 1>(Srbm3d::kTheta, Srbm3d::kGravity) =
+          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (trunk_rate_offset / gravity_);
     qp::MpcQp::Knot& knot = mpc_.knot(k);
     DiscretizeSrbm(A, B, dt, &knot.A, &knot.B);
-    knot.x_ref = reference.At(t + (k + 1) * dt);
+    knot.x_ref = reference_at(t + (k + 1) * dt);
     for (int i = 0; i < kNumLegs; ++i) knot.contact[i] = state.contact[i];
   }
   mpc_.Build(x0, h, weights_, p_.friction, p_.force_max);

@@ -5,8 +5,12 @@
 // the speed, not the solution.
 //
 // Each Compute(state, reference, t):
-//   1. Measured SRBM state x_0 = [Θ, p, ω, ṗ, g] (srbm3d.h): Θ = ZYX Euler angles of R_WB,
-//      p = p_WB + R_WB c_B (CoM, c_B = com_offset), ω = R_WB ω_B, ṗ = v_WB + R_WB (ω_B × c_B).
+//   1. Measured SRBM state x_0 = [Θ, p, ω, ṗ, g] (srbm3d.h): Θ = ZYX Euler angles of R_WB;
+//      with the state's centroidal estimate (robot_state.h) p = c, ṗ = ċ (whole-robot CoM) and
+//      ω = Ic⁻¹ L, the locked rate, so that the SRBM's ṗ and Iω are the robot's exact linear
+//      and angular momentum (m c̈ = Σ f + m g, L̇ = Σ r_i × f_i hold for any leg motion) and
+//      the take-off leaves the plan's ballistic flight and flight pitch rate. Without it,
+//      p = p_WB + R_WB c_B (c_B = com_offset), ω = R_WB ω_B, ṗ = v_WB + R_WB (ω_B × c_B).
 //   2. Dynamic horizon (DESIGN.md §3.3, Algorithm 1 with the sign fixed): with T = t_t − t,
 //      dt = T / h; if dt < dt_min, h = max(1, ⌊T / dt_min⌋) and dt = T / h, so that the last
 //      knot lands exactly on t_t (dt ≥ dt_min); if T < dt_min, one knot of dt_min.

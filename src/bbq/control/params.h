@@ -118,10 +118,6 @@ struct PhaseParams {
   // Landing: a foot contact at least min_flight_time after all feet left the ground (or any
   // contact once t >= t_hit if they never did).
   double min_flight_time = 0.05;   // s
-  // Point of the trunk whose planar state is recorded as the take-off state (B, m): the base
-  // origin by default. The whole-robot CoM moves with the legs; measured in bbq sim it is at
-  // (-0.004, 0.002, -0.011) m in B in the crouch and (0.000, 0.002, -0.017) m at take-off.
-  std::array<double, 3> state_point_B = {0.0, 0.0, 0.0};  // m
 
   template <class V>
   void visit(V& v) {
@@ -129,7 +125,6 @@ struct PhaseParams {
     v("planning_clock", planning_clock);
     v("takeoff_window", takeoff_window, 0.0, 1.0, "s");
     v("min_flight_time", min_flight_time, 0.0, 2.0, "s");
-    v("state_point_B", state_point_B, -1.0, 1.0, "m");
   }
 };
 

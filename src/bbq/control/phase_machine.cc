@@ -170,9 +170,7 @@ void PhaseMachine::Advance(const RobotState& state) {
         e.airborne = true;
         e.airborne_time = t;
       }
-      const Eigen::Vector3d c_B(params_.phases.state_point_B[0], params_.phases.state_point_B[1],
-                                params_.phases.state_point_B[2]);
-      e.takeoff_state = PlanarState(state, c_B);
+      e.takeoff_state = MeasuredPlanarState(state);
       flight_.Begin(state, e.release_time + plan_.t_hit + params_.flight.impedance_delay);
       return;  // a foot still touching at this tick is not a landing
     }

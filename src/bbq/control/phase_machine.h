@@ -33,11 +33,9 @@
 // take-off is not a landing; or, if it never became airborne, once t_rel >= t_hit.
 // Rest: by time, once the land controller's squat is over.
 //
-// Take-off state: PlanarState(state, state_point_B) (control/base_state.h) at the take-off
-// tick, the planner's [x, z, θ, ẋ, ż, θ̇] of a point fixed on the trunk. By default it is the
-// base origin, not the CoM: the whole-robot CoM sits a few cm from it and moves with the legs,
-// and a fixed point keeps planned-vs-achieved comparisons free of a CoM estimate. Compare it with
-// the plan in the same frame: the owner maps the plan's frame to W (see integration notes).
+// Take-off state: MeasuredPlanarState(state) (control/base_state.h) at the take-off tick, the
+// planner's [x, z, θ, ẋ, ż, θ̇] of the whole-robot CoM with the locked pitch rate L_y / I_yy:
+// what the ballistic flight keeps (the CoM's motion, the angular momentum).
 //
 // Compute allocates nothing on the heap (beyond what the injected jump controller does);
 // ReleaseBall does (the planner, the plan, the messages).
@@ -104,7 +102,7 @@ struct EpisodeEvents {
   bool took_off = false;
   double takeoff_time = 0.0;  // s
   TakeoffTrigger takeoff_trigger = TakeoffTrigger::kNone;
-  Vector6d takeoff_state = Vector6d::Zero();  // [x, z, θ, ẋ, ż, θ̇] of state_point_B, W
+  Vector6d takeoff_state = Vector6d::Zero();  // MeasuredPlanarState at take-off, W
   bool airborne = false;                      // all feet left the ground after take-off
   double airborne_time = 0.0;                 // s
   bool landed = false;

@@ -30,6 +30,18 @@ struct RobotState {
   Vector12d q = Vector12d::Zero();                  // rad, joint positions
   Vector12d dq = Vector12d::Zero();                 // rad/s, joint velocities
   std::array<bool, kNumLegs> contact = {false, false, false, false};  // foot touches ground
+
+  // Whole-body (centroidal) state, all in W: the robot's CoM, its velocity, the angular
+  // momentum about the CoM and the locked (composite) inertia about the CoM. A function of the
+  // fields above through the robot's rigid-body model, i.e. the state estimator's job (sim/
+  // computes it from the measured base and joint state with MuJoCo's model of the URDF; on
+  // hardware it would be the same computation on the encoder and IMU readings). In flight
+  // c̈ = g and L̇ = 0; with the legs still relative to the trunk, ω = Ic⁻¹ L.
+  bool has_centroidal = false;                      // the four fields below are filled
+  Eigen::Vector3d com_W = Eigen::Vector3d::Zero();  // m
+  Eigen::Vector3d vcom_W = Eigen::Vector3d::Zero(); // m/s
+  Eigen::Vector3d L_W = Eigen::Vector3d::Zero();    // kg m^2/s
+  Eigen::Matrix3d Ic_W = Eigen::Matrix3d::Identity();  // kg m^2
 };
 
 // What a controller outputs for one control tick: joint torques (N m), applied as is.

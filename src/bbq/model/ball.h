@@ -25,7 +25,7 @@ struct BallModel {
   double gravity = 9.81;        // m/s^2
   double restitution = 0.8;     // e
   double tangential_keep = 1.0; // k_t
-  double contact_height = 0.056;// m, CoM to trunk top (h)
+  double contact_height = 0.0738;  // m, planar point (the CoM) to the trunk top (h)
 };
 
 template <class T>

@@ -12,7 +12,7 @@ namespace bbq {
 struct RobotParams {
   double mass = 24.937;            // kg, whole robot incl. rotors (URDF sum)
   double inertia_xx = 0.30;        // kg m^2, composite inertia about the CoM, body frame
-  double inertia_yy = 1.00;        // kg m^2 (pitch: the planar model's I)
+  double inertia_yy = 1.06;        // kg m^2 (pitch: the planar model's I), locked robot at take-off
   double inertia_zz = 1.10;        // kg m^2
   double hip_x = 0.2407;           // m, |x| of the hip (abduction) joints in the trunk frame
   double hip_y = 0.051;            // m, |y| of the hip joints
@@ -23,9 +23,13 @@ struct RobotParams {
   double trunk_length = 0.647;     // m, collision box
   double trunk_width = 0.15;       // m
   double trunk_height = 0.112;     // m
-  double contact_height = 0.056;   // m, reference point to trunk top along body z (h of DESIGN.md §2).
-                                   // The planar model's point is the trunk (base) origin, which the
-                                   // controllers measure; the whole-robot CoM is 10.8 mm below it.
+  double contact_height = 0.056;   // m, trunk origin to trunk top along body z
+  // Whole-robot CoM in the trunk frame (x forward, z up) with the legs in the take-off pose
+  // (extended, feet below the hips), measured in the model (tests/sim). The planner's point is
+  // the whole-robot CoM; its hips and trunk top are placed from it with this offset, which
+  // holds from take-off to the hit (the legs are frozen in between). It is -10.7 mm crouched.
+  double takeoff_com_x = 0.0015;   // m
+  double takeoff_com_z = -0.0178;  // m
   double hip_thigh_torque_limit = 35.278;  // N m
   double calf_torque_limit = 44.4;         // N m
   double hip_thigh_speed_limit = 20.0;     // rad/s
@@ -47,6 +51,8 @@ struct RobotParams {
     v("trunk_width", trunk_width, 0.01, 3.0, "m");
     v("trunk_height", trunk_height, 0.01, 3.0, "m");
     v("contact_height", contact_height, 0.0, 1.0, "m");
+    v("takeoff_com_x", takeoff_com_x, -0.5, 0.5, "m");
+    v("takeoff_com_z", takeoff_com_z, -0.5, 0.5, "m");
     v("hip_thigh_torque_limit", hip_thigh_torque_limit, 0.1, 1000.0, "N m");
     v("calf_torque_limit", calf_torque_limit, 0.1, 1000.0, "N m");
     v("hip_thigh_speed_limit", hip_thigh_speed_limit, 0.1, 1000.0, "rad/s");

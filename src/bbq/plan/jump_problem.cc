@@ -161,10 +161,10 @@ void JumpProblem::ReachBlock(const T* in, T* out) const {
   const double l1 = data_.thigh_length, l2 = data_.calf_length;
   const double omega = data_.params.leg_speed_fraction * data_.calf_speed_limit;
   const double foot_x[2] = {r.foot_front_x, r.foot_rear_x};
-  const double hip[2] = {data_.hip_x, -data_.hip_x};
+  const double hip[2] = {data_.hip_front_x, data_.hip_rear_x};
   for (int leg = 0; leg < 2; ++leg) {
     T hx, hz;
-    RotatePlanar<T, double>(in[2], hip[leg], 0.0, &hx, &hz);
+    RotatePlanar<T, double>(in[2], hip[leg], data_.hip_z, &hx, &hz);
     const T dx = foot_x[leg] - in[0] - hx, dz = data_.foot_center_z - in[1] - hz;
     const T len2 = dx * dx + dz * dz;
     // ṗ_hip = v + θ̇ (h_z, −h_x)  (d/dθ of R b, model/planar.h)
@@ -233,12 +233,13 @@ void JumpProblem::ReachHessian(const double* in, const double* lam, double* hess
   const double omega = data_.params.leg_speed_fraction * data_.calf_speed_limit;
   const double K = omega * omega * l1 * l1 * l2 * l2, inv2l = 1.0 / (2.0 * l1 * l2);
   const double foot_x[2] = {r.foot_front_x, r.foot_rear_x};
-  const double hip[2] = {data_.hip_x, -data_.hip_x};
+  const double hip[2] = {data_.hip_front_x, data_.hip_rear_x};
   const double ct = std::cos(in[2]), st = std::sin(in[2]);
   const double vx = in[3], vz = in[4], vt = in[5];
   M H = M::Zero();
   for (int leg = 0; leg < 2; ++leg) {
-    const double hx = ct * hip[leg], hz = -st * hip[leg];  // R(θ) (h, 0); ∂hx/∂θ = hz, ∂hz/∂θ = −hx
+    // R(θ) (h, h_z); ∂hx/∂θ = hz, ∂hz/∂θ = −hx
+    const double hx = ct * hip[leg] + st * data_.hip_z, hz = ct * data_.hip_z - st * hip[leg];
     const double dx = foot_x[leg] - in[0] - hx, dz = data_.foot_center_z - in[1] - hz;
     V gdx = V::Zero(), gdz = V::Zero();
     gdx(0) = -1.0;

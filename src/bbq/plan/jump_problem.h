@@ -15,6 +15,7 @@
 //   per interval k = 0..N−2:  X_{k+1} − f(X_k, U_k, δt) = 0                    (6)
 //                             ±f_x − μ f_z ≤ 0 for front and rear              (4)
 //   per knot k = 1..N−1:      ℓ_min² ≤ |foot − hip|² ≤ ℓ_max², front and rear  (2)
+//                               (hip = CoM + R(θ)(hip_front_x or hip_rear_x, hip_z))
 //                             leg extension rate within the knee's speed limit (2):
 //                               s² − κ² ω² l₁² l₂² (1 − c²) ≤ 0, with s = ℓ ℓ̇ = −(foot − hip)·ṗ_hip
 //                               and c = cos(knee) = (ℓ² − l₁² − l₂²)/(2 l₁ l₂), since
@@ -51,7 +52,9 @@ struct JumpProblemData {
   BallModel ball;             // radius, e, k_t, contact height
   PlannerParams params;
   double friction = 0.6;      // μ of the ground
-  double hip_x = 0.2407;      // m, sagittal hip offset from the CoM (body x)
+  // Hip joints (thigh axes) in the body frame relative to the planar point (the CoM): front
+  // (hip_front_x, hip_z), rear (hip_rear_x, hip_z), m.
+  double hip_front_x = 0.2392, hip_rear_x = -0.2422, hip_z = 0.0178;
   double foot_center_z = 0.0265;  // m, foot centre height in stance (reach is to it)
   double descend_speed_min = 0.1; // m/s, ball must be falling at least this fast at landing
   double thigh_length = 0.25, calf_length = 0.25;  // m, l₁, l₂

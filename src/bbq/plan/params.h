@@ -11,9 +11,9 @@ struct PlannerParams {
   // Crouched initial state (DESIGN.md §6): CoM height and the feet under the hips.
   // The planar state is that of the trunk origin (what the controllers measure; the CoM is
   // 10.8 mm below and 3.5 mm behind it). Values measured in the simulated crouch.
-  double init_height = 0.2766;    // m, trunk-origin height of the crouched waiting pose
-  double foot_front_x = 0.2415;   // m, front foot x relative to the initial trunk origin
-  double foot_rear_x = -0.2395;   // m, rear foot x relative to the initial trunk origin
+  double init_height = 0.2662;    // m, whole-robot CoM height of the crouched waiting pose
+  double foot_front_x = 0.2455;   // m, front foot x relative to the initial CoM
+  double foot_rear_x = -0.2355;   // m, rear foot x relative to the initial CoM
   // Stance duration and take-off state bounds (chosen deliberately, see DESIGN.md §4).
   double stance_min = 0.10;       // s, t_t - t_j lower bound
   double stance_max = 0.50;       // s, t_t - t_j upper bound

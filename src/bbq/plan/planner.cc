@@ -53,9 +53,13 @@ JumpProblemData MakeProblemData(const PlannerSetup& s) {
   d.ball.gravity = s.world.gravity;
   d.ball.restitution = s.collision.restitution;
   d.ball.tangential_keep = s.collision.tangential_keep;
-  d.ball.contact_height = s.robot.contact_height;
+  // The planar point is the whole-robot CoM; the trunk top and the hips are placed from it with
+  // the take-off pose's CoM offset (model/params.h).
+  d.ball.contact_height = s.robot.contact_height - s.robot.takeoff_com_z;
   d.friction = s.world.friction;
-  d.hip_x = s.robot.hip_x;
+  d.hip_front_x = s.robot.hip_x - s.robot.takeoff_com_x;
+  d.hip_rear_x = -s.robot.hip_x - s.robot.takeoff_com_x;
+  d.hip_z = -s.robot.takeoff_com_z;
   d.foot_center_z = s.robot.foot_radius;
   d.thigh_length = s.robot.thigh_length;
   d.calf_length = s.robot.calf_length;
@@ -252,11 +256,13 @@ Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, doub
 
 namespace {
 
-// Distance from point (px, pz) to the trunk rectangle (half sizes a, b) of a trunk at q.
-double DistanceToTrunk(const double* q, double a, double b, double px, double pz) {
+// Distance from point (px, pz) to the trunk rectangle (half sizes a, b, centre at (ox, oz) in the
+// body frame of the planar point) of a robot at q.
+double DistanceToTrunk(const double* q, double a, double b, double ox, double oz, double px,
+                       double pz) {
   const double dx = px - q[0], dz = pz - q[1];
   const double c = std::cos(q[2]), s = std::sin(q[2]);
-  const double bx = c * dx - s * dz, bz = s * dx + c * dz;  // Rᵀ (p − p_com)
+  const double bx = c * dx - s * dz - ox, bz = s * dx + c * dz - oz;  // Rᵀ (p − p_com) − o
   const double ex = std::max(std::abs(bx) - a, 0.0), ez = std::max(std::abs(bz) - b, 0.0);
   return std::hypot(ex, ez);
 }
@@ -303,8 +309,10 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
     plan->landing_error = std::numeric_limits<double>::infinity();
   }
 
-  // No ball–trunk contact before the hit: sample the trunk's motion every 0.5 ms.
+  // No ball–trunk contact before the hit: sample the trunk's motion every 0.5 ms. The trunk's
+  // centre (its origin) is at −takeoff_com from the CoM.
   const double a = 0.5 * robot.trunk_length, b = 0.5 * robot.trunk_height;
+  const double ox = -robot.takeoff_com_x, oz = -robot.takeoff_com_z;
   constexpr double kSample = 5e-4, kGuard = 1e-3;  // s
   plan->early_contact = false;
   for (double t = 0.0; t < plan->t_hit - kGuard; t += kSample) {
@@ -319,12 +327,12 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
     }
     double p[2], v[2];
     BallisticState(p0, v0, g, t, p, v);
-    if (DistanceToTrunk(q.data(), a, b, p[0], p[1]) < d.ball.radius) {
+    if (DistanceToTrunk(q.data(), a, b, ox, oz, p[0], p[1]) < d.ball.radius) {
       plan->early_contact = true;
       break;
     }
   }
-  const bool on_trunk = std::abs(l) <= a;
+  const bool on_trunk = std::abs(l - ox) <= a;
   return plan->max_violation <= d.params.constraint_tolerance &&
          plan->landing_error <= d.params.landing_tolerance && !plan->early_contact && on_trunk &&
          approach < 0.0;

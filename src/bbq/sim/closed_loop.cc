@@ -37,9 +37,8 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
   if (!released_ && state.t + 1e-9 >= release_time_) {
-    // The measured start: trunk-origin planar state and the stance feet in W.
-    const auto& c = config_.control.phases.state_point_B;
-    start_state_ = PlanarState(state, Eigen::Vector3d(c[0], c[1], c[2]));
+    // The measured start: the whole-robot CoM's planar state and the stance feet in W.
+    start_state_ = MeasuredPlanarState(state);
     const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
     double foot_x[kNumLegs];
     for (int leg = 0; leg < kNumLegs; ++leg) {

@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "bbq/sim/mujoco_handles.h"
 
@@ -70,6 +71,8 @@ struct Simulation::Impl {
   std::deque<std::pair<double, Vector12d>> queue;  // (activation time s, torques)
   Vector12d active_tau = Vector12d::Zero();
   Vector12d applied_tau = Vector12d::Zero();
+  mjData* est = nullptr;  // scratch data of the centroidal estimate (FillCentroidal)
+  std::vector<int> robot_bodies;  // the trunk's tree
 
   double Noise(double sigma) {
     if (sigma <= 0.0) return 0.0;
@@ -100,6 +103,7 @@ Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_
   if (!m) throw std::runtime_error("cannot load " + path + ": " + err);
   impl_->h.m = m;
   impl_->h.d = mj_makeData(m);
+  impl_->est = mj_makeData(m);
 
   const double ratio = sp.control_dt / sp.timestep;
   impl_->n_substeps = static_cast<int>(std::lround(ratio));
@@ -143,6 +147,8 @@ Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_
   for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] = config_.world.friction;
 
   I.trunk_body = Id(m, mjOBJ_BODY, "trunk");
+  for (int b = 0; b < m->nbody; ++b)
+    if (m->body_rootid[b] == m->body_rootid[I.trunk_body]) I.robot_bodies.push_back(b);
   I.trunk_geom = Id(m, mjOBJ_GEOM, "trunk");
   I.ball_body = Id(m, mjOBJ_BODY, "ball");
   I.ball_geom = Id(m, mjOBJ_GEOM, "ball");
@@ -170,6 +176,7 @@ Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_
 }
 
 Simulation::~Simulation() {
+  mj_deleteData(impl_->est);
   mj_deleteData(impl_->h.d);
   mj_deleteModel(impl_->h.m);
 }
@@ -250,6 +257,7 @@ TickInfo Simulation::Tick(Controller& controller) {
     s.q[k] += I.Noise(sp.noise_joint_pos);
     s.dq[k] += I.Noise(sp.noise_joint_vel);
   }
+  FillCentroidal(&s);  // from the noisy measurement, as an estimator would
 
   // 2. Compute, 3. queue.
   TickInfo info;
@@ -311,7 +319,43 @@ RobotState Simulation::TrueState() const {
   }
   for (int i = 0; i < kNumLegs; ++i)
     s.contact[i] = d->sensordata[I.touch_adr[i]] > config_.sim.foot_contact_force;
+  FillCentroidal(&s);
   return s;
+}
+
+void Simulation::FillCentroidal(RobotState* s) const {
+  const Impl& I = *impl_;
+  const mjModel* m = I.h.m;
+  mjData* e = I.est;
+  for (int k = 0; k < 3; ++k) e->qpos[k] = s->p_WB[k];
+  e->qpos[3] = s->q_WB.w(), e->qpos[4] = s->q_WB.x(), e->qpos[5] = s->q_WB.y();
+  e->qpos[6] = s->q_WB.z();
+  for (int k = 0; k < 3; ++k) e->qvel[k] = s->v_WB[k], e->qvel[3 + k] = s->w_B[k];
+  for (int k = 0; k < kNumJoints; ++k) {
+    e->qpos[I.qpos_adr[k]] = s->q[k];
+    e->qvel[I.dof_adr[k]] = s->dq[k];
+  }
+  // Position, then velocity kinematics: subtree CoM, CoM velocity, angular momentum about it.
+  mj_kinematics(m, e);
+  mj_comPos(m, e);
+  mj_comVel(m, e);
+  mj_subtreeVel(m, e);
+  const int t = I.trunk_body;
+  s->com_W = Eigen::Map<const Eigen::Vector3d>(e->subtree_com + 3 * t);
+  s->vcom_W = Eigen::Map<const Eigen::Vector3d>(e->subtree_linvel + 3 * t);
+  s->L_W = Eigen::Map<const Eigen::Vector3d>(e->subtree_angmom + 3 * t);
+  // Locked inertia about the CoM: Σ_b R_b I_b R_bᵀ + m_b (|r_b|² 1 − r_b r_bᵀ), r_b = x_b − c.
+  Eigen::Matrix3d Ic = Eigen::Matrix3d::Zero();
+  for (int b : I.robot_bodies) {
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(e->ximat + 9 * b);
+    const Eigen::Vector3d diag(m->body_inertia[3 * b], m->body_inertia[3 * b + 1],
+                               m->body_inertia[3 * b + 2]);
+    const Eigen::Vector3d r = Eigen::Map<const Eigen::Vector3d>(e->xipos + 3 * b) - s->com_W;
+    Ic += R * diag.asDiagonal() * R.transpose() +
+          m->body_mass[b] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  }
+  s->Ic_W = Ic;
+  s->has_centroidal = true;
 }
 
 BallState Simulation::Ball() const {

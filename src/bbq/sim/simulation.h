@@ -72,6 +72,10 @@ class Simulation {
 
   double time() const;
   RobotState TrueState() const;  // noise-free, now
+  // Fills the centroidal fields of `s` (robot_state.h) from its base and joint state, with
+  // the model's masses and inertias (rotor inertia, armature, is not rigid-body inertia and is
+  // left out). Does not touch the simulation's own state.
+  void FillCentroidal(RobotState* s) const;
   BallState Ball() const;
   bool BallReleased() const;
   // World position of each foot centre (m), true.
