@@ -88,8 +88,12 @@ control:
     q_angular_velocity: [1, 1, 1]           # s^2/rad^2, [0, 1000000]
     q_velocity: [5, 5, 10]                  # s^2/m^2, [0, 1000000]
     terminal_scale: 5                       # -, [1, 1000]
+    landing_weight: 10000                   # 1/m^2, [0, 1e+09]
     force_weight: 1e-06                     # 1/N^2, [1e-12, 1]
     com_offset: [0, 0, 0]                   # m, [-0.5, 0.5]
+    rate_offset_filter: 0.02                # s, [0, 1]
+    rotor_inertia: [0.0104, 0.0104, 0.0225] # kg m^2, [0, 1]
+    joint_accel_filter: 0.01                # s, [0, 1]
     warm_start: true
   flight:
     impedance_delay: 0.03                   # s, [0, 2]

@@ -74,6 +74,7 @@ TEST(MpcQp, CondensedCostEqualsStageCost) {
   for (int i = 0; i < MpcQp::kNx; ++i) {
     w.Q(i) = 1.0 + unit(rng);
     w.Q_terminal(i) = w.Q(i) * 3.0;
+    w.terminal_direction(i) = 0.7 * unit(rng);  // the rank-one part of Q_h (e.g. landing)
   }
   MpcQp::StateVector x0;
   for (int i = 0; i < MpcQp::kNx; ++i) x0(i) = unit(rng);

@@ -66,6 +66,12 @@ Srbm3d::State JumpReference::At(double time) const {
   return x[k - 1] + s * (x[k] - x[k - 1]);
 }
 
+Srbm3d::State JumpReference::Extrapolated(double time) const {
+  if (time <= t.back() || t.size() < 2) return At(time);
+  const size_t n = t.size() - 1;
+  return x[n] + ((time - t[n]) / (t[n] - t[n - 1])) * (x[n] - x[n - 1]);
+}
+
 JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double gravity) {
   if (plan.t.empty() || plan.t.size() != plan.states.size()) {
     throw std::invalid_argument("JumpReferenceFromPlan: plan has " + std::to_string(plan.t.size()) +
@@ -87,6 +93,13 @@ JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double g
     ref.t.push_back(t_release + plan.t[k]);
     ref.x.push_back(x);
   }
+  const Vector6d& g = plan.landing_gradient;  // [x, z, θ, ẋ, ż, θ̇]
+  ref.landing_gradient(Srbm3d::kPos + 0) = g(0);
+  ref.landing_gradient(Srbm3d::kPos + 2) = g(1);
+  ref.landing_gradient(Srbm3d::kTheta + 1) = g(2);
+  ref.landing_gradient(Srbm3d::kVel + 0) = g(3);
+  ref.landing_gradient(Srbm3d::kVel + 2) = g(4);
+  ref.landing_gradient(Srbm3d::kOmega + 1) = g(5);
   ref.Validate();
   return ref;
 }
@@ -167,20 +180,40 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     return cmd;
   }
 
-  // The trunk turns at its own rate, not at the locked ω, while the legs extend: the offset
-  // d = ω_trunk − ω (W), measured now, is held over the horizon, Θ̇ = R_zᵀ (ω + d), as an
-  // affine term through the constant gravity state (A(Θ, g) = R_zᵀ d / g). The plan's angles
-  // assume Θ̇ = R_zᵀ ω, so their reference is bent to the same rate offset, meeting the plan
-  // at take-off: Θ_ref(τ) = Θ_plan(τ) − R_zᵀ d (t_t − τ). The take-off state, the one the
-  // flight keeps, is then the plan's in both angle and locked rate.
-  const Eigen::Vector3d trunk_rate_offset =
+  // Trunk-rate offset (step 3): d = ω_trunk − ω now, and its filtered slope ḋ.
+  const Eigen::Vector3d d =
       state.has_centroidal ? Eigen::Vector3d(R_WB * state.w_B - x0.segment<3>(Srbm3d::kOmega))
                            : Eigen::Vector3d::Zero();
+  const double gap = t - offset_t_;
+  const bool continuous = gap > 0.0 && gap <= 5e-3;  // else: first tick or a gap, no slope yet
+  if (p_.rate_offset_filter > 0.0 && continuous) {
+    const double a = gap / (p_.rate_offset_filter + gap);
+    offset_slope_ += a * ((d - offset_) / gap - offset_slope_);
+  } else {
+    offset_slope_.setZero();
+  }
+  if (continuous) {
+    const double a = gap / (p_.joint_accel_filter + gap);
+    ddq_ += a * ((state.dq - dq_prev_) / gap - ddq_);
+  } else {
+    ddq_.setZero();
+  }
+  dq_prev_ = state.dq;
+  offset_ = d;
+  offset_t_ = t;
+  last_.rate_offset = d;
+  last_.rate_offset_slope = offset_slope_;
+  const double t_t = reference.t_takeoff;
+  // ∫_τ^{t_t} (d + ḋ (s − t)) ds for τ ≤ t_t.
+  auto offset_integral = [&](double tau) -> Eigen::Vector3d {
+    if (tau >= t_t) return Eigen::Vector3d::Zero();
+    const double a = tau - t, b = t_t - t;
+    return d * (b - a) + offset_slope_ * (0.5 * (b * b - a * a));
+  };
   auto reference_at = [&](double tau) {
-    Srbm3d::State xr = reference.At(tau);
+    Srbm3d::State xr = reference.Extrapolated(tau);
     const Eigen::Matrix3d R_z = Srbm3d::RotZ(xr(Srbm3d::kTheta + 2));
-    xr.segment<3>(Srbm3d::kTheta) -=
-        R_z.transpose() * trunk_rate_offset * std::max(0.0, reference.t_takeoff - tau);
+    xr.segment<3>(Srbm3d::kTheta) -= R_z.transpose() * offset_integral(tau);
     return xr;
   };
   for (int k = 0; k < h; ++k) {
@@ -190,14 +223,23 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     Srbm3d::StateMatrix A;
     Srbm3d::InputMatrix B;
     model_.Continuous(xr(Srbm3d::kTheta + 2), r_W, &A, &B);
-    if (gravity_ > 0.0)
+    if (gravity_ > 0.0) {
+      const double tau_mid = std::min(t + (k + 0.5) * dt, t_t);
+      const Eigen::Vector3d d_k = d + offset_slope_ * (tau_mid - t);
       A.block<3, 1>(Srbm3d::kTheta, Srbm3d::kGravity) =
-          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (trunk_rate_offset / gravity_);
+          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (d_k / gravity_);
+    }
     qp::MpcQp::Knot& knot = mpc_.knot(k);
     DiscretizeSrbm(A, B, dt, &knot.A, &knot.B);
     knot.x_ref = reference_at(t + (k + 1) * dt);
     for (int i = 0; i < kNumLegs; ++i) knot.contact[i] = state.contact[i];
   }
+  // The landing term applies when the last knot is the take-off (not a dt_min knot past it).
+  const bool ends_at_takeoff = std::abs(t + h * dt - reference.t_takeoff) < 1e-9;
+  weights_.terminal_direction = ends_at_takeoff
+                                    ? Srbm3d::State(std::sqrt(p_.landing_weight) *
+                                                    reference.landing_gradient)
+                                    : Srbm3d::State::Zero();
   mpc_.Build(x0, h, weights_, p_.friction, p_.force_max);
   last_.qp = solver_.Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),
                            p_.warm_start);
@@ -210,6 +252,7 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     if (!state.contact[i]) continue;
     const Eigen::Matrix3d J = kin_.FootJacobian(i, state.q.segment<3>(3 * i));
     cmd.tau.segment<3>(3 * i) = -J.transpose() * (R_WB.transpose() * f_W);
+    for (int j = 0; j < 3; ++j) cmd.tau[3 * i + j] += p_.rotor_inertia[j] * ddq_[3 * i + j];
   }
   return cmd;
 }

@@ -1,8 +1,8 @@
 // Jump controller: convex MPC on the 3D single-rigid-body model (DESIGN.md §5; Di Carlo et al.
 // 2018) tracking the planner's reference up to take-off, with the paper's terminal cost and
-// dynamic horizon. Pure: the output is a function of (state, reference, t, parameters); the
-// only thing kept between calls is the QP's previous active set, a warm start that changes
-// the speed, not the solution.
+// dynamic horizon. The output is a function of (state, reference, t, parameters) and of one
+// filtered quantity, the slope of the trunk-rate offset (step 3; reset after a gap in t); the
+// QP's previous active set is also kept, a warm start that changes the speed, not the solution.
 //
 // Each Compute(state, reference, t):
 //   1. Measured SRBM state x_0 = [Θ, p, ω, ṗ, g] (srbm3d.h): Θ = ZYX Euler angles of R_WB;
@@ -14,16 +14,28 @@
 //   2. Dynamic horizon (DESIGN.md §3.3, Algorithm 1 with the sign fixed): with T = t_t − t,
 //      dt = T / h; if dt < dt_min, h = max(1, ⌊T / dt_min⌋) and dt = T / h, so that the last
 //      knot lands exactly on t_t (dt ≥ dt_min); if T < dt_min, one knot of dt_min.
-//   3. Knot k (k = 0 .. h−1) spans [t + k dt, t + (k+1) dt]: A_k, B_k from the SRBM at the
+//   3. Trunk-rate offset: while the legs move, the trunk turns at ω_trunk = ω + d, not at the
+//      locked ω (d = −Ic⁻¹ h_legs, the legs' own angular momentum). d is measured now and its
+//      slope ḋ filtered (rate_offset_filter); d(τ) = d + ḋ (τ − t) enters the angle dynamics,
+//      Θ̇ = R_zᵀ (ω + d(τ)), as an affine term through the constant gravity state
+//      (A(Θ, g) = R_zᵀ d(τ) / g at the knot's midpoint). The plan's angles assume Θ̇ = R_zᵀ ω,
+//      so their reference is bent by the same offset to meet the plan at take-off:
+//      Θ_ref(τ) = Θ_plan(τ) − R_zᵀ ∫_τ^{t_t} d(s) ds. The take-off state, which the flight
+//      keeps, is then the plan's in both angle and locked rate.
+//      Knot k (k = 0 .. h−1) spans [t + k dt, t + (k+1) dt]: A_k, B_k from the SRBM at the
 //      reference yaw and feet r_i = p_foot,i − p_ref(t + k dt) (feet at their measured ground
 //      contact points, fixed during stance), discretised exactly (zero-order hold; A³ = 0 for
 //      this model, so Ad = I + A dt + A² dt²/2, Bd = B dt + A B dt²/2); reference
-//      x_ref,k+1 = reference(t + (k+1) dt); feet in contact as measured now.
-//   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W with Q_p = terminal_scale Q on x_h,
+//      x_ref,k+1 = reference(t + (k+1) dt) (bent as above; continued past t_t with the last
+//      interval's rate, JumpReference::Extrapolated); feet in contact as measured now.
+//   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W with Q_p = terminal_scale Q on x_h
+//      plus, when the horizon ends at take-off, landing_weight (∇x_land · (x_h − x_ref,h))²:
+//      the first-order landing error of the take-off error (the plan's landing gradient),
 //      friction pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by qp::DenseQpSolver.
 //   5. Torques from the first knot's forces f_i (ground on robot, W; DESIGN.md §3.5):
 //      the leg pushes the ground with −f_i, so τ_i = J_iᵀ R_WBᵀ (−f_i) = −J_iᵀ R_WBᵀ f_i,
-//      J_i = ∂p_foot,i,B / ∂q_i (LegKinematics::FootJacobian). Feet not in contact: τ_i = 0.
+//      J_i = ∂p_foot,i,B / ∂q_i (LegKinematics::FootJacobian); plus the rotors' share
+//      I_r q̈ (rotor_inertia, q̈ filtered from q̇). Feet not in contact: τ_i = 0.
 // If no foot is in contact, or the QP fails, the command is zero (status in last()).
 #pragma once
 
@@ -48,10 +60,16 @@ struct JumpReference {
   std::vector<double> t;
   std::vector<Srbm3d::State> x;
   double t_takeoff = 0.0;
+  // ∂ landing x / ∂ take-off state (SRBM layout, m per unit; zero if unknown): the plan's
+  // landing_gradient, for the terminal cost's landing term.
+  Srbm3d::State landing_gradient = Srbm3d::State::Zero();
 
   // Throws std::invalid_argument if empty, sizes differ or t does not increase.
   void Validate() const;
   Srbm3d::State At(double time) const;
+  // As At, but after t.back() the last interval's rate continues (the stance's final
+  // acceleration): the target of a knot that ends past take-off.
+  Srbm3d::State Extrapolated(double time) const;
 };
 
 // The planner's planar CoM trajectory [x, z, θ, ẋ, ż, θ̇] (plan/plan.h, sagittal plane y = 0,
@@ -67,6 +85,8 @@ class JumpMpc {
     double dt = 0.0;  // s
     qp::QpInfo qp;
     Srbm3d::State x0 = Srbm3d::State::Zero();  // measured SRBM state
+    Eigen::Vector3d rate_offset = Eigen::Vector3d::Zero();        // d, rad/s (W)
+    Eigen::Vector3d rate_offset_slope = Eigen::Vector3d::Zero();  // ḋ, rad/s²
   };
 
   // Throws std::invalid_argument for parameters outside their documented ranges.
@@ -96,6 +116,11 @@ class JumpMpc {
   qp::MpcQp mpc_;
   qp::DenseQpSolver solver_;
   Diagnostics last_;
+  // Slope filter of the trunk-rate offset (the controller's only state besides the warm start).
+  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), offset_slope_ = Eigen::Vector3d::Zero();
+  double offset_t_ = -1e9;
+  // Filtered joint accelerations (rotor-inertia feedforward, step 5).
+  Vector12d dq_prev_ = Vector12d::Zero(), ddq_ = Vector12d::Zero();
 };
 
 }  // namespace bbq

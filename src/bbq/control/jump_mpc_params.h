@@ -18,11 +18,22 @@ struct JumpMpcParams {
   std::array<double, 3> q_angular_velocity = {1.0, 1.0, 1.0};  // s²/rad²
   std::array<double, 3> q_velocity = {5.0, 5.0, 10.0};         // s²/m²
   double terminal_scale = 5.0;  // Q_p = terminal_scale Q at the last knot (≥ 1: Q_p ≥ Q), -
+  // Weight of the predicted landing error (∇x_land · take-off error)² in the terminal cost,
+  // 1/m² (0: off).
+  double landing_weight = 1e4;
   // W, 1/N² (same cost units as Q). In MuJoCo (8 ms latency, push to ż = 1.6 m/s in 0.2 s)
   // 1e-6 reached ż = 1.55, ẋ = 0.495 m/s at take-off (ref. 1.6, 0.5); 1e-5 only 1.52, 0.475.
   double force_weight = 1e-6;
-  // CoM in the base frame B (m): the SRBM state is the CoM's, RobotState gives the base origin.
+  // CoM in the base frame B (m), used only for a RobotState without the centroidal estimate.
   std::array<double, 3> com_offset = {0.0, 0.0, 0.0};
+  // Time constant (s) of the filtered slope of the trunk-rate offset d = ω_trunk − Ic⁻¹L
+  // (jump_mpc.h); d is predicted as d + ḋ (τ − t) over the horizon. 0: d held constant.
+  double rate_offset_filter = 0.02;
+  // Reflected rotor inertia per joint (hip, thigh, calf; kg m², Aliengo's motors through their
+  // gearboxes): the torque I_r q̈ that spins the rotors instead of pushing the ground is added
+  // (q̈ by a filtered difference of the measured q̇, time constant joint_accel_filter). 0: off.
+  std::array<double, 3> rotor_inertia = {0.0104, 0.0104, 0.0225};
+  double joint_accel_filter = 0.01;  // s
   bool warm_start = true;  // start each QP from the previous tick's active set (speed only)
 
   template <class V>
@@ -37,8 +48,12 @@ struct JumpMpcParams {
     v("q_angular_velocity", q_angular_velocity, 0.0, 1e6, "s^2/rad^2");
     v("q_velocity", q_velocity, 0.0, 1e6, "s^2/m^2");
     v("terminal_scale", terminal_scale, 1.0, 1e3, "-");
+    v("landing_weight", landing_weight, 0.0, 1e9, "1/m^2");
     v("force_weight", force_weight, 1e-12, 1.0, "1/N^2");
     v("com_offset", com_offset, -0.5, 0.5, "m");
+    v("rate_offset_filter", rate_offset_filter, 0.0, 1.0, "s");
+    v("rotor_inertia", rotor_inertia, 0.0, 1.0, "kg m^2");
+    v("joint_accel_filter", joint_accel_filter, 0.0, 1.0, "s");
     v("warm_start", warm_start);
   }
 };

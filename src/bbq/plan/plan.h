@@ -29,6 +29,9 @@ struct Plan {
   Eigen::Vector2d ball_hit_position = Eigen::Vector2d::Zero();
   Eigen::Vector2d ball_velocity_after_hit = Eigen::Vector2d::Zero();
   Eigen::Vector2d predicted_landing = Eigen::Vector2d::Zero();
+  // ∂ landing x / ∂ take-off state (m per unit of [x, z, θ, ẋ, ż, θ̇]) of the flight model
+  // (model/landing.h): how a take-off error moves the landing; the jump MPC's terminal cost.
+  Vector6d landing_gradient = Vector6d::Zero();
   Eigen::Vector2d foot_front = Eigen::Vector2d::Zero(), foot_rear = Eigen::Vector2d::Zero();
 
   // The model used (enough to re-check the plan independently).

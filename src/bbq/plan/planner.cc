@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bbq/model/landing.h"
+
 namespace bbq {
 
 const char* ToString(PlanStatus s) {
@@ -333,6 +335,11 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
     }
   }
   const bool on_trunk = std::abs(l - ox) <= a;
+  BallRelease2d release;
+  release.p[0] = req.ball_x, release.p[1] = req.ball_z;
+  release.v[0] = req.ball_vx, release.v[1] = req.ball_vz;
+  plan->landing_gradient = LandingGradient(d.ball, release, roll[N - 1].data(), plan->t_takeoff,
+                                           plan->t_hit, d.params.flight_max, z_land);
   return plan->max_violation <= d.params.constraint_tolerance &&
          plan->landing_error <= d.params.landing_tolerance && !plan->early_contact && on_trunk &&
          approach < 0.0;

@@ -1,5 +1,6 @@
 #include "bbq/qp/mpc_qp.h"
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -84,18 +85,21 @@ void MpcQp::Build(const StateVector& x0, int horizon, const Weights& w, double m
   for (int k = h; k >= 1; --k) {
     const StateVector& Qk = k == h ? w.Q_terminal : w.Q;
     const StateVector e = xf_[k] - knots_[k - 1].x_ref;
-    c_ += e.dot(Qk.cwiseProduct(e));
+    StateVector Qe = Qk.cwiseProduct(e);
+    if (k == h) Qe += w.terminal_direction * w.terminal_direction.dot(e);
+    c_ += e.dot(Qe);
     StateVector at;
     if (k < h) {
       ApplyAT(k, adj_[k + 1], &at);
     } else {
       at.setZero();
     }
-    adj_[k] = Qk.cwiseProduct(e) + at;
+    adj_[k] = Qe + at;
   }
 
   // P_h = Q_h, P_k = Q_k + A_kᵀ P_{k+1} A_k.
   P_[h] = w.Q_terminal.asDiagonal();
+  P_[h] += w.terminal_direction * w.terminal_direction.transpose();
   for (int k = h - 1; k >= 1; --k) {
     StateMatrix PA = P_[k + 1];  // P A = P + P N
     for (const Entry& e : a_sparse_[k]) PA.col(e.j) += e.v * P_[k + 1].col(e.i);
@@ -190,6 +194,7 @@ double MpcQp::StageCost(const Eigen::Ref<const Eigen::VectorXd>& z, const StateV
     x = (knots_[k].A * x + knots_[k].B * u).eval();
     const StateVector e = x - knots_[k].x_ref;
     J += e.dot((k + 1 == h_ ? w.Q_terminal : w.Q).cwiseProduct(e));
+    if (k + 1 == h_) J += std::pow(w.terminal_direction.dot(e), 2);
   }
   return J;
 }

@@ -1,0 +1,87 @@
+#include "bbq/model/landing.h"
+
+#include <cmath>
+#include <limits>
+
+namespace bbq {
+namespace {
+
+// Height of the ball centre above the trunk top's plane minus r (zero at the hit), and l.
+double HitResidual(const BallModel& b, const BallRelease2d& rel, const double* x_t, double t_t,
+                   double t, double* l) {
+  double q[6], p[2], v[2];
+  PlanarFlight(x_t, t - t_t, b.gravity, q);
+  BallisticState(rel.p, rel.v, b.gravity, t, p, v);
+  const double dx = p[0] - q[0], dz = p[1] - q[1];
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  if (l) *l = c * dx - s * dz;
+  return s * dx + c * dz - (b.contact_height + b.radius);
+}
+
+}  // namespace
+
+FlightLanding PredictLanding(const BallModel& ball, const BallRelease2d& release,
+                             const double* x_takeoff, double t_takeoff, double t_hit_guess,
+                             double max_flight, double z_land) {
+  FlightLanding out;
+  out.landing_x = std::numeric_limits<double>::quiet_NaN();
+  auto f = [&](double t) { return HitResidual(ball, release, x_takeoff, t_takeoff, t, nullptr); };
+  // Bracket: the ball starts above the plane (f > 0) and the first sign change is the hit.
+  double lo = t_takeoff, f_lo = f(lo);
+  if (!(f_lo > 0.0)) return out;
+  constexpr int kScan = 64;
+  double hi = lo, f_hi = f_lo;
+  for (int i = 1; i <= kScan && f_hi > 0.0; ++i) {
+    lo = hi, f_lo = f_hi;
+    hi = t_takeoff + max_flight * i / kScan;
+    f_hi = f(hi);
+  }
+  if (f_hi > 0.0) return out;
+  // Newton from the guess (if in the bracket), bisection when a step leaves it.
+  double t = (t_hit_guess > lo && t_hit_guess < hi) ? t_hit_guess : 0.5 * (lo + hi);
+  for (int it = 0; it < 60 && hi - lo > 1e-13; ++it) {
+    const double ft = f(t);
+    (ft > 0.0 ? lo : hi) = t;
+    constexpr double kStep = 1e-7;
+    const double dft = (f(t + kStep) - f(t - kStep)) / (2.0 * kStep);
+    double next = dft != 0.0 ? t - ft / dft : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    const bool converged = std::abs(next - t) < 1e-14;
+    t = next;
+    if (converged) break;
+  }
+  double q[6], p[2], v[2];
+  PlanarFlight(x_takeoff, t - t_takeoff, ball.gravity, q);
+  BallisticState(release.p, release.v, ball.gravity, t, p, v);
+  HitResidual(ball, release, x_takeoff, t_takeoff, t, &out.l_hit);
+  double v_out[2];
+  CollideBall(ball, q, out.l_hit, v, v_out, &out.approach);
+  out.hit = true;
+  out.t_hit = t;
+  const double tau = LandingTime(p[1], v_out[1], z_land, ball.gravity);
+  if (std::isfinite(tau)) out.landing_x = p[0] + v_out[0] * tau;
+  return out;
+}
+
+Eigen::Matrix<double, 6, 1> LandingGradient(const BallModel& ball, const BallRelease2d& release,
+                                            const double* x_takeoff, double t_takeoff,
+                                            double t_hit_guess, double max_flight, double z_land) {
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  constexpr double kStep = 1e-6;
+  for (int i = 0; i < 6; ++i) {
+    double xp[6], xm[6];
+    for (int k = 0; k < 6; ++k) xp[k] = xm[k] = x_takeoff[k];
+    xp[i] += kStep;
+    xm[i] -= kStep;
+    const FlightLanding a =
+        PredictLanding(ball, release, xp, t_takeoff, t_hit_guess, max_flight, z_land);
+    const FlightLanding b =
+        PredictLanding(ball, release, xm, t_takeoff, t_hit_guess, max_flight, z_land);
+    if (!a.hit || !b.hit || !std::isfinite(a.landing_x) || !std::isfinite(b.landing_x))
+      return Eigen::Matrix<double, 6, 1>::Zero();
+    g[i] = (a.landing_x - b.landing_x) / (2.0 * kStep);
+  }
+  return g;
+}
+
+}  // namespace bbq
