@@ -1,5 +1,6 @@
 // FastSolver (plan/fast_solver.h) against IPOPT, the reference: same optima on a sample of the
-// paper grid, every fast plan passes the independent check, multipliers satisfy the KKT
+// paper grid and from measured (re-set) starts, every fast plan passes the independent check
+// without the fallback, multipliers satisfy the KKT
 // conditions, warm starts converge in a few iterations, bad input and impossible requests end
 // with a clear status, and a solve does not touch the heap.
 //
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "../alloc_counter.h"
@@ -64,6 +66,65 @@ TEST(FastSolver, SameOptimumAsIpoptAndPassesTheIndependentCheckOnAGridSample) {
     }
   }
   EXPECT_GE(compared, kSample - 1);
+}
+
+// A start state [x, z, θ, ẋ, ż, θ̇] and stance feet x (W) as the closed loop measures them at
+// the ball's release (JumpPlanner::SetStart), instead of the configured crouch.
+struct MeasuredStart {
+  const char* name;
+  double x[6];
+  double foot_front_x, foot_rear_x;
+};
+
+TEST(FastSolver, SolvesMeasuredStartsAloneToIpoptsOptimum) {
+  // The planners are built on the configured crouch and then re-started, as in bbq sim; the
+  // fast solver must plan from the start it is given (it once kept the crouch's X_0 bounds and
+  // every such plan failed the independent check, falling back to IPOPT).
+  const PlannerSetup setup = WithSolver("fast");
+  const double z0 = setup.planner.init_height;
+  const double ff = setup.planner.foot_front_x, fr = setup.planner.foot_rear_x;
+  const MeasuredStart starts[] = {
+      // The showcase episode's measured start (bbq sim --ball 0,1.56 --target 1.0,0).
+      {"showcase", {-0.00571, 0.26480, 0.002886, -0.02757, 0.007519, -0.007787}, 0.23710, -0.24421},
+      {"velocities", {0.0, z0, 0.0, 0.03, -0.01, 0.02}, ff, fr},
+      {"feet +4/-3 mm", {0.0, z0, 0.0, 0.0, 0.0, 0.0}, ff + 0.004, fr - 0.003},
+      {"feet -5/+2 mm", {0.002, z0, -0.003, 0.0, 0.0, 0.0}, ff - 0.005, fr + 0.002},
+      {"crouch +1 cm", {0.0, z0 + 0.01, 0.0, -0.02, 0.005, 0.0}, ff, fr},
+      {"crouch -1 cm", {-0.004, z0 - 0.01, 0.004, 0.0, -0.005, -0.01}, ff - 0.003, fr - 0.003},
+  };
+  // The paper's Table I (config/cases/paper_table1.csv): ball released at rest at z = 1.56 m.
+  const double table1[][2] = {{0.0, 0.5},  {0.0, 0.75}, {0.0, 1.0}, {0.25, 1.0},
+                              {0.25, 1.5}, {0.4, 1.5},  {0.4, 2.0}};
+  JumpPlanner fast(setup), ipopt(WithSolver("ipopt"));
+  int compared = 0;
+  for (const MeasuredStart& st : starts) {
+    const Vector6d x0 = Eigen::Map<const Vector6d>(st.x);
+    fast.SetStart(x0, st.foot_front_x, st.foot_rear_x);
+    ipopt.SetStart(x0, st.foot_front_x, st.foot_rear_x);
+    for (const auto& c : table1) {
+      JumpRequest req;
+      req.ball_x = c[0];
+      req.ball_z = 1.56;
+      req.target_x = c[1];
+      req.target_z = 0.0;
+      const std::string what = std::string(st.name) + ", ball x " + std::to_string(c[0]) +
+                               ", target " + std::to_string(c[1]);
+      const Plan pf = fast.Solve(req);
+      ASSERT_EQ(pf.status, PlanStatus::kSolved) << what << ": " << pf.message;
+      EXPECT_EQ(pf.solver, "fast") << what << ": needed the IPOPT fallback";
+      EXPECT_EQ(pf.attempts, 1) << what;
+      EXPECT_LE(pf.max_violation, 1e-6) << what;
+      // The plan starts where the robot is, not at the configured crouch.
+      EXPECT_LE((pf.states[0] - x0).cwiseAbs().maxCoeff(), 1e-12) << what;
+      const Plan pi = ipopt.Solve(req);
+      ASSERT_EQ(pi.status, PlanStatus::kSolved) << what << ": " << pi.message;
+      EXPECT_NEAR(pf.cost, pi.cost, 1e-6 * pi.cost) << what;
+      EXPECT_NEAR(pf.t_takeoff, pi.t_takeoff, 1e-4) << what;
+      EXPECT_NEAR(pf.t_hit, pi.t_hit, 1e-4) << what;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 42);
 }
 
 TEST(FastSolver, MultipliersSatisfyTheKktConditions) {

@@ -76,27 +76,21 @@ FastSolver::FastSolver(const JumpProblem& p, const PlannerParams& params)
   w_hi_.resize(n_);
   g_lo_.resize(m_);
   g_hi_.resize(m_);
+  // Structure from the bounds: which variables are fixed and which rows are equalities. The
+  // bound values themselves are re-read at every Solve (LoadBounds): SetStart changes X_0.
   p.Bounds(w_lo_.data(), w_hi_.data(), g_lo_.data(), g_hi_.data());
   fixed_.assign(n_, 0);
-  has_lo_.assign(n_, 0);
-  has_hi_.assign(n_, 0);
   for (int i = 0; i < n_; ++i) {
     fixed_[i] = w_lo_[i] == w_hi_[i];
     if (fixed_[i] != (i < kNx)) fail("only the initial state X_0 may be fixed");
-    if (w_lo_[i] > w_hi_[i]) fail("variable " + std::to_string(i) + " has lo > hi");
-    has_lo_[i] = !fixed_[i] && w_lo_[i] > -kBoundInf;
-    has_hi_[i] = !fixed_[i] && w_hi_[i] < kBoundInf;
   }
   row_eq_.assign(m_, 0);
+  for (int r = 0; r < m_; ++r) row_eq_[r] = g_lo_[r] == g_hi_[r];
+  has_lo_.assign(n_, 0);
+  has_hi_.assign(n_, 0);
   s_lo_.assign(m_, 0);
   s_hi_.assign(m_, 0);
-  for (int r = 0; r < m_; ++r) {
-    if (g_lo_[r] > g_hi_[r]) fail("row " + std::to_string(r) + " has lo > hi");
-    row_eq_[r] = g_lo_[r] == g_hi_[r];
-    s_lo_[r] = !row_eq_[r] && g_lo_[r] > -kBoundInf;
-    s_hi_[r] = !row_eq_[r] && g_hi_[r] < kBoundInf;
-    if (!row_eq_[r] && !s_lo_[r] && !s_hi_[r]) fail("free row " + std::to_string(r));
-  }
+  if (const char* bad = LoadBounds(p)) fail(bad);
   dyn_row_of_.assign(m_, -1);
   dyn_start_.assign(N_, 0);
   for (int k = 0; k + 1 < N_; ++k) dyn_start_[k] = p.dynamics_row(k);
@@ -210,6 +204,26 @@ FastSolver::FastSolver(const JumpProblem& p, const PlannerParams& params)
       if (dyn_row_of_[jrow_[t]] >= 0 && !jac_dst_[t] && jac[t] != 1.0)
         fail("dynamics coefficient on x_{k+1} is not 1");
   }
+}
+
+const char* FastSolver::LoadBounds(const JumpProblem& p) {
+  p.Bounds(w_lo_.data(), w_hi_.data(), g_lo_.data(), g_hi_.data());
+  for (int i = 0; i < n_; ++i) {
+    if ((w_lo_[i] == w_hi_[i]) != static_cast<bool>(fixed_[i]))
+      return "the fixed variables differ from the set-up";
+    if (w_lo_[i] > w_hi_[i]) return "a variable's lower bound exceeds its upper bound";
+    has_lo_[i] = !fixed_[i] && w_lo_[i] > -kBoundInf;
+    has_hi_[i] = !fixed_[i] && w_hi_[i] < kBoundInf;
+  }
+  for (int r = 0; r < m_; ++r) {
+    if ((g_lo_[r] == g_hi_[r]) != static_cast<bool>(row_eq_[r]))
+      return "the equality rows differ from the set-up";
+    if (g_lo_[r] > g_hi_[r]) return "a row's lower bound exceeds its upper bound";
+    s_lo_[r] = !row_eq_[r] && g_lo_[r] > -kBoundInf;
+    s_hi_[r] = !row_eq_[r] && g_hi_[r] < kBoundInf;
+    if (!row_eq_[r] && !s_lo_[r] && !s_hi_[r]) return "a row without bounds";
+  }
+  return nullptr;
 }
 
 double* FastSolver::HessSlot(int a, int b) {
@@ -583,6 +597,11 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
   }
   if (!start.w) {
     finish(NlpResult::Status::kError, "no initial guess");
+    return;
+  }
+  // The bounds of this solve (X_0 = the problem's current start, e.g. a measured one).
+  if (const char* bad = LoadBounds(problem)) {
+    finish(NlpResult::Status::kError, bad);
     return;
   }
   const bool use_mult = warm && start.lambda && start.z_lo && start.z_hi;

@@ -101,6 +101,9 @@ class FastSolver {
   };
 
   // Structure.
+  // Reads the bound values from `problem` (they change with JumpProblem::SetStart) and the
+  // bounded sides from them; nullptr, or why they do not fit the structure of the set-up.
+  const char* LoadBounds(const JumpProblem& problem);
   double* HessSlot(int a, int b);  // storage of W̃(a, b) in the block form, or nullptr
   int StageOf(int v) const { return v < g0_ ? v / kNs : -1; }
 
@@ -114,9 +117,7 @@ class FastSolver {
   // The step for barrier μ with constraint residual c (c(w, s), or the SOC's c_soc).
   void ComputeStep(double mu, const std::vector<double>& c, Step* step);
   void Residual(const double* g, const double* s, std::vector<double>* c) const;
-  double BarrierError(double mu, double* primal) const;
-  void DebugCheck(double mu, double delta_w, double delta_c);  // DEV
-  std::vector<int> hr_, hc_;                                   // DEV  // E_μ; *primal = ‖c‖∞
+  double BarrierError(double mu, double* primal) const;  // E_μ; *primal = ‖c‖∞
   double Theta(const double* g, const double* s) const;
   double Phi(double f, const double* w, const double* s, double mu) const;
 
