@@ -17,6 +17,12 @@ robot:
   contact_height: 0.056                     # m, [0, 1]
   takeoff_com_x: 0.0015                     # m, [-0.5, 0.5]
   takeoff_com_z: -0.0178                    # m, [-0.5, 0.5]
+  thigh_mass: 0.771                         # kg, [0, 100]
+  thigh_com_x: -0.0046                      # m, [-1, 1]
+  thigh_com_z: -0.0399                      # m, [-1, 1]
+  calf_mass: 0.267                          # kg, [0, 100]
+  calf_com_x: 0.0022                        # m, [-1, 1]
+  calf_com_z: -0.1667                       # m, [-1, 1]
   hip_thigh_torque_limit: 35.278            # N m, [0.1, 1000]
   calf_torque_limit: 44.4                   # N m, [0.1, 1000]
   hip_thigh_speed_limit: 20                 # rad/s, [0.1, 1000]
@@ -25,7 +31,7 @@ ball:
   mass: 0.057                               # kg, [0.0001, 10]
   radius: 0.0335                            # m, [0.001, 1]
 collision:
-  restitution: 0.8                          # -, [0, 1]
+  restitution: 0.789                        # -, [0, 1]
   tangential_keep: 1                        # -, [0, 1]
 world:
   gravity: 9.81                             # m/s^2, [0, 100]
@@ -91,9 +97,11 @@ control:
     landing_weight: 10000                   # 1/m^2, [0, 1e+09]
     force_weight: 1e-06                     # 1/N^2, [1e-12, 1]
     com_offset: [0, 0, 0]                   # m, [-0.5, 0.5]
-    rate_offset_filter: 0.02                # s, [0, 1]
     rotor_inertia: [0.0104, 0.0104, 0.0225] # kg m^2, [0, 1]
-    joint_accel_filter: 0.01                # s, [0, 1]
+    link_feedforward: true
+    joint_damping: 0.1                      # N m s/rad, [0, 10]
+    joint_friction: 0.1                     # N m, [0, 10]
+    joint_friction_speed: 0.05              # rad/s, [0.0001, 10]
     warm_start: true
   flight:
     impedance_delay: 0.03                   # s, [0, 2]
@@ -120,6 +128,7 @@ control:
     planning_clock: "wall"
     takeoff_window: 0.03                    # s, [0, 1]
     min_flight_time: 0.05                   # s, [0, 2]
+    command_latency: -1                     # s, [-1, 0.1]
 sim:
   scene: "models/scene.xml"
   timestep: 0.0005                          # s, [1e-05, 0.01]

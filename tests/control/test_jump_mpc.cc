@@ -53,11 +53,47 @@ TEST(JumpMpc, DynamicHorizonLandsOnTakeoff) {
   EXPECT_EQ(h, 5);
   EXPECT_NEAR(h * dt, 0.057, 1e-15);  // last knot exactly on t_t
   EXPECT_GE(dt, 0.01);
-  JumpMpc::DynamicHorizon(0.004, 10, 0.01, &h, &dt);  // less than one knot left
+  JumpMpc::DynamicHorizon(0.004, 10, 0.01, &h, &dt);  // less than one knot left: still on t_t
   EXPECT_EQ(h, 1);
-  EXPECT_DOUBLE_EQ(dt, 0.01);
+  EXPECT_DOUBLE_EQ(dt, 0.004);
+  JumpMpc::DynamicHorizon(0.0002, 10, 0.01, &h, &dt);  // but never shorter than 1 ms
+  EXPECT_EQ(h, 1);
+  EXPECT_DOUBLE_EQ(dt, 1e-3);
   JumpMpc::DynamicHorizon(-0.1, 10, 0.01, &h, &dt);
   EXPECT_EQ(h, 1);
+  EXPECT_DOUBLE_EQ(dt, 1e-3);
+}
+
+TEST(JumpMpc, LinkFeedforwardHoldsTheLegsWeightOnAStillReference) {
+  // A still reference: no joint motion, so the feedforward is the weight of the thigh and the
+  // calf carried by the joints, Σ J_cᵀ R_WBᵀ m g ẑ, and nothing for rotors or friction.
+  const RobotParams robot;
+  const WorldParams world;
+  JumpMpcParams with, without;
+  without.link_feedforward = false;
+  JumpMpc a(with, robot, world), b(without, robot, world);
+  RobotState s = Standing(robot);
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()));
+  const Srbm3d::State x = a.MeasuredState(s);
+  const JointCommand ca = a.Compute(s, Constant(x, s.t, s.t + 0.2), s.t);
+  const JointCommand cb = b.Compute(s, Constant(x, s.t, s.t + 0.2), s.t);
+  const LegKinematics kin(robot);
+  const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d q = s.q.segment<3>(3 * i);
+    Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d g_B = R_WB.transpose() * Eigen::Vector3d(0, 0, world.gravity);
+    Eigen::Matrix3d J;
+    kin.LinkPoint(i, 1, q, Eigen::Vector3d(robot.thigh_com_x, 0, robot.thigh_com_z), &J);
+    expected += J.transpose() * (robot.thigh_mass * g_B);
+    kin.LinkPoint(i, 2, q, Eigen::Vector3d(robot.calf_com_x, 0, robot.calf_com_z), &J);
+    expected += J.transpose() * (robot.calf_mass * g_B);
+    // Same QP in both (same state and reference): the difference is the feedforward alone.
+    EXPECT_LE((ca.grf_W[i] - cb.grf_W[i]).norm(), 1e-9);
+    EXPECT_LE((ca.tau.segment<3>(3 * i) - cb.tau.segment<3>(3 * i) - expected).norm(), 1e-6)
+        << "leg " << i;
+    EXPECT_GT(expected.norm(), 0.1);  // N m: the legs' weight is not negligible
+  }
 }
 
 TEST(JumpMpc, ClosedFormZohMatchesMatrixExponential) {
@@ -78,6 +114,10 @@ TEST(JumpMpc, HoverCarriesTheModelWeightAndTorquesAreMinusJtRtF) {
   const RobotParams robot;
   const WorldParams world;
   JumpMpcParams params;
+  // The leg feedforward off: the pure force-to-torque map (its terms are tested below).
+  params.rotor_inertia = {0.0, 0.0, 0.0};
+  params.link_feedforward = false;
+  params.joint_damping = params.joint_friction = 0.0;
   JumpMpc mpc(params, robot, world);
   RobotState s = Standing(robot);
   // A slightly rotated trunk, so that R_WB matters in τ = −Jᵀ R_WBᵀ f.

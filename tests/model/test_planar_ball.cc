@@ -110,6 +110,47 @@ TEST(Ball, MovingTrunkAddsOnePlusETimesItsNormalSpeed) {
   EXPECT_NEAR(approach, -3.0, 1e-12);
 }
 
+TEST(Ball, RecoilConservesMomentumAndKeepsTheRestitutionOfTheRelativeSpeed) {
+  // A light robot (m = 2 kg, I = 0.05 kg m²) makes the recoil visible: the ball's normal
+  // impulse J changes the robot's CoM velocity by −J n / m and its pitch rate by the moment
+  // of −J n about the CoM over I; afterwards the contact point's normal speed relative to the
+  // ball is −e times the speed before.
+  BallModel b;
+  b.restitution = 0.7;
+  const double m_b = 0.057, m = 2.0, I = 0.05;
+  b.recoil_mass_ratio = m_b / m;
+  b.recoil_inertia_ratio = m_b / I;
+  const double l = 0.15, th = 0.1;
+  const double q[6] = {0, 0.3, th, 0.2, 0.8, 0.5};
+  const double v_in[2] = {0.3, -4.0};
+  double v_out[2], approach;
+  CollideBall(b, q, l, v_in, v_out, &approach);
+  const double n[2] = {std::sin(th), std::cos(th)};
+  const double J = m_b * ((v_out[0] - v_in[0]) * n[0] + (v_out[1] - v_in[1]) * n[1]);  // on ball
+  // Tangential ball velocity unchanged (k_t = 1), so the impulse is along n.
+  EXPECT_NEAR((v_out[0] - v_in[0]) * n[1] - (v_out[1] - v_in[1]) * n[0], 0.0, 1e-12);
+  // Robot after: CoM velocity and pitch rate (body-z impulse −J n at (l, h): torque_y = −J l
+  // about +y with this file's sign convention, d/dθ of R b = (r_z, −r_x)).
+  double q_after[6];
+  for (int i = 0; i < 6; ++i) q_after[i] = q[i];
+  q_after[3] -= J * n[0] / m;
+  q_after[4] -= J * n[1] / m;
+  q_after[5] += J * l / I;
+  double vp0[2], vp1[2];
+  ContactPointVelocity(b, q, l, &vp0[0], &vp0[1]);
+  ContactPointVelocity(b, q_after, l, &vp1[0], &vp1[1]);
+  const double u0 = (v_in[0] - vp0[0]) * n[0] + (v_in[1] - vp0[1]) * n[1];
+  const double u1 = (v_out[0] - vp1[0]) * n[0] + (v_out[1] - vp1[1]) * n[1];
+  EXPECT_NEAR(u0, approach, 1e-12);
+  EXPECT_NEAR(u1, -b.restitution * u0, 1e-9);
+  // And the robot's recoil is what makes it differ from the immovable-robot law.
+  BallModel rigid = b;
+  rigid.recoil_mass_ratio = rigid.recoil_inertia_ratio = 0.0;
+  double v_rigid[2];
+  CollideBall(rigid, q, l, v_in, v_rigid, &approach);
+  EXPECT_GT(std::hypot(v_rigid[0], v_rigid[1]), std::hypot(v_out[0], v_out[1]) + 0.05);
+}
+
 TEST(Ball, ContactPointVelocityIncludesRotation) {
   BallModel b;
   const double q[6] = {0, 0.3, 0.1, 0.2, 0.5, 2.0};

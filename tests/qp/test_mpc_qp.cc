@@ -74,7 +74,8 @@ TEST(MpcQp, CondensedCostEqualsStageCost) {
   for (int i = 0; i < MpcQp::kNx; ++i) {
     w.Q(i) = 1.0 + unit(rng);
     w.Q_terminal(i) = w.Q(i) * 3.0;
-    w.terminal_direction(i) = 0.7 * unit(rng);  // the rank-one part of Q_h (e.g. landing)
+    w.terminal_directions(i, 0) = 0.7 * unit(rng);  // the low-rank part of Q_h (e.g. landing)
+    w.terminal_directions(i, 1) = 0.3 * unit(rng);
   }
   MpcQp::StateVector x0;
   for (int i = 0; i < MpcQp::kNx; ++i) x0(i) = unit(rng);

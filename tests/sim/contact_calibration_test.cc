@@ -9,9 +9,12 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "bbq/io/config.h"
 #include "bbq/sim/mujoco_handles.h"
@@ -97,12 +100,16 @@ TEST(ContactCalibration, BallTrunkMatchesPlannerCollisionLaw) {
   ASSERT_NE(m, nullptr) << err;
   const double e_cfg = config.collision.restitution, kt_cfg = config.collision.tangential_keep;
   double e_min = 1e9, e_max = -1e9;
+  std::vector<double> es;
   for (double speed : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) {
     for (double angle_deg : {0.0, 30.0, 60.0}) {
       const Bounce b = Throw(m, speed, angle_deg * M_PI / 180.0);
       std::printf("speed %.1f m/s angle %2.0f deg: e %.4f k_t %.4f penetration %.1f mm\n", speed,
                   angle_deg, b.e, b.k_t, 1e3 * b.max_penetration);
-      EXPECT_NEAR(b.e, e_cfg, 0.02) << "speed " << speed << " angle " << angle_deg;
+      // The step quantises the ~4-8 ms impact: single throws scatter up to +0.021 above the
+      // mode (e.g. 4 m/s at 30 deg); the config is the mode, checked by the median below.
+      EXPECT_NEAR(b.e, e_cfg, 0.025) << "speed " << speed << " angle " << angle_deg;
+      es.push_back(b.e);
       EXPECT_NEAR(b.k_t, kt_cfg, 0.02) << "speed " << speed << " angle " << angle_deg;
       EXPECT_LT(b.max_penetration, config.ball.radius / 2);
       EXPECT_EQ(b.warnings, 0);
@@ -110,7 +117,10 @@ TEST(ContactCalibration, BallTrunkMatchesPlannerCollisionLaw) {
       e_max = std::max(e_max, b.e);
     }
   }
-  std::printf("e in [%.4f, %.4f], config %.4f\n", e_min, e_max, e_cfg);
+  std::sort(es.begin(), es.end());
+  const double median = es[es.size() / 2];
+  std::printf("e in [%.4f, %.4f], median %.4f, config %.4f\n", e_min, e_max, median, e_cfg);
+  EXPECT_NEAR(median, e_cfg, 0.003);
   mj_deleteModel(m);
 }
 

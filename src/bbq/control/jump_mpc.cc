@@ -100,12 +100,18 @@ JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double g
   ref.landing_gradient(Srbm3d::kVel + 0) = g(3);
   ref.landing_gradient(Srbm3d::kVel + 2) = g(4);
   ref.landing_gradient(Srbm3d::kOmega + 1) = g(5);
+  ref.lateral_landing_gradient(Srbm3d::kTheta + 0) = plan.lateral_landing_gain;
+  ref.lateral_landing_gradient(Srbm3d::kOmega + 0) =
+      plan.lateral_landing_gain * (plan.t_hit - plan.t_takeoff);
   ref.Validate();
   return ref;
 }
 
-JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world)
+JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world,
+                 double command_latency)
     : p_(Checked(params)),
+      latency_(command_latency >= 0.0 ? command_latency
+                                      : throw std::invalid_argument("JumpMpc: latency < 0")),
       gravity_(world.gravity),
       kin_(robot),
       model_(robot, p_.model_mass),
@@ -113,12 +119,22 @@ JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const Wo
       mpc_(p_.horizon),
       solver_(qp::MpcQp::kNu * p_.horizon, kRowsPerKnot * p_.horizon) {}
 
+void JumpMpc::Remember(double t_meas, const Srbm3d::Input& u) {
+  // Keep the commands of the last `latency` (and one more): drop the oldest when full.
+  int first = 0;
+  while (first < history_size_ && history_[first].first < t_meas - latency_ - 1e-3) ++first;
+  if (history_size_ - first == kHistory) ++first;
+  for (int k = first; k < history_size_; ++k) history_[k - first] = history_[k];
+  history_size_ -= first;
+  history_[history_size_++] = {t_meas, u};
+}
+
 void JumpMpc::DynamicHorizon(double time_to_takeoff, int max_horizon, double dt_min, int* horizon,
                              double* dt) {
   const double T = time_to_takeoff;
   if (!(T >= dt_min)) {  // also NaN
     *horizon = 1;
-    *dt = dt_min;
+    *dt = T > 1e-3 ? T : 1e-3;
     return;
   }
   int h = max_horizon;
@@ -152,19 +168,13 @@ Srbm3d::State JumpMpc::MeasuredState(const RobotState& state) const {
   return x;
 }
 
-JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& reference, double t) {
+JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& reference,
+                             double t_meas) {
   reference.Validate();
   JointCommand cmd;
   last_ = Diagnostics{};
   const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
-  const Srbm3d::State x0 = MeasuredState(state);
-  last_.x0 = x0;
-
-  int h = 0;
-  double dt = 0.0;
-  DynamicHorizon(reference.t_takeoff - t, p_.horizon, p_.dt_min, &h, &dt);
-  last_.horizon = h;
-  last_.dt = dt;
+  const Srbm3d::State x_meas = MeasuredState(state);
 
   // Feet: ground contact points (foot centre minus the foot radius along z), in W.
   Srbm3d::FootVectors foot_W;
@@ -180,35 +190,49 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     return cmd;
   }
 
-  // Trunk-rate offset (step 3): d = ω_trunk − ω now, and its filtered slope ḋ.
+  // Trunk-rate offset (step 3): d = ω_trunk − ω now, held over the horizon.
   const Eigen::Vector3d d =
-      state.has_centroidal ? Eigen::Vector3d(R_WB * state.w_B - x0.segment<3>(Srbm3d::kOmega))
+      state.has_centroidal ? Eigen::Vector3d(R_WB * state.w_B - x_meas.segment<3>(Srbm3d::kOmega))
                            : Eigen::Vector3d::Zero();
-  const double gap = t - offset_t_;
-  const bool continuous = gap > 0.0 && gap <= 5e-3;  // else: first tick or a gap, no slope yet
-  if (p_.rate_offset_filter > 0.0 && continuous) {
-    const double a = gap / (p_.rate_offset_filter + gap);
-    offset_slope_ += a * ((d - offset_) / gap - offset_slope_);
-  } else {
-    offset_slope_.setZero();
-  }
-  if (continuous) {
-    const double a = gap / (p_.joint_accel_filter + gap);
-    ddq_ += a * ((state.dq - dq_prev_) / gap - ddq_);
-  } else {
-    ddq_.setZero();
-  }
-  dq_prev_ = state.dq;
-  offset_ = d;
-  offset_t_ = t;
+  const double gap = t_meas - last_t_meas_;
+  const bool continuous = gap > 0.0 && gap <= 5e-3;  // else: first tick or a gap in the ticks
+  last_t_meas_ = t_meas;
   last_.rate_offset = d;
-  last_.rate_offset_slope = offset_slope_;
+
+  // Loop latency (step 1b): the command computed now acts from t = t_meas + latency; until then
+  // the commands already sent act. x_0 is the measured state rolled over them with the model.
+  if (!continuous) history_size_ = 0;
+  Srbm3d::State x0 = x_meas;
+  const double t = t_meas + latency_;
+  if (latency_ > 0.0 && history_size_ > 0) {
+    Srbm3d::FootVectors r_W;
+    for (int i = 0; i < kNumLegs; ++i) r_W[i] = foot_W[i] - x_meas.segment<3>(Srbm3d::kPos);
+    Srbm3d::StateMatrix A;
+    Srbm3d::InputMatrix B;
+    model_.Continuous(x_meas(Srbm3d::kTheta + 2), r_W, &A, &B);
+    if (gravity_ > 0.0)
+      A.block<3, 1>(Srbm3d::kTheta, Srbm3d::kGravity) =
+          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (d / gravity_);
+    for (int k = 0; k < history_size_; ++k) {
+      const auto& [t_k, u_k] = history_[k];
+      if (t_k < t_meas - latency_ - 1e-9) continue;  // already acted before now
+      const double t_next = k + 1 < history_size_ ? history_[k + 1].first : t_meas;
+      Srbm3d::StateMatrix Ad;
+      Srbm3d::InputMatrix Bd;
+      DiscretizeSrbm(A, B, t_next - t_k, &Ad, &Bd);
+      x0 = (Ad * x0 + Bd * u_k).eval();
+    }
+  }
+  last_.x0 = x0;
+  int h = 0;
+  double dt = 0.0;
+  DynamicHorizon(reference.t_takeoff - t, p_.horizon, p_.dt_min, &h, &dt);
+  last_.horizon = h;
+  last_.dt = dt;
   const double t_t = reference.t_takeoff;
-  // ∫_τ^{t_t} (d + ḋ (s − t)) ds for τ ≤ t_t.
+  // ∫_τ^{t_t} d ds for τ ≤ t_t.
   auto offset_integral = [&](double tau) -> Eigen::Vector3d {
-    if (tau >= t_t) return Eigen::Vector3d::Zero();
-    const double a = tau - t, b = t_t - t;
-    return d * (b - a) + offset_slope_ * (0.5 * (b * b - a * a));
+    return tau >= t_t ? Eigen::Vector3d::Zero() : Eigen::Vector3d(d * (t_t - tau));
   };
   auto reference_at = [&](double tau) {
     Srbm3d::State xr = reference.Extrapolated(tau);
@@ -223,12 +247,9 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     Srbm3d::StateMatrix A;
     Srbm3d::InputMatrix B;
     model_.Continuous(xr(Srbm3d::kTheta + 2), r_W, &A, &B);
-    if (gravity_ > 0.0) {
-      const double tau_mid = std::min(t + (k + 0.5) * dt, t_t);
-      const Eigen::Vector3d d_k = d + offset_slope_ * (tau_mid - t);
+    if (gravity_ > 0.0)
       A.block<3, 1>(Srbm3d::kTheta, Srbm3d::kGravity) =
-          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (d_k / gravity_);
-    }
+          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (d / gravity_);
     qp::MpcQp::Knot& knot = mpc_.knot(k);
     DiscretizeSrbm(A, B, dt, &knot.A, &knot.B);
     knot.x_ref = reference_at(t + (k + 1) * dt);
@@ -236,23 +257,76 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
   }
   // The landing term applies when the last knot is the take-off (not a dt_min knot past it).
   const bool ends_at_takeoff = std::abs(t + h * dt - reference.t_takeoff) < 1e-9;
-  weights_.terminal_direction = ends_at_takeoff
-                                    ? Srbm3d::State(std::sqrt(p_.landing_weight) *
-                                                    reference.landing_gradient)
-                                    : Srbm3d::State::Zero();
+  weights_.terminal_directions.setZero();
+  if (ends_at_takeoff) {
+    weights_.terminal_directions.col(0) = std::sqrt(p_.landing_weight) * reference.landing_gradient;
+    weights_.terminal_directions.col(1) =
+        std::sqrt(p_.landing_weight) * reference.lateral_landing_gradient;
+  }
   mpc_.Build(x0, h, weights_, p_.friction, p_.force_max);
   last_.qp = solver_.Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),
                            p_.warm_start);
-  if (last_.qp.status != qp::QpStatus::kSolved) return cmd;
+  if (last_.qp.status != qp::QpStatus::kSolved) {
+    Remember(t_meas, Srbm3d::Input::Zero());
+    return cmd;
+  }
 
+  // Leg feedforward (step 5): the trunk at τ relative to now, p_WB + Δc(τ), R_WB R_y(Δθ(τ)).
+  constexpr double kDiffStep = 5e-3;  // s
+  const Srbm3d::State x_now = reference_at(t);
+  // Trunk origin and orientation at τ: returns p_WB(τ), sets *R.
+  auto trunk_at = [&](double tau, Eigen::Matrix3d* R) -> Eigen::Vector3d {
+    const Srbm3d::State xr = reference_at(tau);
+    const double dtheta = xr(Srbm3d::kTheta + 1) - x_now(Srbm3d::kTheta + 1);
+    *R = R_WB * Eigen::AngleAxisd(dtheta, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    return state.p_WB + xr.segment<3>(Srbm3d::kPos) - x_now.segment<3>(Srbm3d::kPos);
+  };
+  Eigen::Matrix3d R_tau;
+  auto leg_angles = [&](int leg, double tau, Eigen::Vector3d* q) {
+    const Eigen::Vector3d p = trunk_at(tau, &R_tau);
+    const Eigen::Vector3d foot_centre =
+        foot_W[leg] + Eigen::Vector3d(0.0, 0.0, kin_.robot().foot_radius);
+    return kin_.InverseKinematics(leg, R_tau.transpose() * (foot_centre - p), q);
+  };
   const qp::MpcQp::InputVector u = mpc_.Force(solver_.solution(), 0);
+  Remember(t_meas, u);
   for (int i = 0; i < kNumLegs; ++i) {
     const Eigen::Vector3d f_W = u.segment<3>(3 * i);
     cmd.grf_W[i] = f_W;
     if (!state.contact[i]) continue;
     const Eigen::Matrix3d J = kin_.FootJacobian(i, state.q.segment<3>(3 * i));
     cmd.tau.segment<3>(3 * i) = -J.transpose() * (R_WB.transpose() * f_W);
-    for (int j = 0; j < 3; ++j) cmd.tau[3 * i + j] += p_.rotor_inertia[j] * ddq_[3 * i + j];
+    Eigen::Vector3d qs[3];  // at t − δ, t, t + δ
+    if (!(leg_angles(i, t - kDiffStep, &qs[0]) && leg_angles(i, t, &qs[1]) &&
+          leg_angles(i, t + kDiffStep, &qs[2])))
+      continue;  // out of reach along the reference: no feedforward for this leg
+    const double inv_d2 = 1.0 / (kDiffStep * kDiffStep);
+    const Eigen::Vector3d ddq = (qs[2] - 2.0 * qs[1] + qs[0]) * inv_d2;
+    const Eigen::Vector3d dq = (qs[2] - qs[0]) * (0.5 / kDiffStep);
+    for (int j = 0; j < 3; ++j) {
+      cmd.tau[3 * i + j] += p_.rotor_inertia[j] * ddq[j] + p_.joint_damping * dq[j];
+      if (p_.joint_friction_speed > 0.0)
+        cmd.tau[3 * i + j] += p_.joint_friction * std::tanh(dq[j] / p_.joint_friction_speed);
+    }
+    if (!p_.link_feedforward) continue;
+    // Thigh and calf as point masses: τ += J_cᵀ R_WBᵀ m (a_c + g ẑ), a_c their world
+    // acceleration along the reference (the leg carries them; the GRF need not).
+    for (int link = 1; link <= 2; ++link) {
+      const RobotParams& rp = kin_.robot();
+      const double m = link == 1 ? rp.thigh_mass : rp.calf_mass;
+      const Eigen::Vector3d c = link == 1 ? Eigen::Vector3d(rp.thigh_com_x, 0.0, rp.thigh_com_z)
+                                          : Eigen::Vector3d(rp.calf_com_x, 0.0, rp.calf_com_z);
+      Eigen::Vector3d p_W[3];
+      Eigen::Matrix3d J_c;
+      for (int s = 0; s < 3; ++s) {
+        const double tau = t + (s - 1) * kDiffStep;
+        p_W[s] = trunk_at(tau, &R_tau) ;
+        p_W[s] += R_tau * kin_.LinkPoint(i, link, qs[s], c, s == 1 ? &J_c : nullptr);
+      }
+      const Eigen::Vector3d a_W = (p_W[2] - 2.0 * p_W[1] + p_W[0]) * inv_d2;
+      const Eigen::Vector3d F_W = m * (a_W + Eigen::Vector3d(0.0, 0.0, gravity_));
+      cmd.tau.segment<3>(3 * i) += J_c.transpose() * (R_WB.transpose() * F_W);
+    }
   }
   return cmd;
 }

@@ -1,8 +1,8 @@
 // Jump controller: convex MPC on the 3D single-rigid-body model (DESIGN.md §5; Di Carlo et al.
 // 2018) tracking the planner's reference up to take-off, with the paper's terminal cost and
-// dynamic horizon. The output is a function of (state, reference, t, parameters) and of one
-// filtered quantity, the slope of the trunk-rate offset (step 3; reset after a gap in t); the
-// QP's previous active set is also kept, a warm start that changes the speed, not the solution.
+// dynamic horizon. The output is a function of (state, reference, t, parameters) and of the
+// commands sent within the last loop latency (step 1b; forgotten after a gap in t); the QP's
+// previous active set is also kept, a warm start that changes the speed, not the solution.
 //
 // Each Compute(state, reference, t):
 //   1. Measured SRBM state x_0 = [Θ, p, ω, ṗ, g] (srbm3d.h): Θ = ZYX Euler angles of R_WB;
@@ -11,17 +11,23 @@
 //      and angular momentum (m c̈ = Σ f + m g, L̇ = Σ r_i × f_i hold for any leg motion) and
 //      the take-off leaves the plan's ballistic flight and flight pitch rate. Without it,
 //      p = p_WB + R_WB c_B (c_B = com_offset), ω = R_WB ω_B, ṗ = v_WB + R_WB (ω_B × c_B).
+//   1b. Loop latency L (command_latency): the torques computed from a measurement at t_m act
+//      from t = t_m + L. x_0 is the measured state rolled forward over [t_m, t) with the
+//      commands sent in [t_m − L, t_m) (kept; each acts for its tick), through the same SRBM
+//      (measured feet and yaw); everything below is at t. With L = 0, x_0 is the measurement.
 //   2. Dynamic horizon (DESIGN.md §3.3, Algorithm 1 with the sign fixed): with T = t_t − t,
 //      dt = T / h; if dt < dt_min, h = max(1, ⌊T / dt_min⌋) and dt = T / h, so that the last
-//      knot lands exactly on t_t (dt ≥ dt_min); if T < dt_min, one knot of dt_min.
+//      knot lands exactly on t_t (dt ≥ dt_min); if T < dt_min, one knot of T (at least 1 ms):
+//      the take-off stays the terminal knot to the end (a dt_min knot past t_t asked for less
+//      force in the last 10 ms and lost the landing term: measured 2-4 cm of landing).
 //   3. Trunk-rate offset: while the legs move, the trunk turns at ω_trunk = ω + d, not at the
-//      locked ω (d = −Ic⁻¹ h_legs, the legs' own angular momentum). d is measured now and its
-//      slope ḋ filtered (rate_offset_filter); d(τ) = d + ḋ (τ − t) enters the angle dynamics,
-//      Θ̇ = R_zᵀ (ω + d(τ)), as an affine term through the constant gravity state
-//      (A(Θ, g) = R_zᵀ d(τ) / g at the knot's midpoint). The plan's angles assume Θ̇ = R_zᵀ ω,
-//      so their reference is bent by the same offset to meet the plan at take-off:
-//      Θ_ref(τ) = Θ_plan(τ) − R_zᵀ ∫_τ^{t_t} d(s) ds. The take-off state, which the flight
-//      keeps, is then the plan's in both angle and locked rate.
+//      locked ω (d = −Ic⁻¹ h_legs, the legs' own angular momentum). d, measured now and held
+//      over the horizon, enters the angle dynamics, Θ̇ = R_zᵀ (ω + d), as an affine term
+//      through the constant gravity state (A(Θ, g) = R_zᵀ d / g). The plan's angles assume
+//      Θ̇ = R_zᵀ ω, so their reference is bent by the same offset to meet the plan at take-off:
+//      Θ_ref(τ) = Θ_plan(τ) − R_zᵀ d (t_t − τ). The take-off state, which the flight keeps, is
+//      then the plan's in both angle and locked rate. (A filtered slope ḋ in the prediction
+//      helped at 0 ms but hurt at 8 ms latency: measured, not kept.)
 //      Knot k (k = 0 .. h−1) spans [t + k dt, t + (k+1) dt]: A_k, B_k from the SRBM at the
 //      reference yaw and feet r_i = p_foot,i − p_ref(t + k dt) (feet at their measured ground
 //      contact points, fixed during stance), discretised exactly (zero-order hold; A³ = 0 for
@@ -29,17 +35,24 @@
 //      x_ref,k+1 = reference(t + (k+1) dt) (bent as above; continued past t_t with the last
 //      interval's rate, JumpReference::Extrapolated); feet in contact as measured now.
 //   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W with Q_p = terminal_scale Q on x_h
-//      plus, when the horizon ends at take-off, landing_weight (∇x_land · (x_h − x_ref,h))²:
-//      the first-order landing error of the take-off error (the plan's landing gradient),
+//      plus, when the horizon ends at take-off, landing_weight ((∇x_land · e_h)² +
+//      (∇y_land · e_h)²), e_h = x_h − x_ref,h: the first-order landing error, along and across,
+//      of the take-off error (the plan's landing gradient and lateral gain),
 //      friction pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by qp::DenseQpSolver.
 //   5. Torques from the first knot's forces f_i (ground on robot, W; DESIGN.md §3.5):
 //      the leg pushes the ground with −f_i, so τ_i = J_iᵀ R_WBᵀ (−f_i) = −J_iᵀ R_WBᵀ f_i,
 //      J_i = ∂p_foot,i,B / ∂q_i (LegKinematics::FootJacobian); plus the rotors' share
-//      I_r q̈ (rotor_inertia, q̈ filtered from q̇). Feet not in contact: τ_i = 0.
+//      I_r q̈_ref (rotor_inertia): q̈_ref by central second differences (±5 ms) of the leg's
+//      inverse kinematics to its fixed foot along the reference's trunk motion (relative to
+//      now: position of the CoM reference, pitch of the bent angle reference). A feedforward:
+//      feeding back a measured q̈ would cancel inertia through the loop's delay, which
+//      destabilised the trunk's roll at 8 ms latency (measured). Feet not in contact: τ_i = 0.
 // If no foot is in contact, or the QP fails, the command is zero (status in last()).
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <utility>
 #include <vector>
 
 #include "bbq/control/jump_mpc_params.h"
@@ -63,6 +76,8 @@ struct JumpReference {
   // ∂ landing x / ∂ take-off state (SRBM layout, m per unit; zero if unknown): the plan's
   // landing_gradient, for the terminal cost's landing term.
   Srbm3d::State landing_gradient = Srbm3d::State::Zero();
+  // ∂ landing y / ∂ take-off state through the roll at the hit, φ_t + ω_x (t_h − t_t).
+  Srbm3d::State lateral_landing_gradient = Srbm3d::State::Zero();
 
   // Throws std::invalid_argument if empty, sizes differ or t does not increase.
   void Validate() const;
@@ -86,13 +101,15 @@ class JumpMpc {
     qp::QpInfo qp;
     Srbm3d::State x0 = Srbm3d::State::Zero();  // measured SRBM state
     Eigen::Vector3d rate_offset = Eigen::Vector3d::Zero();        // d, rad/s (W)
-    Eigen::Vector3d rate_offset_slope = Eigen::Vector3d::Zero();  // ḋ, rad/s²
   };
 
   // Throws std::invalid_argument for parameters outside their documented ranges.
-  JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world);
+  // `command_latency` (s, ≥ 0): how long after Compute its torques act (the loop latency).
+  JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world,
+          double command_latency = 0.0);
 
   // Torques for the tick at time t (s). Throws std::invalid_argument for an invalid reference.
+  // t: the measurement's time; the command acts from t + command_latency.
   JointCommand Compute(const RobotState& state, const JumpReference& reference, double t);
 
   const Diagnostics& last() const { return last_; }
@@ -108,7 +125,10 @@ class JumpMpc {
   Srbm3d::State MeasuredState(const RobotState& state) const;
 
  private:
+  void Remember(double t_meas, const Srbm3d::Input& u);
+
   JumpMpcParams p_;
+  double latency_;  // s
   double gravity_;
   LegKinematics kin_;
   Srbm3d model_;
@@ -116,11 +136,13 @@ class JumpMpc {
   qp::MpcQp mpc_;
   qp::DenseQpSolver solver_;
   Diagnostics last_;
-  // Slope filter of the trunk-rate offset (the controller's only state besides the warm start).
-  Eigen::Vector3d offset_ = Eigen::Vector3d::Zero(), offset_slope_ = Eigen::Vector3d::Zero();
-  double offset_t_ = -1e9;
-  // Filtered joint accelerations (rotor-inertia feedforward, step 5).
-  Vector12d dq_prev_ = Vector12d::Zero(), ddq_ = Vector12d::Zero();
+  double last_t_meas_ = -1e9;  // s, the previous call's measurement time
+  // Commands sent within the last latency (time sent, forces), oldest first.
+  static constexpr int kHistory = 64;
+  std::array<std::pair<double, Srbm3d::Input>, kHistory> history_{};
+  int history_size_ = 0;
+
+
 };
 
 }  // namespace bbq

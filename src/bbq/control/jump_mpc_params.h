@@ -26,14 +26,18 @@ struct JumpMpcParams {
   double force_weight = 1e-6;
   // CoM in the base frame B (m), used only for a RobotState without the centroidal estimate.
   std::array<double, 3> com_offset = {0.0, 0.0, 0.0};
-  // Time constant (s) of the filtered slope of the trunk-rate offset d = ω_trunk − Ic⁻¹L
-  // (jump_mpc.h); d is predicted as d + ḋ (τ − t) over the horizon. 0: d held constant.
-  double rate_offset_filter = 0.02;
   // Reflected rotor inertia per joint (hip, thigh, calf; kg m², Aliengo's motors through their
-  // gearboxes): the torque I_r q̈ that spins the rotors instead of pushing the ground is added
-  // (q̈ by a filtered difference of the measured q̇, time constant joint_accel_filter). 0: off.
+  // gearboxes): the torque I_r q̈_ref that spins the rotors instead of pushing the ground is
+  // added, q̈_ref the stance legs' joint accelerations along the reference. 0: off.
   std::array<double, 3> rotor_inertia = {0.0104, 0.0104, 0.0225};
-  double joint_accel_filter = 0.01;  // s
+  // Also carry the thigh and calf masses (RobotParams) along the reference: the torque that
+  // accelerates them and holds their weight, which −Jᵀf alone leaves to the GRF.
+  bool link_feedforward = true;
+  // The joints' viscous and Coulomb friction (N m s/rad, N m; smoothed over
+  // joint_friction_speed, rad/s), also compensated along the reference: b q̇ + f tanh(q̇ / v).
+  double joint_damping = 0.1;
+  double joint_friction = 0.1;
+  double joint_friction_speed = 0.05;
   bool warm_start = true;  // start each QP from the previous tick's active set (speed only)
 
   template <class V>
@@ -51,9 +55,11 @@ struct JumpMpcParams {
     v("landing_weight", landing_weight, 0.0, 1e9, "1/m^2");
     v("force_weight", force_weight, 1e-12, 1.0, "1/N^2");
     v("com_offset", com_offset, -0.5, 0.5, "m");
-    v("rate_offset_filter", rate_offset_filter, 0.0, 1.0, "s");
     v("rotor_inertia", rotor_inertia, 0.0, 1.0, "kg m^2");
-    v("joint_accel_filter", joint_accel_filter, 0.0, 1.0, "s");
+    v("link_feedforward", link_feedforward);
+    v("joint_damping", joint_damping, 0.0, 10.0, "N m s/rad");
+    v("joint_friction", joint_friction, 0.0, 10.0, "N m");
+    v("joint_friction_speed", joint_friction_speed, 1e-4, 10.0, "rad/s");
     v("warm_start", warm_start);
   }
 };

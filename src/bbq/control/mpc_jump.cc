@@ -4,8 +4,9 @@
 
 namespace bbq {
 
-MpcJump::MpcJump(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world)
-    : mpc_(params, robot, world), gravity_(world.gravity) {}
+MpcJump::MpcJump(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world,
+                 double command_latency)
+    : mpc_(params, robot, world, command_latency), gravity_(world.gravity) {}
 
 void MpcJump::Prepare(const Plan& plan, double t_release) {
   reference_ = JumpReferenceFromPlan(plan, t_release, gravity_);

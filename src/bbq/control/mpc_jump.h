@@ -14,7 +14,9 @@ namespace bbq {
 
 class MpcJump final : public JumpController {
  public:
-  MpcJump(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world);
+  // command_latency: s, ≥ 0 (JumpMpc).
+  MpcJump(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world,
+          double command_latency = 0.0);
 
   void Prepare(const Plan& plan, double t_release) override;
   // The MPC's only carry-over is a QP warm start (speed, not the solution): nothing to reset.

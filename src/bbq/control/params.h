@@ -118,6 +118,12 @@ struct PhaseParams {
   // Landing: a foot contact at least min_flight_time after all feet left the ground (or any
   // contact once t >= t_hit if they never did).
   double min_flight_time = 0.05;   // s
+  // The loop latency the controllers compensate (commands act this long after the measurement
+  // they come from): the jump MPC predicts the state over it, and the stance ends (time
+  // trigger) this much before t_takeoff so that the flight torques arrive at take-off.
+  // < 0: the simulated latency (sim.latency_ms), i.e. the latency is known, as on hardware
+  // where it is measured.
+  double command_latency = -1.0;   // s
 
   template <class V>
   void visit(V& v) {
@@ -125,6 +131,7 @@ struct PhaseParams {
     v("planning_clock", planning_clock);
     v("takeoff_window", takeoff_window, 0.0, 1.0, "s");
     v("min_flight_time", min_flight_time, 0.0, 2.0, "s");
+    v("command_latency", command_latency, -1.0, 0.1, "s");
   }
 };
 

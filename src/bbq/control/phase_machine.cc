@@ -157,9 +157,10 @@ void PhaseMachine::Advance(const RobotState& state) {
   if (phase_ == EpisodePhase::kJump) {
     const bool all_off = !AnyContact(state);
     TakeoffTrigger trigger = TakeoffTrigger::kNone;
+    const double latency = std::max(params_.phases.command_latency, 0.0);
     if (all_off && t_rel >= plan_.t_takeoff - params_.phases.takeoff_window)
       trigger = TakeoffTrigger::kFeetOff;
-    else if (t_rel >= plan_.t_takeoff)
+    else if (t_rel >= plan_.t_takeoff - latency - 1e-9)
       trigger = TakeoffTrigger::kTime;
     if (trigger != TakeoffTrigger::kNone) {
       Enter(EpisodePhase::kFlight, t);

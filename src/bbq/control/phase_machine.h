@@ -25,8 +25,8 @@
 // robot had reached the crouch (the planner's initial state) at the release.
 //
 // Take-off: on the first jump tick with t_rel >= t_takeoff − takeoff_window and no foot in
-// contact (trigger kFeetOff), or with t_rel >= t_takeoff (kTime: the stance plan is over; the
-// MPC has no reference left). The window keeps a contact flicker early in the push from
+// contact (trigger kFeetOff), or with t_rel >= t_takeoff − command_latency (kTime: the stance
+// plan is over once the torques sent now arrive; the MPC has no reference left). The window keeps a contact flicker early in the push from
 // ending the stance.
 // Landing: on the first flight tick with a foot in contact, at least min_flight_time after
 // the robot became airborne (all feet off), so that a foot still leaving the ground at

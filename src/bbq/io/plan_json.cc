@@ -48,6 +48,7 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["ball_velocity_after_hit"] = Array(p.ball_velocity_after_hit);
   j["predicted_landing"] = Array(p.predicted_landing);
   j["landing_gradient"] = Array(p.landing_gradient);
+  j["lateral_landing_gain"] = p.lateral_landing_gain;
   j["check"] = {{"max_violation", p.max_violation},
                 {"landing_error_m", std::isfinite(p.landing_error) ? nlohmann::ordered_json(p.landing_error)
                                                                    : nlohmann::ordered_json(nullptr)},

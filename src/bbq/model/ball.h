@@ -7,8 +7,12 @@
 // (l along the trunk from the CoM, h = CoM-to-top distance); the ball centre is at
 // p_com + R(θ) [l, h + r]. Normal n = R(θ) ẑ = (sin θ, cos θ), tangent t = R(θ) x̂.
 // Contact-point velocity v_p = v_com + θ̇ ŷ × (c − p_com) = v_com + θ̇ (r_z, −r_x).
-// With the ball much lighter than the robot (robot unchanged by the impact):
-//   v⁺·n = −e v⁻·n + (1 + e) v_p·n,    v⁺·t = v_p·t + k_t (v⁻·t − v_p·t).
+// The normal relative velocity u = (v⁻ − v_p)·n is reversed and scaled, u⁺ = −e u, and the
+// impulse is shared with the robot's recoil at the contact point, whose effective mass is
+// m_eff = 1 / (1/m + l²/I) (a normal impulse along body z at lever arm l along the trunk):
+//   v⁺·n = v⁻·n − (1 + e) u / (1 + m_b / m_eff),    v⁺·t = v_p·t + k_t (v⁻·t − v_p·t),
+// which for m_b / m_eff → 0 (robot unchanged by the impact) is v⁺·n = −e v⁻·n + (1 + e) v_p·n.
+// The recoil is ~0.5 % of the impulse for the tennis ball on Aliengo (l = 0.22 m: 0.46 %).
 //
 // Landing: after the hit the ball centre descends through z_land = target_z + r at
 //   τ = (v_z + sqrt(v_z² + 2 g (z_h − z_land))) / g after the hit (the later root).
@@ -26,6 +30,8 @@ struct BallModel {
   double restitution = 0.8;     // e
   double tangential_keep = 1.0; // k_t
   double contact_height = 0.0738;  // m, planar point (the CoM) to the trunk top (h)
+  double recoil_mass_ratio = 0.0;     // m_b / m (0: immovable robot)
+  double recoil_inertia_ratio = 0.0;  // m_b / I, 1/m² (pitch inertia I about the CoM)
 };
 
 template <class T>
@@ -64,7 +70,8 @@ void CollideBall(const BallModel& b, const T* q, const T& l, const T* v_in, T* v
   const T tx = nz, tz = -nx;                // t = R x̂ = (cos θ, −sin θ)
   const T vn = v_in[0] * nx + v_in[1] * nz, vt = v_in[0] * tx + v_in[1] * tz;
   const T pn = vpx * nx + vpz * nz, pt = vpx * tx + vpz * tz;
-  const T out_n = -b.restitution * vn + (1.0 + b.restitution) * pn;
+  const T share = 1.0 / (1.0 + b.recoil_mass_ratio + b.recoil_inertia_ratio * l * l);
+  const T out_n = vn - (1.0 + b.restitution) * (vn - pn) * share;
   const T out_t = pt + b.tangential_keep * (vt - pt);
   v_out[0] = out_n * nx + out_t * tx;
   v_out[1] = out_n * nz + out_t * tz;

@@ -1,5 +1,6 @@
 #include "bbq/model/leg_kinematics.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -81,6 +82,30 @@ Eigen::Matrix3d LegKinematics::FootJacobian(int leg, const Eigen::Vector3d& q) c
   J_B.col(1) << dx1, -s0 * dz1, c0 * dz1;
   J_B.col(2) << dx2, -s0 * dz2, c0 * dz2;
   return J_B;
+}
+
+Eigen::Vector3d LegKinematics::LinkPoint(int leg, int link, const Eigen::Vector3d& q,
+                                         const Eigen::Vector3d& offset, Eigen::Matrix3d* J) const {
+  CheckLeg(leg);
+  if (link != 1 && link != 2) throw std::out_of_range("LegKinematics: link must be 1 or 2");
+  const Eigen::Vector3d ex = Eigen::Vector3d::UnitX(), ey = Eigen::Vector3d::UnitY();
+  const Eigen::Matrix3d Rx = Eigen::AngleAxisd(q(0), ex).toRotationMatrix();
+  const Eigen::Matrix3d Ry1 = Eigen::AngleAxisd(q(1), ey).toRotationMatrix();
+  const Eigen::Matrix3d Ry2 = Eigen::AngleAxisd(q(2), ey).toRotationMatrix();
+  const Eigen::Vector3d thigh_joint(0.0, SignY(leg) * robot_.thigh_offset_y, 0.0);
+  // In the hip frame H (before R_x): v = thigh_joint + R_y1 w, w in the thigh frame.
+  const Eigen::Vector3d w_calf = Ry2 * offset;  // the point relative to the knee, thigh frame
+  const Eigen::Vector3d w =
+      link == 1 ? offset : Eigen::Vector3d(Eigen::Vector3d(0.0, 0.0, -robot_.thigh_length) + w_calf);
+  const Eigen::Vector3d v = thigh_joint + Ry1 * w;
+  const Eigen::Vector3d p = HipPosition(leg) + Rx * v;
+  if (J) {
+    J->col(0) = ex.cross(Rx * v);                      // about the hip axis (x, in B)
+    J->col(1) = Rx * ey.cross(Ry1 * w);                // about the thigh axis (y of H)
+    J->col(2) = link == 2 ? Eigen::Vector3d(Rx * Ry1 * ey.cross(w_calf))  // about the knee
+                          : Eigen::Vector3d::Zero();
+  }
+  return p;
 }
 
 bool LegKinematics::InverseKinematics(int leg, const Eigen::Vector3d& p_B,

@@ -59,6 +59,13 @@ class LegKinematics {
   // height is not reachable within the calf limits.
   Eigen::Vector3d StandJoints(double hip_to_foot_height) const;
 
+  // A point fixed on the thigh (link 1) or the calf (link 2) of `leg`, given in that link's
+  // frame (URDF: origin at the link's joint, axes as B at q = 0; thigh frame = R_x(q_hip)
+  // R_y(q_thigh) at the thigh joint, calf frame = thigh frame R_y(q_calf) at (0, 0, −l1)):
+  // its position in B and J = d p_B / d q (3x3). Throws std::out_of_range for a bad leg/link.
+  Eigen::Vector3d LinkPoint(int leg, int link, const Eigen::Vector3d& q,
+                            const Eigen::Vector3d& offset, Eigen::Matrix3d* J) const;
+
   // Hip (abduction) joint position of `leg` in B, m.
   Eigen::Vector3d HipPosition(int leg) const;
 

@@ -30,6 +30,14 @@ struct RobotParams {
   // holds from take-off to the hit (the legs are frozen in between). It is -10.7 mm crouched.
   double takeoff_com_x = 0.0015;   // m
   double takeoff_com_z = -0.0178;  // m
+  // Leg links (models/aliengo.xml, the URDF with its rotors lumped): mass and CoM in the link's
+  // frame (leg_kinematics.h LinkPoint; the sagittal x, z; y is mirrored per side).
+  double thigh_mass = 0.771;        // kg
+  double thigh_com_x = -0.0046;     // m
+  double thigh_com_z = -0.0399;     // m
+  double calf_mass = 0.267;         // kg
+  double calf_com_x = 0.0022;       // m
+  double calf_com_z = -0.1667;      // m
   double hip_thigh_torque_limit = 35.278;  // N m
   double calf_torque_limit = 44.4;         // N m
   double hip_thigh_speed_limit = 20.0;     // rad/s
@@ -53,6 +61,12 @@ struct RobotParams {
     v("contact_height", contact_height, 0.0, 1.0, "m");
     v("takeoff_com_x", takeoff_com_x, -0.5, 0.5, "m");
     v("takeoff_com_z", takeoff_com_z, -0.5, 0.5, "m");
+    v("thigh_mass", thigh_mass, 0.0, 100.0, "kg");
+    v("thigh_com_x", thigh_com_x, -1.0, 1.0, "m");
+    v("thigh_com_z", thigh_com_z, -1.0, 1.0, "m");
+    v("calf_mass", calf_mass, 0.0, 100.0, "kg");
+    v("calf_com_x", calf_com_x, -1.0, 1.0, "m");
+    v("calf_com_z", calf_com_z, -1.0, 1.0, "m");
     v("hip_thigh_torque_limit", hip_thigh_torque_limit, 0.1, 1000.0, "N m");
     v("calf_torque_limit", calf_torque_limit, 0.1, 1000.0, "N m");
     v("hip_thigh_speed_limit", hip_thigh_speed_limit, 0.1, 1000.0, "rad/s");
@@ -77,7 +91,7 @@ struct BallParams {
 //   v+_t = v_p,t + k_t (v-_t - v_p,t)       (k_t = 1: frictionless, tangential speed kept)
 // e and k_t are measured in the simulator (tests/sim) and kept here.
 struct CollisionParams {
-  double restitution = 0.8;        // e, -
+  double restitution = 0.789;      // e, -: the mode of the MuJoCo calibration (tests/sim)
   double tangential_keep = 1.0;    // k_t, -
 
   template <class V>

@@ -55,6 +55,8 @@ JumpProblemData MakeProblemData(const PlannerSetup& s) {
   d.ball.gravity = s.world.gravity;
   d.ball.restitution = s.collision.restitution;
   d.ball.tangential_keep = s.collision.tangential_keep;
+  d.ball.recoil_mass_ratio = s.ball.mass / s.robot.mass;
+  d.ball.recoil_inertia_ratio = s.ball.mass / s.robot.inertia_yy;
   // The planar point is the whole-robot CoM; the trunk top and the hips are placed from it with
   // the take-off pose's CoM offset (model/params.h).
   d.ball.contact_height = s.robot.contact_height - s.robot.takeoff_com_z;
@@ -338,6 +340,8 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
   BallRelease2d release;
   release.p[0] = req.ball_x, release.p[1] = req.ball_z;
   release.v[0] = req.ball_vx, release.v[1] = req.ball_vz;
+  if (std::isfinite(tau))
+    plan->lateral_landing_gain = -(1.0 + d.ball.restitution) * std::max(-approach, 0.0) * tau;
   plan->landing_gradient = LandingGradient(d.ball, release, roll[N - 1].data(), plan->t_takeoff,
                                            plan->t_hit, d.params.flight_max, z_land);
   return plan->max_violation <= d.params.constraint_tolerance &&

@@ -86,7 +86,7 @@ void MpcQp::Build(const StateVector& x0, int horizon, const Weights& w, double m
     const StateVector& Qk = k == h ? w.Q_terminal : w.Q;
     const StateVector e = xf_[k] - knots_[k - 1].x_ref;
     StateVector Qe = Qk.cwiseProduct(e);
-    if (k == h) Qe += w.terminal_direction * w.terminal_direction.dot(e);
+    if (k == h) Qe += w.terminal_directions * (w.terminal_directions.transpose() * e);
     c_ += e.dot(Qe);
     StateVector at;
     if (k < h) {
@@ -99,7 +99,7 @@ void MpcQp::Build(const StateVector& x0, int horizon, const Weights& w, double m
 
   // P_h = Q_h, P_k = Q_k + A_kᵀ P_{k+1} A_k.
   P_[h] = w.Q_terminal.asDiagonal();
-  P_[h] += w.terminal_direction * w.terminal_direction.transpose();
+  P_[h] += w.terminal_directions * w.terminal_directions.transpose();
   for (int k = h - 1; k >= 1; --k) {
     StateMatrix PA = P_[k + 1];  // P A = P + P N
     for (const Entry& e : a_sparse_[k]) PA.col(e.j) += e.v * P_[k + 1].col(e.i);
@@ -194,7 +194,7 @@ double MpcQp::StageCost(const Eigen::Ref<const Eigen::VectorXd>& z, const StateV
     x = (knots_[k].A * x + knots_[k].B * u).eval();
     const StateVector e = x - knots_[k].x_ref;
     J += e.dot((k + 1 == h_ ? w.Q_terminal : w.Q).cwiseProduct(e));
-    if (k + 1 == h_) J += std::pow(w.terminal_direction.dot(e), 2);
+    if (k + 1 == h_) J += (w.terminal_directions.transpose() * e).squaredNorm();
   }
   return J;
 }

@@ -5,8 +5,9 @@
 //   x_{k+1} = A_k x_k + B_k u_k,     x ∈ R^13 = [Θ, p, ω, ṗ, g],  u_k ∈ R^12 = [f_FR .. f_RL]
 // (forces in W, N, ground on robot), x_0 given. Cost
 //   J = Σ_{k=1}^{h} (x_k − r_k)ᵀ Q_k (x_k − r_k) + Σ_{k=0}^{h−1} u_kᵀ W u_k,
-// Q_k = diag(Q) for k < h and Q_h = diag(Q_p) + s sᵀ (terminal, Q_p ≥ Q; s an optional
-// direction whose error is weighted on its own, e.g. the landing's gradient) for k = h; r_{k+1} is knot k's
+// Q_k = diag(Q) for k < h and Q_h = diag(Q_p) + S Sᵀ (terminal, Q_p ≥ Q; S: optional
+// directions whose errors are weighted on their own, e.g. the landing's gradients) for k = h;
+// r_{k+1} is knot k's
 // x_ref. Constraints, per knot and foot i in contact during the knot (μ friction coefficient):
 //   |f_x| ≤ μ f_z,  |f_y| ≤ μ f_z  (friction pyramid),  0 ≤ f_z ≤ f_max;
 // a foot not in contact has f = 0, and its three forces are removed from the QP.
@@ -56,7 +57,8 @@ class MpcQp {
   struct Weights {
     StateVector Q = StateVector::Ones();           // diag, states x_1 .. x_{h−1}
     StateVector Q_terminal = StateVector::Ones();  // diag, x_h (Q_p)
-    StateVector terminal_direction = StateVector::Zero();  // s of Q_h = diag(Q_p) + s sᵀ
+    // S of Q_h = diag(Q_p) + S Sᵀ: directions whose errors are weighted on their own.
+    Eigen::Matrix<double, kNx, 2> terminal_directions = Eigen::Matrix<double, kNx, 2>::Zero();
     InputVector W = InputVector::Constant(1e-6);   // diag, 1/N² in the units of Q
   };
 

@@ -23,16 +23,24 @@ nlohmann::ordered_json Array6(const Vector6d& v) {
   return nlohmann::ordered_json::array({v[0], v[1], v[2], v[3], v[4], v[5]});
 }
 
+// control.phases.command_latency < 0: the controllers know the simulated loop latency.
+Config WithKnownLatency(Config c) {
+  if (c.control.phases.command_latency < 0.0)
+    c.control.phases.command_latency = 1e-3 * c.sim.latency_ms;
+  return c;
+}
+
 }  // namespace
 
 EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& spec)
-    : config_(config),
+    : config_(WithKnownLatency(config)),
       request_(RequestOf(spec)),
-      release_time_(config.sim.release_time),
-      legs_(config.robot),
-      planner_(MakePlannerSetup(config)),
-      jump_(config.control.jump_mpc, config.robot, config.world),
-      machine_(config.control, config.robot, config.world, jump_,
+      release_time_(config_.sim.release_time),
+      legs_(config_.robot),
+      planner_(MakePlannerSetup(config_)),
+      jump_(config_.control.jump_mpc, config_.robot, config_.world,
+            config_.control.phases.command_latency),
+      machine_(config_.control, config_.robot, config_.world, jump_,
                [this](const JumpRequest& r) { return planner_.Solve(r); }) {}
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
