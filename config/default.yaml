@@ -135,7 +135,7 @@ sim:
   control_dt: 0.001                         # s, [0.0001, 0.05]
   latency_ms: 0                             # ms, [0, 20]
   seed: 1                                   # -, [0, 1000000000]
-  duration: 4                               # s, [0.01, 600]
+  duration: 8                               # s, [0.01, 600]
   noise_joint_pos: 0.0005                   # rad, [0, 0.1]
   noise_joint_vel: 0.02                     # rad/s, [0, 10]
   noise_base_pos: 0.001                     # m, [0, 0.1]

@@ -159,11 +159,16 @@ TEST(PhaseMachine, WholeEpisodeStandCrouchPlanReadyJumpFlightLandRest) {
   EXPECT_TRUE(e.took_off);
   EXPECT_EQ(e.takeoff_time, t);
   EXPECT_EQ(e.takeoff_trigger, TakeoffTrigger::kFeetOff);
-  EXPECT_EQ(e.takeoff_state, PlanarState(s_off, Eigen::Vector3d::Zero()));
-  EXPECT_NEAR(e.takeoff_state[2], -0.05, 1e-12);
   EXPECT_TRUE(e.airborne);
   EXPECT_EQ(m.flight().frozen_joints(), s_off.q);
   EXPECT_DOUBLE_EQ(m.flight().t_impedance(), t_release + plan.t_hit + c.flight.impedance_delay);
+  // The achieved take-off state is the one at the plan's take-off time, for the comparison.
+  EXPECT_FALSE(e.takeoff_state_recorded);
+  for (t += kDt; t < t_release + plan.t_takeoff - 1e-12; t += kDt) m.Compute(rig.At(t, kAllUp));
+  const RobotState s_to = rig.At(t, kAllUp);
+  m.Compute(s_to);
+  EXPECT_TRUE(e.takeoff_state_recorded);
+  EXPECT_EQ(e.takeoff_state, PlanarState(s_to, Eigen::Vector3d::Zero()));
   t += kDt;
 
   // Flight: freeze, then impedance after the hit.

@@ -31,7 +31,7 @@ TEST(EpisodePlots, RendersTrajectoryAndGrfFromALog) {
   {
     // A log with the columns the plots read: the plan's own stance, sampled at 1 kHz.
     std::ofstream log(dir / "log.csv");
-    log << "t,phase,base_x,base_z,base_pitch,base_vx,base_vz,base_wy";
+    log << "t,phase,com_x,com_z,base_pitch,vcom_x,vcom_z,L_y,Ic_yy";
     for (const char* leg : {"FR", "FL", "RR", "RL"})
       for (const char* ax : {"x", "y", "z"}) log << ",grf_" << leg << "_" << ax;
     log << "\n";
@@ -42,7 +42,7 @@ TEST(EpisodePlots, RendersTrajectoryAndGrfFromALog) {
       const Vector6d& x = plan.states[k];
       const Eigen::Vector4d u = k < plan.inputs.size() ? plan.inputs[k] : Eigen::Vector4d::Zero();
       log << t << ",jump," << x[0] << "," << x[1] << "," << x[2] << "," << x[3] << "," << x[4]
-          << "," << x[5];
+          << "," << x[5] << ",1";  // L_y = θ̇ with Ic_yy = 1
       for (int leg = 0; leg < 4; ++leg)
         log << "," << 0.5 * u[2 * (leg / 2)] << ",0," << 0.5 * u[2 * (leg / 2) + 1];
       log << "\n";

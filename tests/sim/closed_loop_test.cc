@@ -1,9 +1,11 @@
-// The whole episode end to end in MuJoCo (the paper's showcase: ball at rest at x = 0,
-// z = 1.56 m, target x = 1.0 m): plan, jump MPC, flight, landing. The landing point is read
-// back from the log, independently of the summary. This guards the closed loop in CI.
+// The whole episode end to end in MuJoCo, on Table I cases of the paper (ball at rest at
+// z = 1.56 m) at 0 and 8 ms loop latency: plan, jump MPC, flight, landing. The landing point
+// is read back from the log, independently of the summary, and must be within the issue's
+// 5 cm of the target. This guards the closed loop in CI.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -44,12 +46,19 @@ Log ParseLog(const std::string& text) {
   return log;
 }
 
-TEST(ClosedLoop, ShowcaseEpisodeJumpsHitsAndLandsUpright) {
+struct EpisodeCase {
+  double ball_x, target_x, latency_ms;
+};
+
+class ClosedLoop : public ::testing::TestWithParam<EpisodeCase> {};
+
+TEST_P(ClosedLoop, EpisodeJumpsHitsAndLandsWithinFiveCentimetres) {
   Config config = LoadConfigOrDefault("");
+  config.sim.latency_ms = GetParam().latency_ms;
   Simulation sim(config);
   EpisodeSpec spec;
-  spec.ball_xz = {0.0, 1.56};
-  spec.target_xz = {1.0, 0.0};
+  spec.ball_xz = {GetParam().ball_x, 1.56};
+  spec.target_xz = {GetParam().target_x, 0.0};
   std::ostringstream log_text;
   Plan plan;
   const nlohmann::json s = RunClosedLoopEpisode(sim, spec, &log_text, {}, &plan);
@@ -68,12 +77,12 @@ TEST(ClosedLoop, ShowcaseEpisodeJumpsHitsAndLandsUpright) {
 
   // The landing from the log: the descending ball centre crossing target_z + r after the hit.
   const Log log = ParseLog(log_text.str());
-  const int ct = log.Col("t"), cx = log.Col("ball_x"), cz = log.Col("ball_z"),
-            cvz = log.Col("ball_vz"), chit = log.Col("ball_trunk_contact");
-  ASSERT_GE(std::min({ct, cx, cz, cvz, chit}), 0);
+  const int ct = log.Col("t"), cx = log.Col("ball_x"), cy = log.Col("ball_y"),
+            cz = log.Col("ball_z"), cvz = log.Col("ball_vz"), chit = log.Col("ball_trunk_contact");
+  ASSERT_GE(std::min({ct, cx, cy, cz, cvz, chit}), 0);
   const double z_land = spec.target_xz.y() + config.ball.radius;
   bool hit = false;
-  double x_land = std::nan("");
+  double x_land = std::nan(""), y_land = std::nan("");
   for (size_t i = 1; i < log.rows.size(); ++i) {
     const auto& a = log.rows[i - 1];
     const auto& b = log.rows[i];
@@ -82,17 +91,30 @@ TEST(ClosedLoop, ShowcaseEpisodeJumpsHitsAndLandsUpright) {
     if (hit && std::stod(b[cvz]) < 0 && za > z_land && zb <= z_land) {
       const double f = (za - z_land) / (za - zb);
       x_land = std::stod(a[cx]) + f * (std::stod(b[cx]) - std::stod(a[cx]));
+      y_land = std::stod(a[cy]) + f * (std::stod(b[cy]) - std::stod(a[cy]));
       break;
     }
   }
   ASSERT_TRUE(std::isfinite(x_land)) << "the ball never came down through the target height";
   ASSERT_TRUE(s["landing"].is_array());
   EXPECT_NEAR(x_land, s["landing"][0].get<double>(), 1e-3) << "summary and log disagree";
-  // Where it lands: forward of the release, towards the target. The issue's 5 cm is not met
-  // yet (measured ~0.27 m short, see issue #4); this bound guards against regressions.
-  EXPECT_GT(x_land, 0.5);
-  EXPECT_LT(std::abs(x_land - spec.target_xz.x()), 0.35);
+  // Where it lands: within the issue's 5 cm of the target (measured 1.7-3.9 cm on these).
+  const double error = std::hypot(x_land - spec.target_xz.x(), y_land);
+  EXPECT_LE(error, 0.05) << "landed at (" << x_land << ", " << y_land << ")";
+  EXPECT_NEAR(error, s["landing_error_m"].get<double>(), 1e-3);
+  EXPECT_TRUE(s["success"].get<bool>());
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    TableI, ClosedLoop,
+    ::testing::Values(EpisodeCase{0.0, 1.0, 0.0}, EpisodeCase{0.0, 1.0, 8.0},
+                      EpisodeCase{0.4, 2.0, 0.0}, EpisodeCase{0.4, 2.0, 8.0}),
+    [](const ::testing::TestParamInfo<EpisodeCase>& c) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "x%03.0f_target%03.0f_latency%.0fms",
+                    100 * c.param.ball_x, 100 * c.param.target_x, c.param.latency_ms);
+      return std::string(name);
+    });
 
 }  // namespace
 }  // namespace bbq

@@ -171,12 +171,19 @@ void PhaseMachine::Advance(const RobotState& state) {
         e.airborne = true;
         e.airborne_time = t;
       }
-      e.takeoff_state = MeasuredPlanarState(state);
+      if (t_rel >= plan_.t_takeoff - 1e-9) {
+        e.takeoff_state = MeasuredPlanarState(state);
+        e.takeoff_state_recorded = true;
+      }
       flight_.Begin(state, e.release_time + plan_.t_hit + params_.flight.impedance_delay);
       return;  // a foot still touching at this tick is not a landing
     }
   }
   if (phase_ == EpisodePhase::kFlight) {
+    if (!e.takeoff_state_recorded && t_rel >= plan_.t_takeoff - 1e-9) {
+      e.takeoff_state = MeasuredPlanarState(state);
+      e.takeoff_state_recorded = true;
+    }
     const bool any = AnyContact(state);
     if (!any && !e.airborne) {
       e.airborne = true;

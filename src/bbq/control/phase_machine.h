@@ -33,9 +33,10 @@
 // take-off is not a landing; or, if it never became airborne, once t_rel >= t_hit.
 // Rest: by time, once the land controller's squat is over.
 //
-// Take-off state: MeasuredPlanarState(state) (control/base_state.h) at the take-off tick, the
-// planner's [x, z, θ, ẋ, ż, θ̇] of the whole-robot CoM with the locked pitch rate L_y / I_yy:
-// what the ballistic flight keeps (the CoM's motion, the angular momentum).
+// Take-off state: MeasuredPlanarState(state) (control/base_state.h) at the first tick at or
+// after the plan's t_takeoff (the stance may end earlier: feet off, or the command latency),
+// the planner's [x, z, θ, ẋ, ż, θ̇] of the whole-robot CoM with the locked pitch rate
+// L_y / I_yy: what the ballistic flight keeps (the CoM's motion, the angular momentum).
 //
 // Compute allocates nothing on the heap (beyond what the injected jump controller does);
 // ReleaseBall does (the planner, the plan, the messages).
@@ -102,7 +103,10 @@ struct EpisodeEvents {
   bool took_off = false;
   double takeoff_time = 0.0;  // s
   TakeoffTrigger takeoff_trigger = TakeoffTrigger::kNone;
-  Vector6d takeoff_state = Vector6d::Zero();  // MeasuredPlanarState at take-off, W
+  // MeasuredPlanarState at the plan's take-off time (the first tick at or after it, W): the
+  // state to compare with the plan's, whichever tick ended the stance.
+  Vector6d takeoff_state = Vector6d::Zero();
+  bool takeoff_state_recorded = false;
   bool airborne = false;                      // all feet left the ground after take-off
   double airborne_time = 0.0;                 // s
   bool landed = false;

@@ -85,21 +85,22 @@ void RenderEpisodePlots(const std::string& dir, const Plan* plan, double release
 
   std::string s =
       "set terminal pngcairo size 1000,900 font ',11'\nset output 'trajectory.png'\n"
-      "set multiplot layout 2,1 title 'Trunk-origin trajectory (the planar model point): planned (dashed) vs achieved (solid)'\n" +
+      "set multiplot layout 2,1 title 'Whole-robot CoM, trunk pitch, locked pitch rate L_y/I_yy: planned (dashed) vs achieved (solid)'\n" +
       common +
       "set ylabel 'position [m]'\nset y2label 'pitch [rad]'\nset y2tics\nset ytics nomirror\n"
       "set xlabel 'simulation time [s]'\n"
-      "plot 'log.csv' using 't':'base_x' with lines lw 2 lc rgb '#1f77b4' title 'x',"
-      " '' using 't':'base_z' with lines lw 2 lc rgb '#d62728' title 'z',"
+      "plot 'log.csv' using 't':'com_x' with lines lw 2 lc rgb '#1f77b4' title 'x',"
+      " '' using 't':'com_z' with lines lw 2 lc rgb '#d62728' title 'z',"
       " '' using 't':'base_pitch' axes x1y2 with lines lw 2 lc rgb '#e6a800' title 'pitch'";
   if (planned)
     s += ", 'plan_traj.dat' using 1:2 with lines dt 2 lw 2 lc rgb '#1f77b4' title 'x plan',"
          " '' using 1:3 with lines dt 2 lw 2 lc rgb '#d62728' title 'z plan',"
          " '' using 1:4 axes x1y2 with lines dt 2 lw 2 lc rgb '#e6a800' title 'pitch plan'";
   s += "\nset ylabel 'linear velocity [m/s]'\nset y2label 'pitch rate [rad/s]'\n"
-       "plot 'log.csv' using 't':'base_vx' with lines lw 2 lc rgb '#1f77b4' title 'vx',"
-       " '' using 't':'base_vz' with lines lw 2 lc rgb '#d62728' title 'vz',"
-       " '' using 't':'base_wy' axes x1y2 with lines lw 2 lc rgb '#e6a800' title 'pitch rate'";
+       "plot 'log.csv' using 't':'vcom_x' with lines lw 2 lc rgb '#1f77b4' title 'vx',"
+       " '' using 't':'vcom_z' with lines lw 2 lc rgb '#d62728' title 'vz',"
+       " '' using 't':(column('L_y')/column('Ic_yy')) axes x1y2 with lines lw 2 lc rgb '#e6a800'"
+       " title 'pitch rate (locked)'";
   if (planned)
     s += ", 'plan_traj.dat' using 1:5 with lines dt 2 lw 2 lc rgb '#1f77b4' title 'vx plan',"
          " '' using 1:6 with lines dt 2 lw 2 lc rgb '#d62728' title 'vz plan',"

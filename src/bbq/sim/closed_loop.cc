@@ -81,15 +81,21 @@ nlohmann::ordered_json EpisodeController::Summary() const {
   j["t_jump"] = e.jumped ? nlohmann::ordered_json(e.jump_time - release_time_) : nullptr;
   j["took_off"] = e.took_off;
   j["t_takeoff"] = e.took_off ? nlohmann::ordered_json(e.takeoff_time - release_time_) : nullptr;
+  j["command_latency"] = config_.control.phases.command_latency;
   j["takeoff_trigger"] = ToString(e.takeoff_trigger);
-  j["achieved_takeoff_state"] = e.took_off ? Array6(e.takeoff_state) : nlohmann::ordered_json(nullptr);
-  if (have_plan && e.took_off) {
+  const bool have_takeoff_state = e.took_off && e.takeoff_state_recorded;
+  j["achieved_takeoff_state"] =
+      have_takeoff_state ? Array6(e.takeoff_state) : nlohmann::ordered_json(nullptr);
+  if (have_plan && have_takeoff_state) {
     const Vector6d d = e.takeoff_state - p.takeoff_state;
     j["takeoff_error"] = {{"position_m", std::hypot(d[0], d[1])},
                           {"velocity_mps", std::hypot(d[3], d[4])},
                           {"pitch_rad", d[2]},
                           {"pitch_rate_radps", d[5]},
-                          {"time_s", e.takeoff_time - release_time_ - p.t_takeoff},
+                          // The stance ends when the flight torques act: the switch plus
+                          // the loop latency the controller compensates.
+                          {"time_s", e.takeoff_time + config_.control.phases.command_latency -
+                                         release_time_ - p.t_takeoff},
                           {"state", Array6(d)}};
   } else {
     j["takeoff_error"] = nullptr;

@@ -16,7 +16,8 @@ struct SimParams {
   double control_dt = 0.001;  // s, control loop period (1 kHz); a multiple of timestep
   double latency_ms = 0.0;    // ms, sensor-to-actuator loop latency (command applied late)
   int seed = 1;               // -, seed of the sensor noise
-  double duration = 4.0;      // s, longest episode (simulated time)
+  double duration = 8.0;      // s, longest episode (simulated time; it ends once the ball
+                              // has landed and the robot is still)
 
   // Sensor noise: zero-mean Gaussian, standard deviations, added to what controllers see.
   double noise_joint_pos = 0.0005;  // rad
