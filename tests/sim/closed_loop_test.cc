@@ -69,6 +69,8 @@ TEST_P(ClosedLoop, EpisodeJumpsHitsAndLandsWithinFiveCentimetres) {
   EXPECT_TRUE(s["hit"].get<bool>());
   EXPECT_TRUE(s["upright_at_end"].get<bool>());
   EXPECT_EQ(s["mujoco_warnings"], "");
+  EXPECT_TRUE(s["joints_within_limits"].get<bool>()) << s["joint_limit_excess_rad"];
+  EXPECT_LE(s["peak_torque_ratio_max"].get<double>(), 1.0 + 1e-9);  // clamped to the limits
   // Take-off tracking: the goals (position <= 2 cm, velocity <= 0.1 m/s).
   ASSERT_TRUE(s["takeoff_error"].is_object());
   EXPECT_LE(s["takeoff_error"]["position_m"].get<double>(), 0.02);

@@ -1,4 +1,5 @@
-// The paper's Figs. 6–7 from one episode: planned vs achieved trunk-origin trajectory
+// The paper's Figs. 6–7 from one episode: planned vs achieved CoM trajectory (trunk pitch, locked
+// pitch rate)
 // (DIR/trajectory.png) and the commanded ground reaction forces per leg (DIR/grf.png).
 // Reads DIR/log.csv (the bbq sim log); the plan is optional (without it only achieved curves).
 #pragma once

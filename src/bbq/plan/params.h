@@ -9,8 +9,8 @@ struct PlannerParams {
   int knots = 20;                 // N, stance knots from t_j to t_t
   double t_jump = 0.08;           // s, jump start after release (the planning budget)
   // Crouched initial state (DESIGN.md §6): CoM height and the feet under the hips.
-  // The planar state is that of the trunk origin (what the controllers measure; the CoM is
-  // 10.8 mm below and 3.5 mm behind it). Values measured in the simulated crouch.
+  // The planar state is that of the whole-robot CoM (with the locked pitch rate; the
+  // controllers measure both, control/base_state.h). Values measured in the simulated crouch.
   double init_height = 0.2662;    // m, whole-robot CoM height of the crouched waiting pose
   double foot_front_x = 0.2455;   // m, front foot x relative to the initial CoM
   double foot_rear_x = -0.2355;   // m, rear foot x relative to the initial CoM

@@ -40,7 +40,7 @@ class JumpPlanner {
   // configured solver; falls back to Solve() if the warm attempt fails.
   Plan SolveWarm(const JumpRequest& request, const Plan& previous);
 
-  // Plans from a measured start (trunk-origin planar state, feet x in W) instead of the
+  // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead of the
   // configured crouch: the plan is then in the world frame of the measurement.
   void SetStart(const Vector6d& x0, double foot_front_x, double foot_rear_x) {
     problem_.SetStart(x0.data(), foot_front_x, foot_rear_x);

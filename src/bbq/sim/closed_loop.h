@@ -2,8 +2,8 @@
 // jump MPC, flight, land, rest) with the planner, driven by the ball releaser.
 //
 // At the release the releaser tells the robot the ball's state (the paper's assumption) and
-// the robot its own measured start: the trunk-origin planar state and the stance feet, read
-// from the RobotState of that tick. The planner plans from that start, so the plan is in the
+// the robot its own measured start: the whole-robot CoM's planar state (MeasuredPlanarState)
+// and the stance feet, read from the RobotState of that tick. The planner plans from that start, so the plan is in the
 // world frame; the request is the ball's release state and the target, both in W.
 //
 // No MuJoCo here beyond the Controller interface of sim/controller.h.

@@ -87,6 +87,7 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   Eigen::Vector3d ball_prev = sim.Ball().p_W;
   double t_prev = sim.time();
   Vector12d peak = Vector12d::Zero();
+  Vector12d q_min = Vector12d::Constant(1e9), q_max = Vector12d::Constant(-1e9);
   double next_frame = 0.0, next_progress = 0.25, t_settled = -1.0;
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = ThreadCpuSeconds();
@@ -103,7 +104,11 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
     const double t = sim.time();
     const RobotState s = sim.TrueState();
     const BallState b = sim.Ball();
-    for (int k = 0; k < kNumJoints; ++k) peak[k] = std::max(peak[k], std::abs(info.tau_applied[k]));
+    for (int k = 0; k < kNumJoints; ++k) {
+      peak[k] = std::max(peak[k], std::abs(info.tau_applied[k]));
+      q_min[k] = std::min(q_min[k], s.q[k]);
+      q_max[k] = std::max(q_max[k], s.q[k]);
+    }
     if (info.ball_trunk_contact && !t_hit) t_hit = t;
     // Landing: descending crossing of z_land after the hit (or the release without a hit).
     if (sim.BallReleased() && !p_land && b.v_W.z() < 0 && ball_prev.z() > z_land &&
@@ -201,9 +206,30 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
     worst = std::max(worst, peak[k] / lim);
   }
   j["peak_torque"] = torques;
+  // Joint range used vs the limits (MuJoCo's limits are soft: an excess over 0.01 rad counts).
+  constexpr double kLimitTolerance = 0.01;  // rad
+  double excess = 0.0;
+  std::string excess_joint;
+  json ranges = json::object();
+  for (int k = 0; k < kNumJoints; ++k) {
+    double lo = 0.0, hi = 0.0;
+    json range = {{"min", q_min[k]}, {"max", q_max[k]}};
+    if (sim.PositionLimits(k, &lo, &hi)) {
+      range["lower"] = lo;
+      range["upper"] = hi;
+      const double e = std::max(lo - q_min[k], q_max[k] - hi);
+      if (e > excess) excess = e, excess_joint = JointName(k);
+    }
+    ranges[JointName(k)] = range;
+  }
+  j["joint_range"] = ranges;
+  j["joint_limit_excess_rad"] = excess;  // largest excursion beyond a limit (0: none)
+  j["joints_within_limits"] = excess <= kLimitTolerance;
+  if (!excess_joint.empty()) j["joint_limit_worst"] = excess_joint;
   j["peak_torque_ratio_max"] = worst;
   j["mujoco_warnings"] = sim.WarningText();
   const bool success = t_hit && p_land && upright && sim.WarningCount() == 0 &&
+                       excess <= kLimitTolerance &&
                        j["landing_error_m"].get<double>() <= sp.success_radius;
   j["success"] = success;
   j["sim_time"] = sim.time();

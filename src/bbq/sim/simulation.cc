@@ -391,6 +391,18 @@ std::string Simulation::WarningText() const {
   return MujocoWarningText(impl_->h.d);
 }
 
+bool Simulation::PositionLimits(int joint, double* lower, double* upper) const {
+  const mjModel* m = impl_->h.m;
+  for (int j = 0; j < m->njnt; ++j) {
+    if (m->jnt_qposadr[j] != impl_->qpos_adr.at(joint)) continue;
+    if (!m->jnt_limited[j]) return false;
+    *lower = m->jnt_range[2 * j];
+    *upper = m->jnt_range[2 * j + 1];
+    return true;
+  }
+  return false;
+}
+
 double Simulation::TorqueLimit(int joint) const {
   return impl_->tau_max.at(joint);
 }

@@ -90,6 +90,9 @@ class Simulation {
   const Config& config() const { return config_; }
   // Torque limit of joint i (N m).
   double TorqueLimit(int joint) const;
+  // Position limits of joint i (rad); false if the joint is unlimited (the URDF's continuous
+  // thigh joints).
+  bool PositionLimits(int joint, double* lower, double* upper) const;
 
   // For the renderer (src/bbq/sim only): the mjModel / mjData behind this simulation.
   struct Handles;
