@@ -123,6 +123,7 @@ control:
     squat_kp: [40, 100, 100]                # N m/rad, [0, 1000]
     squat_kd: [1.5, 2.5, 2.5]               # N m s/rad, [0, 100]
     squat_level_feedback: false
+    squat_mpc: true
   phases:
     planning_budget: 0.08                   # s, [0, 5]
     planning_clock: "wall"

@@ -23,7 +23,7 @@ RobotState Touchdown() {
 TEST(Land, DampingOpposesJointVelocityAndHoldsTheTouchdownJoints) {
   LandParams p;
   p.damp_gravity_compensation = false;
-  LandController land(p, RobotParams{}, WorldParams{});
+  LandController land(p, JumpMpcParams{}, RobotParams{}, WorldParams{});
   const RobotState td = Touchdown();
   land.Begin(td);
   RobotState s = td;
@@ -46,7 +46,7 @@ TEST(Land, GravityCompensationCarriesTheWeightOnTheStanceFeetOnly) {
   const RobotParams robot;
   const WorldParams world;
   const LegKinematics kin(robot);
-  LandController land(p, robot, world);
+  LandController land(p, JumpMpcParams{}, robot, world);
   const RobotState td = Touchdown();
   land.Begin(td);
   const JointCommand cmd = land.Compute(td);  // at the touchdown joints, at rest: only f
@@ -68,13 +68,14 @@ TEST(Land, GravityCompensationCarriesTheWeightOnTheStanceFeetOnly) {
   EXPECT_NEAR(fz, robot.mass * world.gravity, 1e-9);
 }
 
-TEST(Land, SquatsFromTheEndOfDampingToTheRestPoseAndHoldsIt) {
+TEST(Land, PdSquatsFromTheEndOfDampingToTheRestPoseAndHoldsIt) {
   LandParams p;
   p.squat_level_feedback = false;
+  p.squat_mpc = false;
   const RobotParams robot;
   const WorldParams world;
   const LegKinematics kin(robot);
-  LandController land(p, robot, world);
+  LandController land(p, JumpMpcParams{}, robot, world);
   RobotState s = Touchdown();
   s.q_WB = Eigen::Quaterniond::Identity();
   s.contact = {true, true, true, true};
@@ -110,8 +111,36 @@ TEST(Land, SquatsFromTheEndOfDampingToTheRestPoseAndHoldsIt) {
   EXPECT_NEAR(cmd.tau[3 * kRR + 1] - gravity_only(s, kRR)[1], -p.squat_kp[1] * 0.1, 1e-9);
 }
 
+TEST(Land, MpcSquatCarriesTheWeightThenThePdHoldsTheRestPose) {
+  const LandParams p;  // squat_mpc
+  const RobotParams robot;
+  const WorldParams world;
+  const LegKinematics kin(robot);
+  LandController land(p, JumpMpcParams{}, robot, world);
+  // Level, at rest, all feet down, already at the rest height: the squat's reference is still.
+  RobotState s = PoseState(2.0, p.rest_height);
+  s.contact = {true, true, true, true};
+  land.Begin(s);
+  s.t += p.damp_time;
+  JointCommand cmd = land.Compute(s);
+  EXPECT_EQ(land.Phase(), "squat");
+  double fz = 0.0;
+  for (int i = 0; i < kNumLegs; ++i) fz += cmd.grf_W[i].z();
+  EXPECT_NEAR(fz, JumpMpcParams{}.model_mass * world.gravity, 0.02 * robot.mass * world.gravity);
+  // At rest after the squat: the PD hold (gravity only at the rest joints).
+  s.t = land.RestTime() + 0.01;
+  for (int i = 0; i < kNumLegs; ++i) s.q.segment<3>(3 * i) = land.rest_joints();
+  cmd = land.Compute(s);
+  EXPECT_EQ(land.Phase(), "rest");
+  const Eigen::Vector3d f_W(0.0, 0.0, robot.mass * world.gravity / 4.0);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d g = -kin.FootJacobian(i, s.q.segment<3>(3 * i)).transpose() * f_W;
+    EXPECT_NEAR((cmd.tau.segment<3>(3 * i) - g).norm(), 0.0, 1e-9);
+  }
+}
+
 TEST(Land, ComputeBeforeBeginThrows) {
-  LandController land(LandParams{}, RobotParams{}, WorldParams{});
+  LandController land(LandParams{}, JumpMpcParams{}, RobotParams{}, WorldParams{});
   EXPECT_THROW(land.Compute(PoseState(0.0, 0.3)), std::logic_error);
 }
 

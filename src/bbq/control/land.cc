@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "bbq/control/ease.h"
+
 namespace bbq {
 
 StandParams LandController::SquatParams(const LandParams& p) {
@@ -19,17 +21,52 @@ StandParams LandController::SquatParams(const LandParams& p) {
   return s;
 }
 
-LandController::LandController(const LandParams& params, const RobotParams& robot,
-                               const WorldParams& world)
+LandController::LandController(const LandParams& params, const JumpMpcParams& mpc,
+                               const RobotParams& robot, const WorldParams& world,
+                               double command_latency)
     : p_(params),
       robot_(robot),
       g_(world.gravity),
       kin_(robot),
-      squat_(SquatParams(params), robot, world) {}
+      squat_(SquatParams(params), robot, world),
+      mpc_(mpc, robot, world, command_latency) {
+  constexpr int kSamples = 21;
+  squat_ref_.t.resize(kSamples);
+  squat_ref_.x.resize(kSamples);
+}
+
+void LandController::BeginSquatReference(const RobotState& state) {
+  const Srbm3d::State x_s = mpc_.MeasuredState(state);
+  const double z_rest =
+      p_.rest_height + robot_.foot_radius + (x_s(Srbm3d::kPos + 2) - state.p_WB.z());
+  const int n = static_cast<int>(squat_ref_.t.size());
+  for (int k = 0; k < n; ++k) {
+    const double u = double(k) / (n - 1);
+    double ds = 0.0;
+    const double s = CubicEase(u, &ds);
+    const double rate = ds / p_.squat_time;  // ds/dt
+    Srbm3d::State x = Srbm3d::State::Zero();
+    x(Srbm3d::kPos + 0) = x_s(Srbm3d::kPos + 0);
+    x(Srbm3d::kPos + 1) = x_s(Srbm3d::kPos + 1);
+    const double dz = z_rest - x_s(Srbm3d::kPos + 2);
+    x(Srbm3d::kPos + 2) = x_s(Srbm3d::kPos + 2) + s * dz;
+    x(Srbm3d::kVel + 2) = rate * dz;
+    for (int a = 0; a < 2; ++a) {  // roll and pitch to level; yaw kept
+      x(Srbm3d::kTheta + a) = (1.0 - s) * x_s(Srbm3d::kTheta + a);
+      x(Srbm3d::kOmega + a) = -rate * x_s(Srbm3d::kTheta + a);
+    }
+    x(Srbm3d::kTheta + 2) = x_s(Srbm3d::kTheta + 2);
+    x(Srbm3d::kGravity) = g_;
+    squat_ref_.t[k] = state.t + u * p_.squat_time;
+    squat_ref_.x[k] = x;
+  }
+  squat_ref_.t_takeoff = state.t + p_.squat_time;
+}
 
 void LandController::Begin(const RobotState& touchdown) {
   begun_ = true;
   squat_begun_ = false;
+  rest_begun_ = false;
   t_td_ = touchdown.t;
   q_td_ = touchdown.q;
   stage_ = Stage::kDamp;
@@ -60,10 +97,21 @@ std::string_view LandController::Phase() const {
 JointCommand LandController::Compute(const RobotState& state) {
   if (!begun_) throw std::logic_error("LandController::Compute before Begin");
   stage_ = StageAt(state.t);
-  if (stage_ != Stage::kDamp) {
+  const bool any_contact = state.contact[0] || state.contact[1] || state.contact[2] ||
+                           state.contact[3];
+  if (stage_ == Stage::kSquat && p_.squat_mpc && any_contact) {
     if (!squat_begun_) {
-      squat_.Begin(state);
+      BeginSquatReference(state);
       squat_begun_ = true;
+    }
+    return mpc_.Compute(state, squat_ref_, state.t);
+  }
+  if (stage_ != Stage::kDamp) {
+    // The PD squat, or the rest hold: eased from the joints where it begins.
+    const bool begin = p_.squat_mpc ? !rest_begun_ : !squat_begun_;
+    if (begin) {
+      squat_.Begin(state);
+      squat_begun_ = rest_begun_ = true;
     }
     return squat_.Compute(state);
   }

@@ -11,15 +11,23 @@
 // ground on the robot, hence the minus sign (DESIGN.md §3.5). The PD is soft in position and
 // stiff in damping: it absorbs the impact rather than holding a pose.
 //
-// Phase "squat" (t_td + damp_time <= t < t_td + damp_time + squat_time) and "rest" after:
-// the stand controller's law (control/stand.h) with the stance and crouch both at the rest
-// height: joints eased from the joints at the end of damping to StandJoints(rest_height) over
-// squat_time, joint PD with the squat gains, trunk levelling, and gravity compensation
-// m g / 4 on every foot (all four are down by then). The rest pose is held indefinitely.
+// Phase "squat" (t_td + damp_time <= t < t_td + damp_time + squat_time), squat_mpc: the jump's
+// convex MPC (control/jump_mpc.h, same parameters and loop latency) tracks an SRBM reference
+// from the state at the start of the squat (CoM c_s, angles Θ_s, yaw kept) to rest, eased by
+// s(u) = CubicEase((t − t_s) / squat_time):
+//   c(t) = (c_s,x, c_s,y, c_s,z + s (z_rest − c_s,z)),  Θ(t) = (1 − s) Θ_s + s (0, 0, ψ_s),
+//   velocities and rates their time derivatives, z_rest = rest_height + foot_radius + (c − p_WB)_z
+// (the CoM under the hips' rest height), with the horizon ending at the end of the squat.
+// Without squat_mpc (or with no foot down), and in "rest" after the squat, the stand
+// controller's law (control/stand.h) with the stance and crouch both at the rest height:
+// joints eased from the joints at its start to StandJoints(rest_height) over squat_time, joint
+// PD with the squat gains, and gravity compensation m g / 4 on every foot. The rest pose is
+// held indefinitely.
 #pragma once
 
 #include <string_view>
 
+#include "bbq/control/jump_mpc.h"
 #include "bbq/control/params.h"
 #include "bbq/control/robot_state.h"
 #include "bbq/control/stand.h"
@@ -32,8 +40,10 @@ class LandController {
  public:
   enum class Stage { kDamp, kSquat, kRest };
 
-  // Throws std::invalid_argument if rest_height is not reachable.
-  LandController(const LandParams& params, const RobotParams& robot, const WorldParams& world);
+  // Throws std::invalid_argument if rest_height is not reachable. `mpc`: the squat MPC's
+  // parameters; `command_latency` (s): the loop latency it compensates.
+  LandController(const LandParams& params, const JumpMpcParams& mpc, const RobotParams& robot,
+                 const WorldParams& world, double command_latency = 0.0);
 
   // Latches the touchdown: time and joints of `state`.
   void Begin(const RobotState& touchdown);
@@ -51,14 +61,18 @@ class LandController {
 
  private:
   static StandParams SquatParams(const LandParams& p);
+  void BeginSquatReference(const RobotState& state);
 
   LandParams p_;
   RobotParams robot_;
   double g_;
   LegKinematics kin_;
   StandController squat_;
+  JumpMpc mpc_;
+  JumpReference squat_ref_;
   bool begun_ = false;
   bool squat_begun_ = false;
+  bool rest_begun_ = false;
   double t_td_ = 0.0;
   Vector12d q_td_ = Vector12d::Zero();
   Stage stage_ = Stage::kDamp;

@@ -91,6 +91,10 @@ struct LandParams {
   // level the trunk, and levelling from the landing pitch (~0.15 rad) at once jerked the legs
   // (measured at 8 ms latency: pitch rate peaks 2 rad/s with it, 1 rad/s without).
   bool squat_level_feedback = false;
+  // The squat by the convex MPC (jump_mpc's parameters) tracking a CoM reference eased to the
+  // rest height, level, at rest; false: the joint-space PD squat above. The rest pose is held
+  // by the PD law either way.
+  bool squat_mpc = true;
 
   template <class V>
   void visit(V& v) {
@@ -103,6 +107,7 @@ struct LandParams {
     v("squat_kp", squat_kp, 0.0, 1000.0, "N m/rad");
     v("squat_kd", squat_kd, 0.0, 100.0, "N m s/rad");
     v("squat_level_feedback", squat_level_feedback);
+    v("squat_mpc", squat_mpc);
   }
 };
 

@@ -68,7 +68,8 @@ PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot
       planner_(std::move(planner)),
       stand_(params.stand, robot, world),
       flight_(params.flight, robot),
-      land_(params.land, robot, world) {
+      land_(params.land, params.jump_mpc, robot, world,
+            std::max(params.phases.command_latency, 0.0)) {
   const std::string& clock = params.phases.planning_clock;
   if (clock != "wall" && clock != "cpu")
     throw std::invalid_argument("control.phases.planning_clock: \"" + clock +
