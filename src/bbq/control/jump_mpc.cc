@@ -119,6 +119,17 @@ JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const Wo
       mpc_(p_.horizon),
       solver_(qp::MpcQp::kNu * p_.horizon, kRowsPerKnot * p_.horizon) {}
 
+void JumpMpc::ContinuousModel(const Srbm3d::FootVectors& foot_W, const Srbm3d::State& x,
+                              const Eigen::Vector3d& rate_offset, Srbm3d::StateMatrix* A,
+                              Srbm3d::InputMatrix* B) const {
+  Srbm3d::FootVectors r_W;
+  for (int i = 0; i < kNumLegs; ++i) r_W[i] = foot_W[i] - x.segment<3>(Srbm3d::kPos);
+  model_.Continuous(x(Srbm3d::kTheta + 2), r_W, A, B);
+  if (gravity_ > 0.0)
+    A->block<3, 1>(Srbm3d::kTheta, Srbm3d::kGravity) =
+        A->block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (rate_offset / gravity_);
+}
+
 void JumpMpc::Remember(double t_meas, const Srbm3d::Input& u) {
   // Keep the commands of the last `latency` (and one more): drop the oldest when full.
   int first = 0;
@@ -205,14 +216,9 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
   Srbm3d::State x0 = x_meas;
   const double t = t_meas + latency_;
   if (latency_ > 0.0 && history_size_ > 0) {
-    Srbm3d::FootVectors r_W;
-    for (int i = 0; i < kNumLegs; ++i) r_W[i] = foot_W[i] - x_meas.segment<3>(Srbm3d::kPos);
     Srbm3d::StateMatrix A;
     Srbm3d::InputMatrix B;
-    model_.Continuous(x_meas(Srbm3d::kTheta + 2), r_W, &A, &B);
-    if (gravity_ > 0.0)
-      A.block<3, 1>(Srbm3d::kTheta, Srbm3d::kGravity) =
-          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (d / gravity_);
+    ContinuousModel(foot_W, x_meas, d, &A, &B);
     for (int k = 0; k < history_size_; ++k) {
       const auto& [t_k, u_k] = history_[k];
       if (t_k < t_meas - latency_ - 1e-9) continue;  // already acted before now
@@ -241,21 +247,15 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     return xr;
   };
   for (int k = 0; k < h; ++k) {
-    const Srbm3d::State xr = reference.At(t + k * dt);
-    Srbm3d::FootVectors r_W;
-    for (int i = 0; i < kNumLegs; ++i) r_W[i] = foot_W[i] - xr.segment<3>(Srbm3d::kPos);
     Srbm3d::StateMatrix A;
     Srbm3d::InputMatrix B;
-    model_.Continuous(xr(Srbm3d::kTheta + 2), r_W, &A, &B);
-    if (gravity_ > 0.0)
-      A.block<3, 1>(Srbm3d::kTheta, Srbm3d::kGravity) =
-          A.block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (d / gravity_);
+    ContinuousModel(foot_W, reference.At(t + k * dt), d, &A, &B);
     qp::MpcQp::Knot& knot = mpc_.knot(k);
     DiscretizeSrbm(A, B, dt, &knot.A, &knot.B);
     knot.x_ref = reference_at(t + (k + 1) * dt);
     for (int i = 0; i < kNumLegs; ++i) knot.contact[i] = state.contact[i];
   }
-  // The landing term applies when the last knot is the take-off (not a dt_min knot past it).
+  // The landing term applies when the last knot is the take-off (not the 1 ms knot past it).
   const bool ends_at_takeoff = std::abs(t + h * dt - reference.t_takeoff) < 1e-9;
   weights_.terminal_directions.setZero();
   if (ends_at_takeoff) {

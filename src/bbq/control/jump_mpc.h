@@ -126,6 +126,10 @@ class JumpMpc {
 
  private:
   void Remember(double t_meas, const Srbm3d::Input& u);
+  // The SRBM at state x (yaw, lever arms to the feet) with the trunk-rate offset (step 3).
+  void ContinuousModel(const Srbm3d::FootVectors& foot_W, const Srbm3d::State& x,
+                       const Eigen::Vector3d& rate_offset, Srbm3d::StateMatrix* A,
+                       Srbm3d::InputMatrix* B) const;
 
   JumpMpcParams p_;
   double latency_;  // s
