@@ -130,6 +130,62 @@ void JumpMpc::ContinuousModel(const Srbm3d::FootVectors& foot_W, const Srbm3d::S
         A->block<3, 3>(Srbm3d::kTheta, Srbm3d::kOmega) * (rate_offset / gravity_);
 }
 
+Srbm3d::State JumpMpc::BentReference(const JumpReference& reference, double tau,
+                                     const Eigen::Vector3d& rate_offset) const {
+  Srbm3d::State xr = reference.Extrapolated(tau);
+  const double left = std::max(0.0, reference.t_takeoff - tau);  // ∫_τ^{t_t} d ds = d (t_t − τ)
+  xr.segment<3>(Srbm3d::kTheta) -=
+      Srbm3d::RotZ(xr(Srbm3d::kTheta + 2)).transpose() * (rate_offset * left);
+  return xr;
+}
+
+Eigen::Vector3d JumpMpc::LegFeedforward(int leg, const RobotState& state,
+                                        const Eigen::Vector3d& foot_W,
+                                        const JumpReference& reference,
+                                        const Eigen::Vector3d& rate_offset, double t) const {
+  // The trunk at τ relative to now (t): p_WB + Δc(τ), R_WB R_y(Δθ(τ)) along the bent reference.
+  constexpr double kStep = 5e-3;  // s, of the central differences
+  const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
+  const Srbm3d::State x_now = BentReference(reference, t, rate_offset);
+  Eigen::Vector3d p_WB[3];
+  Eigen::Matrix3d R[3];
+  Eigen::Vector3d q[3];  // leg joints at t − δ, t, t + δ, foot fixed
+  const Eigen::Vector3d foot_centre = foot_W + Eigen::Vector3d(0.0, 0.0, kin_.robot().foot_radius);
+  for (int s = 0; s < 3; ++s) {
+    const Srbm3d::State xr = BentReference(reference, t + (s - 1) * kStep, rate_offset);
+    const double dtheta = xr(Srbm3d::kTheta + 1) - x_now(Srbm3d::kTheta + 1);
+    R[s] = R_WB * Eigen::AngleAxisd(dtheta, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    p_WB[s] = state.p_WB + xr.segment<3>(Srbm3d::kPos) - x_now.segment<3>(Srbm3d::kPos);
+    if (!kin_.InverseKinematics(leg, R[s].transpose() * (foot_centre - p_WB[s]), &q[s]))
+      return Eigen::Vector3d::Zero();  // out of reach along the reference: no feedforward
+  }
+  const double inv_d2 = 1.0 / (kStep * kStep);
+  const Eigen::Vector3d ddq = (q[2] - 2.0 * q[1] + q[0]) * inv_d2;
+  const Eigen::Vector3d dq = (q[2] - q[0]) * (0.5 / kStep);
+  Eigen::Vector3d tau;
+  for (int j = 0; j < 3; ++j) {
+    tau[j] = p_.rotor_inertia[j] * ddq[j] + p_.joint_damping * dq[j];
+    if (p_.joint_friction_speed > 0.0)
+      tau[j] += p_.joint_friction * std::tanh(dq[j] / p_.joint_friction_speed);
+  }
+  if (!p_.link_feedforward) return tau;
+  // Thigh and calf as point masses: τ += J_cᵀ R_WBᵀ m (a_c + g ẑ), a_c their world
+  // acceleration along the reference (the leg carries them; the GRF need not).
+  const RobotParams& rp = kin_.robot();
+  for (int link = 1; link <= 2; ++link) {
+    const double m = link == 1 ? rp.thigh_mass : rp.calf_mass;
+    const Eigen::Vector3d c = link == 1 ? Eigen::Vector3d(rp.thigh_com_x, 0.0, rp.thigh_com_z)
+                                        : Eigen::Vector3d(rp.calf_com_x, 0.0, rp.calf_com_z);
+    Eigen::Vector3d p_c[3];
+    Eigen::Matrix3d J_c;
+    for (int s = 0; s < 3; ++s)
+      p_c[s] = p_WB[s] + R[s] * kin_.LinkPoint(leg, link, q[s], c, s == 1 ? &J_c : nullptr);
+    const Eigen::Vector3d a_c = (p_c[2] - 2.0 * p_c[1] + p_c[0]) * inv_d2;
+    tau += J_c.transpose() * (R_WB.transpose() * (m * (a_c + Eigen::Vector3d(0, 0, gravity_))));
+  }
+  return tau;
+}
+
 void JumpMpc::Remember(double t_meas, const Srbm3d::Input& u) {
   // Keep the commands of the last `latency` (and one more): drop the oldest when full.
   int first = 0;
@@ -235,24 +291,13 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
   DynamicHorizon(reference.t_takeoff - t, p_.horizon, p_.dt_min, &h, &dt);
   last_.horizon = h;
   last_.dt = dt;
-  const double t_t = reference.t_takeoff;
-  // ∫_τ^{t_t} d ds for τ ≤ t_t.
-  auto offset_integral = [&](double tau) -> Eigen::Vector3d {
-    return tau >= t_t ? Eigen::Vector3d::Zero() : Eigen::Vector3d(d * (t_t - tau));
-  };
-  auto reference_at = [&](double tau) {
-    Srbm3d::State xr = reference.Extrapolated(tau);
-    const Eigen::Matrix3d R_z = Srbm3d::RotZ(xr(Srbm3d::kTheta + 2));
-    xr.segment<3>(Srbm3d::kTheta) -= R_z.transpose() * offset_integral(tau);
-    return xr;
-  };
   for (int k = 0; k < h; ++k) {
     Srbm3d::StateMatrix A;
     Srbm3d::InputMatrix B;
     ContinuousModel(foot_W, reference.At(t + k * dt), d, &A, &B);
     qp::MpcQp::Knot& knot = mpc_.knot(k);
     DiscretizeSrbm(A, B, dt, &knot.A, &knot.B);
-    knot.x_ref = reference_at(t + (k + 1) * dt);
+    knot.x_ref = BentReference(reference, t + (k + 1) * dt, d);
     for (int i = 0; i < kNumLegs; ++i) knot.contact[i] = state.contact[i];
   }
   // The landing term applies when the last knot is the take-off (not the 1 ms knot past it).
@@ -271,23 +316,6 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     return cmd;
   }
 
-  // Leg feedforward (step 5): the trunk at τ relative to now, p_WB + Δc(τ), R_WB R_y(Δθ(τ)).
-  constexpr double kDiffStep = 5e-3;  // s
-  const Srbm3d::State x_now = reference_at(t);
-  // Trunk origin and orientation at τ: returns p_WB(τ), sets *R.
-  auto trunk_at = [&](double tau, Eigen::Matrix3d* R) -> Eigen::Vector3d {
-    const Srbm3d::State xr = reference_at(tau);
-    const double dtheta = xr(Srbm3d::kTheta + 1) - x_now(Srbm3d::kTheta + 1);
-    *R = R_WB * Eigen::AngleAxisd(dtheta, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    return state.p_WB + xr.segment<3>(Srbm3d::kPos) - x_now.segment<3>(Srbm3d::kPos);
-  };
-  Eigen::Matrix3d R_tau;
-  auto leg_angles = [&](int leg, double tau, Eigen::Vector3d* q) {
-    const Eigen::Vector3d p = trunk_at(tau, &R_tau);
-    const Eigen::Vector3d foot_centre =
-        foot_W[leg] + Eigen::Vector3d(0.0, 0.0, kin_.robot().foot_radius);
-    return kin_.InverseKinematics(leg, R_tau.transpose() * (foot_centre - p), q);
-  };
   const qp::MpcQp::InputVector u = mpc_.Force(solver_.solution(), 0);
   Remember(t_meas, u);
   for (int i = 0; i < kNumLegs; ++i) {
@@ -296,37 +324,7 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     if (!state.contact[i]) continue;
     const Eigen::Matrix3d J = kin_.FootJacobian(i, state.q.segment<3>(3 * i));
     cmd.tau.segment<3>(3 * i) = -J.transpose() * (R_WB.transpose() * f_W);
-    Eigen::Vector3d qs[3];  // at t − δ, t, t + δ
-    if (!(leg_angles(i, t - kDiffStep, &qs[0]) && leg_angles(i, t, &qs[1]) &&
-          leg_angles(i, t + kDiffStep, &qs[2])))
-      continue;  // out of reach along the reference: no feedforward for this leg
-    const double inv_d2 = 1.0 / (kDiffStep * kDiffStep);
-    const Eigen::Vector3d ddq = (qs[2] - 2.0 * qs[1] + qs[0]) * inv_d2;
-    const Eigen::Vector3d dq = (qs[2] - qs[0]) * (0.5 / kDiffStep);
-    for (int j = 0; j < 3; ++j) {
-      cmd.tau[3 * i + j] += p_.rotor_inertia[j] * ddq[j] + p_.joint_damping * dq[j];
-      if (p_.joint_friction_speed > 0.0)
-        cmd.tau[3 * i + j] += p_.joint_friction * std::tanh(dq[j] / p_.joint_friction_speed);
-    }
-    if (!p_.link_feedforward) continue;
-    // Thigh and calf as point masses: τ += J_cᵀ R_WBᵀ m (a_c + g ẑ), a_c their world
-    // acceleration along the reference (the leg carries them; the GRF need not).
-    for (int link = 1; link <= 2; ++link) {
-      const RobotParams& rp = kin_.robot();
-      const double m = link == 1 ? rp.thigh_mass : rp.calf_mass;
-      const Eigen::Vector3d c = link == 1 ? Eigen::Vector3d(rp.thigh_com_x, 0.0, rp.thigh_com_z)
-                                          : Eigen::Vector3d(rp.calf_com_x, 0.0, rp.calf_com_z);
-      Eigen::Vector3d p_W[3];
-      Eigen::Matrix3d J_c;
-      for (int s = 0; s < 3; ++s) {
-        const double tau = t + (s - 1) * kDiffStep;
-        p_W[s] = trunk_at(tau, &R_tau) ;
-        p_W[s] += R_tau * kin_.LinkPoint(i, link, qs[s], c, s == 1 ? &J_c : nullptr);
-      }
-      const Eigen::Vector3d a_W = (p_W[2] - 2.0 * p_W[1] + p_W[0]) * inv_d2;
-      const Eigen::Vector3d F_W = m * (a_W + Eigen::Vector3d(0.0, 0.0, gravity_));
-      cmd.tau.segment<3>(3 * i) += J_c.transpose() * (R_WB.transpose() * F_W);
-    }
+    cmd.tau.segment<3>(3 * i) += LegFeedforward(i, state, foot_W[i], reference, d, t);
   }
   return cmd;
 }

@@ -126,6 +126,13 @@ class JumpMpc {
 
  private:
   void Remember(double t_meas, const Srbm3d::Input& u);
+  // The reference at τ with its angles bent by the trunk-rate offset (step 3).
+  Srbm3d::State BentReference(const JumpReference& reference, double tau,
+                              const Eigen::Vector3d& rate_offset) const;
+  // Joint torques of one stance leg's own dynamics along the reference at t (step 5).
+  Eigen::Vector3d LegFeedforward(int leg, const RobotState& state, const Eigen::Vector3d& foot_W,
+                                 const JumpReference& reference,
+                                 const Eigen::Vector3d& rate_offset, double t) const;
   // The SRBM at state x (yaw, lever arms to the feet) with the trunk-rate offset (step 3).
   void ContinuousModel(const Srbm3d::FootVectors& foot_W, const Srbm3d::State& x,
                        const Eigen::Vector3d& rate_offset, Srbm3d::StateMatrix* A,
