@@ -81,6 +81,7 @@ control:
     lower_time: 0.8                         # s, [0.01, 10]
     gravity_ramp_time: 0                    # s, [0, 10]
     level_feedback: true
+    level_filter: 0.2                       # s, [0, 10]
     kp: [40, 100, 100]                      # N m/rad, [0, 1000]
     kd: [1.5, 2.5, 2.5]                     # N m s/rad, [0, 100]
   jump_mpc:

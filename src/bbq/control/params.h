@@ -24,8 +24,12 @@ struct StandParams {
   // Level the trunk: the reference foot positions are rotated by the measured roll and pitch
   // (stand.h), so the legs push the trunk level instead of holding joint angles.
   bool level_feedback = true;
-  // Gains: stable with loop latency up to ~12 ms (unstable at 20 ms); stiffer gains level
-  // better without latency but oscillate at 8 ms (roll/hip mode).
+  // Time constant (s) of the low-pass on the roll and pitch the levelling uses. The levelling
+  // corrects a static tilt (the robot's mass is not symmetric: -5.5 mm/m of roll without it);
+  // on the raw angles it closed a fast loop that oscillated in roll at 16 ms latency and
+  // above (measured). 0: raw angles.
+  double level_filter = 0.2;
+  // Gains: stiffer gains level better without latency but oscillate at 8 ms (roll/hip mode).
   std::array<double, 3> kp = {40.0, 100.0, 100.0};  // N m/rad, [hip, thigh, calf]
   std::array<double, 3> kd = {1.5, 2.5, 2.5};       // N m s/rad
 
@@ -38,6 +42,7 @@ struct StandParams {
     v("lower_time", lower_time, 0.01, 10.0, "s");
     v("gravity_ramp_time", gravity_ramp_time, 0.0, 10.0, "s");
     v("level_feedback", level_feedback);
+    v("level_filter", level_filter, 0.0, 10.0, "s");
     v("kp", kp, 0.0, 1000.0, "N m/rad");
     v("kd", kd, 0.0, 100.0, "N m s/rad");
   }

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bbq/control/base_state.h"
+
 namespace bbq {
 namespace {
 
@@ -64,8 +66,21 @@ JointCommand StandController::Compute(const RobotState& state) {
   const Eigen::Vector3d f_W(0.0, 0.0, w * robot_.mass * g_ / kNumLegs);
   const Eigen::Vector3d f_B = R_WB.transpose() * f_W;
 
-  const double yaw = std::atan2(R_WB(1, 0), R_WB(0, 0));
-  const Eigen::Matrix3d R_rp = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()) * R_WB;
+  // Roll and pitch for the levelling, low-passed (R_WB = R_z(ψ) R_y(θ) R_x(φ), R_rp = R_y R_x).
+  const Eigen::Vector3d euler = EulerZyx(R_WB);
+  const Eigen::Vector2d tilt(euler[0], euler[1]);
+  const double dt = state.t - t_tilt_;
+  if (!tilt_set_ || p_.level_filter <= 0.0 || dt < 0.0 || dt > 0.05) {
+    tilt_ = tilt;  // first tick, no filter, or a jump in time: start from the measurement
+    tilt_set_ = true;
+  } else {
+    tilt_ += (dt / (p_.level_filter + dt)) * (tilt - tilt_);
+  }
+  t_tilt_ = state.t;
+  const Eigen::Matrix3d R_rp =
+      (Eigen::AngleAxisd(tilt_[1], Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(tilt_[0], Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
 
   JointCommand cmd;
   for (int i = 0; i < kNumLegs; ++i) {

@@ -1,6 +1,7 @@
 // Stand controller: from the initial joints to the nominal stance, down to the crouched
 // waiting pose, then holds it indefinitely. Pure: no simulator, no clock; the only state is the
-// start (time and joints) latched on the first Compute call or by Begin.
+// start (time and joints) latched on the first Compute call or by Begin, and the levelling's
+// filtered tilt.
 //
 // Reference (per leg, all legs alike): q_ref(t) is a smooth (cubic ease, zero end velocities)
 // interpolation in joint space
@@ -8,8 +9,8 @@
 // with q_stand = StandJoints(stand_height), q_crouch = StandJoints(crouch_height): foot straight
 // below the thigh joint (so the feet stay under the hips, as the planner assumes).
 // Levelling (level_feedback): the reference foot position p_B = FK(q_ref) is replaced by
-// R_rp p_B, R_rp the measured roll-pitch part of R_WB (R_WB = R_z(yaw) R_rp), and q_ref by its
-// IK. With the feet fixed on the ground, p_B(level) = R_rp p_B(now): the legs are asked for
+// R_rp p_B, R_rp the roll-pitch part of R_WB (R_WB = R_z(yaw) R_rp) from the measured roll and
+// pitch low-passed with time constant level_filter, and q_ref by its IK. With the feet fixed on the ground, p_B(level) = R_rp p_B(now): the legs are asked for
 // the shape they would have under a level trunk, so they push the trunk back to level (the
 // reference is kept as is where the IK fails).
 // Command:
@@ -57,6 +58,10 @@ class StandController {
   std::optional<double> t0_;
   Vector12d q_start_ = Vector12d::Zero();
   double t_last_ = 0.0;
+  // Levelling: filtered (roll, pitch), rad, and the time of its last update.
+  Eigen::Vector2d tilt_ = Eigen::Vector2d::Zero();
+  double t_tilt_ = 0.0;
+  bool tilt_set_ = false;
 };
 
 }  // namespace bbq
