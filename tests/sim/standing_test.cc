@@ -1,6 +1,7 @@
 // Standing and waiting crouched (the figures of issue #3): once in the crouch, trunk height
 // within 1 cm of that pose and |roll|, |pitch| < 0.02 rad for 10 s of simulated time, feet do
-// not creep; with 0, 8 and 16 ms loop latency, sensor noise on; no MuJoCo warning.
+// not creep; with 0, 8, 16 and 20 ms loop latency (known to the controller), sensor noise on;
+// no MuJoCo warning.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,7 +29,7 @@ TEST_P(StandingTest, HoldsCrouchTenSeconds) {
   far.time = 1e9;
   far.p_W = Eigen::Vector3d(5, 5, 1);
   sim.Reset(far);
-  StandController stand(config.control.stand, config.robot, config.world);
+  StandController stand(config.control.stand, config.robot, config.world, 1e-3 * GetParam());
   ControllerRef<StandController> ctl(stand);
 
   // Rise, hold, lower, then 0.5 s to settle into the crouch.
@@ -73,7 +74,7 @@ TEST_P(StandingTest, HoldsCrouchTenSeconds) {
   EXPECT_NEAR(hip_to_foot, config.control.stand.crouch_height, 0.01);
 }
 
-INSTANTIATE_TEST_SUITE_P(Latency, StandingTest, testing::Values(0.0, 8.0, 16.0),
+INSTANTIATE_TEST_SUITE_P(Latency, StandingTest, testing::Values(0.0, 8.0, 16.0, 20.0),
                          [](const testing::TestParamInfo<double>& i) {
                            return "latency_" + std::to_string(static_cast<int>(i.param)) + "ms";
                          });

@@ -28,7 +28,7 @@ LandController::LandController(const LandParams& params, const JumpMpcParams& mp
       robot_(robot),
       g_(world.gravity),
       kin_(robot),
-      squat_(SquatParams(params), robot, world),
+      squat_(SquatParams(params), robot, world, command_latency),
       mpc_(mpc, robot, world, command_latency) {
   constexpr int kSamples = 21;
   squat_ref_.t.resize(kSamples);

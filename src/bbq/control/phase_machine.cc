@@ -66,7 +66,7 @@ PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot
     : params_(params),
       jump_(jump),
       planner_(std::move(planner)),
-      stand_(params.stand, robot, world),
+      stand_(params.stand, robot, world, std::max(params.phases.command_latency, 0.0)),
       flight_(params.flight, robot),
       land_(params.land, params.jump_mpc, robot, world,
             std::max(params.phases.command_latency, 0.0)) {

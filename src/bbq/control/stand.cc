@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "bbq/control/base_state.h"
 
@@ -19,8 +20,11 @@ double Ease(double u, double* ds) {
 }  // namespace
 
 StandController::StandController(const StandParams& params, const RobotParams& robot,
-                                 const WorldParams& world)
+                                 const WorldParams& world, double command_latency)
     : p_(params),
+      latency_(command_latency >= 0.0
+                   ? command_latency
+                   : throw std::invalid_argument("StandController: latency < 0")),
       robot_(robot),
       g_(world.gravity),
       kin_(robot),
@@ -94,7 +98,7 @@ JointCommand StandController::Compute(const RobotState& state) {
     const Eigen::Vector3d dq = state.dq.segment<3>(3 * i);
     Eigen::Vector3d tau = -kin_.FootJacobian(i, q).transpose() * f_B;
     for (int j = 0; j < 3; ++j)
-      tau[j] += p_.kp[j] * (q_ref[j] - q[j]) + p_.kd[j] * (dq_ref[j] - dq[j]);
+      tau[j] += p_.kp[j] * (q_ref[j] - (q[j] + latency_ * dq[j])) + p_.kd[j] * (dq_ref[j] - dq[j]);
     cmd.tau.segment<3>(3 * i) = tau;
     cmd.grf_W[i] = f_W;
   }

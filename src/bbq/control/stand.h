@@ -14,7 +14,9 @@
 // the shape they would have under a level trunk, so they push the trunk back to level (the
 // reference is kept as is where the IK fails).
 // Command:
-//   tau = kp (q_ref - q) + kd (dq_ref - dq) - w(t) J(q)^T R_WB^T f_W,   f_W = (0, 0, m g / 4)
+//   tau = kp (q_ref - q_L) + kd (dq_ref - dq) - w(t) J(q)^T R_WB^T f_W,   f_W = (0, 0, m g / 4)
+// with q_L = q + L dq the joints predicted over the loop latency L (command_latency: the torque
+// acts L after the measurement); without it the PD oscillated in pitch at 20 ms (measured).
 // with J the foot Jacobian in B (LegKinematics), m the robot mass, and w(t) ramping 0 -> 1 over
 // gravity_ramp_time (the robot starts with its feet just above the floor). f_W is the force of
 // the ground on the robot (DESIGN.md §3.5); it is reported in JointCommand::grf_W.
@@ -32,8 +34,10 @@ namespace bbq {
 
 class StandController {
  public:
-  // Throws std::invalid_argument if a height is not reachable (LegKinematics::StandJoints).
-  StandController(const StandParams& params, const RobotParams& robot, const WorldParams& world);
+  // Throws std::invalid_argument if a height is not reachable (LegKinematics::StandJoints) or
+  // command_latency < 0. command_latency (s): the loop latency the PD compensates.
+  StandController(const StandParams& params, const RobotParams& robot, const WorldParams& world,
+                  double command_latency = 0.0);
 
   // Latches the start: time and joints of `state`. Called by the first Compute if not before.
   void Begin(const RobotState& state);
@@ -51,6 +55,7 @@ class StandController {
 
  private:
   StandParams p_;
+  double latency_;  // s
   RobotParams robot_;
   double g_;
   LegKinematics kin_;
