@@ -139,6 +139,23 @@ TEST(Land, MpcSquatCarriesTheWeightThenThePdHoldsTheRestPose) {
   }
 }
 
+TEST(Land, MpcSquatStartsWhenAFootIsDownEvenAfterAnAirborneFirstSquatTick) {
+  // The first squat tick with no foot down (a bounce) falls back to the PD; the MPC squat then
+  // starts from the first tick with contact, with a reference of its own.
+  const LandParams p;
+  const RobotParams robot;
+  LandController land(p, JumpMpcParams{}, robot, WorldParams{});
+  RobotState s = PoseState(2.0, p.rest_height);
+  land.Begin(s);
+  s.t += p.damp_time;
+  s.contact = {false, false, false, false};
+  land.Compute(s);
+  s.t += 0.001;
+  s.contact = {true, true, true, true};
+  EXPECT_NO_THROW(land.Compute(s));
+  EXPECT_EQ(land.Phase(), "squat");
+}
+
 TEST(Land, ComputeBeforeBeginThrows) {
   LandController land(LandParams{}, JumpMpcParams{}, RobotParams{}, WorldParams{});
   EXPECT_THROW(land.Compute(PoseState(0.0, 0.3)), std::logic_error);

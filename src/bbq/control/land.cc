@@ -66,7 +66,7 @@ void LandController::BeginSquatReference(const RobotState& state) {
 void LandController::Begin(const RobotState& touchdown) {
   begun_ = true;
   squat_begun_ = false;
-  rest_begun_ = false;
+  pd_begun_ = false;
   t_td_ = touchdown.t;
   q_td_ = touchdown.q;
   stage_ = Stage::kDamp;
@@ -107,11 +107,11 @@ JointCommand LandController::Compute(const RobotState& state) {
     return mpc_.Compute(state, squat_ref_, state.t);
   }
   if (stage_ != Stage::kDamp) {
-    // The PD squat, or the rest hold: eased from the joints where it begins.
-    const bool begin = p_.squat_mpc ? !rest_begun_ : !squat_begun_;
-    if (begin) {
+    // The PD squat (or the MPC's stand-in while no foot is down), then the rest hold: eased
+    // from the joints where it begins.
+    if (!pd_begun_) {
       squat_.Begin(state);
-      squat_begun_ = rest_begun_ = true;
+      pd_begun_ = true;
     }
     return squat_.Compute(state);
   }

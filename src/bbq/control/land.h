@@ -71,8 +71,8 @@ class LandController {
   JumpMpc mpc_;
   JumpReference squat_ref_;
   bool begun_ = false;
-  bool squat_begun_ = false;
-  bool rest_begun_ = false;
+  bool squat_begun_ = false;  // the MPC squat's reference is built
+  bool pd_begun_ = false;     // the PD law (squat or rest hold) has latched its start
   double t_td_ = 0.0;
   Vector12d q_td_ = Vector12d::Zero();
   Stage stage_ = Stage::kDamp;
