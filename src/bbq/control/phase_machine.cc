@@ -133,6 +133,12 @@ void PhaseMachine::Enter(EpisodePhase to, double t) {
   phase_ = to;
 }
 
+void PhaseMachine::RecordTakeoffState(const RobotState& state, double t_rel) {
+  if (events_.takeoff_state_recorded || t_rel < plan_.t_takeoff - 1e-9) return;
+  events_.takeoff_state = MeasuredPlanarState(state);
+  events_.takeoff_state_recorded = true;
+}
+
 void PhaseMachine::Advance(const RobotState& state) {
   EpisodeEvents& e = events_;
   const double t = state.t;
@@ -172,19 +178,13 @@ void PhaseMachine::Advance(const RobotState& state) {
         e.airborne = true;
         e.airborne_time = t;
       }
-      if (t_rel >= plan_.t_takeoff - 1e-9) {
-        e.takeoff_state = MeasuredPlanarState(state);
-        e.takeoff_state_recorded = true;
-      }
+      RecordTakeoffState(state, t_rel);
       flight_.Begin(state, e.release_time + plan_.t_hit + params_.flight.impedance_delay);
       return;  // a foot still touching at this tick is not a landing
     }
   }
   if (phase_ == EpisodePhase::kFlight) {
-    if (!e.takeoff_state_recorded && t_rel >= plan_.t_takeoff - 1e-9) {
-      e.takeoff_state = MeasuredPlanarState(state);
-      e.takeoff_state_recorded = true;
-    }
+    RecordTakeoffState(state, t_rel);
     const bool any = AnyContact(state);
     if (!any && !e.airborne) {
       e.airborne = true;

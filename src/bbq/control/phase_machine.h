@@ -150,6 +150,8 @@ class PhaseMachine {
  private:
   void Enter(EpisodePhase to, double t);
   // Phase changes due at this tick (several may cascade within one tick).
+  // The achieved take-off state: at the first tick at or after the plan's t_takeoff.
+  void RecordTakeoffState(const RobotState& state, double t_rel);
   void Advance(const RobotState& state);
 
   ControlParams params_;
