@@ -1,4 +1,5 @@
-// The planar SRBM, the ballistic ball, the collision law and the Jet AD they are differentiated with.
+// The planar SRBM, the ballistic ball, the collision law and the Jet AD they are differentiated
+// with.
 #include <gtest/gtest.h>
 
 #include <cmath>

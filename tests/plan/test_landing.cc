@@ -62,8 +62,8 @@ TEST_P(LandingModel, FindsThePlansHitAndLandingAndItsGradientPredictsPerturbatio
       err[s] = std::abs(fp.landing_x - f.landing_x - g[i] * h);
     }
     // Quadratic remainder: halving the step cuts it by ~4 (allow 3, or both negligible).
-    EXPECT_TRUE(err[1] < err[0] / 3.0 || err[0] < 1e-9) << "component " << i << ": " << err[0]
-                                                        << " then " << err[1];
+    EXPECT_TRUE(err[1] < err[0] / 3.0 || err[0] < 1e-9)
+        << "component " << i << ": " << err[0] << " then " << err[1];
   }
 }
 

@@ -2,6 +2,8 @@
 // z = 1.56 m) at 0 and 8 ms loop latency: plan, jump MPC, flight, landing. The landing point
 // is read back from the log, independently of the summary, and must be within the issue's
 // 5 cm of the target. This guards the closed loop in CI.
+#include "bbq/sim/closed_loop.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include <vector>
 
 #include "bbq/io/config.h"
-#include "bbq/sim/closed_loop.h"
 
 namespace bbq {
 namespace {
@@ -107,16 +108,16 @@ TEST_P(ClosedLoop, EpisodeJumpsHitsAndLandsWithinFiveCentimetres) {
   EXPECT_TRUE(s["success"].get<bool>());
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    TableI, ClosedLoop,
-    ::testing::Values(EpisodeCase{0.0, 1.0, 0.0}, EpisodeCase{0.0, 1.0, 8.0},
-                      EpisodeCase{0.4, 2.0, 0.0}, EpisodeCase{0.4, 2.0, 8.0}),
-    [](const ::testing::TestParamInfo<EpisodeCase>& c) {
-      char name[64];
-      std::snprintf(name, sizeof(name), "x%03.0f_target%03.0f_latency%.0fms",
-                    100 * c.param.ball_x, 100 * c.param.target_x, c.param.latency_ms);
-      return std::string(name);
-    });
+INSTANTIATE_TEST_SUITE_P(TableI, ClosedLoop,
+                         ::testing::Values(EpisodeCase{0.0, 1.0, 0.0}, EpisodeCase{0.0, 1.0, 8.0},
+                                           EpisodeCase{0.4, 2.0, 0.0}, EpisodeCase{0.4, 2.0, 8.0}),
+                         [](const ::testing::TestParamInfo<EpisodeCase>& c) {
+                           char name[64];
+                           std::snprintf(name, sizeof(name), "x%03.0f_target%03.0f_latency%.0fms",
+                                         100 * c.param.ball_x, 100 * c.param.target_x,
+                                         c.param.latency_ms);
+                           return std::string(name);
+                         });
 
 }  // namespace
 }  // namespace bbq

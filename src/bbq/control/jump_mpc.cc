@@ -236,7 +236,7 @@ Srbm3d::State JumpMpc::MeasuredState(const RobotState& state) const {
 }
 
 JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& reference,
-                             double t_meas) {
+                              double t_meas) {
   reference.Validate();
   JointCommand cmd;
   last_ = Diagnostics{};

@@ -97,8 +97,8 @@ std::string_view LandController::Phase() const {
 JointCommand LandController::Compute(const RobotState& state) {
   if (!begun_) throw std::logic_error("LandController::Compute before Begin");
   stage_ = StageAt(state.t);
-  const bool any_contact = state.contact[0] || state.contact[1] || state.contact[2] ||
-                           state.contact[3];
+  const bool any_contact =
+      state.contact[0] || state.contact[1] || state.contact[2] || state.contact[3];
   if (stage_ == Stage::kSquat && p_.squat_mpc && any_contact) {
     if (!squat_begun_) {
       BeginSquatReference(state);

@@ -81,10 +81,9 @@ JointCommand StandController::Compute(const RobotState& state) {
     tilt_ += (dt / (p_.level_filter + dt)) * (tilt - tilt_);
   }
   t_tilt_ = state.t;
-  const Eigen::Matrix3d R_rp =
-      (Eigen::AngleAxisd(tilt_[1], Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(tilt_[0], Eigen::Vector3d::UnitX()))
-          .toRotationMatrix();
+  const Eigen::Matrix3d R_rp = (Eigen::AngleAxisd(tilt_[1], Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(tilt_[0], Eigen::Vector3d::UnitX()))
+                                   .toRotationMatrix();
 
   JointCommand cmd;
   for (int i = 0; i < kNumLegs; ++i) {

@@ -63,8 +63,8 @@ LegKinematics::LegChain LegKinematics::Chain(int leg, const Eigen::Vector3d& q) 
 Eigen::Vector3d LegKinematics::FootPosition(int leg, const Eigen::Vector3d& q) const {
   const LegChain c = Chain(leg, q);
   // p_B = p_hip + R_x(q_hip) (x_H, y_H, z_H).
-  return HipPosition(leg) + Eigen::Vector3d(c.x_H, c.c0 * c.y_H - c.s0 * c.z_H,
-                                            c.s0 * c.y_H + c.c0 * c.z_H);
+  return HipPosition(leg) +
+         Eigen::Vector3d(c.x_H, c.c0 * c.y_H - c.s0 * c.z_H, c.s0 * c.y_H + c.c0 * c.z_H);
 }
 
 Eigen::Matrix3d LegKinematics::FootJacobian(int leg, const Eigen::Vector3d& q) const {
@@ -96,12 +96,13 @@ Eigen::Vector3d LegKinematics::LinkPoint(int leg, int link, const Eigen::Vector3
   // In the hip frame H (before R_x): v = thigh_joint + R_y1 w, w in the thigh frame.
   const Eigen::Vector3d w_calf = Ry2 * offset;  // the point relative to the knee, thigh frame
   const Eigen::Vector3d w =
-      link == 1 ? offset : Eigen::Vector3d(Eigen::Vector3d(0.0, 0.0, -robot_.thigh_length) + w_calf);
+      link == 1 ? offset
+                : Eigen::Vector3d(Eigen::Vector3d(0.0, 0.0, -robot_.thigh_length) + w_calf);
   const Eigen::Vector3d v = thigh_joint + Ry1 * w;
   const Eigen::Vector3d p = HipPosition(leg) + Rx * v;
   if (J) {
-    J->col(0) = ex.cross(Rx * v);                      // about the hip axis (x, in B)
-    J->col(1) = Rx * ey.cross(Ry1 * w);                // about the thigh axis (y of H)
+    J->col(0) = ex.cross(Rx * v);        // about the hip axis (x, in B)
+    J->col(1) = Rx * ey.cross(Ry1 * w);  // about the thigh axis (y of H)
     J->col(2) = link == 2 ? Eigen::Vector3d(Rx * Ry1 * ey.cross(w_calf))  // about the knee
                           : Eigen::Vector3d::Zero();
   }

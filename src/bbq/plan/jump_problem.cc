@@ -1,12 +1,11 @@
 #include "bbq/plan/jump_problem.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <utility>
-
-#include <Eigen/Core>
 
 #include "bbq/model/jet.h"
 
@@ -207,7 +206,7 @@ void JumpProblem::DynamicsHessian(const double* in, const double* lam, double* h
   double tt = 0.0;
   for (int i = 0; i < 3; ++i) {
     tt += lam[i] * c * c * a[i];
-    add(kT, i + 3, lam[i] * c);                           // ∂²(δt v)/∂t ∂v
+    add(kT, i + 3, lam[i] * c);                          // ∂²(δt v)/∂t ∂v
     const double wt = lam[i] * dt * c + lam[i + 3] * c;  // ∂²/∂t ∂y of ½δt² a, δt a
     for (int y = 0; y < kT; ++y)
       if (da[i][y] != 0.0) add(kT, y, wt * da[i][y]);
@@ -274,7 +273,8 @@ void JumpProblem::ReachHessian(const double* in, const double* lam, double* hess
     const V gC = inv2l * glen;
     const M hC = inv2l * hlen;
     H += lam[leg] * hlen;
-    H += lam[2 + leg] * (2.0 * (gS * gS.transpose() + S * hS) + 2.0 * K * (gC * gC.transpose() + C * hC));
+    H += lam[2 + leg] *
+         (2.0 * (gS * gS.transpose() + S * hS) + 2.0 * K * (gC * gC.transpose() + C * hC));
   }
   using RowMajorM = Eigen::Matrix<double, kReachVars, kReachVars, Eigen::RowMajor>;
   Eigen::Map<RowMajorM> out(hess);

@@ -118,8 +118,8 @@ bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) const {
   const double lowest = d.initial_state[1] + d.ball.contact_height + d.ball.radius;
   if (apex <= lowest) {
     plan->status = PlanStatus::kInfeasible;
-    plan->message = "ball never rises above the crouched trunk top (apex " +
-                    std::to_string(apex) + " m <= " + std::to_string(lowest) + " m)";
+    plan->message = "ball never rises above the crouched trunk top (apex " + std::to_string(apex) +
+                    " m <= " + std::to_string(lowest) + " m)";
     return false;
   }
   return true;

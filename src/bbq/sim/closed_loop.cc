@@ -76,7 +76,8 @@ nlohmann::ordered_json EpisodeController::Summary() const {
   j["planned_t_jump"] = have_plan ? nlohmann::ordered_json(p.t_jump) : nullptr;
   j["planned_t_takeoff"] = have_plan ? nlohmann::ordered_json(p.t_takeoff) : nullptr;
   j["planned_t_hit"] = have_plan ? nlohmann::ordered_json(p.t_hit) : nullptr;
-  j["planned_takeoff_state"] = have_plan ? Array6(p.takeoff_state) : nlohmann::ordered_json(nullptr);
+  j["planned_takeoff_state"] =
+      have_plan ? Array6(p.takeoff_state) : nlohmann::ordered_json(nullptr);
   j["jumped"] = e.jumped;
   j["t_jump"] = e.jumped ? nlohmann::ordered_json(e.jump_time - release_time_) : nullptr;
   j["took_off"] = e.took_off;

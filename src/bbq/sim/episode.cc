@@ -25,7 +25,8 @@ std::string JointName(int k) {
 
 void WriteHeader(std::ostream& os) {
   os << "t,phase,base_x,base_y,base_z,base_roll,base_pitch,base_yaw,base_vx,base_vy,base_vz,"
-        "base_wx,base_wy,base_wz,com_x,com_y,com_z,vcom_x,vcom_y,vcom_z,L_x,L_y,L_z,Ic_yy,ball_x,ball_y,ball_z,ball_vx,ball_vy,ball_vz";
+        "base_wx,base_wy,base_wz,com_x,com_y,com_z,vcom_x,vcom_y,vcom_z,L_x,L_y,L_z,Ic_yy,ball_x,"
+        "ball_y,ball_z,ball_vx,ball_vy,ball_vz";
   for (const char* pre : {"q_", "dq_", "tau_", "tau_cmd_"})
     for (int k = 0; k < kNumJoints; ++k) os << "," << pre << JointName(k);
   for (int i = 0; i < kNumLegs; ++i)
@@ -125,11 +126,11 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
       const Eigen::Vector3d& com = s.com_W;
       row.First(t);
       row.Text(controller.Phase());
-      for (double x :
-           {s.p_WB.x(), s.p_WB.y(), s.p_WB.z(), rpy.x(),   rpy.y(),   rpy.z(),   s.v_WB.x(),
-            s.v_WB.y(), s.v_WB.z(), s.w_B.x(),  s.w_B.y(), s.w_B.z(), com.x(),   com.y(),
-            com.z(),    s.vcom_W.x(), s.vcom_W.y(), s.vcom_W.z(), s.L_W.x(), s.L_W.y(), s.L_W.z(),
-            s.Ic_W(1, 1), b.p_W.x(),  b.p_W.y(),  b.p_W.z(), b.v_W.x(), b.v_W.y(), b.v_W.z()})
+      for (double x : {s.p_WB.x(), s.p_WB.y(), s.p_WB.z(), rpy.x(),      rpy.y(),      rpy.z(),
+                       s.v_WB.x(), s.v_WB.y(), s.v_WB.z(), s.w_B.x(),    s.w_B.y(),    s.w_B.z(),
+                       com.x(),    com.y(),    com.z(),    s.vcom_W.x(), s.vcom_W.y(), s.vcom_W.z(),
+                       s.L_W.x(),  s.L_W.y(),  s.L_W.z(),  s.Ic_W(1, 1), b.p_W.x(),    b.p_W.y(),
+                       b.p_W.z(),  b.v_W.x(),  b.v_W.y(),  b.v_W.z()})
         row.Num(x);
       for (int k = 0; k < kNumJoints; ++k) row.Num(s.q[k]);
       for (int k = 0; k < kNumJoints; ++k) row.Num(s.dq[k]);

@@ -71,7 +71,7 @@ struct Simulation::Impl {
   std::deque<std::pair<double, Vector12d>> queue;  // (activation time s, torques)
   Vector12d active_tau = Vector12d::Zero();
   Vector12d applied_tau = Vector12d::Zero();
-  mjData* est = nullptr;  // scratch data of the centroidal estimate (FillCentroidal)
+  mjData* est = nullptr;          // scratch data of the centroidal estimate (FillCentroidal)
   std::vector<int> robot_bodies;  // the trunk's tree
 
   double Noise(double sigma) {
