@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "bbq/control/base_state.h"
 #include "bbq/control/flight.h"
@@ -46,6 +47,23 @@ TEST(Flight, FreezeGivesZeroTorqueAtTheCapturedPoseAndRestoresAwayFromIt) {
     d.dq[k] = 2.0;
     EXPECT_NEAR(flight.Compute(d).tau[k], -p.freeze_kd[k % 3] * 2.0, 1e-12);
   }
+}
+
+TEST(Flight, WithLatencyTheFreezeHoldsTheJointsPredictedForWhenItsTorquesArrive) {
+  FlightParams p;
+  const double latency = 0.012;  // s
+  FlightController flight(p, RobotParams{}, latency);
+  RobotState takeoff = TakeoffState();
+  for (int k = 0; k < kNumJoints; ++k) takeoff.dq[k] = 4.0 * std::cos(0.5 + k);  // still extending
+  flight.Begin(takeoff, 1.2);
+  const Vector12d expected = takeoff.q + latency * takeoff.dq;
+  EXPECT_LE((flight.frozen_joints() - expected).norm(), 1e-12);
+  RobotState s = takeoff;
+  s.q = expected;
+  s.dq.setZero();
+  s.t += 0.02;
+  EXPECT_EQ(flight.Compute(s).tau.norm(), 0.0);  // no torque at the predicted joints
+  EXPECT_THROW(FlightController(p, RobotParams{}, -0.001), std::invalid_argument);
 }
 
 TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {

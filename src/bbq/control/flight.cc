@@ -7,8 +7,13 @@
 
 namespace bbq {
 
-FlightController::FlightController(const FlightParams& params, const RobotParams& robot)
-    : p_(params), kin_(robot) {}
+FlightController::FlightController(const FlightParams& params, const RobotParams& robot,
+                                   double command_latency)
+    : p_(params),
+      latency_(command_latency >= 0.0
+                   ? command_latency
+                   : throw std::invalid_argument("FlightController: latency < 0")),
+      kin_(robot) {}
 
 Eigen::Vector3d FlightController::FootInH(int leg, const RobotState& state) const {
   const Eigen::Vector3d p_B = kin_.FootPosition(leg, state.q.segment<3>(3 * leg));
@@ -19,7 +24,7 @@ void FlightController::Begin(const RobotState& takeoff, double t_impedance) {
   begun_ = true;
   impedance_ = false;
   t_impedance_ = t_impedance;
-  q0_ = takeoff.q;
+  q0_ = takeoff.q + latency_ * takeoff.dq;  // the joints when the freeze torques arrive
   const double yaw = EulerZyx(takeoff.q_WB.toRotationMatrix())[2];
   R_WH_ = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   for (int i = 0; i < kNumLegs; ++i) {

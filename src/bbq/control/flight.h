@@ -12,7 +12,8 @@
 //      so "feet under the trunk" means the same thing for a pitched trunk.
 //
 // Phase 1, "freeze" (t < t_impedance, the owner passes t_hit + delay):
-//   τ = K_q (q0 − q) − D_q dq,      q0 = joints at take-off.
+//   τ = K_q (q0 − q) − D_q dq,      q0 = q + L dq at take-off: the joints when the freeze
+// torques arrive (L = command_latency, the loop latency).
 // No gravity term: in flight the whole robot falls freely, gravity does not load the joints.
 //
 // Phase 2, "impedance" (t ≥ t_impedance): per leg i
@@ -45,7 +46,10 @@ namespace bbq {
 
 class FlightController {
  public:
-  FlightController(const FlightParams& params, const RobotParams& robot);
+  // command_latency (s, ≥ 0): the loop latency; the freeze holds the joints predicted for when
+  // its torques arrive.
+  FlightController(const FlightParams& params, const RobotParams& robot,
+                   double command_latency = 0.0);
 
   // Latches the take-off: joints to hold, heading ψ0, feet heights in H. From `t_impedance`
   // (s, same clock as RobotState::t) on, the impedance law runs.
@@ -70,6 +74,7 @@ class FlightController {
   Eigen::Vector3d FootInH(int leg, const RobotState& state) const;
 
   FlightParams p_;
+  double latency_;  // s
   LegKinematics kin_;
   bool begun_ = false;
   bool impedance_ = false;  // the first impedance tick has latched r_start_H_

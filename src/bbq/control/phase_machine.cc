@@ -67,7 +67,7 @@ PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot
       jump_(jump),
       planner_(std::move(planner)),
       stand_(params.stand, robot, world, std::max(params.phases.command_latency, 0.0)),
-      flight_(params.flight, robot),
+      flight_(params.flight, robot, std::max(params.phases.command_latency, 0.0)),
       land_(params.land, params.jump_mpc, robot, world,
             std::max(params.phases.command_latency, 0.0)) {
   const std::string& clock = params.phases.planning_clock;
