@@ -64,12 +64,12 @@ const char* ToString(TakeoffTrigger trigger) {
 PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot,
                            const WorldParams& world, JumpController& jump, PlannerFn planner)
     : params_(params),
+      latency_(std::max(params.phases.command_latency, 0.0)),
       jump_(jump),
       planner_(std::move(planner)),
-      stand_(params.stand, robot, world, std::max(params.phases.command_latency, 0.0)),
-      flight_(params.flight, robot, std::max(params.phases.command_latency, 0.0)),
-      land_(params.land, params.jump_mpc, robot, world,
-            std::max(params.phases.command_latency, 0.0)) {
+      stand_(params.stand, robot, world, latency_),
+      flight_(params.flight, robot, latency_),
+      land_(params.land, params.jump_mpc, robot, world, latency_) {
   const std::string& clock = params.phases.planning_clock;
   if (clock != "wall" && clock != "cpu")
     throw std::invalid_argument("control.phases.planning_clock: \"" + clock +
@@ -164,10 +164,9 @@ void PhaseMachine::Advance(const RobotState& state) {
   if (phase_ == EpisodePhase::kJump) {
     const bool all_off = !AnyContact(state);
     TakeoffTrigger trigger = TakeoffTrigger::kNone;
-    const double latency = std::max(params_.phases.command_latency, 0.0);
     if (all_off && t_rel >= plan_.t_takeoff - params_.phases.takeoff_window)
       trigger = TakeoffTrigger::kFeetOff;
-    else if (t_rel >= plan_.t_takeoff - latency - 1e-9)
+    else if (t_rel >= plan_.t_takeoff - latency_ - 1e-9)
       trigger = TakeoffTrigger::kTime;
     if (trigger != TakeoffTrigger::kNone) {
       Enter(EpisodePhase::kFlight, t);

@@ -149,12 +149,13 @@ class PhaseMachine {
 
  private:
   void Enter(EpisodePhase to, double t);
-  // Phase changes due at this tick (several may cascade within one tick).
   // The achieved take-off state: at the first tick at or after the plan's t_takeoff.
   void RecordTakeoffState(const RobotState& state, double t_rel);
+  // Phase changes due at this tick (several may cascade within one tick).
   void Advance(const RobotState& state);
 
   ControlParams params_;
+  double latency_;  // s, the loop latency the controllers compensate (command_latency, >= 0)
   JumpController& jump_;
   PlannerFn planner_;
   StandController stand_;
