@@ -75,7 +75,9 @@ add_executable(bbq ${app_srcs})
 target_include_directories(bbq PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(bbq PRIVATE ${BBQ_LIBS} CLI11::CLI11 benchmark::benchmark)
 
-# Tests: one executable per folder of tests/.
+# Tests: one executable per folder of tests/, labelled `unit` (pure math, controllers, I/O: no
+# simulator) or `sim` (MuJoCo: physics and closed-loop episodes), so `ctest -L unit` or
+# `ctest -LE sim` picks a suite.
 enable_testing()
 include(GoogleTest)
 foreach(area model plan qp control io sim)
@@ -84,7 +86,12 @@ foreach(area model plan qp control io sim)
     add_executable(test_${area} ${test_srcs})
     target_link_libraries(test_${area} PRIVATE ${BBQ_LIBS} GTest::gtest_main)
     target_compile_definitions(test_${area} PRIVATE BBQ_BIN_DIR="$<TARGET_FILE_DIR:bbq>")
-    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    if(area STREQUAL "sim")
+      set(label sim)
+    else()
+      set(label unit)
+    endif()
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})
   endif()
 endforeach()
 

@@ -4,6 +4,7 @@
 
 #include "bbq/control/plan_feedforward.h"
 #include "bbq/plan/planner.h"
+#include "../test_setup.h"
 #include "states.h"
 
 namespace bbq {
@@ -11,7 +12,7 @@ namespace {
 
 const Plan& ShowcasePlan() {
   static const Plan plan = [] {
-    JumpPlanner planner{PlannerSetup{}};
+    JumpPlanner planner{testing::UnlimitedPlannerSetup()};
     JumpRequest r;  // the paper's showcase: ball at (0, 1.56) at rest, target x = 1
     r.ball_x = 0.0;
     r.ball_z = 1.56;

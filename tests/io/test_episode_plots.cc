@@ -6,6 +6,7 @@
 
 #include "bbq/io/episode_plots.h"
 #include "bbq/plan/planner.h"
+#include "../test_setup.h"
 
 namespace bbq {
 namespace {
@@ -23,7 +24,7 @@ TEST(EpisodePlots, RendersTrajectoryAndGrfFromALog) {
   const fs::path dir = fs::temp_directory_path() / "bbq_test_episode_plots";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   JumpRequest r;
   const Plan plan = planner.Solve(r);
   ASSERT_EQ(plan.status, PlanStatus::kSolved);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../alloc_counter.h"
+#include "../test_setup.h"
 #include "bbq/plan/fast_solver.h"
 #include "bbq/plan/ipopt_solver.h"
 #include "bbq/plan/planner.h"
@@ -37,7 +38,7 @@ PlannerSetup WithSolver(const char* solver) {
   s.planner.solver = solver;
   // These tests compare optima, not speed: a CPU-time limit that a Debug+sanitizer build can
   // hit would turn a slow fast-solver attempt into an IPOPT fallback.
-  s.planner.max_cpu_s = 60.0;
+  s.planner.max_cpu_s = testing::kNoTimeLimit;
   return s;
 }
 
@@ -128,10 +129,10 @@ TEST(FastSolver, SolvesMeasuredStartsAloneToIpoptsOptimum) {
 }
 
 TEST(FastSolver, MultipliersSatisfyTheKktConditions) {
-  const JumpProblem problem(MakeProblemData(PlannerSetup{}));
+  const JumpProblem problem(MakeProblemData(testing::UnlimitedPlannerSetup()));
   JumpProblem p = problem;
   p.SetRequest(GridCase(4321, 10));
-  FastSolver solver(p, PlannerParams{});
+  FastSolver solver(p, testing::UnlimitedPlannerParams());
   std::vector<double> w(p.num_variables());
   p.PaperGuess(w.data());
   NlpStart start;
@@ -194,9 +195,9 @@ TEST(FastSolver, WarmStartFromAGridNeighbourConvergesInAFewIterations) {
 }
 
 TEST(FastSolver, BadInputEndsWithAClearStatus) {
-  JumpProblem p(MakeProblemData(PlannerSetup{}));
+  JumpProblem p(MakeProblemData(testing::UnlimitedPlannerSetup()));
   p.SetRequest(GridCase(0, 10));
-  FastSolver solver(p, PlannerParams{});
+  FastSolver solver(p, testing::UnlimitedPlannerParams());
   NlpStart none;
   NlpResult r = solver.Solve(p, none, false);
   EXPECT_EQ(r.status, NlpResult::Status::kError);
@@ -225,7 +226,7 @@ TEST(FastSolver, BadInputEndsWithAClearStatus) {
 
 // A cold fast solve from the paper's guess of a grid case sent to an unreachable target.
 NlpResult UnreachableColdSolve(const PlannerParams& params) {
-  JumpProblem p(MakeProblemData(PlannerSetup{}));
+  JumpProblem p(MakeProblemData(testing::UnlimitedPlannerSetup()));
   JumpRequest req = GridCase(0, 10);
   req.target_x = 40.0;  // needs a ball speed the bounded take-off cannot give
   p.SetRequest(req);
@@ -259,12 +260,25 @@ TEST(FastSolver, ImpossibleTargetStopsAtTheLimitsWithAStatus) {
 }
 
 TEST(FastSolver, CpuTimeLimitIsHonoured) {
-  PlannerParams params;
-  params.max_cpu_s = 1e-3;  // far below one solve
+  // A feasible request that converges without a limit, with a limit (1 µs of CPU) below what
+  // even the initialisation costs: the solve must end with the time-limit status itself.
+  JumpProblem p(MakeProblemData(testing::UnlimitedPlannerSetup()));
+  p.SetRequest(GridCase(4321, 10));
+  std::vector<double> w(p.num_variables());
+  p.PaperGuess(w.data());
+  NlpStart start;
+  start.w = w.data();
+  const NlpResult unlimited =
+      FastSolver(p, testing::UnlimitedPlannerParams()).Solve(p, start, false);
+  ASSERT_EQ(unlimited.status, NlpResult::Status::kConverged) << unlimited.message;
+  ASSERT_GT(unlimited.iterations, 1);
+  PlannerParams params = testing::UnlimitedPlannerParams();
+  params.max_cpu_s = 1e-6;
   params.max_iterations = 100000;
-  const NlpResult r = UnreachableColdSolve(params);
-  EXPECT_NE(r.status, NlpResult::Status::kConverged);
-  EXPECT_LT(r.iterations, 1000);  // stopped by time (or an earlier failure), not by iterations
+  const NlpResult r = FastSolver(p, params).Solve(p, start, false);
+  EXPECT_EQ(r.status, NlpResult::Status::kTimeLimit) << r.message;
+  EXPECT_EQ(r.message, "CPU-time limit");
+  EXPECT_LT(r.iterations, unlimited.iterations);
 }
 
 TEST(FastSolver, SolveDoesNotAllocate) {
@@ -273,8 +287,8 @@ TEST(FastSolver, SolveDoesNotAllocate) {
   const long seen = alloc_counter::Stop();
   delete[] alloc_counter::g_sink;
   ASSERT_GE(seen, 1);
-  JumpProblem p(MakeProblemData(PlannerSetup{}));
-  FastSolver solver(p, PlannerParams{});
+  JumpProblem p(MakeProblemData(testing::UnlimitedPlannerSetup()));
+  FastSolver solver(p, testing::UnlimitedPlannerParams());
   std::vector<double> w(p.num_variables());
   NlpResult result, previous;
   NlpStart start;

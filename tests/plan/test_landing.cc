@@ -7,6 +7,7 @@
 
 #include "bbq/model/landing.h"
 #include "bbq/plan/planner.h"
+#include "../test_setup.h"
 
 namespace bbq {
 namespace {
@@ -25,7 +26,7 @@ BallRelease2d ReleaseOf(const JumpRequest& r) {
 }
 
 TEST_P(LandingModel, FindsThePlansHitAndLandingAndItsGradientPredictsPerturbations) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   JumpRequest req;
   req.ball_x = GetParam().ball_x;
   req.ball_z = 1.56;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "bbq/plan/planner.h"
+#include "../test_setup.h"
 
 namespace bbq {
 namespace {
@@ -19,7 +20,7 @@ JumpRequest Showcase() {
 }
 
 TEST(Planner, SolvesThePaperShowcaseAndPassesTheIndependentCheck) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   const Plan p = planner.Solve(Showcase());
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
   EXPECT_LE(p.max_violation, 1e-6);
@@ -40,7 +41,7 @@ TEST(Planner, SolvesThePaperShowcaseAndPassesTheIndependentCheck) {
 }
 
 TEST(Planner, IndependentCheckCatchesACorruptedPlan) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   Plan p = planner.Solve(Showcase());
   ASSERT_EQ(p.status, PlanStatus::kSolved);
   p.inputs[3][1] += 5.0;  // 5 N more on one knot: the rollout no longer meets the ball exactly
@@ -49,7 +50,7 @@ TEST(Planner, IndependentCheckCatchesACorruptedPlan) {
 }
 
 TEST(Planner, InvalidRequestsAreResultsNotCrashes) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   JumpRequest r = Showcase();
   r.ball_z = std::nan("");
   Plan p = planner.Solve(r);
@@ -59,7 +60,7 @@ TEST(Planner, InvalidRequestsAreResultsNotCrashes) {
 }
 
 TEST(Planner, BallReleasedBelowTheRobotIsInfeasible) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   JumpRequest r = Showcase();
   r.ball_z = 0.2;
   const Plan p = planner.Solve(r);
@@ -81,7 +82,7 @@ TEST(Planner, UnreachableTargetIsNotSolvedAndStopsWithinLimits) {
 }
 
 TEST(Planner, WarmStartFromANeighbourConvergesFasterToTheSameKindOfPlan) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   const Plan base = planner.Solve(Showcase());
   ASSERT_EQ(base.status, PlanStatus::kSolved);
   JumpRequest next = Showcase();

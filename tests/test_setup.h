@@ -1,0 +1,28 @@
+// Settings shared by tests that check WHAT a computation gives, not how fast it is.
+//
+// The production planner stops a request at planner.max_cpu_s (0.5 s of CPU). A Debug +
+// ASan/UBSan solve costs about that much, so a test that used the production budget would
+// pass or fail with the speed of the machine and the build. Such tests plan without a time
+// limit (kNoTimeLimit, the largest value the config allows); the time-limit behaviour itself is
+// tested on its own with a tiny limit (tests/plan).
+#pragma once
+
+#include "bbq/plan/planner.h"
+
+namespace bbq::testing {
+
+constexpr double kNoTimeLimit = 600.0;  // s of CPU: far above any sanitised solve
+
+inline PlannerParams UnlimitedPlannerParams() {
+  PlannerParams p;
+  p.max_cpu_s = kNoTimeLimit;
+  return p;
+}
+
+inline PlannerSetup UnlimitedPlannerSetup() {
+  PlannerSetup s;
+  s.planner = UnlimitedPlannerParams();
+  return s;
+}
+
+}  // namespace bbq::testing
