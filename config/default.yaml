@@ -126,8 +126,9 @@ control:
     squat_level_feedback: false
     squat_mpc: true
   phases:
+    planning_latency: "measured"
     planning_budget: 0.08                   # s, [0, 5]
-    planning_clock: "wall"
+    planning_latency_fixed: 0.08            # s, [0, 5]
     takeoff_window: 0.03                    # s, [0, 1]
     min_flight_time: 0.05                   # s, [0, 2]
     command_latency: -1                     # s, [-1, 0.1]

@@ -15,6 +15,7 @@
 #include "bbq/control/phase_machine.h"
 #include "bbq/control/plan_feedforward.h"
 #include "bbq/plan/planner.h"
+#include "../test_setup.h"
 #include "states.h"
 
 #include "../alloc_counter.h"  // the counter (defined once per test executable)
@@ -50,12 +51,12 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   c.stand.rise_time = 0.2;
   c.stand.hold_time = 0.05;
   c.stand.lower_time = 0.2;
-  c.phases.planning_clock = "cpu";
-  // The solve time is not what this test is about: a late jump start (0.6 s after the
-  // release, the ball released high enough for it) leaves room for a slow solve in a Debug +
-  // sanitizer build (measured there: ~0.35 s), so the plan is never "late".
-  c.phases.planning_budget = 0.55;  // s
-  PlannerSetup setup;
+  // The solve time is not what this test is about: a fixed planning latency, below the late
+  // jump start (0.6 s after the release, the ball released high enough for it), and no CPU
+  // budget, so a Debug + sanitizer solve is neither cut short nor "late".
+  c.phases.planning_latency = "fixed";
+  c.phases.planning_latency_fixed = 0.55;  // s
+  PlannerSetup setup = testing::UnlimitedPlannerSetup();
   setup.planner.t_jump = 0.6;
   JumpPlanner planner{setup};
   PhaseMachine m(c, RobotParams{}, WorldParams{}, jump,

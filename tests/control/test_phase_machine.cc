@@ -11,6 +11,7 @@
 #include "bbq/control/phase_machine.h"
 #include "bbq/control/plan_feedforward.h"
 #include "bbq/plan/planner.h"
+#include "../test_setup.h"
 #include "states.h"
 
 namespace bbq {
@@ -26,7 +27,7 @@ constexpr double kDt = 0.001;  // s, control tick
 constexpr double kTestJumpStart = 0.25;
 
 PlannerSetup TestPlanner() {
-  PlannerSetup s;
+  PlannerSetup s = testing::UnlimitedPlannerSetup();
   s.planner.t_jump = kTestJumpStart;
   return s;
 }
@@ -36,10 +37,10 @@ ControlParams FastParams() {
   c.stand.rise_time = 0.2;
   c.stand.hold_time = 0.05;
   c.stand.lower_time = 0.2;  // crouched at 0.45 s
-  // The CPU time of the planning thread: less sensitive to other processes on the machine.
-  // The budget is below the planner's t_jump, so the "ready" phase exists.
-  c.phases.planning_clock = "cpu";
-  c.phases.planning_budget = 0.2;
+  // A fixed planning latency: the episode is the same however long the solve takes (a Debug +
+  // sanitizer build, a loaded machine). Below the planner's t_jump, so "ready" exists.
+  c.phases.planning_latency = "fixed";
+  c.phases.planning_latency_fixed = 0.2;
   return c;
 }
 
@@ -121,8 +122,7 @@ TEST(PhaseMachine, WholeEpisodeStandCrouchPlanReadyJumpFlightLandRest) {
   EXPECT_EQ(e.plan_status, PlanStatus::kSolved);
   EXPECT_EQ(e.plan_cpu_ms, plan.cpu_ms);
   EXPECT_EQ(e.plan_solve_ms, plan.solve_ms);
-  EXPECT_DOUBLE_EQ(e.plan_ready_after, std::max(1e-3 * plan.cpu_ms, c.phases.planning_budget));
-  EXPECT_GE(e.plan_ready_after, c.phases.planning_budget);
+  EXPECT_DOUBLE_EQ(e.plan_ready_after, c.phases.planning_latency_fixed);
 
   // Planning: crouch held until the plan is ready, then ready until t_j.
   const double t_ready = t_release + e.plan_ready_after;
@@ -299,7 +299,7 @@ TEST(PhaseMachine, FailedPlanKeepsTheCrouch) {
 
 TEST(PhaseMachine, LatePlanDoesNotJump) {
   ControlParams c = FastParams();
-  c.phases.planning_budget = kTestJumpStart + 0.02;  // ready 20 ms after t_j
+  c.phases.planning_latency_fixed = kTestJumpStart + 0.02;  // ready 20 ms after t_j
   Rig rig(c);
   PhaseMachine& m = rig.machine;
   double t = rig.Run(0.0, 0.6);
@@ -330,18 +330,33 @@ TEST(PhaseMachine, BallReleasedBeforeTheCrouchDoesNotJump) {
   EXPECT_THROW(m.ReleaseBall(0.9, Showcase()), std::logic_error);
 }
 
-TEST(PhaseMachine, RejectsAnUnknownPlanningClock) {
+TEST(PhaseMachine, PlanningLatencyModels) {
+  PhaseParams p;
+  ASSERT_EQ(p.planning_latency, "measured");  // the default
+  p.planning_budget = 0.08;
+  p.planning_latency_fixed = 0.03;
+  Plan plan;
+  plan.solve_ms = 500.0;  // the wall clock never counts
+  plan.cpu_ms = 2.0;
+  EXPECT_DOUBLE_EQ(PlanningLatency(p, plan), 0.08);  // floored at the budget
+  plan.cpu_ms = 120.0;
+  EXPECT_DOUBLE_EQ(PlanningLatency(p, plan), 0.12);  // a slow solve acts after it ends
+  p.planning_latency = "fixed";
+  EXPECT_DOUBLE_EQ(PlanningLatency(p, plan), 0.03);
+}
+
+TEST(PhaseMachine, RejectsAnUnknownPlanningLatencyModel) {
   ControlParams c = FastParams();
-  c.phases.planning_clock = "sundial";
+  c.phases.planning_latency = "sundial";
   PlanFeedforwardJump jump{RobotParams{}};
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   EXPECT_THROW(PhaseMachine(c, RobotParams{}, WorldParams{}, jump,
                             [&](const JumpRequest& r) { return planner.Solve(r); }),
                std::invalid_argument);
 }
 
 TEST(PhaseMachine, MpcAdapterTracksThePlanOnTheReleaseClock) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   const Plan plan = planner.Solve(Showcase());
   ASSERT_EQ(plan.status, PlanStatus::kSolved) << plan.message;
   const double t_release = 0.6;

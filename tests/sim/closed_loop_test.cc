@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bbq/io/config.h"
+#include "episode_test_config.h"
 
 namespace bbq {
 namespace {
@@ -54,7 +55,7 @@ struct EpisodeCase {
 class ClosedLoop : public ::testing::TestWithParam<EpisodeCase> {};
 
 TEST_P(ClosedLoop, EpisodeJumpsHitsAndLandsWithinFiveCentimetres) {
-  Config config = LoadConfigOrDefault("");
+  Config config = testing::EpisodeTestConfig();
   config.sim.latency_ms = GetParam().latency_ms;
   Simulation sim(config);
   EpisodeSpec spec;

@@ -118,11 +118,17 @@ struct LandParams {
 
 // Episode logic (control/phase_machine.h): planning time, take-off and landing detection.
 struct PhaseParams {
-  // The plan is available planning_budget after the release at the earliest, or after the
-  // measured solve time if longer; `planning_clock` picks which measurement: "wall" (elapsed)
-  // or "cpu" (CPU time of the planning thread, immune to other load on the machine).
-  double planning_budget = 0.08;   // s
-  std::string planning_clock = "wall";
+  // The planning-latency model: when, after the release, the plan becomes available to the
+  // controllers (simulated time; the host's wall clock never enters an episode).
+  //   "measured"  max(the plan's measured thread-CPU time, planning_budget): as on hardware,
+  //               a plan acts only after it was computed; the CPU time of the planning thread
+  //               does not depend on other load on the machine, and below the budget the
+  //               episode is the same however fast the machine is.
+  //   "fixed"     planning_latency_fixed, whatever the solve cost (tests, sanitizer builds,
+  //               studies of a given planning delay).
+  std::string planning_latency = "measured";
+  double planning_budget = 0.08;         // s, floor of the measured latency
+  double planning_latency_fixed = 0.08;  // s
   // Take-off: all feet off the ground from t_takeoff - takeoff_window on, or t >= t_takeoff.
   double takeoff_window = 0.03;    // s
   // Landing: a foot contact at least min_flight_time after all feet left the ground (or any
@@ -137,8 +143,9 @@ struct PhaseParams {
 
   template <class V>
   void visit(V& v) {
+    v("planning_latency", planning_latency);
     v("planning_budget", planning_budget, 0.0, 5.0, "s");
-    v("planning_clock", planning_clock);
+    v("planning_latency_fixed", planning_latency_fixed, 0.0, 5.0, "s");
     v("takeoff_window", takeoff_window, 0.0, 1.0, "s");
     v("min_flight_time", min_flight_time, 0.0, 2.0, "s");
     v("command_latency", command_latency, -1.0, 0.1, "s");

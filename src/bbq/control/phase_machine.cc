@@ -61,6 +61,11 @@ const char* ToString(TakeoffTrigger trigger) {
   return "?";
 }
 
+double PlanningLatency(const PhaseParams& p, const Plan& plan) {
+  if (p.planning_latency == "fixed") return p.planning_latency_fixed;
+  return std::max(1e-3 * plan.cpu_ms, p.planning_budget);
+}
+
 PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot,
                            const WorldParams& world, JumpController& jump, PlannerFn planner)
     : params_(params),
@@ -70,10 +75,10 @@ PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot
       stand_(params.stand, robot, world, latency_),
       flight_(params.flight, robot, latency_),
       land_(params.land, params.jump_mpc, robot, world, latency_) {
-  const std::string& clock = params.phases.planning_clock;
-  if (clock != "wall" && clock != "cpu")
-    throw std::invalid_argument("control.phases.planning_clock: \"" + clock +
-                                "\" is not one of wall, cpu");
+  const std::string& model = params.phases.planning_latency;
+  if (model != "measured" && model != "fixed")
+    throw std::invalid_argument("control.phases.planning_latency: \"" + model +
+                                "\" is not one of measured, fixed");
   if (!planner_) throw std::invalid_argument("PhaseMachine: no planner");
 }
 
@@ -97,9 +102,7 @@ void PhaseMachine::ReleaseBall(double t_release, const JumpRequest& request) {
   e.plan_message = plan_.message;
   e.plan_solve_ms = plan_.solve_ms;
   e.plan_cpu_ms = plan_.cpu_ms;
-  const double measured_s =
-      1e-3 * (params_.phases.planning_clock == "cpu" ? plan_.cpu_ms : plan_.solve_ms);
-  e.plan_ready_after = std::max(measured_s, params_.phases.planning_budget);
+  e.plan_ready_after = PlanningLatency(params_.phases, plan_);
 
   if (plan_.status != PlanStatus::kSolved) {
     e.no_jump_reason = std::string("plan ") + ToString(plan_.status) + ": " + plan_.message;

@@ -19,19 +19,20 @@
 //
 // Planning is honest about time. ReleaseBall runs the injected planner at once (the owner's
 // simulated clock stands still meanwhile) but the plan takes effect in simulated time only at
-//   release_time + ready_after,   ready_after = max(measured solve time, planning_budget)
-// with the measured time the plan's solve_ms (wall) or cpu_ms (planning_clock). The jump
+//   release_time + ready_after,   ready_after = PlanningLatency(params.phases, plan)
+// (the planning-latency model: the plan's measured thread-CPU time floored at planning_budget,
+// or a fixed latency; never the host's wall clock, so an episode does not depend on how busy
+// the machine is). The jump
 // goes ahead only if the plan is solved, ready_after <= plan.t_jump (ready by t_j), and the
 // robot had reached the crouch (the planner's initial state) at the release.
 //
 // Take-off: on the first jump tick with t_rel >= t_takeoff − takeoff_window and no foot in
 // contact (trigger kFeetOff), or with t_rel >= t_takeoff − command_latency (kTime: the stance
-// plan is over once the torques sent now arrive; the MPC has no reference left). The window keeps a contact flicker early in the push from
-// ending the stance.
-// Landing: on the first flight tick with a foot in contact, at least min_flight_time after
-// the robot became airborne (all feet off), so that a foot still leaving the ground at
-// take-off is not a landing; or, if it never became airborne, once t_rel >= t_hit.
-// Rest: by time, once the land controller's squat is over.
+// plan is over once the torques sent now arrive; the MPC has no reference left). The window keeps a
+// contact flicker early in the push from ending the stance. Landing: on the first flight tick with
+// a foot in contact, at least min_flight_time after the robot became airborne (all feet off), so
+// that a foot still leaving the ground at take-off is not a landing; or, if it never became
+// airborne, once t_rel >= t_hit. Rest: by time, once the land controller's squat is over.
 //
 // Take-off state: MeasuredPlanarState(state) (control/base_state.h) at the first tick at or
 // after the plan's t_takeoff (the stance may end earlier: feet off, or the command latency),
@@ -94,7 +95,7 @@ struct EpisodeEvents {
   PlanStatus plan_status = PlanStatus::kFailed;
   std::string plan_message;
   double plan_solve_ms = 0.0, plan_cpu_ms = 0.0;  // as measured by the planner
-  double plan_ready_after = 0.0;                  // s after release: max(measured, planning_budget)
+  double plan_ready_after = 0.0;                  // s after release: PlanningLatency()
   bool jump_allowed = false;
   std::string no_jump_reason;  // empty iff jump_allowed
   // What happened.
@@ -107,8 +108,8 @@ struct EpisodeEvents {
   // state to compare with the plan's, whichever tick ended the stance.
   Vector6d takeoff_state = Vector6d::Zero();
   bool takeoff_state_recorded = false;
-  bool airborne = false;                      // all feet left the ground after take-off
-  double airborne_time = 0.0;                 // s
+  bool airborne = false;       // all feet left the ground after take-off
+  double airborne_time = 0.0;  // s
   bool landed = false;
   double touchdown_time = 0.0;  // s
   std::array<bool, kNumLegs> touchdown_contact = {false, false, false, false};
@@ -123,9 +124,14 @@ struct EpisodeEvents {
 // the callable should not throw, but an exception is caught and recorded as a failed plan).
 using PlannerFn = std::function<Plan(const JumpRequest&)>;
 
+// The planning-latency model (PhaseParams::planning_latency): s after the release at which
+// `plan` is available. "measured": max(plan.cpu_ms, planning_budget); "fixed":
+// planning_latency_fixed.
+double PlanningLatency(const PhaseParams& params, const Plan& plan);
+
 class PhaseMachine {
  public:
-  // `jump` must outlive the machine. Throws std::invalid_argument for a bad planning_clock or
+  // `jump` must outlive the machine. Throws std::invalid_argument for a bad planning_latency or
   // an unreachable stand/land height.
   PhaseMachine(const ControlParams& params, const RobotParams& robot, const WorldParams& world,
                JumpController& jump, PlannerFn planner);
