@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "bbq/control/base_state.h"
+#include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
 
 namespace bbq {
@@ -112,6 +113,9 @@ nlohmann::ordered_json EpisodeController::Summary() const {
 
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
                                     const EpisodeHooks& hooks, Plan* plan_out) {
+  // The same check as `bbq plan` (one check for every entry point).
+  if (const std::string bad = ValidateRequest(RequestOf(spec)); !bad.empty())
+    throw UsageError("invalid request: " + bad);
   EpisodeController controller(sim.config(), spec);
   nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks);
   const nlohmann::ordered_json extra = controller.Summary();

@@ -50,7 +50,8 @@ class EpisodeController final : public Controller {
 
 // Runs one closed-loop episode: RunEpisode (sim/episode.h) with an EpisodeController, and the
 // controller's summary merged into the episode's (`plan`, `planned_takeoff_state`,
-// `achieved_takeoff_state`, ...). `plan_out` (may be null) receives the plan.
+// `achieved_takeoff_state`, ...). `plan_out` (may be null) receives the plan. Throws
+// UsageError (io/errors.h) for a request ValidateRequest refuses, before anything runs.
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
                                     const EpisodeHooks& hooks, Plan* plan_out = nullptr);
 

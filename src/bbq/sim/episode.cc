@@ -100,8 +100,16 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
     next_frame = hooks.frame_period;
   }
 
-  while (sim.time() < sp.duration - 1e-9) {
+  // Bounded by a tick count, not only by the simulated clock (a reset of the state would set
+  // the clock back): at most duration / control_dt ticks.
+  const long max_ticks = static_cast<long>(std::ceil(sp.duration / sp.control_dt - 1e-9));
+  std::string fault;
+  for (long tick = 0; tick < max_ticks && sim.time() < sp.duration - 1e-9; ++tick) {
     const TickInfo info = sim.Tick(controller);
+    if (!info.fault.empty()) {
+      fault = info.fault;
+      break;
+    }
     const double t = sim.time();
     const RobotState s = sim.TrueState();
     const BallState b = sim.Ball();
@@ -229,7 +237,9 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   if (!excess_joint.empty()) j["joint_limit_worst"] = excess_joint;
   j["peak_torque_ratio_max"] = worst;
   j["mujoco_warnings"] = sim.WarningText();
-  const bool success = t_hit && p_land && upright && sim.WarningCount() == 0 &&
+  // A fault ends the episode at once (Simulation's header comment): the episode failed.
+  j["error"] = fault.empty() ? json(nullptr) : json("simulation stopped: " + fault);
+  const bool success = fault.empty() && t_hit && p_land && upright && sim.WarningCount() == 0 &&
                        excess <= kLimitTolerance &&
                        j["landing_error_m"].get<double>() <= sp.success_radius;
   j["success"] = success;

@@ -36,7 +36,9 @@ struct EpisodeHooks {
 // Runs the episode. `log` (may be null) receives the CSV log, header first. Returns the summary
 // JSON (release_time, hit, t_hit, landing, landing_error_m, target, upright_at_end, peak
 // torques, success, ...). MuJoCo warnings are reported in `mujoco_warnings` and make `success`
-// false. The wall time (and real-time factor) includes logging and the hooks.
+// false. A simulation fault (Simulation::Fault: invalid state, non-finite torque) ends the
+// episode at once: `error` says why (null otherwise) and `success` is false. The loop runs at
+// most duration / control_dt ticks. The wall time (and real-time factor) includes logging and the hooks.
 nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
                           std::ostream* log, const EpisodeHooks& hooks = {});
 

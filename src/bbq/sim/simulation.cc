@@ -71,8 +71,31 @@ struct Simulation::Impl {
   std::deque<std::pair<double, Vector12d>> queue;  // (activation time s, torques)
   Vector12d active_tau = Vector12d::Zero();
   Vector12d applied_tau = Vector12d::Zero();
+  std::string fault;              // why the simulation stopped (empty: running)
   mjData* est = nullptr;          // scratch data of the centroidal estimate (FillCentroidal)
   std::vector<int> robot_bodies;  // the trunk's tree
+
+  // Why the state after a step from t_step is invalid, or "" (Simulation's header comment).
+  std::string StateFault(double t_step) const {
+    const mjModel* m = h.m;
+    const mjData* d = h.d;
+    for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC})
+      if (d->warning[w].number > 0)
+        return std::string("MuJoCo ") + kWarningNames[w] + " at t = " + std::to_string(t_step) +
+               " s: the simulation became unstable (MuJoCo reset the state)";
+    if (d->time < t_step)
+      return "simulation time went back from " + std::to_string(t_step) + " s to " +
+             std::to_string(d->time) + " s (MuJoCo reset the state)";
+    for (int i = 0; i < m->nq; ++i)
+      if (!(std::abs(d->qpos[i]) <= kMaxStateMagnitude))
+        return "qpos[" + std::to_string(i) + "] = " + std::to_string(d->qpos[i]) +
+               " at t = " + std::to_string(d->time) + " s: the state diverged";
+    for (int i = 0; i < m->nv; ++i)
+      if (!(std::abs(d->qvel[i]) <= kMaxStateMagnitude))
+        return "qvel[" + std::to_string(i) + "] = " + std::to_string(d->qvel[i]) +
+               " at t = " + std::to_string(d->time) + " s: the state diverged";
+    return "";
+  }
 
   double Noise(double sigma) {
     if (sigma <= 0.0) return 0.0;
@@ -189,7 +212,17 @@ void Simulation::Reset(const BallRelease& release) {
   Impl& I = *impl_;
   mjModel* m = I.h.m;
   mjData* d = I.h.d;
+  auto finite_and_bounded = [](const Eigen::Vector3d& v) {
+    return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxStateMagnitude;
+  };
+  if (!finite_and_bounded(release.p_W) || !finite_and_bounded(release.v_W) ||
+      !std::isfinite(release.time))
+    throw std::invalid_argument(
+        "Simulation::Reset: the ball's release state is not finite or "
+        "beyond " +
+        std::to_string(kMaxStateMagnitude));
   mj_resetData(m, d);
+  I.fault.clear();
   I.release = release;
   I.released = false;
   I.rng.seed(static_cast<uint64_t>(config_.sim.seed));
@@ -259,10 +292,22 @@ TickInfo Simulation::Tick(Controller& controller) {
   }
   FillCentroidal(&s);  // from the noisy measurement, as an estimator would
 
-  // 2. Compute, 3. queue.
+  // 2. Compute, 3. queue (a non-finite torque is never sent: the simulation stops).
+  if (!I.fault.empty())
+    throw std::logic_error("Simulation::Tick after a fault (" + I.fault + "); Reset first");
   TickInfo info;
   info.command = controller.Compute(s);
   const double t0 = d->time;
+  for (int k = 0; k < kNumJoints; ++k) {
+    if (std::isfinite(info.command.tau[k])) continue;
+    I.fault = "controller commanded a non-finite torque (" + std::to_string(info.command.tau[k]) +
+              " N m) on " + kLegNames[k / 3] + "_" + kJointNames[k % 3] +
+              " at t = " + std::to_string(t0) + " s; not sent";
+    info.fault = I.fault;
+    info.tau_applied = I.applied_tau;
+    info.ball_released = I.released;
+    return info;
+  }
   I.queue.emplace_back(t0 + sp.latency_ms * 1e-3, info.command.tau);
 
   // 4. Physics.
@@ -272,8 +317,7 @@ TickInfo Simulation::Tick(Controller& controller) {
       I.queue.pop_front();
     }
     for (int k = 0; k < kNumJoints; ++k) {
-      double tau = I.active_tau[k];
-      if (!std::isfinite(tau)) tau = 0.0;
+      const double tau = I.active_tau[k];  // finite: checked before it was queued
       double lim = I.tau_max[k];
       const double w = d->qvel[I.dof_adr[k]];
       if (sp.motor_speed_limit && tau * w > 0.0) {
@@ -286,7 +330,13 @@ TickInfo Simulation::Tick(Controller& controller) {
       d->qfrc_applied[I.dof_adr[k]] = -sp.joint_friction * std::tanh(w / sp.joint_friction_speed);
     }
     I.HoldOrReleaseBall();
+    const double t_step = d->time;
     mj_step(m, d);
+    I.fault = I.StateFault(t_step);
+    if (!I.fault.empty()) {
+      info.fault = I.fault;
+      break;
+    }
     for (int c = 0; c < d->ncon; ++c) {
       const mjContact& con = d->contact[c];
       if (((con.geom1 == I.ball_geom && con.geom2 == I.trunk_geom) ||
@@ -382,6 +432,10 @@ std::array<Eigen::Vector3d, kNumLegs> Simulation::FootPositions() const {
 Eigen::Vector3d Simulation::RobotCoM() const {
   // subtree_com of the trunk: the whole robot (the ball is a separate tree).
   return Eigen::Map<const Eigen::Vector3d>(impl_->h.d->subtree_com + 3 * impl_->trunk_body);
+}
+
+const std::string& Simulation::Fault() const {
+  return impl_->fault;
 }
 
 int Simulation::WarningCount() const {

@@ -10,6 +10,12 @@
 //   4. physics steps of `timestep` until t_k + control_dt; at each, the active torques are
 //      clamped to the torque limits (and, if enabled, the torque-speed curve) and written to the
 //      motors. Nothing else ever pushes the robot: no external force on the trunk.
+// Faults. A tick ends early, and the simulation stops for good (Fault() says why, every later
+// Tick throws std::logic_error), when
+//   - the controller commands a non-finite torque (it is never sent to the motors), or
+//   - the state becomes invalid: MuJoCo's BADQPOS / BADQVEL / BADQACC warnings (MuJoCo then
+//     resets the state, time back to 0, which would otherwise restart the episode), or any
+//     position or velocity non-finite or beyond kMaxStateMagnitude.
 // The ball is held still at its release position (kinematically: position reset and velocity
 // zeroed every physics step) until the release time, then set free with the release velocity.
 //
@@ -44,6 +50,8 @@ struct TickInfo {
   Vector12d tau_applied = Vector12d::Zero();  // N m, after clamping, as active at the tick end
   bool ball_trunk_contact = false;            // ball touched the trunk during this tick
   bool ball_released = false;
+  // Non-empty if the simulation cannot go on (Simulation::Fault()): set on the tick it happens.
+  std::string fault;
 };
 
 class Simulation {
@@ -57,8 +65,9 @@ class Simulation {
   Simulation& operator=(const Simulation&) = delete;
 
   // Back to t = 0: robot in config.sim.init_joints just above the floor, ball held at
-  // `release.p_W` until `release.time`. Also resets the noise generator (seed) and the
-  // latency queue.
+  // `release.p_W` until `release.time`. Also resets the noise generator (seed), the
+  // latency queue and the fault. Throws std::invalid_argument for a non-finite release state or
+  // one beyond kMaxStateMagnitude (requests are checked before, by ValidateRequest).
   void Reset(const BallRelease& release);
   // Puts the robot in a given state (trunk pose, joint angles; velocities zero) instead.
   void SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
@@ -82,6 +91,11 @@ class Simulation {
   std::array<Eigen::Vector3d, kNumLegs> FootPositions() const;
   // Whole-robot centre of mass in W (m), true.
   Eigen::Vector3d RobotCoM() const;
+
+  // Why the simulation stopped (see the header comment); empty while it runs.
+  const std::string& Fault() const;
+  // |qpos|, |qvel| beyond this (m, rad, m/s, rad/s) mean the state has diverged.
+  static constexpr double kMaxStateMagnitude = 1e4;
 
   // MuJoCo warnings raised since Reset (contact buffer full, bad qacc = instability / NaN...).
   int WarningCount() const;
