@@ -1,5 +1,7 @@
 // PNG plots through gnuplot (Debian's gnuplot-nox, pngcairo terminal). A plot is a gnuplot
-// script plus named data blocks; Render writes them next to the PNG and runs gnuplot once.
+// script plus named data blocks; Render writes them next to the PNG and runs gnuplot once
+// (io/process.h: an argument vector, no shell). Every file is written atomically
+// (io/atomic_file.h).
 #pragma once
 
 #include <string>
@@ -15,7 +17,11 @@ struct PlotData {
 };
 
 // Writes DIR/<stem>.gp and the data files, runs gnuplot in DIR to produce DIR/<stem>.png.
-// The script must `set output '<stem>.png'` itself. Throws std::runtime_error on failure.
+// The script must contain the line `set output '<stem>.png'` exactly once (gnuplot renders to
+// a temporary name put in its place, renamed when complete) and name its data files relative
+// to DIR; `stem` and the data names come from code, never from a user. Throws IoError if a
+// file cannot be written or gnuplot cannot be started, std::runtime_error if gnuplot fails
+// (with its first lines of stderr; no log file is left).
 void RenderPlot(const std::string& dir, const std::string& stem, const std::string& script,
                 const std::vector<PlotData>& data);
 

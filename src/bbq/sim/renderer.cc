@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
+#include "bbq/io/errors.h"
 #include "bbq/sim/mujoco_handles.h"
 
 namespace bbq {
@@ -20,10 +23,29 @@ using DestroyContextFn = void (*)(OSMesaContext);
 constexpr unsigned kGlRgba = 0x1908;          // GL_RGBA = OSMESA_RGBA
 constexpr unsigned kGlUnsignedByte = 0x1401;  // GL_UNSIGNED_BYTE
 
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return q + "'";
+// ffmpeg reading raw RGB frames of w x h from stdin, writing `out` (a temporary name in its
+// folder: ffmpeg runs there and gets the bare name, which starts with '.', never with '-').
+std::unique_ptr<Process> StartFfmpeg(const AtomicOutput& out, const AtomicOutput& log, int w, int h,
+                                     const std::vector<std::string>& output_args) {
+  std::vector<std::string> argv = {
+      "ffmpeg",   "-y",       "-loglevel", "error", "-f",
+      "rawvideo", "-pix_fmt", "rgb24",     "-s",    std::to_string(w) + "x" + std::to_string(h)};
+  argv.insert(argv.end(), output_args.begin(), output_args.end());
+  argv.push_back(out.temp().filename().string());
+  ProcessOptions o;
+  o.cwd = out.temp().parent_path().string();
+  if (o.cwd.empty()) o.cwd = ".";
+  o.stdin_pipe = true;
+  o.err = Redirect::File(log.temp().string());
+  return std::make_unique<Process>(argv, o);
+}
+
+// The first lines of ffmpeg's stderr, for an error message.
+std::string Head(const std::filesystem::path& log) {
+  std::ifstream f(log);
+  std::string line, text;
+  for (int i = 0; i < 5 && std::getline(f, line); ++i) text += (i ? " | " : "") + line;
+  return text.empty() ? "no message" : text;
 }
 
 }  // namespace
@@ -121,32 +143,34 @@ Image Renderer::Render(const Simulation& sim, const CameraView& view) {
 }
 
 VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps)
-    : width_(width), height_(height), path_(path) {
-  const std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
-                          std::to_string(width) + "x" + std::to_string(height) + " -r " +
-                          std::to_string(fps) + " -i - -c:v libx264 -pix_fmt yuv420p " +
-                          "-preset veryfast -crf 23 " + ShellQuote(path);
-  pipe_ = popen(cmd.c_str(), "w");
-  if (!pipe_) throw std::runtime_error("cannot start ffmpeg for " + path);
+    : out_(path), log_(path + ".log"), width_(width), height_(height) {
+  // "-r" before "-i -" is the input's frame rate; "-f mp4": the temporary name has no extension.
+  ffmpeg_ = StartFfmpeg(out_, log_, width, height,
+                        {"-r", std::to_string(fps), "-i", "-", "-c:v", "libx264", "-pix_fmt",
+                         "yuv420p", "-preset", "veryfast", "-crf", "23", "-f", "mp4"});
 }
 
-VideoWriter::~VideoWriter() {
-  if (pipe_) pclose(pipe_);
-}
+VideoWriter::~VideoWriter() = default;  // ~Process waits; the AtomicOutputs remove temporaries
 
 void VideoWriter::Write(const Image& frame) {
-  if (!pipe_) throw std::runtime_error("video " + path_ + " already closed");
+  if (!ffmpeg_) throw std::runtime_error("video " + out_.path().string() + " already closed");
   if (frame.width != width_ || frame.height != height_)
     throw std::runtime_error("frame size differs from the video's");
-  if (std::fwrite(frame.rgb.data(), 1, frame.rgb.size(), pipe_) != frame.rgb.size())
-    throw std::runtime_error("ffmpeg stopped while writing " + path_);
+  if (!ffmpeg_->Write(frame.rgb.data(), frame.rgb.size())) {
+    const int status = ffmpeg_->Wait();
+    throw IoError("ffmpeg stopped while writing " + out_.path().string() + " (exit status " +
+                  std::to_string(status) + "): " + Head(log_.temp()));
+  }
 }
 
 void VideoWriter::Close() {
-  if (!pipe_) return;
-  const int rc = pclose(pipe_);
-  pipe_ = nullptr;
-  if (rc != 0) throw std::runtime_error("ffmpeg failed to write " + path_);
+  if (!ffmpeg_) return;
+  const int status = ffmpeg_->Wait();
+  ffmpeg_.reset();
+  if (status != 0)
+    throw IoError("ffmpeg failed to write " + out_.path().string() + " (exit status " +
+                  std::to_string(status) + "): " + Head(log_.temp()));
+  out_.Commit();
 }
 
 void WriteStripPng(const std::string& path, const std::vector<Image>& frames) {
@@ -168,13 +192,15 @@ void WriteStripPng(const std::string& path, const std::vector<Image>& frames) {
                   static_cast<size_t>(f.width) * 3);
     x0 += f.width + kGap;
   }
-  const std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
-                          std::to_string(w) + "x" + std::to_string(h) + " -i - -frames:v 1 " +
-                          ShellQuote(path);
-  std::FILE* p = popen(cmd.c_str(), "w");
-  if (!p) throw std::runtime_error("cannot start ffmpeg for " + path);
-  const bool ok = std::fwrite(strip.data(), 1, strip.size(), p) == strip.size();
-  if (pclose(p) != 0 || !ok) throw std::runtime_error("ffmpeg failed to write " + path);
+  AtomicOutput out(path), log(path + ".log");
+  std::unique_ptr<Process> ffmpeg = StartFfmpeg(
+      out, log, w, h, {"-i", "-", "-frames:v", "1", "-c:v", "png", "-f", "image2", "-update", "1"});
+  const bool fed = ffmpeg->Write(strip.data(), strip.size());
+  const int status = ffmpeg->Wait();
+  if (status != 0 || !fed)
+    throw IoError("ffmpeg failed to write " + path + " (exit status " + std::to_string(status) +
+                  "): " + Head(log.temp()));
+  out.Commit();
 }
 
 }  // namespace bbq

@@ -1,14 +1,17 @@
 // Headless rendering of a Simulation (OSMesa software GL, loaded at run time with dlopen so
 // that nothing links GL unless a video is asked for) and an MP4/PNG writer that pipes raw RGB
-// frames to ffmpeg. Without a Renderer, no GL is touched.
+// frames to ffmpeg (started with an argument vector in the file's folder, no shell; it writes
+// a temporary name that is renamed when the file is complete). Without a Renderer, no GL is
+// touched.
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "bbq/io/atomic_file.h"
+#include "bbq/io/process.h"
 #include "bbq/sim/simulation.h"
 
 namespace bbq {
@@ -43,8 +46,9 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// Pipes frames to `ffmpeg` (H.264 MP4, yuv420p). Throws std::runtime_error if ffmpeg cannot be
-// started; Close() reports a failed encode.
+// Pipes frames to `ffmpeg` (H.264 MP4, yuv420p). Throws IoError if ffmpeg cannot be started
+// (StartError) or if it stops or fails in Write and Close (with its first lines of stderr). The
+// file appears at `path` only after a successful Close(); dropped before, nothing is left.
 class VideoWriter {
  public:
   VideoWriter(const std::string& path, int width, int height, double fps);
@@ -53,12 +57,14 @@ class VideoWriter {
   void Close();
 
  private:
-  std::FILE* pipe_ = nullptr;
+  AtomicOutput out_;
+  AtomicOutput log_;  // ffmpeg's stderr, quoted in errors, never kept
+  std::unique_ptr<Process> ffmpeg_;
   int width_, height_;
-  std::string path_;
 };
 
 // Frames side by side (same height) with a 4-pixel white gap, written as PNG through ffmpeg.
+// Throws IoError as VideoWriter; the file is complete or not there.
 void WriteStripPng(const std::string& path, const std::vector<Image>& frames);
 
 }  // namespace bbq
