@@ -3,6 +3,7 @@
 
 #include "bbq/io/cases.h"
 #include "bbq/io/config.h"
+#include "bbq/io/errors.h"
 
 namespace bbq {
 namespace {
@@ -67,9 +68,8 @@ TEST(Cases, BrokenRowsAreReportedByLineAndTheRestRead) {
 }
 
 TEST(Cases, HeaderMustNameTheRequiredColumns) {
-  EXPECT_THROW(ParseCases("ball_x,target_x\n0,1\n", "c.csv"), std::runtime_error);
-  EXPECT_THROW(ParseCases("ball_x,ball_z,target_x,colour\n0,1,1,red\n", "c.csv"),
-               std::runtime_error);
+  EXPECT_THROW(ParseCases("ball_x,target_x\n0,1\n", "c.csv"), UsageError);
+  EXPECT_THROW(ParseCases("ball_x,ball_z,target_x,colour\n0,1,1,red\n", "c.csv"), UsageError);
 }
 
 }  // namespace

@@ -1,10 +1,14 @@
 #include "bbq/io/cases.h"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
+
+#include "bbq/io/errors.h"
+#include "bbq/io/run_folder.h"
 
 namespace bbq {
 namespace {
@@ -29,7 +33,44 @@ bool ParseDouble(const std::string& s, double* x) {
   return end && *end == '\0' && std::isfinite(*x);
 }
 
+std::string Lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+// The id check of one row: CaseIdProblem, then uniqueness within the file (`seen`: lower-case
+// id -> line). "" if the id is usable.
+std::string CheckCaseId(const std::string& id, int line, std::map<std::string, int>* seen) {
+  const std::string bad = CaseIdProblem(id);
+  if (!bad.empty()) return bad;
+  const auto [it, fresh] = seen->emplace(Lower(id), line);
+  if (!fresh)
+    return "id '" + id + "' repeats the id of line " + std::to_string(it->second) +
+           " (ids are unique, ignoring case)";
+  return "";
+}
+
 }  // namespace
+
+std::string CaseIdProblem(const std::string& id) {
+  constexpr size_t kMaxLength = 64;
+  // Quoted for the message with anything unprintable as '?', at most kMaxLength characters.
+  std::string shown;
+  for (size_t i = 0; i < id.size() && i < kMaxLength; ++i)
+    shown += std::isprint(static_cast<unsigned char>(id[i])) ? id[i] : '?';
+  if (id.size() > kMaxLength) shown += "...";
+  const std::string what = "id '" + shown + "' ";
+  if (id.empty()) return "id is empty";
+  if (id.size() > kMaxLength)
+    return what + "is " + std::to_string(id.size()) + " characters long (at most 64)";
+  for (char ch : id)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '_' && ch != '-')
+      return what + "has a character outside A-Z a-z 0-9 . _ - (it names the case's folder)";
+  if (id[0] == '.') return what + "starts with '.'";
+  for (const std::string& name : BatchFileNames())
+    if (Lower(id) == name) return what + "is the name of a file the batch writes itself";
+  return "";
+}
 
 CaseFile ParseCases(const std::string& text, const std::string& name) {
   CaseFile file;
@@ -37,6 +78,7 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
   std::string line;
   int n = 0;
   std::map<std::string, int> col;
+  std::map<std::string, int> ids;  // lower-case id -> line
   while (std::getline(in, line)) {
     ++n;
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
@@ -45,18 +87,21 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
       for (int i = 0; i < static_cast<int>(cells.size()); ++i) col[cells[i]] = i;
       for (const char* req : {"ball_x", "ball_z", "target_x"})
         if (!col.count(req))
-          throw std::runtime_error(name + ":" + std::to_string(n) + ": header lacks column '" +
-                                   req + "' (need ball_x,ball_z,target_x; optional ball_vx,ball_vz,target_z,id,latency_ms,seed)");
+          throw UsageError(name + ":" + std::to_string(n) + ": header lacks column '" + req +
+                           "' (need ball_x,ball_z,target_x; optional "
+                           "ball_vx,ball_vz,target_z,id,latency_ms,seed)");
       for (const auto& [key, i] : col)
         if (key != "ball_x" && key != "ball_z" && key != "ball_vx" && key != "ball_vz" &&
             key != "target_x" && key != "target_z" && key != "id" && key != "latency_ms" &&
             key != "seed")
-          throw std::runtime_error(name + ":" + std::to_string(n) + ": unknown column '" + key + "'");
+          throw UsageError(name + ":" + std::to_string(n) + ": unknown column '" + key + "'");
       continue;
     }
     if (cells.size() != col.size()) {
-      file.errors.push_back({n, "expected " + std::to_string(col.size()) + " columns, got " +
-                                    std::to_string(cells.size())});
+      file.errors.push_back({n,
+                             "expected " + std::to_string(col.size()) + " columns, got " +
+                                 std::to_string(cells.size()),
+                             ""});
       continue;
     }
     Case c;
@@ -81,21 +126,24 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
     double seed = -1.0;
     number("seed", &seed, false);
     if (seed >= 0.0) c.seed = static_cast<int>(seed);
+    std::string id_cell;
     if (auto it = col.find("id"); it != col.end() && !cells[it->second].empty())
-      c.id = cells[it->second];
+      c.id = id_cell = cells[it->second];
+    if (const std::string bad = CheckCaseId(c.id, n, &ids); !bad.empty() && error.empty())
+      error = bad;
     if (!error.empty()) {
-      file.errors.push_back({n, error});
+      file.errors.push_back({n, error, id_cell});
       continue;
     }
     file.cases.push_back(c);
   }
-  if (col.empty()) throw std::runtime_error(name + ": no header row");
+  if (col.empty()) throw UsageError(name + ": no header row");
   return file;
 }
 
 CaseFile ReadCases(const std::string& path) {
   std::ifstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot read the cases file");
+  if (!f) throw IoError(path + ": cannot read the cases file");
   std::stringstream s;
   s << f.rdbuf();
   return ParseCases(s.str(), path);

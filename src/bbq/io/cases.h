@@ -1,6 +1,9 @@
 // CASES.csv (DESIGN.md §7): header `ball_x,ball_z,ball_vx,ball_vz,target_x,target_z`, optional
 // columns `id`, `latency_ms`, `seed`; missing velocity = released at rest, missing target_z = 0.
 // A broken row is reported with its line number and skipped; the rest are read.
+// A case id names the case's folder in a batch (DIR/<id>/), so it is checked (CaseIdProblem):
+// 1-64 characters of [A-Za-z0-9._-], not starting with '.', not one of the batch's own file
+// names (batch.csv, summary.json; case-insensitive), unique in the file (case-insensitive).
 #pragma once
 
 #include <string>
@@ -21,6 +24,7 @@ struct Case {
 struct CaseError {
   int line = 0;
   std::string message;
+  std::string id;  // the row's `id` cell as written (may be empty or invalid)
 };
 
 struct CaseFile {
@@ -28,7 +32,11 @@ struct CaseFile {
   std::vector<CaseError> errors;
 };
 
-// Throws std::runtime_error if the file cannot be read or its header is unusable.
+// Why `id` cannot be a case id ("" if it can): the character set, the length, a leading '.',
+// a name the batch writes itself. Duplicates are ParseCases' check.
+std::string CaseIdProblem(const std::string& id);
+
+// Throws IoError if the file cannot be read, UsageError if its header is unusable.
 CaseFile ReadCases(const std::string& path);
 CaseFile ParseCases(const std::string& text, const std::string& name);
 
