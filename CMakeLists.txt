@@ -70,7 +70,32 @@ if(BBQ_BUILD_SIM)
   list(PREPEND BBQ_LIBS bbq_sim)
 endif()
 
+# `bbq --version`: the project version and the git commit at configure time ("unknown" outside
+# a git checkout). A commit re-runs the configure (HEAD's reflog is a configure dependency);
+# only main.cc sees the definitions, so only it is rebuilt.
+set(BBQ_GIT_COMMIT unknown)
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD
+                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  RESULT_VARIABLE git_rc OUTPUT_VARIABLE git_out ERROR_QUIET
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(git_rc EQUAL 0 AND git_out MATCHES "^[0-9a-f]+$")
+    set(BBQ_GIT_COMMIT ${git_out})
+    execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir
+                    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                    RESULT_VARIABLE git_rc OUTPUT_VARIABLE git_dir ERROR_QUIET
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(git_rc EQUAL 0 AND EXISTS "${git_dir}/logs/HEAD")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${git_dir}/logs/HEAD")
+    endif()
+  endif()
+endif()
+set(BBQ_VERSION_DEFINITIONS BBQ_VERSION="${PROJECT_VERSION}" BBQ_GIT_COMMIT="${BBQ_GIT_COMMIT}")
+
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/bbq/*.cc)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/apps/bbq/main.cc PROPERTIES
+                            COMPILE_DEFINITIONS "${BBQ_VERSION_DEFINITIONS}")
 add_executable(bbq ${app_srcs})
 target_include_directories(bbq PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(bbq PRIVATE ${BBQ_LIBS} CLI11::CLI11 benchmark::benchmark)
@@ -84,9 +109,14 @@ foreach(area model plan qp control io sim)
     add_executable(test_${area} ${test_srcs})
     target_link_libraries(test_${area} PRIVATE ${BBQ_LIBS} GTest::gtest_main)
     target_compile_definitions(test_${area} PRIVATE BBQ_BIN_DIR="$<TARGET_FILE_DIR:bbq>")
+    add_dependencies(test_${area} bbq)  # tests that start the binary
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
+
+# The command-line test compares `bbq --version` with the configured version and commit.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/io/test_cli.cc PROPERTIES
+                            COMPILE_DEFINITIONS "${BBQ_VERSION_DEFINITIONS}")
 
 # Micro-benchmarks (Google Benchmark); the headline figures come from `bbq bench ...`.
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)

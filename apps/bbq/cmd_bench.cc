@@ -1,7 +1,8 @@
 // bbq bench planner [--grid paper] [--warm] [--solver S|both] [--out DIR]
 // The paper's 10^4-case planner test (§V-C-1): cold start from the paper's guess (with the
 // retry policy) on every case, and with --warm each case again from a neighbouring case's
-// solution. Writes DIR/summary.json, DIR/cases.jsonl and DIR/solve_time_hist.png.
+// solution. Writes DIR/summary.json, DIR/cases.jsonl and DIR/solve_time_hist.png (each
+// atomically; a re-run first removes them, io/run_folder.h). Exit status 0 once it ran.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -12,9 +13,13 @@
 
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
+#include "bbq/io/atomic_file.h"
 #include "bbq/io/config.h"
+#include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
 #include "bbq/io/plot.h"
+#include "bbq/io/process.h"
+#include "bbq/io/run_folder.h"
 
 namespace bbq::app {
 namespace {
@@ -170,7 +175,7 @@ struct SolverRun {
 };
 
 SolverRun RunSolver(const std::string& solver, Config config, const std::vector<JumpRequest>& grid,
-                    bool warm, std::ofstream& cases_out) {
+                    bool warm, std::ostream& cases_out) {
   config.planner.solver = solver;
   JumpPlanner planner(MakePlannerSetup(config));
   SolverRun run;
@@ -270,13 +275,18 @@ int RunBenchPlanner(const BenchOptions& o) {
   if (which != "ipopt" && which != "fast" && which != "both")
     throw std::invalid_argument("--solver '" + which + "': allowed: fast, ipopt, both");
   const auto grid = PaperGrid(o.per_axis);
-  std::filesystem::create_directories(o.out);
-  std::ofstream cases_out(std::filesystem::path(o.out) / "cases.jsonl");
+  PrepareRunFolder(o.out,
+                   {"summary.json", "cases.jsonl", "solve_time_hist.png", "solve_time_hist.gp",
+                    "solve_time_hist.dat", "solve_time_hist.gp.log"},
+                   {o.config, DefaultConfigPath()});
+  AtomicFile cases_file(std::filesystem::path(o.out) / "cases.jsonl");
+  std::ostream& cases_out = cases_file.stream();
   const std::vector<std::string> solvers =
       which == "both" ? std::vector<std::string>{"fast", "ipopt"} : std::vector<std::string>{which};
   std::vector<SolverRun> runs;
   for (const std::string& s : solvers)
     runs.push_back(RunSolver(s, config, grid, o.warm, cases_out));
+  cases_file.Commit();
 
   nlohmann::ordered_json summary;
   if (runs.size() == 1) {
@@ -295,25 +305,35 @@ int RunBenchPlanner(const BenchOptions& o) {
   }
   summary["grid"] = o.grid;
   summary["machine"] = {{"cpu", CpuName()}, {"cores", std::thread::hardware_concurrency()}};
-  std::ofstream(std::filesystem::path(o.out) / "summary.json") << summary.dump(2) << "\n";
-  if (runs.size() == 1) {
-    Histogram(o.out, runs[0].cold_ms, runs[0].warm_ms, grid.size(), runs[0].solved);
-  } else {
-    std::vector<std::string> names;
-    std::vector<std::vector<double>> series;
-    for (const SolverRun& r : runs) {
-      names.push_back(r.solver + ", cold start (" + std::to_string(r.solved) + " solved)");
-      series.push_back(r.cold_ms);
-      if (o.warm) {
-        names.push_back(r.solver + ", warm start (" + std::to_string(r.warm_solved) + " solved)");
-        series.push_back(r.warm_ms);
+  WriteFileAtomic(std::filesystem::path(o.out) / "summary.json", summary.dump(2) + "\n");
+  // The histogram is optional (a warning if gnuplot is missing or fails); a file bbq cannot
+  // write is an error.
+  try {
+    if (runs.size() == 1) {
+      Histogram(o.out, runs[0].cold_ms, runs[0].warm_ms, grid.size(), runs[0].solved);
+    } else {
+      std::vector<std::string> names;
+      std::vector<std::vector<double>> series;
+      for (const SolverRun& r : runs) {
+        names.push_back(r.solver + ", cold start (" + std::to_string(r.solved) + " solved)");
+        series.push_back(r.cold_ms);
+        if (o.warm) {
+          names.push_back(r.solver + ", warm start (" + std::to_string(r.warm_solved) + " solved)");
+          series.push_back(r.warm_ms);
+        }
       }
+      char title[256];
+      std::snprintf(title, sizeof title,
+                    "Planner solve time on %zu grid cases: fast (Riccati interior point) vs IPOPT",
+                    grid.size());
+      HistogramBoth(o.out, names, series, title);
     }
-    char title[256];
-    std::snprintf(title, sizeof title,
-                  "Planner solve time on %zu grid cases: fast (Riccati interior point) vs IPOPT",
-                  grid.size());
-    HistogramBoth(o.out, names, series, title);
+  } catch (const StartError& e) {
+    std::fprintf(stderr, "bbq bench planner: warning: no histogram: %s\n", e.what());
+  } catch (const IoError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bbq bench planner: warning: no histogram: %s\n", e.what());
   }
 
   std::printf("\nplanner bench: %zu cases (paper grid), solver %s, %s, %u cores\n", grid.size(),

@@ -8,7 +8,8 @@
 // (the next 1 kHz tick: x_0 moved by 1 ms of motion, warm-started from the previous active set);
 // then IPOPT once per QP (OptimizeTNLP only, same condensed QP, regenerated from the same seed) in
 // a second pass, so that IPOPT's memory traffic does not evict our workspace between our timed
-// solves. Writes DIR/summary.json (DESIGN.md §7).
+// solves. Writes DIR/summary.json (DESIGN.md §7; atomically, a re-run replaces it). Exit status
+// 0 once it ran: solver failures are figures of the bench, not its failure.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,6 +27,9 @@
 #include <vector>
 
 #include "apps/bbq/commands.h"
+#include "bbq/io/atomic_file.h"
+#include "bbq/io/errors.h"
+#include "bbq/io/run_folder.h"
 #include "bbq/model/params.h"
 #include "bbq/model/srbm3d.h"
 #include "bbq/qp/dense_qp_solver.h"
@@ -100,6 +104,7 @@ int RunBenchMpc(const BenchMpcOptions& o) {
                                 " (>= 1), --horizon " + std::to_string(o.horizon) +
                                 " (1..40), --repeats " + std::to_string(o.repeats) + " (>= 1)");
   }
+  PrepareRunFolder(o.out, {"summary.json"}, {});
   qp::JumpQpScenario scenario;
   scenario.horizon = o.horizon;
   const RobotParams robot;
@@ -283,11 +288,10 @@ int RunBenchMpc(const BenchMpcOptions& o) {
   j["seed"] = o.seed;
   j["reference"] = "IPOPT 3.11 (MUMPS), tol 1e-12, bound_relax_factor 0";
   j["machine"] = {{"cpu", CpuName()}, {"cores", std::thread::hardware_concurrency()}};
-  std::filesystem::create_directories(o.out);
   const std::string path = (std::filesystem::path(o.out) / "summary.json").string();
-  std::ofstream(path) << j.dump(2) << "\n";
+  WriteFileAtomic(path, j.dump(2) + "\n");
   std::printf("  wrote %s\n", path.c_str());
-  return failures == 0 ? 0 : 1;
+  return kExitOk;  // a bench that ran exits 0; its failures are in the figures above
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // bbq plan --ball X,Z[,VX,VZ] --target X[,Z] [--config FILE] [--solver S]
 // bbq plan --cases CASES.csv --out RESULTS.jsonl [--solver S]
 // One plan: a readable summary on stderr, the plan JSON on stdout.
+// Exit status 0 if every plan is solved, 1 if one is not (or a row is broken), else as
+// main.cc. RESULTS.jsonl is written atomically (complete or not at all) and is never an input.
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -8,9 +10,12 @@
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
+#include "bbq/io/atomic_file.h"
 #include "bbq/io/cases.h"
 #include "bbq/io/config.h"
+#include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
+#include "bbq/io/run_folder.h"
 
 namespace bbq::app {
 namespace {
@@ -35,12 +40,15 @@ int RunPlan(const PlanOptions& o) {
     const Plan plan = planner.Solve(req);
     if (!o.quiet) std::cerr << PlanSummary(plan, req);
     std::cout << PlanToJson(plan).dump(2) << "\n";
-    return 0;
+    std::cout.flush();
+    if (!std::cout) throw IoError("cannot write the plan to stdout");
+    return plan.status == PlanStatus::kSolved ? kExitOk : kExitFailed;
   }
   if (o.out.empty()) throw std::invalid_argument("--cases needs --out RESULTS.jsonl");
   const CaseFile file = ReadCases(o.cases);
-  std::ofstream out(o.out);
-  if (!out) throw std::runtime_error(o.out + ": cannot write");
+  RefuseInputAsOutput(o.out, {o.cases, o.config});
+  AtomicFile results(o.out);
+  std::ostream& out = results.stream();
   for (const CaseError& e : file.errors)
     std::cerr << o.cases << ":" << e.line << ": skipped: " << e.message << "\n";
   Progress progress("plan", file.cases.size());
@@ -59,16 +67,22 @@ int RunPlan(const PlanOptions& o) {
       solved += plan.status == PlanStatus::kSolved;
       j.update(PlanToJson(plan));
     }
-    out << j.dump() << "\n";
+    out << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     progress.Step();
   }
   for (const CaseError& e : file.errors)
-    out << nlohmann::ordered_json{{"line", e.line}, {"status", "error"}, {"message", e.message}}.dump()
+    out << nlohmann::ordered_json{{"id", e.id},
+                                  {"line", e.line},
+                                  {"status", "error"},
+                                  {"message", e.message}}
+               .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
         << "\n";
   progress.Done();
+  results.Commit();
   std::cerr << "plan: " << solved << " of " << file.cases.size() << " cases solved ("
             << file.errors.size() << " broken rows skipped); results in " << o.out << "\n";
-  return 0;
+  return solved == static_cast<int>(file.cases.size()) && file.errors.empty() ? kExitOk
+                                                                              : kExitFailed;
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 // One simulated episode (DESIGN.md §7). Until the jump controllers exist the robot stands up,
 // crouches and waits; the ball is released at sim.release_time and falls past or onto it.
 // Writes DIR/log.csv and DIR/summary.json (and DIR/video.mp4, DIR/strip.png with --video),
-// prints the summary's headline and the simulation speed.
+// prints the summary's headline and the simulation speed. Every file is written atomically;
+// a re-run into DIR first removes the files of an earlier run (io/run_folder.h). Exit status
+// 0 if the episode is a success, 1 if not, else as main.cc.
 #include <unistd.h>
 
 #include <chrono>
@@ -20,9 +22,13 @@
 
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
-#include "bbq/io/episode_plots.h"
-#include "bbq/sim/closed_loop.h"
+#include "bbq/io/atomic_file.h"
 #include "bbq/io/config.h"
+#include "bbq/io/episode_plots.h"
+#include "bbq/io/errors.h"
+#include "bbq/io/process.h"
+#include "bbq/io/run_folder.h"
+#include "bbq/sim/closed_loop.h"
 #include "bbq/sim/episode.h"
 #include "bbq/sim/renderer.h"
 #include "bbq/sim/simulation.h"
@@ -68,12 +74,17 @@ int RunSim(const SimArgs& a) {
                                 Num(config.ball.radius) + " m)");
   if (spec.target_xz.y() < 0.0) throw std::invalid_argument("--target: Z must be >= 0 m");
 
-  std::filesystem::create_directories(a.out);
+  namespace fs = std::filesystem;
+  const fs::path dir(a.out);
   Simulation sim(config);
   sim.SetTargetMarker(Eigen::Vector3d(spec.target_xz.x(), 0.0, spec.target_xz.y()));
+  std::unique_ptr<Renderer> renderer;
+  if (a.video)
+    renderer = std::make_unique<Renderer>(sim, config.sim.video_width, config.sim.video_height);
 
-  std::ofstream log(a.out + "/log.csv");
-  if (!log) throw std::runtime_error("cannot write " + a.out + "/log.csv");
+  // Nothing in DIR is touched before the request, the config and the renderer are good.
+  PrepareRunFolder(dir, EpisodeFileNames(), {a.config, DefaultConfigPath()});
+  AtomicFile log(dir / "log.csv");
 
   EpisodeHooks hooks;
   const bool tty = isatty(fileno(stderr));
@@ -81,15 +92,13 @@ int RunSim(const SimArgs& a) {
     if (tty)
       std::fprintf(stderr, "\rbbq sim: t = %5.2f / %.2f s  (%.1fx real time)", t, duration, rtf);
   };
-  std::unique_ptr<Renderer> renderer;
   std::unique_ptr<VideoWriter> video;
   std::vector<std::pair<double, Image>> keep;  // candidate strip frames (time, image)
   double render_ms_total = 0.0;
   int frames = 0;
   if (a.video) {
     const int w = config.sim.video_width, h = config.sim.video_height;
-    renderer = std::make_unique<Renderer>(sim, w, h);
-    video = std::make_unique<VideoWriter>(a.out + "/video.mp4", w, h, config.sim.video_fps);
+    video = std::make_unique<VideoWriter>((dir / "video.mp4").string(), w, h, config.sim.video_fps);
     hooks.frame_period = 1.0 / config.sim.video_fps;
     CameraView view;
     view.lookat_x = 0.5 * (0.0 + std::max(spec.target_xz.x(), spec.ball_xz.x()));
@@ -109,10 +118,16 @@ int RunSim(const SimArgs& a) {
   }
 
   Plan plan;
-  nlohmann::json summary = RunClosedLoopEpisode(sim, spec, &log, hooks, &plan);
-  log.close();
+  nlohmann::json summary = RunClosedLoopEpisode(sim, spec, &log.stream(), hooks, &plan);
+  log.Commit();
+  // The plots are optional (a warning if gnuplot is missing or fails); a file bbq cannot
+  // write is an error.
   try {
     RenderEpisodePlots(a.out, &plan, config.sim.release_time);
+  } catch (const StartError& e) {
+    std::fprintf(stderr, "bbq sim: warning: no plots: %s\n", e.what());
+  } catch (const IoError&) {
+    throw;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bbq sim: warning: no plots: %s\n", e.what());
   }
@@ -127,13 +142,14 @@ int RunSim(const SimArgs& a) {
           n == 1 ? 0 : static_cast<size_t>(std::lround(double(i) * (keep.size() - 1) / (n - 1)));
       strip.push_back(keep[k].second);
     }
-    if (!strip.empty()) WriteStripPng(a.out + "/strip.png", strip);
-    summary["video"] = {{"mp4", a.out + "/video.mp4"},
-                        {"strip_png", a.out + "/strip.png"},
+    if (!strip.empty()) WriteStripPng((dir / "strip.png").string(), strip);
+    summary["video"] = {{"mp4", (dir / "video.mp4").string()},
+                        {"strip_png", (dir / "strip.png").string()},
                         {"frames", frames},
                         {"render_ms_per_frame", frames ? render_ms_total / frames : 0.0}};
   }
-  std::ofstream(a.out + "/summary.json") << summary.dump(2) << "\n";
+  WriteFileAtomic(dir / "summary.json",
+                  summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 
   std::printf("bbq sim: release at %.3f s, hit: %s", summary["release_time"].get<double>(),
               summary["hit"].get<bool>() ? "yes" : "no");
@@ -158,7 +174,7 @@ int RunSim(const SimArgs& a) {
     std::printf("bbq sim: MuJoCo warnings: %s\n",
                 summary["mujoco_warnings"].get<std::string>().c_str());
   std::printf("bbq sim: wrote %s/log.csv, %s/summary.json\n", a.out.c_str(), a.out.c_str());
-  return 0;
+  return summary.value("success", false) ? kExitOk : kExitFailed;
 }
 
 }  // namespace
