@@ -142,6 +142,13 @@ TEST(RunFolder, ABatchRerunRemovesStaleCaseFolders) {
   PrepareBatchFolder(dir, BatchFileNames(), EpisodeFileNames(), {});
   EXPECT_EQ(Names(dir), std::set<std::string>{"mine"});
   EXPECT_EQ(Names(dir / "mine"), std::set<std::string>{"keep.txt"});
+  // A folder where batch.csv goes: an IoError before the batch runs, and nothing removed.
+  fs::create_directories(dir / "batch.csv");
+  std::ofstream(dir / "mine" / "log.csv") << "old";
+  const std::string e =
+      IoErrorOf([&] { PrepareBatchFolder(dir, BatchFileNames(), EpisodeFileNames(), {}); });
+  EXPECT_NE(e.find("batch.csv"), std::string::npos) << e;
+  EXPECT_TRUE(fs::exists(dir / "mine" / "log.csv"));
 }
 
 TEST(Process, ArgumentsReachTheProgramVerbatimWithoutAShell) {

@@ -1,5 +1,6 @@
 #include "bbq/io/run_folder.h"
 
+#include <algorithm>
 #include <system_error>
 
 #include "bbq/io/atomic_file.h"
@@ -37,6 +38,16 @@ void Remove(const std::vector<fs::path>& files) {
 
 void RefuseAll(const std::vector<fs::path>& outputs, const std::vector<fs::path>& inputs) {
   for (const fs::path& o : outputs) RefuseInputAsOutput(o, inputs);
+}
+
+// A folder where an output file goes fails now, before the run, not when the file is written.
+void RefuseFolders(const std::vector<fs::path>& outputs) {
+  for (const fs::path& o : outputs) {
+    std::error_code ec;
+    if (fs::is_directory(fs::status(o, ec)))
+      throw IoError("cannot write " + o.string() + ": " +
+                    std::make_error_code(std::errc::is_a_directory).message());
+  }
 }
 
 }  // namespace
@@ -81,6 +92,7 @@ void PrepareRunFolder(const fs::path& dir, const std::vector<std::string>& names
   std::vector<fs::path> outputs;
   for (const std::string& n : names) outputs.push_back(dir / n);
   RefuseAll(outputs, inputs);
+  RefuseFolders(outputs);
   const std::vector<fs::path> stale = Owned(dir, names);
   RefuseAll(stale, inputs);
   Remove(stale);
@@ -98,11 +110,14 @@ void PrepareBatchFolder(const fs::path& dir, const std::vector<std::string>& bat
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const fs::file_status st = it->symlink_status(ec);
     if (ec || !fs::is_directory(st)) continue;
+    const std::string name = it->path().filename().string();
+    if (std::find(batch_names.begin(), batch_names.end(), name) != batch_names.end()) continue;
     case_dirs.push_back(it->path());
     for (const fs::path& f : Owned(it->path(), case_names)) stale.push_back(f);
   }
   if (ec) throw IoError("cannot read folder " + dir.string() + ": " + ec.message());
   RefuseAll(outputs, inputs);
+  RefuseFolders(outputs);
   RefuseAll(stale, inputs);
   Remove(stale);
   for (const fs::path& d : case_dirs)

@@ -28,14 +28,15 @@ void RefuseInputAsOutput(const std::filesystem::path& output,
                          const std::vector<std::filesystem::path>& inputs);
 
 // EnsureFolder(dir), the input check on dir/<name> for every name, then removes the files
-// dir/<name> (regular files and links; a folder by such a name is left, and writing it fails
-// later with IoError) and their temporaries. Throws IoError, UsageError.
+// dir/<name> (regular files and links) and their temporaries. A folder by such a name is an
+// IoError ("is a directory") before anything is removed. Throws IoError, UsageError.
 void PrepareRunFolder(const std::filesystem::path& dir, const std::vector<std::string>& names,
                       const std::vector<std::filesystem::path>& inputs);
 
 // A batch folder: PrepareRunFolder(dir, batch_names, inputs), and every subfolder of dir (not
-// a link) is taken for a case folder of an earlier run: its `case_names` files are removed,
-// then the subfolder itself if that leaves it empty. Throws IoError, UsageError.
+// a link, not named like a batch file) is taken for a case folder of an earlier run: its
+// `case_names` files are removed, then the subfolder itself if that leaves it empty. Throws
+// IoError, UsageError.
 void PrepareBatchFolder(const std::filesystem::path& dir,
                         const std::vector<std::string>& batch_names,
                         const std::vector<std::string>& case_names,
