@@ -130,6 +130,37 @@ bool Process::Write(const void* data, size_t n) {
   return ok;
 }
 
+int Process::WaitFor(double timeout_s, bool* timed_out) {
+  if (timed_out) *timed_out = false;
+  if (stdin_fd_ >= 0) {
+    close(stdin_fd_);
+    stdin_fd_ = -1;
+  }
+  if (pid_ < 0) return status_;
+  timespec now{}, deadline{};
+  clock_gettime(CLOCK_MONOTONIC, &deadline);
+  const double end = deadline.tv_sec + 1e-9 * deadline.tv_nsec + timeout_s;
+  for (;;) {
+    int st = 0;
+    const pid_t r = waitpid(pid_, &st, WNOHANG);
+    if (r == pid_) {
+      pid_ = -1;
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+      return status_;
+    }
+    if (r < 0 && errno != EINTR) break;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (now.tv_sec + 1e-9 * now.tv_nsec >= end) {
+      kill(pid_, SIGKILL);
+      if (timed_out) *timed_out = true;
+      break;
+    }
+    const timespec nap{0, 2'000'000};  // 2 ms
+    nanosleep(&nap, nullptr);
+  }
+  return Wait();
+}
+
 int Process::Wait() {
   if (stdin_fd_ >= 0) {
     close(stdin_fd_);

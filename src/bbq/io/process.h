@@ -57,6 +57,9 @@ class Process {
   // Closes the child's stdin and waits for it. Returns its exit status (0-255), or 128 + the
   // signal number if a signal ended it. Further calls return the same status.
   int Wait();
+  // As Wait(), but if the child is still running `timeout_s` seconds (of elapsed time) after
+  // this call it is killed (SIGKILL) and *timed_out (may be null) set: status 128 + 9.
+  int WaitFor(double timeout_s, bool* timed_out = nullptr);
 
  private:
   pid_t pid_ = -1;
