@@ -1,4 +1,5 @@
-# bbq default configuration. Every tunable, SI units; each line says its unit and allowed range.
+# bbq default configuration. Every tunable, SI units; each line says its unit and allowed range
+# (or the words allowed).
 # A scenario file lists only what it changes; unknown keys are errors. See 'bbq config'.
 robot:
   mass: 24.937                              # kg, [1, 200]
@@ -66,7 +67,7 @@ planner:
   constraint_tolerance: 1e-06               # -, [1e-14, 1]
   landing_tolerance: 0.001                  # m, [1e-09, 1]
   retries: 2                                # -, [0, 10]
-  solver: "fast"
+  solver: "fast"                            # one of: fast, ipopt
   fast_mu_init: 1                           # -, [1e-12, 1000]
   fast_warm_mu_init: 1e-06                  # -, [1e-12, 1000]
   fast_bound_push: 0.001                    # -, [1e-12, 0.5]
@@ -127,7 +128,7 @@ control:
     squat_mpc: true
   phases:
     planning_budget: 0.08                   # s, [0, 5]
-    planning_clock: "wall"
+    planning_clock: "wall"                  # one of: wall, cpu
     takeoff_window: 0.03                    # s, [0, 1]
     min_flight_time: 0.05                   # s, [0, 2]
     command_latency: -1                     # s, [-1, 0.1]

@@ -1,8 +1,12 @@
 // Strict configuration loading: defaults, overrides, and one-line errors naming file and key.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "bbq/io/cases.h"
 #include "bbq/io/config.h"
+#include "bbq/io/errors.h"
 
 namespace bbq {
 namespace {
@@ -37,8 +41,165 @@ TEST(Config, UnknownKeyNamesFileAndKey) {
 
 TEST(Config, OutOfRangeNamesValueAndRange) {
   const std::string e = ErrorOf("planner:\n  knots: 3\n");
-  EXPECT_NE(e.find("planner.knots = 3"), std::string::npos) << e;
-  EXPECT_NE(e.find("[5, 200]"), std::string::npos) << e;
+  EXPECT_EQ(e, "test.yaml:2: planner.knots = '3' is invalid; allowed: an integer in [5, 200]");
+  const std::string l = ErrorOf("sim:\n  latency_ms: -5\n");
+  EXPECT_EQ(l, "test.yaml:2: sim.latency_ms = '-5' is invalid; allowed: [0, 20] ms");
+  const std::string a = ErrorOf("control:\n  stand:\n    kp: [40, 100, 2000]\n");
+  EXPECT_NE(a.find("test.yaml:3: control.stand.kp[2] = '2000'"), std::string::npos) << a;
+  EXPECT_NE(a.find("[0, 1000] N m/rad"), std::string::npos) << a;
+}
+
+TEST(Config, NumbersAreCheckedByTheValidationLayer) {
+  // Integers written as integers; reals plain decimal and finite; nothing else.
+  for (const char* bad : {"20.5", "1e1", "0x14", "20.0", "\"\"", "[20]"})
+    EXPECT_NE(ErrorOf(std::string("planner:\n  knots: ") + bad + "\n").find("planner.knots"),
+              std::string::npos)
+        << bad;
+  for (const char* bad : {".inf", "-.inf", ".nan", "0x10", "1e400", "fast"})
+    EXPECT_NE(
+        ErrorOf(std::string("planner:\n  t_jump: ") + bad + "\n")
+            .find("planner.t_jump = '" + std::string(bad) + "' is invalid; allowed: [0, 5] s"),
+        std::string::npos)
+        << bad << ": " << ErrorOf(std::string("planner:\n  t_jump: ") + bad + "\n");
+  EXPECT_EQ(LoadConfigFromString("planner:\n  t_jump: 1e-1\n").planner.t_jump, 0.1);
+}
+
+TEST(Config, DuplicateKeyIsRefusedWithTheLineOfTheSecond) {
+  const std::string e = ErrorOf("planner:\n  knots: 30\n  t_jump: 0.1\n  knots: 40\n");
+  EXPECT_EQ(e, "test.yaml:4: duplicate key 'planner.knots' (first at line 2)");
+  const std::string deep =
+      ErrorOf("control:\n  stand:\n    kp: [1, 2, 3]\n    kd: [1, 2, 3]\n    kp: [4, 5, 6]\n");
+  EXPECT_NE(deep.find("test.yaml:5: duplicate key 'control.stand.kp' (first at line 3)"),
+            std::string::npos)
+      << deep;
+  // Flow mappings too.
+  EXPECT_NE(ErrorOf("planner: {knots: 30, knots: 40}\n").find("duplicate key 'planner.knots'"),
+            std::string::npos);
+  // The same key in two different sections is not a duplicate.
+  EXPECT_EQ(ErrorOf("world:\n  friction: 0.5\ncontrol:\n  jump_mpc:\n    friction: 0.5\n"), "");
+}
+
+TEST(Config, RepeatedSectionIsRefused) {
+  const std::string e = ErrorOf("sim:\n  seed: 2\nplanner:\n  knots: 30\nsim:\n  seed: 3\n");
+  EXPECT_EQ(e, "test.yaml:5: repeated section 'sim' (first at line 1)");
+}
+
+TEST(Config, SecondDocumentIsRefused) {
+  const std::string e = ErrorOf("planner:\n  knots: 30\n---\nplanner:\n  knots: 40\n");
+  EXPECT_NE(e.find("test.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("a second YAML document"), std::string::npos) << e;
+  // One document with explicit markers is fine.
+  EXPECT_EQ(ErrorOf("---\nplanner:\n  knots: 30\n...\n"), "");
+}
+
+TEST(Config, KeyWithoutValueIsRefused) {
+  for (const char* yaml : {"planner:\n  knots:\n", "planner:\n  knots: ~\n",
+                           "planner:\n  knots: null\n", "planner:\n  solver:\n"}) {
+    const std::string e = ErrorOf(yaml);
+    EXPECT_NE(e.find("test.yaml:2: planner."), std::string::npos) << yaml << ": " << e;
+    EXPECT_NE(e.find("has no value"), std::string::npos) << yaml << ": " << e;
+  }
+  EXPECT_NE(ErrorOf("sim:\n").find("test.yaml:1: sim has no value"), std::string::npos);
+  EXPECT_NE(ErrorOf("control:\n  stand:\n    kp: [1, ~, 3]\n").find("control.stand.kp[1]"),
+            std::string::npos);
+  // An empty file (or comments only) changes nothing.
+  EXPECT_EQ(DumpConfig(LoadConfigFromString("")), DumpConfig(Config{}));
+  EXPECT_EQ(DumpConfig(LoadConfigFromString("# nothing\n")), DumpConfig(Config{}));
+}
+
+TEST(Config, EnumeratedKeysListTheAllowedWords) {
+  EXPECT_EQ(ErrorOf("planner:\n  solver: foo\n"),
+            "test.yaml:2: planner.solver = 'foo' is invalid; allowed: one of: fast, ipopt");
+  EXPECT_EQ(ErrorOf("control:\n  phases:\n    planning_clock: cpus\n"),
+            "test.yaml:3: control.phases.planning_clock = 'cpus' is invalid; allowed: one of: "
+            "wall, cpu");
+  EXPECT_NE(ErrorOf("planner:\n  solver: [fast]\n").find("one of: fast, ipopt"), std::string::npos);
+  EXPECT_EQ(LoadConfigFromString("planner:\n  solver: ipopt\n").planner.solver, "ipopt");
+  EXPECT_EQ(LoadConfigFromString("control:\n  phases:\n    planning_clock: cpu\n")
+                .control.phases.planning_clock,
+            "cpu");
+  // A free-text key (a path) is not enumerated.
+  EXPECT_EQ(LoadConfigFromString("sim:\n  scene: other/scene.xml\n").sim.scene, "other/scene.xml");
+}
+
+TEST(Config, DumpShowsTheAllowedWordsOfEnumeratedKeys) {
+  const std::string dump = DumpConfig(LoadConfigOrDefault(""));
+  EXPECT_NE(dump.find("  solver: \"fast\"                            # one of: fast, ipopt\n"),
+            std::string::npos)
+      << dump;
+  EXPECT_NE(dump.find("planning_clock: \"wall\"                  # one of: wall, cpu\n"),
+            std::string::npos)
+      << dump;
+  EXPECT_NE(dump.find("scene: \"models/scene.xml\"\n"), std::string::npos);  // no list
+  // The shipped file carries the same comments as the dump for these keys.
+  std::ifstream f(DefaultConfigPath());
+  std::stringstream shipped;
+  shipped << f.rdbuf();
+  EXPECT_NE(
+      shipped.str().find("  solver: \"fast\"                            # one of: fast, ipopt\n"),
+      std::string::npos);
+  EXPECT_NE(shipped.str().find("planning_clock: \"wall\"                  # one of: wall, cpu\n"),
+            std::string::npos);
+}
+
+TEST(Config, DumpQuotesFreeTextSoItLoadsBack) {
+  Config c;
+  c.sim.scene = "a \"quoted\" \\ path.xml";
+  EXPECT_EQ(LoadConfigFromString(DumpConfig(c)).sim.scene, c.sim.scene);
+}
+
+TEST(Config, FlagsSetConfigKeysWithTheKeysOwnRange) {
+  Config c;
+  SetConfigValue(c, "sim.latency_ms", "5", "bbq sim: --latency-ms");
+  EXPECT_EQ(c.sim.latency_ms, 5.0);
+  SetConfigValue(c, "sim.seed", "42", "bbq sim: --seed");
+  EXPECT_EQ(c.sim.seed, 42);
+  SetConfigValue(c, "planner.solver", "ipopt", "bbq plan: --solver");
+  EXPECT_EQ(c.planner.solver, "ipopt");
+  auto refusal = [&](const char* key, const char* text, const char* source) {
+    try {
+      SetConfigValue(c, key, text, source);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal("sim.latency_ms", "-5", "bbq sim: --latency-ms"),
+            "bbq sim: --latency-ms '-5' is invalid; allowed: [0, 20] ms");
+  EXPECT_EQ(refusal("sim.latency_ms", "nan", "bbq sim: --latency-ms"),
+            "bbq sim: --latency-ms 'nan' is invalid; allowed: [0, 20] ms");
+  EXPECT_EQ(refusal("sim.latency_ms", "", "bbq sim: --latency-ms"),
+            "bbq sim: --latency-ms '' is invalid; allowed: [0, 20] ms");
+  EXPECT_EQ(refusal("sim.duration", "-1", "bbq sim: --duration"),
+            "bbq sim: --duration '-1' is invalid; allowed: [0.01, 600] s");
+  EXPECT_EQ(refusal("sim.seed", "1e20", "bbq sim: --seed"),
+            "bbq sim: --seed '1e20' is invalid; allowed: an integer in [0, 1000000000]");
+  EXPECT_EQ(refusal("planner.solver", "foo", "bbq plan: --solver"),
+            "bbq plan: --solver 'foo' is invalid; allowed: one of: fast, ipopt");
+  EXPECT_EQ(c.sim.latency_ms, 5.0);  // a refused value changes nothing
+  EXPECT_EQ(c.planner.solver, "ipopt");
+  EXPECT_THROW(SetConfigValue(c, "sim.no_such_key", "1", "x"), std::logic_error);
+  EXPECT_THROW(SetConfigValue(c, "control.stand.kp", "1", "x"), std::logic_error);  // a list
+}
+
+TEST(Config, RangesComeFromTheDeclarations) {
+  const NumberRange latency = ConfigRange("sim.latency_ms");
+  EXPECT_EQ(latency.lo, 0.0);
+  EXPECT_EQ(latency.hi, 20.0);
+  EXPECT_EQ(latency.unit, "ms");
+  EXPECT_FALSE(latency.integer);
+  const NumberRange seed = ConfigRange("sim.seed");
+  EXPECT_TRUE(seed.integer);
+  EXPECT_EQ(seed.hi, 1e9);
+  EXPECT_EQ(ConfigRange("control.jump_mpc.horizon").Describe(), "an integer in [1, 16] knots");
+  EXPECT_THROW(ConfigRange("planner.solver"), std::logic_error);
+}
+
+TEST(Config, UnreadableFileIsAnIoErrorAndBadFileAUsageError) {
+  EXPECT_THROW(LoadConfig("/nonexistent/bbq.yaml"), IoError);
+  EXPECT_THROW(LoadConfig(BBQ_SOURCE_DIR), IoError);                    // a directory
+  EXPECT_THROW(LoadConfigFromString("planner: [1, 2\n"), ConfigError);  // YAML syntax
+  EXPECT_THROW(LoadConfigFromString("planner:\n  knots: 3\n"), UsageError);
 }
 
 TEST(Config, WrongTypeIsRejected) {
@@ -67,9 +228,8 @@ TEST(Cases, BrokenRowsAreReportedByLineAndTheRestRead) {
 }
 
 TEST(Cases, HeaderMustNameTheRequiredColumns) {
-  EXPECT_THROW(ParseCases("ball_x,target_x\n0,1\n", "c.csv"), std::runtime_error);
-  EXPECT_THROW(ParseCases("ball_x,ball_z,target_x,colour\n0,1,1,red\n", "c.csv"),
-               std::runtime_error);
+  EXPECT_THROW(ParseCases("ball_x,target_x\n0,1\n", "c.csv"), UsageError);
+  EXPECT_THROW(ParseCases("ball_x,ball_z,target_x,colour\n0,1,1,red\n", "c.csv"), UsageError);
 }
 
 }  // namespace

@@ -138,7 +138,7 @@ struct PhaseParams {
   template <class V>
   void visit(V& v) {
     v("planning_budget", planning_budget, 0.0, 5.0, "s");
-    v("planning_clock", planning_clock);
+    v("planning_clock", planning_clock, {"wall", "cpu"});
     v("takeoff_window", takeoff_window, 0.0, 1.0, "s");
     v("min_flight_time", min_flight_time, 0.0, 2.0, "s");
     v("command_latency", command_latency, -1.0, 0.1, "s");

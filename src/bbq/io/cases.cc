@@ -1,61 +1,86 @@
 #include "bbq/io/cases.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
-#include <stdexcept>
+
+#include "bbq/io/config.h"
+#include "bbq/io/errors.h"
+#include "bbq/io/validate.h"
 
 namespace bbq {
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> out;
   std::string cell;
   std::istringstream s(line);
   while (std::getline(s, cell, ',')) {
-    const auto b = cell.find_first_not_of(" \t\r");
-    const auto e = cell.find_last_not_of(" \t\r");
+    const auto b = cell.find_first_not_of(" \t");
+    const auto e = cell.find_last_not_of(" \t");
     out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
   }
   if (!line.empty() && line.back() == ',') out.push_back("");
   return out;
 }
 
-bool ParseDouble(const std::string& s, double* x) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  *x = std::strtod(s.c_str(), &end);
-  return end && *end == '\0' && std::isfinite(*x);
+// The header: column name -> 0-based index. Throws UsageError naming the header line for an
+// empty cell, a repeated name, an unknown name or a missing required one.
+std::map<std::string, int> ParseHeader(const std::vector<std::string>& cells,
+                                       const std::string& where) {
+  static const char* const kKnown[] = {"ball_x",   "ball_z", "ball_vx",    "ball_vz", "target_x",
+                                       "target_z", "id",     "latency_ms", "seed"};
+  const std::string expected =
+      " (need ball_x,ball_z,target_x; optional ball_vx,ball_vz,target_z,id,latency_ms,seed)";
+  std::map<std::string, int> col;
+  for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
+    const std::string& key = cells[i];
+    const std::string at = where + "header column " + std::to_string(i + 1);
+    if (key.empty()) throw UsageError(at + " is empty" + expected);
+    if (std::find(std::begin(kKnown), std::end(kKnown), key) == std::end(kKnown))
+      throw UsageError(at + ": unknown column '" + key + "'" + expected);
+    if (const auto [it, fresh] = col.emplace(key, i); !fresh)
+      throw UsageError(at + ": '" + key + "' repeats column " + std::to_string(it->second + 1));
+  }
+  for (const char* req : {"ball_x", "ball_z", "target_x"})
+    if (!col.count(req)) throw UsageError(where + "header lacks column '" + req + "'" + expected);
+  return col;
 }
 
 }  // namespace
 
 CaseFile ParseCases(const std::string& text, const std::string& name) {
   CaseFile file;
-  std::istringstream in(text);
+  // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first column's name.
+  const bool bom = text.compare(0, 3, "\xEF\xBB\xBF") == 0;
+  std::istringstream in(bom ? text.substr(3) : text);
+  // The per-row overrides, in the ranges the config declares for them (one range per quantity).
+  const NumberRange latency_range = ConfigRange("sim.latency_ms");
+  const NumberRange seed_range = ConfigRange("sim.seed");
+  const NumberRange position{-kInf, kInf, "m", false}, speed{-kInf, kInf, "m/s", false};
   std::string line;
   int n = 0;
   std::map<std::string, int> col;
   while (std::getline(in, line)) {
     ++n;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF line endings
+    if (line.find_first_not_of(" \t") == std::string::npos || line[0] == '#') continue;
     const auto cells = SplitCsv(line);
     if (col.empty()) {
-      for (int i = 0; i < static_cast<int>(cells.size()); ++i) col[cells[i]] = i;
-      for (const char* req : {"ball_x", "ball_z", "target_x"})
-        if (!col.count(req))
-          throw std::runtime_error(name + ":" + std::to_string(n) + ": header lacks column '" +
-                                   req + "' (need ball_x,ball_z,target_x; optional ball_vx,ball_vz,target_z,id,latency_ms,seed)");
-      for (const auto& [key, i] : col)
-        if (key != "ball_x" && key != "ball_z" && key != "ball_vx" && key != "ball_vz" &&
-            key != "target_x" && key != "target_z" && key != "id" && key != "latency_ms" &&
-            key != "seed")
-          throw std::runtime_error(name + ":" + std::to_string(n) + ": unknown column '" + key + "'");
+      col = ParseHeader(cells, name + ":" + std::to_string(n) + ": ");
       continue;
     }
     if (cells.size() != col.size()) {
-      file.errors.push_back({n, "expected " + std::to_string(col.size()) + " columns, got " +
+      file.errors.push_back({n, "expected " + std::to_string(col.size()) +
+                                    " columns (as in the header), got " +
                                     std::to_string(cells.size())});
       continue;
     }
@@ -63,24 +88,29 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
     c.line = n;
     c.id = std::to_string(n);
     std::string error;
-    auto number = [&](const char* key, double* x, bool required) {
+    // Column `key` through the validation layer; an empty optional cell is "not given".
+    auto number = [&](const char* key, const NumberRange& range, bool required, double* x) {
       auto it = col.find(key);
-      if (it == col.end() || (!required && cells[it->second].empty())) return;
-      if (!ParseDouble(cells[it->second], x) && error.empty())
-        error = std::string(key) + " = '" + cells[it->second] + "' is not a finite number";
+      if (it == col.end() || (!required && cells[it->second].empty()) || !error.empty()) return;
+      try {
+        *x = ParseNumber(cells[it->second],
+                         "column " + std::to_string(it->second + 1) + " (" + key + ") =", range);
+      } catch (const UsageError& e) {
+        error = e.what();
+      }
     };
-    number("ball_x", &c.request.ball_x, true);
-    number("ball_z", &c.request.ball_z, true);
+    number("ball_x", position, true, &c.request.ball_x);
+    number("ball_z", position, true, &c.request.ball_z);
     c.request.ball_vx = c.request.ball_vz = 0.0;
-    number("ball_vx", &c.request.ball_vx, false);
-    number("ball_vz", &c.request.ball_vz, false);
-    number("target_x", &c.request.target_x, true);
+    number("ball_vx", speed, false, &c.request.ball_vx);
+    number("ball_vz", speed, false, &c.request.ball_vz);
+    number("target_x", position, true, &c.request.target_x);
     c.request.target_z = 0.0;
-    number("target_z", &c.request.target_z, false);
-    number("latency_ms", &c.latency_ms, false);
+    number("target_z", position, false, &c.request.target_z);
+    number("latency_ms", latency_range, false, &c.latency_ms);
     double seed = -1.0;
-    number("seed", &seed, false);
-    if (seed >= 0.0) c.seed = static_cast<int>(seed);
+    number("seed", seed_range, false, &seed);
+    if (seed >= 0.0) c.seed = static_cast<int>(seed);  // integral and in [0, 1e9]: checked
     if (auto it = col.find("id"); it != col.end() && !cells[it->second].empty())
       c.id = cells[it->second];
     if (!error.empty()) {
@@ -89,15 +119,19 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
     }
     file.cases.push_back(c);
   }
-  if (col.empty()) throw std::runtime_error(name + ": no header row");
+  if (col.empty()) throw UsageError(name + ": no header row");
   return file;
 }
 
 CaseFile ReadCases(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot read the cases file");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw IoError(path + ": cannot read the cases file: it is a directory");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path + ": cannot read the cases file: " + std::strerror(errno));
   std::stringstream s;
   s << f.rdbuf();
+  if (f.bad()) throw IoError(path + ": cannot read the cases file: read error");
   return ParseCases(s.str(), path);
 }
 

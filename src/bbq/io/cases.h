@@ -1,6 +1,10 @@
 // CASES.csv (DESIGN.md §7): header `ball_x,ball_z,ball_vx,ball_vz,target_x,target_z`, optional
 // columns `id`, `latency_ms`, `seed`; missing velocity = released at rest, missing target_z = 0.
-// A broken row is reported with its line number and skipped; the rest are read.
+// A broken row is reported with its line number and skipped; the rest are read. Every number
+// goes through io/validate.h: finite; `latency_ms` and `seed` in the ranges the config declares
+// for sim.latency_ms ([0, 20] ms) and sim.seed (an integer in [0, 1e9]). A row error names the
+// cell as "column <1-based number> (<header name>) = '<value>'". LF or CRLF line endings and a
+// UTF-8 byte-order mark are accepted; blank lines and lines starting with '#' are skipped.
 #pragma once
 
 #include <string>
@@ -11,11 +15,11 @@
 namespace bbq {
 
 struct Case {
-  int line = 0;             // 1-based line in the file
-  std::string id;           // from the `id` column, or the line number
+  int line = 0;    // 1-based line in the file
+  std::string id;  // from the `id` column, or the line number
   JumpRequest request;
-  double latency_ms = -1.0; // < 0: not given (use the config's)
-  int seed = -1;            // < 0: not given
+  double latency_ms = -1.0;  // < 0: not given (use the config's); given: in [0, 20], checked
+  int seed = -1;             // < 0: not given; given: in [0, 1e9], checked
 };
 
 struct CaseError {
@@ -28,7 +32,8 @@ struct CaseFile {
   std::vector<CaseError> errors;
 };
 
-// Throws std::runtime_error if the file cannot be read or its header is unusable.
+// Throws IoError (io/errors.h) if the file cannot be read, UsageError naming file:line if the
+// header is unusable (a missing required column, an unknown, empty or repeated one) or absent.
 CaseFile ReadCases(const std::string& path);
 CaseFile ParseCases(const std::string& text, const std::string& name);
 

@@ -1,26 +1,120 @@
 #include "bbq/io/config.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
 namespace bbq {
 namespace {
 
-std::string FormatNumber(double x) {
-  std::ostringstream s;
-  s.precision(10);
-  s << x;
-  return s.str();
+// "file:line: " for a node's position (yaml-cpp counts lines from 0), "file: " without one.
+std::string At(const std::string& file, const YAML::Mark& mark) {
+  return mark.line >= 0 ? file + ":" + std::to_string(mark.line + 1) + ": " : file + ": ";
 }
 
-// Reads values from a YAML mapping into a struct through its visit() member.
+// A first pass over the parse events, for what the node tree cannot show: yaml-cpp keeps one of
+// two equal keys, so a key (or a top-level section) given twice is refused here with the line
+// of the second; so is a second document, and a key that is not a plain scalar.
+class StructureCheck : public YAML::EventHandler {
+ public:
+  explicit StructureCheck(std::string file) : file_(std::move(file)) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1)
+      throw ConfigError(At(file_, mark) +
+                        "a second YAML document ('---'); a config file holds one");
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { Scalar(mark, nullptr); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { Scalar(mark, nullptr); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    Scalar(mark, &value);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Open(mark, false);
+  }
+  void OnSequenceEnd() override { Close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Open(mark, true);
+  }
+  void OnMapEnd() override { Close(); }
+
+ private:
+  struct Frame {
+    bool map = false;
+    bool want_key = true;              // a mapping's next event is a key
+    std::string key;                   // its current key
+    std::string path;                  // dotted path of this node's keys, "" or "planner."
+    std::map<std::string, int> lines;  // key -> 1-based line
+  };
+
+  bool AtKey() const { return !frames_.empty() && frames_.back().map && frames_.back().want_key; }
+  void Scalar(const YAML::Mark& mark, const std::string* value) {
+    if (!AtKey()) return ValueDone();
+    Frame& f = frames_.back();
+    if (!value) throw ConfigError(At(file_, mark) + "a key must be a plain name");
+    const auto [it, fresh] = f.lines.emplace(*value, mark.line + 1);
+    if (!fresh)
+      throw ConfigError(At(file_, mark) +
+                        (frames_.size() == 1 ? "repeated section '" : "duplicate key '") + f.path +
+                        *value + "' (first at line " + std::to_string(it->second) + ")");
+    f.key = *value;
+    f.want_key = false;
+  }
+  void Open(const YAML::Mark& mark, bool map) {
+    if (AtKey()) throw ConfigError(At(file_, mark) + "a key must be a plain name");
+    Frame f;
+    f.map = map;
+    if (!frames_.empty()) {
+      const Frame& parent = frames_.back();
+      f.path = parent.map ? parent.path + parent.key + "." : parent.path;
+    }
+    frames_.push_back(std::move(f));
+  }
+  void Close() {
+    frames_.pop_back();
+    ValueDone();
+  }
+  void ValueDone() {
+    if (!frames_.empty() && frames_.back().map) frames_.back().want_key = true;
+  }
+
+  std::string file_;
+  int documents_ = 0;
+  std::vector<Frame> frames_;
+};
+
+// Parses YAML text after the structure check; `name` is the file in messages.
+YAML::Node ParseText(const std::string& text, const std::string& name) {
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    StructureCheck check(name);
+    while (parser.HandleNextDocument(check)) {
+    }
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name + ": YAML syntax error: " + e.what());
+  }
+}
+
+// Reads values from a YAML mapping into a struct through its visit() member. Every number is
+// parsed from the scalar's text by io/validate.h.
 class YamlReader {
  public:
   YamlReader(const YAML::Node& node, std::string file, std::string prefix)
@@ -28,40 +122,54 @@ class YamlReader {
 
   template <class T>
   void operator()(const char* name, T& field, double lo, double hi, const char* unit) {
-    const YAML::Node n = Take(name);
+    YAML::Mark mark;
+    const YAML::Node n = Take(name, &mark);
     if (!n) return;
-    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
-      field = ReadScalar<T>(n, name);
-      Check(name, static_cast<double>(field), lo, hi, unit);
+    constexpr bool kInt = std::is_same_v<T, int>;
+    const NumberRange range{lo, hi, unit, kInt};
+    if constexpr (std::is_same_v<T, double> || kInt) {
+      field = static_cast<T>(
+          ParseNumber(ScalarText(n, name, mark, range.Describe()), Source(name, mark), range));
     } else {  // std::array<double, N>
       if (!n.IsSequence() || n.size() != field.size())
-        Fail(name, Dump(n), "a list of " + std::to_string(field.size()) + " numbers");
+        Fail(name, mark, Dump(n),
+             "a list of " + std::to_string(field.size()) + " numbers, each " + range.Describe());
       for (size_t i = 0; i < field.size(); ++i) {
-        field[i] = ReadScalar<double>(n[i], name);
-        Check(name, field[i], lo, hi, unit);
+        const std::string element = std::string(name) + "[" + std::to_string(i) + "]";
+        field[i] = ParseNumber(ScalarText(n[i], element.c_str(), mark, range.Describe()),
+                               Source(element.c_str(), mark), range);
       }
     }
   }
   void operator()(const char* name, bool& field) {
-    const YAML::Node n = Take(name);
+    YAML::Mark mark;
+    const YAML::Node n = Take(name, &mark);
     if (!n) return;
     try {
       field = n.as<bool>();
     } catch (const YAML::Exception&) {
-      Fail(name, Dump(n), "true or false");
+      Fail(name, mark, Dump(n), "true or false");
     }
   }
   void operator()(const char* name, std::string& field) {
-    const YAML::Node n = Take(name);
+    YAML::Mark mark;
+    const YAML::Node n = Take(name, &mark);
     if (!n) return;
-    if (!n.IsScalar()) Fail(name, Dump(n), "a string");
-    field = n.as<std::string>();
+    field = ScalarText(n, name, mark, "a string");
+  }
+  void operator()(const char* name, std::string& field, std::initializer_list<const char*> words) {
+    YAML::Mark mark;
+    const YAML::Node n = Take(name, &mark);
+    if (!n) return;
+    field =
+        CheckChoice(ScalarText(n, name, mark, DescribeChoices(words)), Source(name, mark), words);
   }
   template <class S>
   void section(const char* name, S& sub) {
-    const YAML::Node n = Take(name);
+    YAML::Mark mark;
+    const YAML::Node n = Take(name, &mark);
     if (!n) return;
-    if (!n.IsMap()) Fail(name, Dump(n), "a mapping of keys");
+    if (!n.IsMap()) Fail(name, mark, Dump(n), "a mapping of keys");
     YamlReader reader(n, file_, prefix_ + name + ".");
     sub.visit(reader);
     reader.RejectUnknown();
@@ -72,36 +180,38 @@ class YamlReader {
     for (const auto& kv : node_) {
       const std::string key = kv.first.as<std::string>();
       if (!seen_.count(key))
-        throw ConfigError(file_ + ": unknown key '" + prefix_ + key + "'");
+        throw ConfigError(At(file_, kv.first.Mark()) + "unknown key '" + prefix_ + key + "'");
     }
   }
 
  private:
-  YAML::Node Take(const char* name) {
+  // The value of key `name` (undefined if absent) and the key's position. A key with no value
+  // (`name:` or `name: ~`) is refused: it would otherwise mean "keep the default" silently.
+  YAML::Node Take(const char* name, YAML::Mark* mark) {
     seen_.insert(name);
     if (!node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    YAML::Node n = node_[name];
-    if (!n.IsDefined() || n.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
-    return n;
-  }
-  template <class T>
-  T ReadScalar(const YAML::Node& n, const char* name) const {
-    if (!n.IsScalar()) Fail(name, Dump(n), std::is_same_v<T, int> ? "an integer" : "a number");
-    try {
-      return n.as<T>();
-    } catch (const YAML::Exception&) {
-      Fail(name, n.Scalar(), std::is_same_v<T, int> ? "an integer" : "a number");
+    for (const auto& kv : node_) {
+      if (!kv.first.IsScalar() || kv.first.Scalar() != name) continue;
+      *mark = kv.first.Mark();
+      if (kv.second.IsNull())
+        throw ConfigError(At(file_, *mark) + prefix_ + name +
+                          " has no value; give one or delete the line");
+      return kv.second;
     }
+    return YAML::Node(YAML::NodeType::Undefined);
   }
-  void Check(const char* name, double x, double lo, double hi, const char* unit) const {
-    if (!(x >= lo && x <= hi))
-      Fail(name, FormatNumber(x),
-           "[" + FormatNumber(lo) + ", " + FormatNumber(hi) + "] " + unit);
-  }
-  [[noreturn]] void Fail(const char* name, const std::string& value,
+  std::string ScalarText(const YAML::Node& n, const char* name, const YAML::Mark& mark,
                          const std::string& allowed) const {
-    throw ConfigError(file_ + ": " + prefix_ + name + " = " + value + " is invalid; allowed: " +
-                      allowed);
+    if (!n.IsScalar()) Fail(name, mark, Dump(n), allowed);
+    return n.Scalar();
+  }
+  // "file:line: planner.knots =" (the form io/validate.h quotes the value after).
+  std::string Source(const char* name, const YAML::Mark& mark) const {
+    return At(file_, mark) + prefix_ + name + " =";
+  }
+  [[noreturn]] void Fail(const char* name, const YAML::Mark& mark, const std::string& value,
+                         const std::string& allowed) const {
+    RefuseValue(Source(name, mark), value, allowed);
   }
   static std::string Dump(const YAML::Node& n) {
     YAML::Emitter e;
@@ -128,11 +238,14 @@ class YamlWriter {
       for (size_t i = 0; i < field.size(); ++i) value += (i ? ", " : "") + FormatNumber(field[i]);
       value += "]";
     }
-    Line(name, value, std::string("# ") + unit + ", [" + FormatNumber(lo) + ", " +
-                          FormatNumber(hi) + "]");
+    Line(name, value,
+         std::string("# ") + unit + ", [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
   }
   void operator()(const char* name, bool& field) { Line(name, field ? "true" : "false", ""); }
-  void operator()(const char* name, std::string& field) { Line(name, "\"" + field + "\"", ""); }
+  void operator()(const char* name, std::string& field) { Line(name, Quoted(field), ""); }
+  void operator()(const char* name, std::string& field, std::initializer_list<const char*> words) {
+    Line(name, Quoted(field), "# " + DescribeChoices(words));
+  }
   template <class S>
   void section(const char* name, S& sub) {
     out_ << std::string(indent_, ' ') << name << ":\n";
@@ -148,52 +261,106 @@ class YamlWriter {
     if (!comment.empty()) s += std::string(std::max<int>(1, 44 - int(s.size())), ' ') + comment;
     out_ << s << "\n";
   }
+  // A YAML double-quoted scalar.
+  static std::string Quoted(const std::string& text) {
+    std::string q = "\"";
+    for (char c : text) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    return q + "\"";
+  }
   int indent_;
   std::ostringstream out_;
 };
 
-void LoadInto(Config& config, const YAML::Node& root, const std::string& name) {
-  if (!root.IsDefined() || root.IsNull()) return;
-  if (!root.IsMap()) throw ConfigError(name + ": the top level must be a mapping of sections");
-  YamlReader reader(root, name, "");
-  config.visit(reader);
-  reader.RejectUnknown();
+// Visits the struct tree with dotted names and hands the one field called `key` to `on_field`
+// (a callable taking the field's declaration: name, field, then what the visit() gives).
+template <class F>
+class KeyFinder {
+ public:
+  KeyFinder(const std::string& key, F& on_field, std::string prefix = "")
+      : key_(key), on_field_(on_field), prefix_(std::move(prefix)) {}
+  template <class T, class... Rest>
+  void operator()(const char* name, T& field, const Rest&... rest) {
+    if (prefix_ + name != key_) return;
+    on_field_(field, rest...);
+    found_ = true;
+  }
+  void operator()(const char* name, std::string& field, std::initializer_list<const char*> words) {
+    if (prefix_ + name != key_) return;
+    on_field_(field, words);
+    found_ = true;
+  }
+  template <class S>
+  void section(const char* name, S& sub) {
+    const std::string path = prefix_ + name + ".";
+    if (key_.compare(0, path.size(), path) != 0) return;
+    KeyFinder inner(key_, on_field_, path);
+    sub.visit(inner);
+    found_ = found_ || inner.found_;
+  }
+  bool found() const { return found_; }
+
+ private:
+  const std::string& key_;
+  F& on_field_;
+  std::string prefix_;
+  bool found_ = false;
+};
+
+template <class F>
+void VisitKey(Config& config, const std::string& key, F on_field) {
+  KeyFinder<F> finder(key, on_field);
+  config.visit(finder);
+  if (!finder.found()) throw std::logic_error("config: no key '" + key + "'");
 }
 
-YAML::Node ParseFile(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw ConfigError(path + ": config file not found");
+void LoadInto(Config& config, const std::string& text, const std::string& name) {
+  const YAML::Node root = ParseText(text, name);
+  if (!root.IsDefined() || root.IsNull()) return;  // an empty file (or comments only)
+  if (!root.IsMap()) throw ConfigError(name + ": the top level must be a mapping of sections");
   try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
+    YamlReader reader(root, name, "");
+    config.visit(reader);
+    reader.RejectUnknown();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const UsageError& e) {  // a refusal of io/validate.h: it is about this config
+    throw ConfigError(e.what());
   }
+}
+
+std::string ReadFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw IoError(path + ": cannot read the config file: it is a directory");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path + ": cannot read the config file: " + std::strerror(errno));
+  std::stringstream s;
+  s << f.rdbuf();
+  if (f.bad()) throw IoError(path + ": cannot read the config file: read error");
+  return s.str();
 }
 
 }  // namespace
 
-std::string DefaultConfigPath() { return std::string(BBQ_SOURCE_DIR) + "/config/default.yaml"; }
+std::string DefaultConfigPath() {
+  return std::string(BBQ_SOURCE_DIR) + "/config/default.yaml";
+}
 
 Config LoadConfig(const std::string& path) {
   Config config;
-  LoadInto(config, ParseFile(path), path);
+  LoadInto(config, ReadFile(path), path);
   return config;
 }
 
 Config LoadConfigFromString(const std::string& yaml, const std::string& name) {
   Config config;
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(name + ": YAML syntax error: " + e.what());
-  }
-  LoadInto(config, root, name);
+  LoadInto(config, yaml, name);
   return config;
 }
 
 Config LoadConfigOrDefault(const std::string& path) {
   Config config = LoadConfig(DefaultConfigPath());
-  if (!path.empty()) LoadInto(config, ParseFile(path), path);
+  if (!path.empty()) LoadInto(config, ReadFile(path), path);
   return config;
 }
 
@@ -202,6 +369,51 @@ std::string DumpConfig(const Config& config) {
   YamlWriter w;
   copy.visit(w);
   return w.str();
+}
+
+NumberRange ConfigRange(const std::string& key) {
+  Config config;
+  NumberRange range;
+  bool numeric = false;
+  VisitKey(config, key, [&](auto& field, const auto&... rest) {
+    using T = std::decay_t<decltype(field)>;
+    if constexpr ((std::is_same_v<T, double> || std::is_same_v<T, int>)&&sizeof...(rest) == 3) {
+      const auto decl = std::forward_as_tuple(rest...);
+      range = NumberRange{static_cast<double>(std::get<0>(decl)),
+                          static_cast<double>(std::get<1>(decl)), std::get<2>(decl),
+                          std::is_same_v<T, int>};
+      numeric = true;
+    }
+  });
+  if (!numeric) throw std::logic_error("config: '" + key + "' is not a number");
+  return range;
+}
+
+void SetConfigValue(Config& config, const std::string& key, const std::string& text,
+                    const std::string& source) {
+  bool scalar = false;
+  VisitKey(config, key, [&](auto& field, const auto&... rest) {
+    using T = std::decay_t<decltype(field)>;
+    constexpr size_t kRest = sizeof...(rest);
+    if constexpr ((std::is_same_v<T, double> || std::is_same_v<T, int>)&&kRest == 3) {
+      const auto decl = std::forward_as_tuple(rest...);
+      const NumberRange range{static_cast<double>(std::get<0>(decl)),
+                              static_cast<double>(std::get<1>(decl)), std::get<2>(decl),
+                              std::is_same_v<T, int>};
+      field = static_cast<T>(ParseNumber(text, source, range));
+      scalar = true;
+    } else if constexpr (std::is_same_v<T, std::string> && kRest == 1) {
+      field = CheckChoice(text, source, std::get<0>(std::forward_as_tuple(rest...)));
+      scalar = true;
+    } else if constexpr (std::is_same_v<T, std::string> && kRest == 0) {
+      field = text;
+      scalar = true;
+    } else if constexpr (std::is_same_v<T, bool>) {
+      field = CheckChoice(text, source, {"true", "false"}) == "true";
+      scalar = true;
+    }
+  });
+  if (!scalar) throw std::logic_error("config: '" + key + "' cannot be set from one value");
 }
 
 }  // namespace bbq

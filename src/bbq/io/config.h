@@ -1,14 +1,25 @@
 // The whole configuration of bbq: plain structs (see each section's header) loaded from YAML.
 //
-// Loading is strict: an unknown key, a value of the wrong type or out of its range throws
-// ConfigError with one line naming the file, the key, the value and the allowed range.
-// Missing keys keep their in-class defaults, so a scenario file only lists what it changes.
+// Loading is strict: an unknown key, a value of the wrong type, out of its range or not one of
+// its enumerated words, a key or section given twice, a key with no value (`key:`, `key: ~`)
+// and a second YAML document each throw ConfigError with one line naming the file:line, the
+// key, the value and what is allowed (numbers go through io/validate.h). Missing keys keep
+// their in-class defaults, so a scenario file only lists what it changes; an empty file
+// changes nothing.
+//
+// The visit() members declare each field once, with what it may hold:
+//   v(name, number_or_array, lo, hi, unit)   double, int or std::array<double, N> in [lo, hi]
+//   v(name, flag)                            bool
+//   v(name, word, {"a", "b"})                std::string, one of the listed words
+//   v(name, text)                            std::string, free text (e.g. a path)
 #pragma once
 
 #include <stdexcept>
 #include <string>
 
 #include "bbq/control/params.h"
+#include "bbq/io/errors.h"
+#include "bbq/io/validate.h"
 #include "bbq/model/params.h"
 #include "bbq/plan/params.h"
 #include "bbq/sim/params.h"
@@ -36,22 +47,36 @@ struct Config {
   }
 };
 
-class ConfigError : public std::runtime_error {
+// A config file or value the user must fix (exit code 2, io/errors.h).
+class ConfigError : public UsageError {
  public:
-  using std::runtime_error::runtime_error;
+  using UsageError::UsageError;
 };
 
 // The shipped default file: <source>/config/default.yaml.
 std::string DefaultConfigPath();
 
-// Loads `path` on top of the in-class defaults. Throws ConfigError.
+// Loads `path` on top of the in-class defaults. Throws ConfigError, or IoError if the file
+// cannot be read.
 Config LoadConfig(const std::string& path);
 // Loads YAML text (for tests); `name` is used in error messages.
 Config LoadConfigFromString(const std::string& yaml, const std::string& name = "<string>");
 // Loads default.yaml, then `path` on top of it if non-empty.
 Config LoadConfigOrDefault(const std::string& path);
 
-// The effective configuration as YAML, each value commented with its unit and range.
+// The effective configuration as YAML, each number commented with its unit and range, each
+// enumerated word with the words allowed.
 std::string DumpConfig(const Config& config);
+
+// The declared range of the numeric key `key` (dotted: "sim.latency_ms"); integer for int
+// fields. Throws std::logic_error if there is no such numeric key (a bug, not a user error).
+NumberRange ConfigRange(const std::string& key);
+
+// Sets the scalar key `key` from the text of a command-line flag, checked exactly as the same
+// key in a YAML file (its declared range or words); a refusal names `source` (e.g.
+// "bbq sim: --latency-ms"). Throws UsageError, or std::logic_error for a key that does not
+// exist or is not a scalar.
+void SetConfigValue(Config& config, const std::string& key, const std::string& text,
+                    const std::string& source);
 
 }  // namespace bbq

@@ -82,7 +82,7 @@ struct PlannerParams {
     v("constraint_tolerance", constraint_tolerance, 1e-14, 1.0, "-");
     v("landing_tolerance", landing_tolerance, 1e-9, 1.0, "m");
     v("retries", retries, 0, 10, "-");
-    v("solver", solver);
+    v("solver", solver, {"fast", "ipopt"});
     v("fast_mu_init", fast_mu_init, 1e-12, 1e3, "-");
     v("fast_warm_mu_init", fast_warm_mu_init, 1e-12, 1e3, "-");
     v("fast_bound_push", fast_bound_push, 1e-12, 0.5, "-");
