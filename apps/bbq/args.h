@@ -1,42 +1,57 @@
 // Small parsing helpers shared by the verbs.
+//
+// Every numeric option is taken as text (std::optional<std::string>: given or not, never a
+// sentinel value) and goes through the validation layer (io/validate.h), so a value that was
+// given is applied or refused with one line naming the flag, the value and the allowed range;
+// nothing falls back to a default. Flags that set a config key use the key's declared range
+// (SetConfigValue, io/config.h).
 #pragma once
 
-#include <cmath>
-#include <cstdlib>
-#include <sstream>
-#include <stdexcept>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bbq/io/config.h"
+#include "bbq/io/validate.h"
 #include "bbq/plan/jump_problem.h"
 
 namespace bbq::app {
 
-// "1,2[,3,4]" -> numbers; throws std::invalid_argument naming the flag and the expected form.
-inline std::vector<double> ParseList(const std::string& text, const std::string& flag,
+// A comma-separated list "a,b[,c,d]" of finite numbers: element i is named names[i] and has
+// unit units[i]; the list must have one of `allowed_sizes` elements (`form` describes them).
+// `source` is "bbq sim: --ball". Throws UsageError (io/errors.h).
+inline std::vector<double> ParseList(const std::string& text, const std::string& source,
                                      const std::vector<size_t>& allowed_sizes,
-                                     const std::string& form) {
-  std::vector<double> v;
-  std::stringstream s(text);
-  std::string cell;
-  while (std::getline(s, cell, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(cell.c_str(), &end);
-    if (cell.empty() || *end != '\0' || !std::isfinite(x))
-      throw std::invalid_argument(flag + " '" + text + "': '" + cell +
-                                  "' is not a finite number (expected " + form + ")");
-    v.push_back(x);
+                                     const std::string& form, const std::vector<std::string>& names,
+                                     const std::vector<std::string>& units) {
+  std::vector<std::string> cells(1);
+  for (char c : text) {
+    if (c == ',')
+      cells.emplace_back();
+    else
+      cells.back() += c;
   }
-  for (size_t n : allowed_sizes)
-    if (v.size() == n) return v;
-  throw std::invalid_argument(flag + " '" + text + "': expected " + form);
+  bool size_ok = false;
+  for (size_t n : allowed_sizes) size_ok = size_ok || cells.size() == n;
+  if (!size_ok) RefuseValue(source, text, form);
+  std::vector<double> v;
+  for (size_t i = 0; i < cells.size(); ++i)
+    v.push_back(ParseNumber(cells[i], source + ": " + names[i] + " =",
+                            NumberRange{-std::numeric_limits<double>::infinity(),
+                                        std::numeric_limits<double>::infinity(), units[i], false}));
+  return v;
 }
 
-// --ball X,Z[,VX,VZ] and --target X[,Z] into a request.
-inline JumpRequest ParseRequest(const std::string& ball, const std::string& target) {
+// --ball X,Z[,VX,VZ] and --target X[,Z] into a request; `verb` is "bbq sim". The ranges of the
+// request itself are checked by ValidateRequest (plan/planner.h).
+inline JumpRequest ParseRequest(const std::string& verb, const std::string& ball,
+                                const std::string& target) {
   JumpRequest r;
-  const auto b = ParseList(ball, "--ball", {2, 4}, "X,Z or X,Z,VX,VZ in m and m/s");
-  const auto t = ParseList(target, "--target", {1, 2}, "X or X,Z in m");
+  const auto b = ParseList(ball, verb + ": --ball", {2, 4}, "X,Z or X,Z,VX,VZ (m, m/s)",
+                           {"X", "Z", "VX", "VZ"}, {"m", "m", "m/s", "m/s"});
+  const auto t =
+      ParseList(target, verb + ": --target", {1, 2}, "X or X,Z (m)", {"X", "Z"}, {"m", "m"});
   r.ball_x = b[0];
   r.ball_z = b[1];
   r.ball_vx = b.size() == 4 ? b[2] : 0.0;
@@ -44,6 +59,26 @@ inline JumpRequest ParseRequest(const std::string& ball, const std::string& targ
   r.target_x = t[0];
   r.target_z = t.size() == 2 ? t[1] : 0.0;
   return r;
+}
+
+// Applies a flag that sets the config key `key` if it was given: "bbq sim", "--latency-ms".
+inline void ApplyOption(Config& config, const std::optional<std::string>& text,
+                        const std::string& key, const std::string& verb, const std::string& flag) {
+  if (text) SetConfigValue(config, key, *text, verb + ": " + flag);
+}
+
+// An integer option in [lo, hi] if given, else `fallback` (the option's documented default).
+inline long long IntegerOption(const std::optional<std::string>& text, long long fallback,
+                               long long lo, long long hi, const std::string& verb,
+                               const std::string& flag, const std::string& unit = "") {
+  return text ? ParseInteger(*text, verb + ": " + flag, lo, hi, unit) : fallback;
+}
+
+// A real option in [lo, hi] if given, else `fallback`.
+inline double RealOption(const std::optional<std::string>& text, double fallback, double lo,
+                         double hi, const std::string& verb, const std::string& flag,
+                         const std::string& unit) {
+  return text ? ParseReal(*text, verb + ": " + flag, lo, hi, unit) : fallback;
 }
 
 }  // namespace bbq::app

@@ -11,8 +11,10 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
+#include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "bbq/io/cases.h"
 #include "bbq/io/config.h"
@@ -24,14 +26,17 @@ namespace {
 
 struct BatchOptions {
   std::string cases, out, config;
-  int jobs = 1;
+  std::optional<std::string> jobs;  // as given (apps/bbq/args.h); default 1
 };
+
+constexpr int kMaxJobs = 64;
 
 double Num(const nlohmann::json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
 }
 
 int RunBatch(const BatchOptions& o) {
+  const int jobs = static_cast<int>(IntegerOption(o.jobs, 1, 1, kMaxJobs, "bbq batch", "--jobs"));
   const Config base = LoadConfigOrDefault(o.config);
   const CaseFile file = ReadCases(o.cases);
   for (const CaseError& e : file.errors)
@@ -47,12 +52,8 @@ int RunBatch(const BatchOptions& o) {
     for (size_t i = next++; i < n; i = next++) {
       const Case& c = file.cases[i];
       Config config = base;
-      if (c.latency_ms >= 0) {
-        if (c.latency_ms > 20.0)
-          throw std::invalid_argument(o.cases + ":" + std::to_string(c.line) +
-                                      ": latency_ms must be in [0, 20]");
-        config.sim.latency_ms = c.latency_ms;
-      }
+      // Given per-row values were range-checked when the file was read (io/cases.h).
+      if (c.latency_ms >= 0) config.sim.latency_ms = c.latency_ms;
       if (c.seed >= 0) config.sim.seed = c.seed;
       EpisodeSpec spec;
       spec.ball_xz = {c.request.ball_x, c.request.ball_z};
@@ -90,7 +91,6 @@ int RunBatch(const BatchOptions& o) {
     }
   };
   std::vector<std::thread> pool;
-  const int jobs = std::clamp(o.jobs, 1, 64);
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
 
@@ -143,7 +143,10 @@ void RegisterBatch(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("batch", "run many closed-loop episodes from a case file");
   cmd->add_option("--cases", o->cases, "CASES.csv (DESIGN.md §7)")->required();
   cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--jobs", o->jobs, "episodes in parallel")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option(
+         "--jobs", o->jobs,
+         "episodes in parallel, an integer in [1, " + std::to_string(kMaxJobs) + "] (default: 1)")
+      ->type_name("N");
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
   Verbs().push_back({cmd, [o] { return RunBatch(*o); }});
 }

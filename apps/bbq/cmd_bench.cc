@@ -8,8 +8,10 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
+#include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
 #include "bbq/io/config.h"
@@ -20,10 +22,12 @@ namespace bbq::app {
 namespace {
 
 struct BenchOptions {
-  std::string grid = "paper", solver, out = "runs/bench_planner", config;
+  std::string grid = "paper", out = "runs/bench_planner", config;
+  std::optional<std::string> solver, per_axis;  // as given (apps/bbq/args.h)
   bool warm = false;
-  int per_axis = 10;
 };
+
+constexpr int kPerAxisDefault = 10, kPerAxisMax = 30;
 
 // The paper grid: ball x ∈ [0, 0.5], ball z ∈ [1.5, 2.0], target x ∈ [0.5, 1.5],
 // target z ∈ [0, 0.5], n values per axis, endpoints included, ball at rest. Ordered as a
@@ -263,13 +267,17 @@ void PrintRun(const SolverRun& r, bool warm) {
 }
 
 int RunBenchPlanner(const BenchOptions& o) {
-  if (o.grid != "paper") throw std::invalid_argument("--grid '" + o.grid + "': allowed: paper");
-  Config config = LoadConfigOrDefault(o.config);
-  if (!o.solver.empty()) config.planner.solver = o.solver;
-  const std::string& which = config.planner.solver;
-  if (which != "ipopt" && which != "fast" && which != "both")
-    throw std::invalid_argument("--solver '" + which + "': allowed: fast, ipopt, both");
-  const auto grid = PaperGrid(o.per_axis);
+  const std::string verb = "bbq bench planner";
+  CheckChoice(o.grid, verb + ": --grid", {"paper"});
+  const int per_axis = static_cast<int>(
+      IntegerOption(o.per_axis, kPerAxisDefault, 1, kPerAxisMax, verb, "--per-axis"));
+  Config config = LoadConfigOrDefault(o.config);  // checks the config's own planner.solver
+  // --solver both runs the two solvers; fast and ipopt are set as planner.solver.
+  if (o.solver) CheckChoice(*o.solver, verb + ": --solver", {"fast", "ipopt", "both"});
+  const bool both = o.solver && *o.solver == "both";
+  if (!both) ApplyOption(config, o.solver, "planner.solver", verb, "--solver");
+  const std::string which = both ? "both" : config.planner.solver;
+  const auto grid = PaperGrid(per_axis);
   std::filesystem::create_directories(o.out);
   std::ofstream cases_out(std::filesystem::path(o.out) / "cases.jsonl");
   const std::vector<std::string> solvers =
@@ -343,9 +351,10 @@ void RegisterBench(CLI::App& app) {
   cmd->add_option("--solver", o->solver, "fast | ipopt | both (default from config)");
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
-  cmd->add_option("--per-axis", o->per_axis, "grid values per axis (paper: 10)")
-      ->check(CLI::Range(1, 30))
-      ->capture_default_str();
+  cmd->add_option("--per-axis", o->per_axis,
+                  "grid values per axis, an integer in [1, " + std::to_string(kPerAxisMax) +
+                      "] (default and paper: " + std::to_string(kPerAxisDefault) + ")")
+      ->type_name("N");
   Verbs().push_back({cmd, [o] { return RunBenchPlanner(*o); }});
   RegisterBenchMpc(bench);
 }

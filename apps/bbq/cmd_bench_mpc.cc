@@ -19,12 +19,14 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "bbq/model/params.h"
 #include "bbq/model/srbm3d.h"
@@ -43,6 +45,26 @@ struct BenchMpcOptions {
   int repeats = 20;
   unsigned seed = 1;
   double rate_hz = 1000.0;  // control rate of the paced loop, Hz
+};
+
+// The numeric flags as given (apps/bbq/args.h), checked into BenchMpcOptions by Resolve().
+struct BenchMpcFlags {
+  std::string out = BenchMpcOptions{}.out;
+  std::optional<std::string> qps, horizon, repeats, seed, rate_hz;
+
+  BenchMpcOptions Resolve() const {
+    const std::string verb = "bbq bench mpc";
+    const BenchMpcOptions d;
+    BenchMpcOptions o;
+    o.out = out;
+    o.qps = static_cast<int>(IntegerOption(qps, d.qps, 1, 100000, verb, "--qps"));
+    o.horizon =
+        static_cast<int>(IntegerOption(horizon, d.horizon, 1, 40, verb, "--horizon", "knots"));
+    o.repeats = static_cast<int>(IntegerOption(repeats, d.repeats, 1, 1000, verb, "--repeats"));
+    o.seed = static_cast<unsigned>(IntegerOption(seed, d.seed, 0, 4294967295LL, verb, "--seed"));
+    o.rate_hz = RealOption(rate_hz, d.rate_hz, 10.0, 10000.0, verb, "--rate", "Hz");
+    return o;
+  }
 };
 
 struct Quantiles {
@@ -293,17 +315,22 @@ int RunBenchMpc(const BenchMpcOptions& o) {
 }  // namespace
 
 void RegisterBenchMpc(CLI::App* bench) {
-  auto o = std::make_shared<BenchMpcOptions>();
+  auto o = std::make_shared<BenchMpcFlags>();
   CLI::App* cmd = bench->add_subcommand("mpc", "time the MPC QP solver against IPOPT");
   cmd->add_option("--out", o->out, "output directory (summary.json)");
-  cmd->add_option("--qps", o->qps, "number of random jump-MPC QPs")->check(CLI::Range(1, 100000));
-  cmd->add_option("--horizon", o->horizon, "MPC horizon, knots")->check(CLI::Range(1, 40));
-  cmd->add_option("--repeats", o->repeats, "timed cold solves of each QP")
-      ->check(CLI::Range(1, 1000));
-  cmd->add_option("--seed", o->seed, "random seed of the initial states");
-  cmd->add_option("--rate", o->rate_hz, "control rate of the paced loop, Hz")
-      ->check(CLI::Range(10.0, 10000.0));
-  Verbs().push_back({cmd, [o] { return RunBenchMpc(*o); }});
+  cmd->add_option("--qps", o->qps, "number of random jump-MPC QPs, [1, 100000] (default: 300)")
+      ->type_name("N");
+  cmd->add_option("--horizon", o->horizon, "MPC horizon, [1, 40] knots (default: 10)")
+      ->type_name("KNOTS");
+  cmd->add_option("--repeats", o->repeats, "timed cold solves of each QP, [1, 1000] (default: 20)")
+      ->type_name("N");
+  cmd->add_option("--seed", o->seed,
+                  "random seed of the initial states, [0, 4294967295] (default: 1)")
+      ->type_name("INT");
+  cmd->add_option("--rate", o->rate_hz,
+                  "control rate of the paced loop, [10, 10000] Hz (default: 1000)")
+      ->type_name("HZ");
+  Verbs().push_back({cmd, [o] { return RunBenchMpc(o->Resolve()); }});
 }
 
 }  // namespace bbq::app

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
@@ -16,20 +17,19 @@ namespace bbq::app {
 namespace {
 
 struct PlanOptions {
-  std::string ball, target, config, solver, cases, out;
+  std::string ball, target, config, cases, out;
+  std::optional<std::string> solver;  // as given: checked as planner.solver (args.h)
   bool quiet = false;
 };
 
 int RunPlan(const PlanOptions& o) {
-  Config config = LoadConfigOrDefault(o.config);
-  if (!o.solver.empty()) config.planner.solver = o.solver;
-  if (config.planner.solver != "ipopt" && config.planner.solver != "fast")
-    throw std::invalid_argument("--solver '" + config.planner.solver + "': allowed: fast, ipopt");
+  Config config = LoadConfigOrDefault(o.config);  // checks the config's own planner.solver
+  ApplyOption(config, o.solver, "planner.solver", "bbq plan", "--solver");
   JumpPlanner planner(MakePlannerSetup(config));
   if (o.cases.empty()) {
     if (o.ball.empty() || o.target.empty())
       throw std::invalid_argument("bbq plan needs --ball and --target, or --cases");
-    const JumpRequest req = ParseRequest(o.ball, o.target);
+    const JumpRequest req = ParseRequest("bbq plan", o.ball, o.target);
     const std::string bad = ValidateRequest(req);
     if (!bad.empty()) throw std::invalid_argument("invalid request: " + bad);
     const Plan plan = planner.Solve(req);

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -20,9 +21,9 @@
 
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
+#include "bbq/io/config.h"
 #include "bbq/io/episode_plots.h"
 #include "bbq/sim/closed_loop.h"
-#include "bbq/io/config.h"
 #include "bbq/sim/episode.h"
 #include "bbq/sim/renderer.h"
 #include "bbq/sim/simulation.h"
@@ -38,27 +39,17 @@ std::string Num(double x) {
 
 struct SimArgs {
   std::string ball, target, out = "out/sim", config;
-  double latency_ms = -1.0, duration = -1.0;
-  int seed = -1;
+  // Numeric flags as given (args.h): checked against the config key each one sets.
+  std::optional<std::string> latency_ms, seed, duration;
   bool video = false;
 };
 
 int RunSim(const SimArgs& a) {
   Config config = LoadConfigOrDefault(a.config);
-  if (a.latency_ms >= 0) {
-    if (a.latency_ms > 20.0)
-      throw std::invalid_argument("--latency-ms " + Num(a.latency_ms) +
-                                  " is out of range; allowed: [0, 20] ms");
-    config.sim.latency_ms = a.latency_ms;
-  }
-  if (a.seed >= 0) config.sim.seed = a.seed;
-  if (a.duration >= 0) {
-    if (a.duration < 0.01 || a.duration > 600)
-      throw std::invalid_argument("--duration " + Num(a.duration) +
-                                  " is out of range; allowed: [0.01, 600] s");
-    config.sim.duration = a.duration;
-  }
-  const JumpRequest r = ParseRequest(a.ball, a.target);
+  ApplyOption(config, a.latency_ms, "sim.latency_ms", "bbq sim", "--latency-ms");
+  ApplyOption(config, a.seed, "sim.seed", "bbq sim", "--seed");
+  ApplyOption(config, a.duration, "sim.duration", "bbq sim", "--duration");
+  const JumpRequest r = ParseRequest("bbq sim", a.ball, a.target);
   EpisodeSpec spec;
   spec.ball_xz = Eigen::Vector2d(r.ball_x, r.ball_z);
   spec.ball_v_xz = Eigen::Vector2d(r.ball_vx, r.ball_vz);
@@ -168,12 +159,18 @@ void RegisterSim(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("sim", "simulate one episode in MuJoCo (log, summary, video)");
   cmd->add_option("--ball", a->ball, "ball release state X,Z[,VX,VZ] (m, m/s)")->required();
   cmd->add_option("--target", a->target, "desired landing point X[,Z] (m)")->required();
-  cmd->add_option("--latency-ms", a->latency_ms, "loop latency, ms [0, 20] (default: config)");
-  cmd->add_option("--seed", a->seed, "sensor-noise seed (default: config)")
-      ->check(CLI::Range(0, 1000000000));
+  cmd->add_option("--latency-ms", a->latency_ms,
+                  "loop latency " + ConfigRange("sim.latency_ms").Describe() + " (default: config)")
+      ->type_name("MS");
+  cmd->add_option("--seed", a->seed,
+                  "sensor-noise seed, " + ConfigRange("sim.seed").Describe() + " (default: config)")
+      ->type_name("INT");
   cmd->add_option("--out", a->out, "output directory (default: out/sim)");
   cmd->add_flag("--video", a->video, "render DIR/video.mp4 and DIR/strip.png (OSMesa + ffmpeg)");
-  cmd->add_option("--duration", a->duration, "longest episode, simulated s (default: config)");
+  cmd->add_option("--duration", a->duration,
+                  "longest episode (simulated time) " + ConfigRange("sim.duration").Describe() +
+                      " (default: config)")
+      ->type_name("S");
   cmd->add_option("--config", a->config, "YAML file loaded on top of config/default.yaml");
   Verbs().push_back({cmd, [a] { return RunSim(*a); }});
 }
