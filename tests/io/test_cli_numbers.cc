@@ -39,6 +39,14 @@ fs::path Scratch() {
   return dir;
 }
 
+// Removes this process's scratch folder when the tests end.
+struct ScratchCleanup {
+  ~ScratchCleanup() {
+    std::error_code ec;
+    fs::remove_all(Scratch(), ec);
+  }
+} scratch_cleanup;
+
 // Runs `bbq args...` with stdout and stderr to files; waits for it.
 Result RunBbq(const std::vector<std::string>& args) {
   const std::string bin = std::string(BBQ_BIN_DIR) + "/bbq";
