@@ -15,8 +15,10 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
+#include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "bbq/io/atomic_file.h"
 #include "bbq/io/cases.h"
@@ -32,8 +34,10 @@ namespace {
 
 struct BatchOptions {
   std::string cases, out, config;
-  int jobs = 1;
+  std::optional<std::string> jobs;  // as given (apps/bbq/args.h); default 1
 };
+
+constexpr int kMaxJobs = 64;
 
 double Num(const nlohmann::json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
@@ -57,12 +61,8 @@ std::string Dump(const nlohmann::json& j, int indent = -1) {
 nlohmann::json RunCase(const Case& c, const Config& base, const std::string& cases_name,
                        const std::filesystem::path& dir, std::mutex& io_mutex) {
   Config config = base;
-  if (c.latency_ms >= 0) {
-    if (c.latency_ms > 20.0)
-      throw UsageError(cases_name + ":" + std::to_string(c.line) +
-                       ": latency_ms must be in [0, 20]");
-    config.sim.latency_ms = c.latency_ms;
-  }
+  // Given per-row values were range-checked when the file was read (io/cases.h).
+  if (c.latency_ms >= 0) config.sim.latency_ms = c.latency_ms;
   if (c.seed >= 0) config.sim.seed = c.seed;
   EpisodeSpec spec;
   spec.ball_xz = {c.request.ball_x, c.request.ball_z};
@@ -97,6 +97,7 @@ nlohmann::json RunCase(const Case& c, const Config& base, const std::string& cas
 }
 
 int RunBatch(const BatchOptions& o) {
+  const int jobs = static_cast<int>(IntegerOption(o.jobs, 1, 1, kMaxJobs, "bbq batch", "--jobs"));
   const Config base = LoadConfigOrDefault(o.config);
   const CaseFile file = ReadCases(o.cases);
   for (const CaseError& e : file.errors)
@@ -139,13 +140,12 @@ int RunBatch(const BatchOptions& o) {
       const double err = Num(summary, "landing_error_m");
       std::fprintf(stderr, "batch %zu/%zu  %-10s landing error %s  %s\n", k, n, c.id.c_str(),
                    std::isnan(err) ? "   -   " : (std::to_string(err).substr(0, 6) + " m").c_str(),
-                   summary.contains("error")         ? "error"
-                   : summary.value("success", false) ? "success"
-                                                     : "no success");
+                   summary.contains("error") && summary["error"].is_string() ? "error"
+                   : summary.value("success", false)                         ? "success"
+                                                                             : "no success");
     }
   };
   std::vector<std::thread> pool;
-  const int jobs = std::clamp(o.jobs, 1, 64);
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
 
@@ -164,7 +164,8 @@ int RunBatch(const BatchOptions& o) {
     if (!std::isnan(err)) errors.push_back(err);
     successes += s.value("success", false);
     const bool has_to = s.contains("takeoff_error") && s["takeoff_error"].is_object();
-    const std::string error = s.contains("error") ? s["error"].get<std::string>() : "";
+    const std::string error =
+        s.contains("error") && s["error"].is_string() ? s["error"].get<std::string>() : "";
     if (!error.empty()) error_rows.push_back({{"id", c.id}, {"line", c.line}, {"message", error}});
     csv << c.id << "," << c.request.ball_x << "," << c.request.ball_z << "," << c.request.ball_vx
         << "," << c.request.ball_vz << "," << c.request.target_x << "," << c.request.target_z << ","
@@ -211,7 +212,10 @@ void RegisterBatch(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("batch", "run many closed-loop episodes from a case file");
   cmd->add_option("--cases", o->cases, "CASES.csv (DESIGN.md §7)")->required();
   cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--jobs", o->jobs, "episodes in parallel")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option(
+         "--jobs", o->jobs,
+         "episodes in parallel, an integer in [1, " + std::to_string(kMaxJobs) + "] (default: 1)")
+      ->type_name("N");
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
   Verbs().push_back({cmd, [o] { return RunBatch(*o); }});
 }

@@ -57,7 +57,7 @@ TEST(Cli, UsageErrorsExitTwo) {
   const auto missing = RunBbq({"plan", "--ball", "0,1.56", "--target", "1", "--config",
                                (scratch / "missing.yaml").string()},
                               scratch);
-  EXPECT_EQ(missing.status, kExitUsage) << missing.err;
+  EXPECT_EQ(missing.status, kExitIo) << missing.err;  // a file that cannot be read
 }
 
 TEST(Cli, UnwritableOutputsExitThreeAndInputsAreNeverOverwritten) {

@@ -143,7 +143,7 @@ struct PhaseParams {
 
   template <class V>
   void visit(V& v) {
-    v("planning_latency", planning_latency);
+    v("planning_latency", planning_latency, {"measured", "fixed"});
     v("planning_budget", planning_budget, 0.0, 5.0, "s");
     v("planning_latency_fixed", planning_latency_fixed, 0.0, 5.0, "s");
     v("takeoff_window", takeoff_window, 0.0, 1.0, "s");
