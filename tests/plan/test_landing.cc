@@ -25,7 +25,9 @@ BallRelease2d ReleaseOf(const JumpRequest& r) {
 }
 
 TEST_P(LandingModel, FindsThePlansHitAndLandingAndItsGradientPredictsPerturbations) {
-  JumpPlanner planner{PlannerSetup{}};
+  PlannerSetup setup;
+  setup.planner.max_cpu_s = 60.0;  // what the solve computes, not the production time budget
+  JumpPlanner planner{setup};
   JumpRequest req;
   req.ball_x = GetParam().ball_x;
   req.ball_z = 1.56;

@@ -9,6 +9,13 @@
 namespace bbq {
 namespace {
 
+// What a solve computes, not the production time budget (a sanitised solve costs about it).
+PlannerSetup Generous() {
+  PlannerSetup s;
+  s.planner.max_cpu_s = 600.0;
+  return s;
+}
+
 JumpRequest Showcase() {
   JumpRequest r;
   r.ball_x = 0.0;
@@ -19,7 +26,7 @@ JumpRequest Showcase() {
 }
 
 TEST(Planner, SolvesThePaperShowcaseAndPassesTheIndependentCheck) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{Generous()};
   const Plan p = planner.Solve(Showcase());
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
   EXPECT_LE(p.max_violation, 1e-6);
@@ -40,7 +47,7 @@ TEST(Planner, SolvesThePaperShowcaseAndPassesTheIndependentCheck) {
 }
 
 TEST(Planner, IndependentCheckCatchesACorruptedPlan) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{Generous()};
   Plan p = planner.Solve(Showcase());
   ASSERT_EQ(p.status, PlanStatus::kSolved);
   p.inputs[3][1] += 5.0;  // 5 N more on one knot: the rollout no longer meets the ball exactly
@@ -49,7 +56,7 @@ TEST(Planner, IndependentCheckCatchesACorruptedPlan) {
 }
 
 TEST(Planner, InvalidRequestsAreResultsNotCrashes) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{Generous()};
   JumpRequest r = Showcase();
   r.ball_z = std::nan("");
   Plan p = planner.Solve(r);
@@ -58,9 +65,19 @@ TEST(Planner, InvalidRequestsAreResultsNotCrashes) {
   EXPECT_FALSE(ValidateRequest(r).empty());
 }
 
-TEST(Planner, BallReleasedBelowTheRobotIsInfeasible) {
-  JumpPlanner planner{PlannerSetup{}};
+TEST(Planner, BallReleasedUnderTheRobotIsAnInvalidRequest) {
+  JumpPlanner planner{Generous()};
   JumpRequest r = Showcase();
+  r.ball_z = 0.2;
+  const Plan p = planner.Solve(r);
+  EXPECT_EQ(p.status, PlanStatus::kFailed);
+  EXPECT_NE(p.message.find("invalid request: "), std::string::npos) << p.message;
+}
+
+TEST(Planner, BallBesideTheRobotFallingBelowAnyHitIsInfeasible) {
+  JumpPlanner planner{Generous()};
+  JumpRequest r = Showcase();
+  r.ball_x = 0.8;
   r.ball_z = 0.2;
   const Plan p = planner.Solve(r);
   EXPECT_EQ(p.status, PlanStatus::kInfeasible);
@@ -68,20 +85,19 @@ TEST(Planner, BallReleasedBelowTheRobotIsInfeasible) {
 }
 
 TEST(Planner, UnreachableTargetIsNotSolvedAndStopsWithinLimits) {
-  PlannerSetup s;
-  s.planner.max_cpu_s = 0.5;
+  PlannerSetup s = Generous();
   JumpPlanner planner{s};
   JumpRequest r = Showcase();
   r.target_x = 40.0;  // needs a ball speed the bounded take-off cannot give
   const Plan p = planner.Solve(r);
-  EXPECT_NE(p.status, PlanStatus::kSolved);
+  EXPECT_EQ(p.status, PlanStatus::kInfeasible);
   EXPECT_FALSE(p.message.empty());
   // Each solver makes at most 1 + retries attempts (fast, then IPOPT as its fallback).
   EXPECT_LE(p.attempts, (s.planner.solver == "fast" ? 2 : 1) * (1 + s.planner.retries));
 }
 
 TEST(Planner, WarmStartFromANeighbourConvergesFasterToTheSameKindOfPlan) {
-  JumpPlanner planner{PlannerSetup{}};
+  JumpPlanner planner{Generous()};
   const Plan base = planner.Solve(Showcase());
   ASSERT_EQ(base.status, PlanStatus::kSolved);
   JumpRequest next = Showcase();

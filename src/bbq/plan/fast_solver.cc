@@ -39,6 +39,8 @@ constexpr double kEpsMach = std::numeric_limits<double>::epsilon();
 // A pivot of the unit-diagonal (Jacobi-scaled) R̂_k or border matrix below this is zero.
 constexpr double kSingularRel = 1e-12;
 constexpr double kTinyDiag = 1e-30;  // floor of |diagonal| before the Jacobi scaling
+// A failed line search with the rows still violated by more than this is local infeasibility.
+constexpr double kInfeasibleViolation = 1e-3;
 
 double ThreadCpuMs() {
   timespec ts;
@@ -559,6 +561,17 @@ double FastSolver::BarrierError(double mu, double* primal) const {
   return std::max({stat / s_d, prim, compl_err / s_c});
 }
 
+double FastSolver::RowViolation() const {
+  double v = 0.0;
+  for (int r = 0; r < m_; ++r) {
+    if (row_eq_[r])
+      v = std::max(v, std::abs(g_[r] - g_lo_[r]));
+    else
+      v = std::max({v, s_lo_[r] ? g_lo_[r] - g_[r] : 0.0, s_hi_[r] ? g_[r] - g_hi_[r] : 0.0});
+  }
+  return v;
+}
+
 NlpResult FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool warm) {
   NlpResult r;
   Solve(problem, start, warm, &r);
@@ -659,6 +672,8 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
     return;
   }
 
+  const double cpu_limit_ms =
+      start.cpu_limit_ms >= 0.0 ? start.cpu_limit_ms : 1e3 * params_.max_cpu_s;
   const double tol = params_.tolerance;
   const double viol_tol = 0.1 * params_.constraint_tolerance;
   const double mu_min = 0.1 * tol;
@@ -679,7 +694,7 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
       finish(NlpResult::Status::kMaxIterations, "iteration limit");
       return;
     }
-    if (ThreadCpuMs() - c0 > 1e3 * params_.max_cpu_s) {
+    if (ThreadCpuMs() - c0 > cpu_limit_ms) {
       finish(NlpResult::Status::kTimeLimit, "CPU-time limit");
       return;
     }
@@ -853,6 +868,12 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
         const double err = BarrierError(0.0, &prim);
         if (err <= params_.fast_acceptable_tol && prim <= viol_tol) {
           finish(NlpResult::Status::kConverged, "");
+          return;
+        }
+        // Stalled while still clearly violating the rows: local infeasibility (fast_solver.h).
+        if (RowViolation() > kInfeasibleViolation) {
+          finish(NlpResult::Status::kInfeasible,
+                 "locally infeasible: the line search stalled with the constraints violated");
           return;
         }
         finish(NlpResult::Status::kError, "line search failed");

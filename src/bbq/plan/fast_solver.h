@@ -50,8 +50,16 @@
 // Termination: scaled KKT error E_0 ≤ tol (IPOPT's s_d, s_c scaling with s_max = 100) and
 // ‖c‖∞ ≤ constraint_tolerance/10; when the line search stalls, E_0 ≤ fast_acceptable_tol
 // (IPOPT's acceptable level) is accepted too. Failures are reported, never thrown: iteration limit,
-// thread-CPU limit, line search failure (no restoration phase: the caller falls back to
-// IPOPT), non-finite function values, a regularisation that does not restore the inertia.
+// thread-CPU limit (planner.max_cpu_s, or NlpStart::cpu_limit_ms), line search failure (no
+// restoration phase: the caller falls back to IPOPT), non-finite function values, a
+// regularisation that does not restore the inertia.
+// Local infeasibility (kInfeasible): the line search fails — no step along the Newton direction
+// is acceptable to the filter, where IPOPT would enter its restoration phase — while the rows
+// are still violated by more than kInfeasibleViolation (1e-3; the independent check accepts
+// 1e-6). Measured on the ball-at-rest line (x 0, z 1.56, target x 3.30..3.60 m; 3.30 is
+// solved): every start of every infeasible target ends so, with violations 0.05-0.37 and IPOPT
+// agreeing (locally infeasible or no convergence in 200 iterations), in 4-5 ms instead of
+// IPOPT's 0.3-0.5 s. It is a local verdict, as IPOPT's: the planner tries its other starts.
 //
 // Warm start: w, λ and the bound multipliers of a previous solution, pushed into the interior
 // by warm_bound_push, with μ_0 = fast_warm_mu_init.
@@ -120,6 +128,7 @@ class FastSolver {
   double BarrierError(double mu, double* primal) const;  // E_μ; *primal = ‖c‖∞
   double Theta(const double* g, const double* s) const;
   double Phi(double f, const double* w, const double* s, double mu) const;
+  double RowViolation() const;  // max over rows of g(w_)'s distance outside [g_lo, g_hi]
 
   PlannerParams params_;
   int N_, n_, m_, nnz_j_, nnz_h_, g0_;

@@ -169,6 +169,10 @@ NlpResult IpoptSolver::Solve(const JumpProblem& problem, const NlpStart& start, 
     o.SetStringValue("warm_start_init_point", "no");
     o.SetNumericValue("mu_init", 1.0);  // fewer worst-case iterations than 0.1 on the grid
   }
+  // IPOPT 3.11 measures its limit in process CPU time; at least 1 µs (it must be positive).
+  o.SetNumericValue("max_cpu_time", start.cpu_limit_ms >= 0.0
+                                        ? std::max(1e-6, 1e-3 * start.cpu_limit_ms)
+                                        : impl_->params.max_cpu_s);
   JumpTnlp& t = *impl_->tnlp;
   t.problem = &problem;
   t.start = start;

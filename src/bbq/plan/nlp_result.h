@@ -25,6 +25,9 @@ struct NlpStart {
   const double* lambda = nullptr;  // optional multipliers of a previous solution (warm start)
   const double* z_lo = nullptr;
   const double* z_hi = nullptr;
+  // Thread-CPU limit of this solve (ms); < 0: planner.max_cpu_s. The planner passes what is
+  // left of its per-request budget (JumpPlanner::Solve).
+  double cpu_limit_ms = -1.0;
 };
 
 }  // namespace bbq

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <stdexcept>
 
 #include "bbq/model/landing.h"
+#include "bbq/plan/prechecks.h"
 
 namespace bbq {
 
@@ -21,6 +24,12 @@ const char* ToString(PlanStatus s) {
 }
 
 namespace {
+
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
 
 // Pairs of bounds that ranges alone cannot check. Throws std::invalid_argument.
 void CheckBoundPairs(const PlannerParams& p) {
@@ -88,6 +97,26 @@ std::string ValidateRequest(const JumpRequest& r) {
   return "";
 }
 
+std::string ValidateRequest(const JumpRequest& r, const PlannerSetup& s) {
+  if (std::string bad = ValidateRequest(r); !bad.empty()) return bad;
+  // The waiting robot: CoM at (0, init_height), pitch 0; the trunk box's centre is at
+  // −takeoff_com from the CoM (as in VerifyPlan), its top contact_height above the trunk origin.
+  const double cx = -s.robot.takeoff_com_x, a = 0.5 * s.robot.trunk_length;
+  const double top = s.planner.init_height - s.robot.takeoff_com_z + s.robot.contact_height;
+  const double rad = s.ball.radius;
+  // Under or inside: the ball's lowest point below the top, the ball over the trunk's length.
+  if (r.ball_z - rad < top && std::abs(r.ball_x - cx) < a + rad) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "ball released at (%.3f, %.3f) m is inside or under the robot: its lowest "
+                  "point (%.3f m) is below the crouched trunk's top (%.3f m) over the trunk's "
+                  "length (x in [%.3f, %.3f] m with the ball's radius)",
+                  r.ball_x, r.ball_z, r.ball_z - rad, top, cx - a - rad, cx + a + rad);
+    return buf;
+  }
+  return "";
+}
+
 JumpPlanner::JumpPlanner(const PlannerSetup& setup)
     : setup_(setup),
       problem_(MakeProblemData(setup)),
@@ -100,43 +129,68 @@ JumpPlanner::JumpPlanner(const PlannerSetup& setup)
                                 "': allowed: ipopt, fast");
 }
 
-NlpResult JumpPlanner::RunSolver(bool fast, const NlpStart& start, bool warm) {
-  return fast ? fast_.Solve(problem_, start, warm) : ipopt_.Solve(problem_, start, warm);
+NlpResult JumpPlanner::RunSolver(bool fast, NlpStart start, bool warm) {
+  start.cpu_limit_ms = std::max(CpuLeftMs(), 0.0);
+  NlpResult r = fast ? fast_.Solve(problem_, start, warm) : ipopt_.Solve(problem_, start, warm);
+  last_solver_message_ = r.message;
+  return r;
+}
+
+void JumpPlanner::StartBudget() {
+  budget_start_cpu_ms_ = ThreadCpuMs();
+}
+
+double JumpPlanner::CpuLeftMs() const {
+  return 1e3 * setup_.planner.max_cpu_s - (ThreadCpuMs() - budget_start_cpu_ms_);
+}
+
+Plan JumpPlanner::OutOfBudget(Plan p) const {
+  p.status = PlanStatus::kFailed;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "CPU-time budget of the request spent: planner.max_cpu_s = %g s used by %d "
+                "attempt%s",
+                setup_.planner.max_cpu_s, p.attempts, p.attempts == 1 ? "" : "s");
+  p.message = buf;
+  if (!last_solver_message_.empty()) p.message += " (last: " + last_solver_message_ + ")";
+  return p;
 }
 
 bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) const {
-  const std::string bad = ValidateRequest(request);
+  const std::string bad = ValidateRequest(request, setup_);
   if (!bad.empty()) {
     plan->status = PlanStatus::kFailed;
     plan->message = "invalid request: " + bad;
     return false;
   }
-  // The ball must rise above the lowest possible hit: the trunk top at the crouched height.
-  const JumpProblemData& d = problem_.data();
-  const double g = d.ball.gravity;
-  const double apex = request.ball_z + std::pow(std::max(request.ball_vz, 0.0), 2) / (2.0 * g);
-  const double lowest = d.initial_state[1] + d.ball.contact_height + d.ball.radius;
-  if (apex <= lowest) {
+  const std::string why = InfeasibilityReason(problem_, request);
+  if (!why.empty()) {
     plan->status = PlanStatus::kInfeasible;
-    plan->message = "ball never rises above the crouched trunk top (apex " + std::to_string(apex) +
-                    " m <= " + std::to_string(lowest) + " m)";
+    plan->message = "no jump can do this: " + why;
     return false;
   }
   return true;
 }
 
 Plan JumpPlanner::Solve(const JumpRequest& request) {
+  StartBudget();
+  return SolveCold(request);
+}
+
+Plan JumpPlanner::SolveCold(const JumpRequest& request) {
   Plan plan;
   plan.solver = use_fast_ ? "fast" : "ipopt";
   if (!Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
   if (!use_fast_) return ColdAttempts(false);
   const Plan fast = ColdAttempts(true);
-  if (fast.status == PlanStatus::kSolved) return fast;
+  // Solved, infeasible by the fast solver's certificates, or the budget spent: no fallback.
+  if (fast.status != PlanStatus::kFailed || CpuLeftMs() <= 0.0) return fast;
   Plan p = ColdAttempts(false);  // IPOPT, the reference, as the fallback
   p.solve_ms += fast.solve_ms;
   p.cpu_ms += fast.cpu_ms;
   p.attempts += fast.attempts;
+  if (p.status == PlanStatus::kFailed && CpuLeftMs() <= 0.0) p = OutOfBudget(p);  // all attempts
   return p;
 }
 
@@ -144,8 +198,9 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
   const int attempts = 1 + setup_.planner.retries;
   double total_ms = 0.0, total_cpu_ms = 0.0;
   NlpResult last;
-  bool any_infeasible = false;
+  int made = 0, infeasible = 0;
   for (int a = 0; a < attempts; ++a) {
+    if (made > 0 && CpuLeftMs() <= 0.0) break;
     if (a == 1)
       problem_.GeometricGuess(guess_.data());
     else
@@ -154,19 +209,28 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
     NlpStart start;
     start.w = guess_.data();
     last = RunSolver(fast, start, false);
+    ++made;
     total_ms += last.wall_ms;
     total_cpu_ms += last.cpu_ms;
-    any_infeasible |= last.status == NlpResult::Status::kInfeasible;
+    infeasible += last.status == NlpResult::Status::kInfeasible;
     if (last.status == NlpResult::Status::kConverged) {
-      Plan p = Finish(last, a + 1, total_ms, total_cpu_ms, fast);
+      Plan p = Finish(last, made, total_ms, total_cpu_ms, fast);
       if (p.status == PlanStatus::kSolved) return p;
     }
+    if (last.status == NlpResult::Status::kTimeLimit) break;  // the request's budget
   }
-  Plan p = Finish(last, attempts, total_ms, total_cpu_ms, fast);
-  if (p.status != PlanStatus::kSolved && any_infeasible &&
-      last.status == NlpResult::Status::kInfeasible) {
+  Plan p = Finish(last, made, total_ms, total_cpu_ms, fast);
+  if (last.status == NlpResult::Status::kTimeLimit || CpuLeftMs() <= 0.0) return OutOfBudget(p);
+  // Every start ended in a certificate of local infeasibility: no feasible jump near any of
+  // them (for the fast solver see its infeasibility test, plan/fast_solver.h).
+  if (infeasible == made) {
     p.status = PlanStatus::kInfeasible;
-    p.message = "no feasible jump for this ball and target (solver: " + last.message + ")";
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "no feasible jump for this ball and target: %s from %d start%s ended locally "
+                  "infeasible (constraints still violated by %.3g)",
+                  fast ? "the fast solver" : "IPOPT", made, made == 1 ? "" : "s", p.max_violation);
+    p.message = buf;
   }
   return p;
 }
@@ -175,7 +239,9 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
   if (previous.solution.size() != static_cast<size_t>(problem_.num_variables()) ||
       previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
     return Solve(request);
+  StartBudget();
   Plan plan;
+  plan.solver = use_fast_ ? "fast" : "ipopt";
   if (!Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
   NlpStart start;
@@ -188,10 +254,12 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
     Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_);
     if (p.status == PlanStatus::kSolved) return p;
   }
-  Plan p = Solve(request);
+  if (CpuLeftMs() <= 0.0) return OutOfBudget(Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_));
+  Plan p = SolveCold(request);
   p.solve_ms += r.wall_ms;
   p.cpu_ms += r.cpu_ms;
   p.attempts += 1;
+  if (p.status == PlanStatus::kFailed && CpuLeftMs() <= 0.0) p = OutOfBudget(p);  // all attempts
   return p;
 }
 

@@ -27,17 +27,32 @@ JumpProblemData MakeProblemData(const PlannerSetup& setup);
 
 // Empty if the request can be planned at all; otherwise why not (NaN, out-of-range numbers).
 std::string ValidateRequest(const JumpRequest& request);
+// The same, and the release checked against the robot of `setup` as it waits for the ball:
+// crouched at x = 0 (CoM at planner.init_height, pitch 0), its trunk box placed from the CoM
+// with the take-off CoM offset as the planner does. Refuses a ball released inside the trunk's
+// box or under the robot: the ball's lowest point below the trunk top while the ball overlaps
+// the trunk's length. The one check for a request that plan, sim and batch use (sim and batch
+// can call it before an episode starts); JumpPlanner::Solve refuses such a request as
+// kFailed "invalid request: ...".
+std::string ValidateRequest(const JumpRequest& request, const PlannerSetup& setup);
 
 class JumpPlanner {
  public:
   explicit JumpPlanner(const PlannerSetup& setup);
 
-  // Cold start from the paper's guess, then up to `retries` other guesses. With
+  // Refuses an invalid request (ValidateRequest: kFailed) and one the necessary conditions of
+  // plan/prechecks.h rule out (kInfeasible, with their reason) before any solver runs. Then a
+  // cold start from the paper's guess, and up to `retries` other guesses. With
   // planner.solver = "fast", FastSolver makes these attempts and IPOPT repeats them only if
-  // none passes (Plan::solver says which one produced the plan).
+  // none passes and they did not all end in a local infeasibility certificate (then the plan
+  // is kInfeasible); Plan::solver says which solver produced the plan.
+  // Budget: the whole request — prechecks, every attempt, the fallback — stops once it has used
+  // planner.max_cpu_s of the thread's CPU time (each attempt gets what is left); the plan then
+  // says so in its message.
   Plan Solve(const JumpRequest& request);
   // Warm start from a previous plan's solution (e.g. a neighbouring request) with the
-  // configured solver; falls back to Solve() if the warm attempt fails.
+  // configured solver; falls back to the cold attempts if the warm attempt fails, all within
+  // the one budget of the request.
   Plan SolveWarm(const JumpRequest& request, const Plan& previous);
 
   // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead of the
@@ -50,9 +65,14 @@ class JumpPlanner {
 
  private:
   Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms, bool fast);
+  Plan SolveCold(const JumpRequest& request);  // Solve() within the running budget
   Plan ColdAttempts(bool fast);  // the retry policy with one solver
-  NlpResult RunSolver(bool fast, const NlpStart& start, bool warm);
+  NlpResult RunSolver(bool fast, NlpStart start, bool warm);
   bool Precheck(const JumpRequest& request, Plan* plan) const;
+  // The request's CPU budget: started by Solve/SolveWarm, read by every attempt.
+  void StartBudget();
+  double CpuLeftMs() const;
+  Plan OutOfBudget(Plan p) const;  // p, marked as stopped by the budget
 
   PlannerSetup setup_;
   JumpProblem problem_;
@@ -60,6 +80,8 @@ class JumpPlanner {
   FastSolver fast_;
   bool use_fast_;
   std::vector<double> guess_;
+  double budget_start_cpu_ms_ = 0.0;
+  std::string last_solver_message_;  // of the latest attempt, for OutOfBudget
 };
 
 // The independent check: rolls the plan's inputs out through the planar model from the
