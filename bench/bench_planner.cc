@@ -52,7 +52,9 @@ void BM_Hessian(benchmark::State& state) {
 BENCHMARK(BM_Hessian);
 
 void BM_IpoptColdSolve(benchmark::State& state) {
-  JumpPlanner planner{PlannerSetup{}};
+  PlannerSetup setup;
+  setup.planner.solver = "ipopt";  // the default is the fast solver (BM_FastColdSolve)
+  JumpPlanner planner{setup};
   JumpRequest r;
   for (auto _ : state) {
     const Plan p = planner.Solve(r);
@@ -61,6 +63,19 @@ void BM_IpoptColdSolve(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_IpoptColdSolve)->Unit(benchmark::kMillisecond);
+
+void BM_FastColdSolve(benchmark::State& state) {
+  PlannerSetup setup;
+  setup.planner.solver = "fast";
+  JumpPlanner planner{setup};
+  JumpRequest r;
+  for (auto _ : state) {
+    const Plan p = planner.Solve(r);
+    benchmark::DoNotOptimize(p.cost);
+    state.counters["iterations"] = p.iterations;
+  }
+}
+BENCHMARK(BM_FastColdSolve)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace bbq

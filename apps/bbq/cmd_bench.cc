@@ -2,16 +2,24 @@
 // The paper's 10^4-case planner test (§V-C-1): cold start from the paper's guess (with the
 // retry policy) on every case, and with --warm each case again from a neighbouring case's
 // solution. Writes DIR/summary.json, DIR/cases.jsonl and DIR/solve_time_hist.png.
+// bbq bench planner --cases CASES.csv [--solver S] [--out DIR]
+// Times each row's whole request (e.g. config/cases/infeasible.csv): per-status counts,
+// median/p99/max elapsed and CPU ms, the worst case, each case's status and reason; writes
+// DIR/summary.json and DIR/cases.jsonl.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <thread>
 
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
+#include "bbq/io/cases.h"
 #include "bbq/io/config.h"
 #include "bbq/io/plan_json.h"
 #include "bbq/io/plot.h"
@@ -20,7 +28,7 @@ namespace bbq::app {
 namespace {
 
 struct BenchOptions {
-  std::string grid = "paper", solver, out = "runs/bench_planner", config;
+  std::string grid = "paper", solver, out = "runs/bench_planner", config, cases;
   bool warm = false;
   int per_axis = 10;
 };
@@ -262,7 +270,116 @@ void PrintRun(const SolverRun& r, bool warm) {
   std::printf("\n");
 }
 
+// --cases FILE: each row planned cold, once, as `bbq plan` does (prechecks, attempts, fallback),
+// timed around the whole JumpPlanner::Solve call: elapsed (steady clock) and the thread's CPU
+// time. Prints and writes per-status counts, median/p99/max, the worst case, and each case's
+// status and reason; a normal feasible plan (the paper's showcase) is timed beside it as the
+// yardstick of this machine.
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
+
+struct Timed {
+  Plan plan;
+  double ms = 0.0, cpu_ms = 0.0;
+};
+
+Timed TimedSolve(JumpPlanner& planner, const JumpRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = ThreadCpuMs();
+  Timed t;
+  t.plan = planner.Solve(r);
+  t.cpu_ms = ThreadCpuMs() - c0;
+  t.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+int RunBenchCases(const BenchOptions& o) {
+  Config config = LoadConfigOrDefault(o.config);
+  if (!o.solver.empty()) config.planner.solver = o.solver;
+  if (config.planner.solver != "ipopt" && config.planner.solver != "fast")
+    throw std::invalid_argument("--solver '" + config.planner.solver +
+                                "': allowed with --cases: fast, ipopt");
+  const CaseFile file = ReadCases(o.cases);
+  for (const CaseError& e : file.errors)
+    std::cerr << o.cases << ":" << e.line << ": skipped: " << e.message << "\n";
+  JumpPlanner planner(MakePlannerSetup(config));
+  std::filesystem::create_directories(o.out);
+  std::ofstream cases_out(std::filesystem::path(o.out) / "cases.jsonl");
+  std::map<std::string, int> counts;
+  std::vector<double> ms, cpu;
+  size_t worst = 0;
+  std::vector<Timed> results;
+  for (const Case& c : file.cases) {
+    Timed t = TimedSolve(planner, c.request);
+    counts[ToString(t.plan.status)] += 1;
+    ms.push_back(t.ms);
+    cpu.push_back(t.cpu_ms);
+    if (t.ms > ms[worst]) worst = ms.size() - 1;
+    nlohmann::ordered_json j = {
+        {"id", c.id}, {"line", c.line}, {"elapsed_ms", t.ms}, {"thread_cpu_ms", t.cpu_ms}};
+    j.update(PlanToJson(t.plan, false));
+    cases_out << j.dump() << "\n";
+    results.push_back(std::move(t));
+  }
+  // The yardstick: the showcase (ball at rest at (0, 1.56) m, target 1 m), 21 cold plans.
+  std::vector<double> ref_ms, ref_cpu;
+  JumpRequest showcase;
+  showcase.ball_x = 0.0, showcase.ball_z = 1.56, showcase.target_x = 1.0;
+  for (int i = 0; i < 21; ++i) {
+    const Timed t = TimedSolve(planner, showcase);
+    if (t.plan.status != PlanStatus::kSolved) continue;
+    ref_ms.push_back(t.ms);
+    ref_cpu.push_back(t.cpu_ms);
+  }
+
+  std::printf("\nplanner bench: %zu cases from %s, solver %s, %s, %u cores\n", file.cases.size(),
+              o.cases.c_str(), config.planner.solver.c_str(), CpuName().c_str(),
+              std::thread::hardware_concurrency());
+  for (size_t i = 0; i < file.cases.size(); ++i)
+    std::printf("  %-22s %-10s %7.2f ms %7.2f cpu  %s\n", file.cases[i].id.c_str(),
+                ToString(results[i].plan.status), results[i].ms, results[i].cpu_ms,
+                results[i].plan.message.c_str());
+  std::printf("status:");
+  for (const auto& [status, n] : counts) std::printf(" %s %d", status.c_str(), n);
+  const Stats s = Summarise(ms), sc = Summarise(cpu);
+  const Stats r = Summarise(ref_ms), rc = Summarise(ref_cpu);
+  std::printf("\n%-28s %9s %9s %9s\n", "per request (whole Solve)", "median", "p99", "max");
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "  elapsed ms", s.median, s.p99, s.max);
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "  thread CPU ms", sc.median, sc.p99, sc.max);
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "yardstick: showcase, elapsed", r.median, r.p99, r.max);
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "  thread CPU ms", rc.median, rc.p99, rc.max);
+  if (!file.cases.empty())
+    std::printf("worst: %s (%s, %.2f ms elapsed, %.2f ms CPU): %s\n", file.cases[worst].id.c_str(),
+                ToString(results[worst].plan.status), ms[worst], cpu[worst],
+                results[worst].plan.message.c_str());
+
+  nlohmann::ordered_json summary = {
+      {"cases_file", o.cases},
+      {"cases", file.cases.size()},
+      {"skipped_rows", file.errors.size()},
+      {"solver", config.planner.solver},
+      {"status", counts},
+      {"elapsed_ms", ToJson(s)},
+      {"thread_cpu_ms", ToJson(sc)},
+      {"yardstick_showcase",
+       {{"plans", ref_ms.size()}, {"elapsed_ms", ToJson(r)}, {"thread_cpu_ms", ToJson(rc)}}}};
+  if (!file.cases.empty())
+    summary["worst"] = {{"id", file.cases[worst].id},
+                        {"status", ToString(results[worst].plan.status)},
+                        {"elapsed_ms", ms[worst]},
+                        {"thread_cpu_ms", cpu[worst]},
+                        {"message", results[worst].plan.message}};
+  summary["machine"] = {{"cpu", CpuName()}, {"cores", std::thread::hardware_concurrency()}};
+  std::ofstream(std::filesystem::path(o.out) / "summary.json") << summary.dump(2) << "\n";
+  std::printf("wrote %s/summary.json, cases.jsonl\n", o.out.c_str());
+  return 0;
+}
+
 int RunBenchPlanner(const BenchOptions& o) {
+  if (!o.cases.empty()) return RunBenchCases(o);
   if (o.grid != "paper") throw std::invalid_argument("--grid '" + o.grid + "': allowed: paper");
   Config config = LoadConfigOrDefault(o.config);
   if (!o.solver.empty()) config.planner.solver = o.solver;
@@ -343,6 +460,7 @@ void RegisterBench(CLI::App& app) {
   cmd->add_option("--solver", o->solver, "fast | ipopt | both (default from config)");
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
+  cmd->add_option("--cases", o->cases, "CASES.csv: time each row's plan instead of the grid");
   cmd->add_option("--per-axis", o->per_axis, "grid values per axis (paper: 10)")
       ->check(CLI::Range(1, 30))
       ->capture_default_str();
