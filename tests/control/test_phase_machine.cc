@@ -261,7 +261,8 @@ TEST(PhaseMachine, InfeasiblePlanKeepsTheCrouchAndSaysWhy) {
   PhaseMachine& m = rig.machine;
   double t = rig.Run(0.0, 0.6);
   JumpRequest r = Showcase();
-  r.ball_z = 0.2;  // released below the trunk
+  r.target_x = 10.0;  // beyond any landing a hit can give (plan/prechecks.h); a ball released
+                      // under the trunk is an invalid request (ValidateRequest), not infeasible
   m.ReleaseBall(0.6, r);
   const EpisodeEvents& e = m.events();
   EXPECT_EQ(e.plan_status, PlanStatus::kInfeasible);
