@@ -38,7 +38,7 @@ struct PlannerParams {
   double cost_scale = 1e-4;       // -, weight of Σ uᵀu
   // Solver limits (every solve is bounded) and retries.
   int max_iterations = 200;
-  double max_cpu_s = 0.5;         // s, per attempt
+  double max_cpu_s = 0.5;         // s, thread CPU per request: all attempts and the fallback
   double tolerance = 1e-8;        // -, IPOPT tol
   double constraint_tolerance = 1e-6;  // -, independent check on the constraint violation
   double landing_tolerance = 1e-3;     // m, independent forward-simulation check
