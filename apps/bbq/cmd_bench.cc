@@ -3,11 +3,18 @@
 // retry policy) on every case, and with --warm each case again from a neighbouring case's
 // solution. Writes DIR/summary.json, DIR/cases.jsonl and DIR/solve_time_hist.png (each
 // atomically; a re-run first removes them, io/run_folder.h). Exit status 0 once it ran.
+// bbq bench planner --cases CASES.csv [--solver S] [--out DIR]
+// Times each row's whole request (e.g. config/cases/infeasible.csv): per-status counts,
+// median/p99/max elapsed and CPU ms, the worst case, each case's status and reason; writes
+// DIR/summary.json and DIR/cases.jsonl (atomically, as above).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -16,6 +23,7 @@
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
 #include "bbq/io/atomic_file.h"
+#include "bbq/io/cases.h"
 #include "bbq/io/config.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
@@ -27,7 +35,7 @@ namespace bbq::app {
 namespace {
 
 struct BenchOptions {
-  std::string grid = "paper", out = "runs/bench_planner", config;
+  std::string grid = "paper", out = "runs/bench_planner", config, cases;
   std::optional<std::string> solver, per_axis;  // as given (apps/bbq/args.h)
   bool warm = false;
 };
@@ -109,14 +117,19 @@ void Histogram(const std::string& dir, const std::vector<double>& cold,
   for (double t : warm) hw[std::min(bins - 1, static_cast<int>(t / kBinMs))] += 1;
   for (int b = 0; b < bins; ++b) d.rows.push_back({(b + 0.5) * kBinMs, hc[b], hw[b]});
   char title[256];
-  std::snprintf(title, sizeof title, "Planner solve time, %zu of %zu grid cases solved (IPOPT, exact Hessian)",
-                solved, cases);
+  std::snprintf(title, sizeof title,
+                "Planner solve time, %zu of %zu grid cases solved (IPOPT, exact Hessian)", solved,
+                cases);
   std::string script =
       "set terminal pngcairo size 900,500 font ',11'\nset output 'solve_time_hist.png'\n"
-      "set title '" + std::string(title) + "'\nset xlabel 'solve time [ms]'\n"
+      "set title '" +
+      std::string(title) +
+      "'\nset xlabel 'solve time [ms]'\n"
       "set xrange [0:*]\nset ylabel 'cases'\nset style fill solid 0.6 border -1\nset boxwidth " +
-      std::to_string(kBinMs * 0.9) + "\nset grid ytics\nset key top right\n"
-      "plot 'solve_time_hist.dat' using 1:2 with boxes lc rgb '#1f77b4' title 'cold start (paper guess + retries)'";
+      std::to_string(kBinMs * 0.9) +
+      "\nset grid ytics\nset key top right\n"
+      "plot 'solve_time_hist.dat' using 1:2 with boxes lc rgb '#1f77b4' title 'cold start (paper "
+      "guess + retries)'";
   if (!warm.empty())
     script += ", '' using 1:3 with boxes lc rgb '#ff7f0e' title 'warm start (neighbouring case)'";
   script += "\n";
@@ -271,7 +284,118 @@ void PrintRun(const SolverRun& r, bool warm) {
   std::printf("\n");
 }
 
+// --cases FILE: each row planned cold, once, as `bbq plan` does (prechecks, attempts, fallback),
+// timed around the whole JumpPlanner::Solve call: elapsed (steady clock) and the thread's CPU
+// time. Prints and writes per-status counts, median/p99/max, the worst case, and each case's
+// status and reason; a normal feasible plan (the paper's showcase) is timed beside it as the
+// yardstick of this machine.
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
+
+struct Timed {
+  Plan plan;
+  double ms = 0.0, cpu_ms = 0.0;
+};
+
+Timed TimedSolve(JumpPlanner& planner, const JumpRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = ThreadCpuMs();
+  Timed t;
+  t.plan = planner.Solve(r);
+  t.cpu_ms = ThreadCpuMs() - c0;
+  t.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+int RunBenchCases(const BenchOptions& o) {
+  const std::string verb = "bbq bench planner";
+  Config config = LoadConfigOrDefault(o.config);  // checks the config's own planner.solver
+  if (o.solver) CheckChoice(*o.solver, verb + ": --solver (with --cases)", {"fast", "ipopt"});
+  ApplyOption(config, o.solver, "planner.solver", verb, "--solver");
+  const CaseFile file = ReadCases(o.cases);
+  for (const CaseError& e : file.errors)
+    std::cerr << o.cases << ":" << e.line << ": skipped: " << e.message << "\n";
+  JumpPlanner planner(MakePlannerSetup(config));
+  PrepareRunFolder(o.out, {"summary.json", "cases.jsonl"},
+                   {o.config, DefaultConfigPath(), o.cases});
+  AtomicFile cases_file(std::filesystem::path(o.out) / "cases.jsonl");
+  std::ostream& cases_out = cases_file.stream();
+  std::map<std::string, int> counts;
+  std::vector<double> ms, cpu;
+  size_t worst = 0;
+  std::vector<Timed> results;
+  for (const Case& c : file.cases) {
+    Timed t = TimedSolve(planner, c.request);
+    counts[ToString(t.plan.status)] += 1;
+    ms.push_back(t.ms);
+    cpu.push_back(t.cpu_ms);
+    if (t.ms > ms[worst]) worst = ms.size() - 1;
+    nlohmann::ordered_json j = {
+        {"id", c.id}, {"line", c.line}, {"elapsed_ms", t.ms}, {"thread_cpu_ms", t.cpu_ms}};
+    j.update(PlanToJson(t.plan, false));
+    cases_out << j.dump() << "\n";
+    results.push_back(std::move(t));
+  }
+  // The yardstick: the showcase (ball at rest at (0, 1.56) m, target 1 m), 21 cold plans.
+  std::vector<double> ref_ms, ref_cpu;
+  JumpRequest showcase;
+  showcase.ball_x = 0.0, showcase.ball_z = 1.56, showcase.target_x = 1.0;
+  for (int i = 0; i < 21; ++i) {
+    const Timed t = TimedSolve(planner, showcase);
+    if (t.plan.status != PlanStatus::kSolved) continue;
+    ref_ms.push_back(t.ms);
+    ref_cpu.push_back(t.cpu_ms);
+  }
+
+  std::printf("\nplanner bench: %zu cases from %s, solver %s, %s, %u cores\n", file.cases.size(),
+              o.cases.c_str(), config.planner.solver.c_str(), CpuName().c_str(),
+              std::thread::hardware_concurrency());
+  for (size_t i = 0; i < file.cases.size(); ++i)
+    std::printf("  %-22s %-10s %7.2f ms %7.2f cpu  %s\n", file.cases[i].id.c_str(),
+                ToString(results[i].plan.status), results[i].ms, results[i].cpu_ms,
+                results[i].plan.message.c_str());
+  std::printf("status:");
+  for (const auto& [status, n] : counts) std::printf(" %s %d", status.c_str(), n);
+  const Stats s = Summarise(ms), sc = Summarise(cpu);
+  const Stats r = Summarise(ref_ms), rc = Summarise(ref_cpu);
+  std::printf("\n%-28s %9s %9s %9s\n", "per request (whole Solve)", "median", "p99", "max");
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "  elapsed ms", s.median, s.p99, s.max);
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "  thread CPU ms", sc.median, sc.p99, sc.max);
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "yardstick: showcase, elapsed", r.median, r.p99, r.max);
+  std::printf("%-28s %9.3f %9.3f %9.3f\n", "  thread CPU ms", rc.median, rc.p99, rc.max);
+  if (!file.cases.empty())
+    std::printf("worst: %s (%s, %.2f ms elapsed, %.2f ms CPU): %s\n", file.cases[worst].id.c_str(),
+                ToString(results[worst].plan.status), ms[worst], cpu[worst],
+                results[worst].plan.message.c_str());
+
+  nlohmann::ordered_json summary = {
+      {"cases_file", o.cases},
+      {"cases", file.cases.size()},
+      {"skipped_rows", file.errors.size()},
+      {"solver", config.planner.solver},
+      {"status", counts},
+      {"elapsed_ms", ToJson(s)},
+      {"thread_cpu_ms", ToJson(sc)},
+      {"yardstick_showcase",
+       {{"plans", ref_ms.size()}, {"elapsed_ms", ToJson(r)}, {"thread_cpu_ms", ToJson(rc)}}}};
+  if (!file.cases.empty())
+    summary["worst"] = {{"id", file.cases[worst].id},
+                        {"status", ToString(results[worst].plan.status)},
+                        {"elapsed_ms", ms[worst]},
+                        {"thread_cpu_ms", cpu[worst]},
+                        {"message", results[worst].plan.message}};
+  summary["machine"] = {{"cpu", CpuName()}, {"cores", std::thread::hardware_concurrency()}};
+  cases_file.Commit();
+  WriteFileAtomic(std::filesystem::path(o.out) / "summary.json", summary.dump(2) + "\n");
+  std::printf("wrote %s/summary.json, cases.jsonl\n", o.out.c_str());
+  return 0;
+}
+
 int RunBenchPlanner(const BenchOptions& o) {
+  if (!o.cases.empty()) return RunBenchCases(o);
   const std::string verb = "bbq bench planner";
   CheckChoice(o.grid, verb + ": --grid", {"paper"});
   const int per_axis = static_cast<int>(
@@ -371,6 +495,7 @@ void RegisterBench(CLI::App& app) {
   cmd->add_option("--solver", o->solver, "fast | ipopt | both (default from config)");
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
+  cmd->add_option("--cases", o->cases, "CASES.csv: time each row's plan instead of the grid");
   cmd->add_option("--per-axis", o->per_axis,
                   "grid values per axis, an integer in [1, " + std::to_string(kPerAxisMax) +
                       "] (default and paper: " + std::to_string(kPerAxisDefault) + ")")

@@ -30,13 +30,14 @@ struct PlanOptions {
 int RunPlan(const PlanOptions& o) {
   Config config = LoadConfigOrDefault(o.config);  // checks the config's own planner.solver
   ApplyOption(config, o.solver, "planner.solver", "bbq plan", "--solver");
-  JumpPlanner planner(MakePlannerSetup(config));
+  const PlannerSetup setup = MakePlannerSetup(config);
+  JumpPlanner planner(setup);
   if (o.cases.empty()) {
     if (o.ball.empty() || o.target.empty())
       throw std::invalid_argument("bbq plan needs --ball and --target, or --cases");
     const JumpRequest req = ParseRequest("bbq plan", o.ball, o.target);
-    const std::string bad = ValidateRequest(req);
-    if (!bad.empty()) throw std::invalid_argument("invalid request: " + bad);
+    const std::string bad = ValidateRequest(req, setup);
+    if (!bad.empty()) throw UsageError("invalid request: " + bad);
     const Plan plan = planner.Solve(req);
     if (!o.quiet) std::cerr << PlanSummary(plan, req);
     std::cout << PlanToJson(plan).dump(2) << "\n";
@@ -57,7 +58,7 @@ int RunPlan(const PlanOptions& o) {
     nlohmann::ordered_json j;
     j["id"] = c.id;
     j["line"] = c.line;
-    const std::string bad = ValidateRequest(c.request);
+    const std::string bad = ValidateRequest(c.request, setup);
     if (!bad.empty()) {
       j["status"] = "error";
       j["message"] = "invalid request: " + bad;

@@ -113,8 +113,10 @@ nlohmann::ordered_json EpisodeController::Summary() const {
 
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
                                     const EpisodeHooks& hooks, Plan* plan_out) {
-  // The same check as `bbq plan` (one check for every entry point).
-  if (const std::string bad = ValidateRequest(RequestOf(spec)); !bad.empty())
+  // The same check as `bbq plan` (one check for every entry point): numbers in range, and no
+  // ball released inside or under the robot.
+  if (const std::string bad = ValidateRequest(RequestOf(spec), MakePlannerSetup(sim.config()));
+      !bad.empty())
     throw UsageError("invalid request: " + bad);
   EpisodeController controller(sim.config(), spec);
   nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks);
