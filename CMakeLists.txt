@@ -93,23 +93,31 @@ if(GIT_FOUND)
 endif()
 set(BBQ_VERSION_DEFINITIONS BBQ_VERSION="${PROJECT_VERSION}" BBQ_GIT_COMMIT="${BBQ_GIT_COMMIT}")
 
+# The command line: every verb in the library bbq_cli (tests/cli feeds it argument lists
+# in-process), main.cc alone in the executable.
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/bbq/*.cc)
+list(REMOVE_ITEM app_srcs ${CMAKE_SOURCE_DIR}/apps/bbq/main.cc)
+add_library(bbq_cli STATIC ${app_srcs})
+target_include_directories(bbq_cli PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(bbq_cli PUBLIC ${BBQ_LIBS} CLI11::CLI11 benchmark::benchmark)
+add_executable(bbq ${CMAKE_SOURCE_DIR}/apps/bbq/main.cc)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/apps/bbq/main.cc PROPERTIES
                             COMPILE_DEFINITIONS "${BBQ_VERSION_DEFINITIONS}")
-add_executable(bbq ${app_srcs})
-target_include_directories(bbq PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(bbq PRIVATE ${BBQ_LIBS} CLI11::CLI11 benchmark::benchmark)
+target_link_libraries(bbq PRIVATE bbq_cli)
 
 # Tests: one executable per folder of tests/, labelled `unit` (pure math, controllers, I/O: no
 # simulator) or `sim` (MuJoCo: physics and closed-loop episodes), so `ctest -L unit` or
 # `ctest -LE sim` picks a suite.
 enable_testing()
 include(GoogleTest)
-foreach(area model plan qp control io sim)
+foreach(area model plan qp control io sim cli)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/*.cc)
-  if(test_srcs AND (BBQ_BUILD_SIM OR NOT area STREQUAL "sim"))
+  if(test_srcs AND (BBQ_BUILD_SIM OR NOT area MATCHES "^(sim|cli)$"))
     add_executable(test_${area} ${test_srcs})
     target_link_libraries(test_${area} PRIVATE ${BBQ_LIBS} GTest::gtest_main)
+    if(area STREQUAL "cli")
+      target_link_libraries(test_${area} PRIVATE bbq_cli)
+    endif()
     target_compile_definitions(test_${area} PRIVATE BBQ_BIN_DIR="$<TARGET_FILE_DIR:bbq>")
     add_dependencies(test_${area} bbq)  # tests that start the binary
     if(area STREQUAL "sim")

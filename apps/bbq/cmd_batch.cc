@@ -58,8 +58,8 @@ std::string Dump(const nlohmann::json& j, int indent = -1) {
 // One case's episode into `dir` (inside the batch folder): log.csv, the plots; returns the
 // summary. Throws on anything that keeps the episode from running or its log from being
 // written; a plot gnuplot cannot make is noted in the summary (`plots_error`).
-nlohmann::json RunCase(const Case& c, const Config& base, const std::string& cases_name,
-                       const std::filesystem::path& dir, std::mutex& io_mutex) {
+nlohmann::json RunCase(const Case& c, const Config& base, const std::filesystem::path& dir,
+                       std::mutex& io_mutex) {
   Config config = base;
   // Given per-row values were range-checked when the file was read (io/cases.h).
   if (c.latency_ms >= 0) config.sim.latency_ms = c.latency_ms;
@@ -119,7 +119,7 @@ int RunBatch(const BatchOptions& o) {
       const fs::path dir = out / c.id;  // a checked id: one folder inside --out
       nlohmann::json summary;
       try {
-        summary = RunCase(c, base, o.cases, dir, io_mutex);
+        summary = RunCase(c, base, dir, io_mutex);
       } catch (const std::exception& e) {
         summary = {{"error", e.what()}, {"success", false}};
       } catch (...) {

@@ -16,6 +16,11 @@ struct Verb {
   std::function<int()> run;
 };
 
+// The whole command line: parses argv, runs the verb, maps errors to the exit codes of
+// io/errors.h (printing one "bbq: error: ..." line on stderr). Never throws. `version` is what
+// --version prints.
+int Main(int argc, char** argv, const std::string& version);
+
 std::vector<Verb>& Verbs();
 void RegisterCommands(CLI::App& app);
 int Run(CLI::App& app);
