@@ -12,4 +12,4 @@ bash scripts/build.sh Debug-san
 # sanitised solve (~0.5 s instead of ~2 ms) changes nothing they check.
 echo "== ctest (Debug, ASan+UBSan)"
 (cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-   ctest --output-on-failure -j 2)
+   LSAN_OPTIONS=suppressions="$PWD/../tests/lsan.supp" ctest --output-on-failure -j 2)

@@ -27,6 +27,7 @@
 #include "bbq/io/config.h"
 #include "bbq/io/episode_plots.h"
 #include "bbq/io/errors.h"
+#include "bbq/io/plan_json.h"
 #include "bbq/io/process.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/sim/closed_loop.h"
@@ -36,12 +37,6 @@
 
 namespace bbq::app {
 namespace {
-
-std::string Num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
 
 struct SimArgs {
   std::string ball, target, out = "out/sim", config;
@@ -60,10 +55,9 @@ int RunSim(const SimArgs& a) {
   spec.ball_xz = Eigen::Vector2d(r.ball_x, r.ball_z);
   spec.ball_v_xz = Eigen::Vector2d(r.ball_vx, r.ball_vz);
   spec.target_xz = Eigen::Vector2d(r.target_x, r.target_z);
-  if (spec.ball_xz.y() <= config.ball.radius)
-    throw std::invalid_argument("--ball: Z must be above the ground (> ball radius " +
-                                Num(config.ball.radius) + " m)");
-  if (spec.target_xz.y() < 0.0) throw std::invalid_argument("--target: Z must be >= 0 m");
+  // The one check of every entry point (plan/planner.h), before anything is written.
+  if (const std::string bad = ValidateRequest(r, MakePlannerSetup(config)); !bad.empty())
+    throw UsageError("invalid request: " + bad);
 
   namespace fs = std::filesystem;
   const fs::path dir(a.out);
@@ -151,6 +145,10 @@ int RunSim(const SimArgs& a) {
                 summary["landing_error_m"].get<double>());
   std::printf(", upright: %s, success: %s\n", summary["upright_at_end"].get<bool>() ? "yes" : "no",
               summary["success"].get<bool>() ? "yes" : "no");
+  if (!summary.value("jumped", false) && summary.value("no_jump_reason", std::string()) != "")
+    std::printf("bbq sim: no jump: %s\n", summary["no_jump_reason"].get<std::string>().c_str());
+  if (summary.contains("error") && summary["error"].is_string())
+    std::printf("bbq sim: error: %s\n", summary["error"].get<std::string>().c_str());
   std::printf(
       "bbq sim: %.2f s simulated in %.2f s wall, %.2f s CPU: %.1fx real time (%.1fx per "
       "CPU second, one core)%s\n",

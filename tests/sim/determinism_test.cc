@@ -1,7 +1,7 @@
 // An episode's outcome does not depend on how busy the machine is (issue #9 §9): the same seed
 // and configuration give the same log.csv byte for byte, on a quiet machine and beside CPU
-// hogs. The production planning-latency model (the plan acts after its measured thread-CPU
-// time, floored at the planning budget) is what runs here.
+// hogs, with a fixed planning latency in every build and with the production model (measured
+// thread-CPU time floored at the planning budget) where solves are cheaper than the budget.
 //
 // And the simulation cannot run away (§4): a diverging state or a non-finite torque ends the
 // episode at once with an error; the loop is bounded by a tick count.
@@ -21,6 +21,7 @@
 #include "bbq/sim/closed_loop.h"
 #include "bbq/sim/episode.h"
 #include "bbq/sim/simulation.h"
+#include "episode_test_config.h"
 
 namespace bbq {
 namespace {
@@ -62,10 +63,8 @@ EpisodeRun ShowcaseEpisode(const Config& config) {
   return r;
 }
 
-TEST(Determinism, SameSeedSameLogOnAQuietAndOnALoadedMachine) {
-  Config config = LoadConfigOrDefault("");  // the production planning-latency model
-  ASSERT_EQ(config.control.phases.planning_latency, "measured");
-  config.sim.latency_ms = 8.0;
+// The two runs of `config`'s showcase episode, on a quiet machine and beside CPU hogs.
+void ExpectSameEpisodeUnderLoad(const Config& config, EpisodeRun* quiet_out) {
   const EpisodeRun quiet = ShowcaseEpisode(config);
   EpisodeRun loaded;
   {
@@ -79,10 +78,39 @@ TEST(Determinism, SameSeedSameLogOnAQuietAndOnALoadedMachine) {
   EXPECT_EQ(quiet.summary["plan_ready_after"], loaded.summary["plan_ready_after"]);
   EXPECT_EQ(quiet.summary["landing"], loaded.summary["landing"]);
   EXPECT_EQ(quiet.summary["jumped"], loaded.summary["jumped"]);
+  *quiet_out = quiet;
+}
+
+// A fixed planning latency: the same log in every build, however long the solve takes.
+TEST(Determinism, FixedPlanningLatencySameLogOnAQuietAndOnALoadedMachine) {
+  Config config = testing::EpisodeTestConfig();
+  config.sim.latency_ms = 8.0;
+  EpisodeRun quiet;
+  ExpectSameEpisodeUnderLoad(config, &quiet);
+  EXPECT_TRUE(quiet.summary["jumped"].get<bool>()) << quiet.summary["no_jump_reason"];
   // A different seed is a different episode (the comparison above can tell logs apart).
   config.sim.seed += 1;
   const EpisodeRun other = ShowcaseEpisode(config);
   EXPECT_FALSE(other.log == quiet.log);
+}
+
+// The production model (the plan acts after its measured thread-CPU time, floored at the
+// planning budget): the same log as long as the solve costs less than the budget, which a
+// Release build's does by far (~2 ms of 80 ms). A Debug + ASan solve costs more than the
+// budget (~0.3 s): its plan is then late by its own measured CPU time, which varies from run
+// to run, so there the comparison means nothing and is skipped.
+TEST(Determinism, MeasuredPlanningLatencySameLogOnAQuietAndOnALoadedMachine) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "a sanitised solve costs more than the planning budget (see the comment)";
+#endif
+  Config config = LoadConfigOrDefault("");
+  ASSERT_EQ(config.control.phases.planning_latency, "measured");
+  config.sim.latency_ms = 8.0;
+  EpisodeRun quiet;
+  ExpectSameEpisodeUnderLoad(config, &quiet);
+  EXPECT_DOUBLE_EQ(quiet.summary["plan_ready_after"].get<double>(),
+                   config.control.phases.planning_budget);
+  EXPECT_TRUE(quiet.summary["jumped"].get<bool>()) << quiet.summary["no_jump_reason"];
 }
 
 TEST(Runaway, DivergingBallEndsTheEpisodeAtOnceWithAnError) {

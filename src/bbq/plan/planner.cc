@@ -89,11 +89,18 @@ std::string ValidateRequest(const JumpRequest& r) {
   for (int i = 0; i < 6; ++i) {
     if (!std::isfinite(v[i])) return std::string(names[i]) + " is not a finite number";
     const double lim = (i == 2 || i == 3) ? kMaxSpeed : kMaxPosition;
-    if (std::abs(v[i]) > lim)
-      return std::string(names[i]) + " = " + std::to_string(v[i]) + " is outside [-" +
-             std::to_string(lim) + ", " + std::to_string(lim) + "]";
+    if (std::abs(v[i]) > lim) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s = %.6g is outside [%g, %g] %s", names[i], v[i], -lim, lim,
+                    (i == 2 || i == 3) ? "m/s" : "m");
+      return buf;
+    }
   }
-  if (r.target_z < 0.0) return "target_z = " + std::to_string(r.target_z) + " is below the ground";
+  if (r.target_z < 0.0) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "target_z = %.6g m is below the ground", r.target_z);
+    return buf;
+  }
   return "";
 }
 
@@ -104,6 +111,14 @@ std::string ValidateRequest(const JumpRequest& r, const PlannerSetup& s) {
   const double cx = -s.robot.takeoff_com_x, a = 0.5 * s.robot.trunk_length;
   const double top = s.planner.init_height - s.robot.takeoff_com_z + s.robot.contact_height;
   const double rad = s.ball.radius;
+  if (r.ball_z <= rad) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf,
+                  "ball_z = %.6g m: the ball (radius %.4g m) would start in the "
+                  "ground",
+                  r.ball_z, rad);
+    return buf;
+  }
   // Under or inside: the ball's lowest point below the top, the ball over the trunk's length.
   if (r.ball_z - rad < top && std::abs(r.ball_x - cx) < a + rad) {
     char buf[320];
