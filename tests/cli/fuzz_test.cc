@@ -450,11 +450,8 @@ std::vector<fs::path> FilesUnder(const fs::path& root) {
 
 // Lexically (no file system access: a name may be too long for the system): p is root or in it.
 bool Under(const fs::path& p, const fs::path& root) {
-  const fs::path a = p.lexically_normal(), b = root.lexically_normal();
-  auto ai = a.begin();
-  for (auto bi = b.begin(); bi != b.end(); ++bi, ++ai)
-    if (ai == a.end() || *ai != *bi) return false;
-  return true;
+  const fs::path rel = p.lexically_normal().lexically_relative(root.lexically_normal());
+  return !rel.empty() && *rel.begin() != "..";
 }
 
 TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
@@ -522,7 +519,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
       }
       if (h.Chance(0.5)) args.push_back("--quiet");
     } else if (verb <= 5) {  // sim: always a duration flag (valid ones short)
-      args = {"sim", "--duration", value(0.5, {"0.02", "0.05"})};
+      args = {"sim", "--duration", value(0.35, {"0.02", "0.05"})};
       if (h.Chance(0.9)) args.insert(args.end(), {"--ball", value(0.4, balls)});
       if (h.Chance(0.9)) args.insert(args.end(), {"--target", value(0.5, targets)});
       if (h.Chance(0.3)) args.insert(args.end(), {"--latency-ms", value(0.3, {"0", "8"})});
@@ -535,7 +532,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
         allowed.push_back(work / "out/sim");  // its default
     } else if (verb == 6) {                   // batch: short episodes or a refused config
       args = {"batch", "--cases", h.Pick(cases), "--config",
-              h.Chance(0.6) ? "../in/small.yaml" : h.Pick(configs)};
+              h.Chance(0.4) ? "../in/small.yaml" : h.Pick(configs)};
       if (h.Chance(0.5)) args.insert(args.end(), {"--jobs", value(0.4, {"1", "2"})});
       if (h.Chance(0.95)) out_flag("--out");
     } else if (verb == 7) {  // config
