@@ -51,9 +51,10 @@ void BM_Hessian(benchmark::State& state) {
 }
 BENCHMARK(BM_Hessian);
 
-void BM_IpoptColdSolve(benchmark::State& state) {
+// One cold plan of the default request with the named solver (no fallback used on it).
+void ColdSolve(benchmark::State& state, const char* solver) {
   PlannerSetup setup;
-  setup.planner.solver = "ipopt";  // the default is the fast solver (BM_FastColdSolve)
+  setup.planner.solver = solver;
   JumpPlanner planner{setup};
   JumpRequest r;
   for (auto _ : state) {
@@ -62,18 +63,12 @@ void BM_IpoptColdSolve(benchmark::State& state) {
     state.counters["iterations"] = p.iterations;
   }
 }
+void BM_IpoptColdSolve(benchmark::State& state) {
+  ColdSolve(state, "ipopt");
+}
 BENCHMARK(BM_IpoptColdSolve)->Unit(benchmark::kMillisecond);
-
 void BM_FastColdSolve(benchmark::State& state) {
-  PlannerSetup setup;
-  setup.planner.solver = "fast";
-  JumpPlanner planner{setup};
-  JumpRequest r;
-  for (auto _ : state) {
-    const Plan p = planner.Solve(r);
-    benchmark::DoNotOptimize(p.cost);
-    state.counters["iterations"] = p.iterations;
-  }
+  ColdSolve(state, "fast");
 }
 BENCHMARK(BM_FastColdSolve)->Unit(benchmark::kMillisecond);
 

@@ -11,17 +11,6 @@
 #include "bbq/io/run_folder.h"
 
 namespace bbq {
-namespace {
-
-// The first lines of a program's stderr log, for an error message.
-std::string Head(const std::filesystem::path& log) {
-  std::ifstream f(log);
-  std::string line, text;
-  for (int i = 0; i < 5 && std::getline(f, line); ++i) text += (i ? " | " : "") + line;
-  return text.empty() ? "no message" : text;
-}
-
-}  // namespace
 
 void RenderPlot(const std::string& dir, const std::string& stem, const std::string& script,
                 const std::vector<PlotData>& data) {
@@ -63,7 +52,7 @@ void RenderPlot(const std::string& dir, const std::string& stem, const std::stri
   const int status = gnuplot.Wait();
   if (status != 0 || !fed)
     throw std::runtime_error("gnuplot failed on " + gp.string() + " (exit status " +
-                             std::to_string(status) + "): " + Head(log.temp()));
+                             std::to_string(status) + "): " + LogHead(log.temp()));
   png.Commit();
 }
 

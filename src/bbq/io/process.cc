@@ -9,6 +9,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 
 extern char** environ;
 
@@ -187,6 +188,13 @@ int RunProcess(const std::vector<std::string>& argv, const ProcessOptions& optio
   o.stdin_pipe = false;
   Process p(argv, o);
   return p.Wait();
+}
+
+std::string LogHead(const std::string& path, int lines) {
+  std::ifstream f(path);
+  std::string line, text;
+  for (int i = 0; i < lines && std::getline(f, line); ++i) text += (i ? " | " : "") + line;
+  return text.empty() ? "no message" : text;
 }
 
 }  // namespace bbq

@@ -67,6 +67,10 @@ class Process {
   int status_ = -1;
 };
 
+// The first `lines` lines of a program's log file (its redirected stderr) joined by " | ", or
+// "no message": for an error message about the program.
+std::string LogHead(const std::string& path, int lines = 5);
+
 // Starts `argv` and waits for it (stdin from /dev/null). Returns the exit status as Wait().
 int RunProcess(const std::vector<std::string>& argv, const ProcessOptions& options = {});
 

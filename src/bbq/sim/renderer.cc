@@ -40,14 +40,6 @@ std::unique_ptr<Process> StartFfmpeg(const AtomicOutput& out, const AtomicOutput
   return std::make_unique<Process>(argv, o);
 }
 
-// The first lines of ffmpeg's stderr, for an error message.
-std::string Head(const std::filesystem::path& log) {
-  std::ifstream f(log);
-  std::string line, text;
-  for (int i = 0; i < 5 && std::getline(f, line); ++i) text += (i ? " | " : "") + line;
-  return text.empty() ? "no message" : text;
-}
-
 }  // namespace
 
 struct Renderer::Impl {
@@ -159,7 +151,7 @@ void VideoWriter::Write(const Image& frame) {
   if (!ffmpeg_->Write(frame.rgb.data(), frame.rgb.size())) {
     const int status = ffmpeg_->Wait();
     throw IoError("ffmpeg stopped while writing " + out_.path().string() + " (exit status " +
-                  std::to_string(status) + "): " + Head(log_.temp()));
+                  std::to_string(status) + "): " + LogHead(log_.temp()));
   }
 }
 
@@ -169,7 +161,7 @@ void VideoWriter::Close() {
   ffmpeg_.reset();
   if (status != 0)
     throw IoError("ffmpeg failed to write " + out_.path().string() + " (exit status " +
-                  std::to_string(status) + "): " + Head(log_.temp()));
+                  std::to_string(status) + "): " + LogHead(log_.temp()));
   out_.Commit();
 }
 
@@ -199,7 +191,7 @@ void WriteStripPng(const std::string& path, const std::vector<Image>& frames) {
   const int status = ffmpeg->Wait();
   if (status != 0 || !fed)
     throw IoError("ffmpeg failed to write " + path + " (exit status " + std::to_string(status) +
-                  "): " + Head(log.temp()));
+                  "): " + LogHead(log.temp()));
   out.Commit();
 }
 
