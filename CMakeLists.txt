@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.22)
 project(bbq VERSION 0.1 LANGUAGES CXX)
 
 # bbq: ball-bumping quadruped. Layers (dependencies point downward only):
-#   model  <- plan, qp  <- control  <- sim, io  <- apps
+#   model  <- plan, qp  <- control  <- io  <- sim  <- apps   (scripts/check_layers.sh)
 # model/ is pure math on Eigen; only sim/ includes mujoco.h.
 
 set(CMAKE_CXX_STANDARD 20)

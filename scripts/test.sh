@@ -3,6 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+bash scripts/check_layers.sh
 bash scripts/build.sh Release
 echo "== ctest (Release)"
 (cd build && ctest --output-on-failure -j 2)

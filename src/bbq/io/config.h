@@ -22,7 +22,7 @@
 #include "bbq/io/validate.h"
 #include "bbq/model/params.h"
 #include "bbq/plan/params.h"
-#include "bbq/sim/params.h"
+#include "bbq/io/sim_params.h"
 
 namespace bbq {
 
