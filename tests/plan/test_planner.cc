@@ -4,19 +4,13 @@
 
 #include <cmath>
 
-#include "bbq/plan/planner.h"
 #include "../test_setup.h"
+#include "bbq/plan/planner.h"
 
 namespace bbq {
 namespace {
 
 // What a solve computes, not the production time budget (a sanitised solve costs about it).
-PlannerSetup Generous() {
-  PlannerSetup s;
-  s.planner.max_cpu_s = 600.0;
-  return s;
-}
-
 JumpRequest Showcase() {
   JumpRequest r;
   r.ball_x = 0.0;
@@ -76,7 +70,7 @@ TEST(Planner, BallReleasedUnderTheRobotIsAnInvalidRequest) {
 }
 
 TEST(Planner, BallBesideTheRobotFallingBelowAnyHitIsInfeasible) {
-  JumpPlanner planner{Generous()};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   JumpRequest r = Showcase();
   r.ball_x = 0.8;
   r.ball_z = 0.2;
@@ -86,7 +80,7 @@ TEST(Planner, BallBesideTheRobotFallingBelowAnyHitIsInfeasible) {
 }
 
 TEST(Planner, UnreachableTargetIsNotSolvedAndStopsWithinLimits) {
-  PlannerSetup s = Generous();
+  PlannerSetup s = testing::UnlimitedPlannerSetup();
   JumpPlanner planner{s};
   JumpRequest r = Showcase();
   r.target_x = 40.0;  // needs a ball speed the bounded take-off cannot give

@@ -8,18 +8,13 @@
 #include <filesystem>
 #include <string>
 
+#include "../test_setup.h"
 #include "bbq/io/cases.h"
 #include "bbq/plan/planner.h"
 #include "bbq/plan/prechecks.h"
 
 namespace bbq {
 namespace {
-
-PlannerSetup Generous() {
-  PlannerSetup s;
-  s.planner.max_cpu_s = 600.0;  // what the solve computes, not the production time budget
-  return s;
-}
 
 JumpRequest Ball(double x, double z, double vx, double vz, double tx, double tz = 0.0) {
   JumpRequest r;
@@ -48,8 +43,9 @@ class PrecheckRefuses : public ::testing::TestWithParam<Refusal> {};
 
 TEST_P(PrecheckRefuses, AsInfeasibleWithItsReasonBeforeAnySolver) {
   const Refusal& c = GetParam();
-  JumpPlanner planner{Generous()};
-  ASSERT_EQ(ValidateRequest(c.request, Generous()), "");  // a valid request...
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
+  ASSERT_EQ(ValidateRequest(c.request, testing::UnlimitedPlannerSetup()),
+            "");  // a valid request...
   const std::string why = InfeasibilityReason(planner.problem(), c.request);
   EXPECT_NE(why.find(c.reason), std::string::npos) << why;
   const Plan p = planner.Solve(c.request);  // ...that no jump can serve
@@ -72,7 +68,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(Prechecks, PassEveryCaseOfThePaperGrid) {
-  const PlannerSetup s = Generous();
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
   const JumpProblem problem(MakeProblemData(s));
   int refused = 0;
   ForEachGridCase([&](const JumpRequest& r) {
@@ -87,7 +83,7 @@ TEST(Prechecks, PassEveryCaseOfThePaperGrid) {
 }
 
 TEST(Prechecks, PassEveryRowOfTheShippedCaseFiles) {
-  const PlannerSetup s = Generous();
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
   const JumpProblem problem(MakeProblemData(s));
   int rows = 0;
   for (const auto& entry :
@@ -106,7 +102,7 @@ TEST(Prechecks, PassEveryRowOfTheShippedCaseFiles) {
 }
 
 TEST(Prechecks, TheHitEnvelopeContainsThePlannedHit) {
-  JumpPlanner planner{Generous()};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   const JumpRequest r = Ball(0.0, 1.56, 0.0, 0.0, 1.0);
   const Plan p = planner.Solve(r);
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
@@ -122,7 +118,7 @@ TEST(Prechecks, TheHitEnvelopeContainsThePlannedHit) {
 }
 
 TEST(ValidateRequest, RefusesABallReleasedInsideOrUnderTheRobot) {
-  const PlannerSetup s = Generous();
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
   for (const JumpRequest& r : {Ball(0.0, 0.30, 0, 0, 1.0),       // inside the trunk's box
                                Ball(0.1, 0.10, 0, 0, 1.0),       // under it, between the legs
                                Ball(-0.3, 0.35, 0, 0, 1.0),      // straddling the top, rear end
@@ -156,7 +152,7 @@ TEST(PlannerBudget, IsPerRequestAndStopsAllAttemptsIncludingTheFallback) {
   EXPECT_EQ(p.solver, "fast");
   EXPECT_NE(p.message.find("used by 1 attempt"), std::string::npos) << p.message;
   // A warm start shares the one budget too.
-  PlannerSetup g = Generous();
+  PlannerSetup g = testing::UnlimitedPlannerSetup();
   JumpPlanner solved{g};
   const Plan base = solved.Solve(r);
   ASSERT_EQ(base.status, PlanStatus::kSolved) << base.message;
@@ -167,7 +163,7 @@ TEST(PlannerBudget, IsPerRequestAndStopsAllAttemptsIncludingTheFallback) {
 }
 
 TEST(PlannerBudget, CountsEveryAttemptOfBothSolvers) {
-  PlannerSetup s = Generous();
+  PlannerSetup s = testing::UnlimitedPlannerSetup();
   s.planner.max_iterations = 1;  // every attempt ends at its iteration limit (not infeasible)
   JumpPlanner planner{s};
   const Plan p = planner.Solve(Ball(0.0, 1.56, 0.0, 0.0, 1.0));
@@ -179,20 +175,20 @@ TEST(PlannerBudget, CountsEveryAttemptOfBothSolvers) {
 }
 
 TEST(Planner, FallbackIsSkippedAfterTheFastSolversInfeasibilityCertificates) {
-  JumpPlanner planner{Generous()};
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   // Just beyond the feasible region (3.30 m is solved): the prechecks cannot tell.
   const JumpRequest r = Ball(0.0, 1.56, 0.0, 0.0, 3.6);
   ASSERT_EQ(InfeasibilityReason(planner.problem(), r), "");
   const Plan p = planner.Solve(r);
   EXPECT_EQ(p.status, PlanStatus::kInfeasible) << p.message;
   EXPECT_EQ(p.solver, "fast");  // IPOPT did not run
-  EXPECT_EQ(p.attempts, 1 + Generous().planner.retries);
+  EXPECT_EQ(p.attempts, 1 + testing::UnlimitedPlannerSetup().planner.retries);
   EXPECT_NE(p.message.find("locally infeasible"), std::string::npos) << p.message;
   EXPECT_GT(p.max_violation, 1e-3);
 }
 
 TEST(FastSolverVerdicts, ReportsLocalInfeasibilityWhenTheLineSearchStallsOnViolatedRows) {
-  const PlannerSetup s = Generous();
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
   JumpProblem problem(MakeProblemData(s));
   FastSolver fast(problem, s.planner);
   std::vector<double> w(problem.num_variables());
@@ -210,7 +206,8 @@ TEST(FastSolverVerdicts, ReportsLocalInfeasibilityWhenTheLineSearchStallsOnViola
 }
 
 TEST(FastSolverVerdicts, HonoursTheCpuLimitOfTheStart) {
-  const PlannerSetup s = Generous();  // planner.max_cpu_s = 600 s: only the start's limit
+  const PlannerSetup s =
+      testing::UnlimitedPlannerSetup();  // planner.max_cpu_s = 600 s: only the start's limit
   JumpProblem problem(MakeProblemData(s));
   FastSolver fast(problem, s.planner);
   std::vector<double> w(problem.num_variables());

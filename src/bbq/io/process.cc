@@ -43,6 +43,11 @@ int Redirected(posix_spawn_file_actions_t* a, int fd, const Redirect& r) {
   return EINVAL;
 }
 
+// waitpid's status as an exit status: 0-255, or 128 + the signal that ended the child.
+int ExitStatus(int st) {
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+}
+
 std::string CannotStart(const std::string& program, int err) {
   return "cannot start '" + program + "': " + std::strerror(err);
 }
@@ -146,7 +151,7 @@ int Process::WaitFor(double timeout_s, bool* timed_out) {
     const pid_t r = waitpid(pid_, &st, WNOHANG);
     if (r == pid_) {
       pid_ = -1;
-      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+      status_ = ExitStatus(st);
       return status_;
     }
     if (r < 0 && errno != EINTR) break;
@@ -176,10 +181,8 @@ int Process::Wait() {
   pid_ = -1;
   if (r < 0)
     status_ = 128 + SIGKILL;  // cannot happen for our own child; reported as a failure
-  else if (WIFEXITED(st))
-    status_ = WEXITSTATUS(st);
   else
-    status_ = 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    status_ = ExitStatus(st);
   return status_;
 }
 
