@@ -2,21 +2,17 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
 
 #include "bbq/io/config.h"
 #include "bbq/io/errors.h"
-#include "bbq/io/validate.h"
-
-#include "bbq/io/errors.h"
 #include "bbq/io/run_folder.h"
+#include "bbq/io/text_file.h"
+#include "bbq/io/validate.h"
 
 namespace bbq {
 namespace {
@@ -121,9 +117,9 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
       continue;
     }
     if (cells.size() != col.size()) {
-      file.errors.push_back({n, "expected " + std::to_string(col.size()) +
-                                    " columns (as in the header), got " +
-                                    std::to_string(cells.size()),
+      file.errors.push_back({n,
+                             "expected " + std::to_string(col.size()) +
+                                 " columns (as in the header), got " + std::to_string(cells.size()),
                              ""});
       continue;
     }
@@ -170,15 +166,7 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
 }
 
 CaseFile ReadCases(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw IoError(path + ": cannot read the cases file: it is a directory");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw IoError(path + ": cannot read the cases file: " + std::strerror(errno));
-  std::stringstream s;
-  s << f.rdbuf();
-  if (f.bad()) throw IoError(path + ": cannot read the cases file: read error");
-  return ParseCases(s.str(), path);
+  return ParseCases(ReadTextFile(path, "cases file"), path);
 }
 
 }  // namespace bbq

@@ -4,17 +4,16 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
 #include <type_traits>
 #include <vector>
+
+#include "bbq/io/text_file.h"
 
 namespace bbq {
 namespace {
@@ -328,18 +327,6 @@ void LoadInto(Config& config, const std::string& text, const std::string& name) 
   }
 }
 
-std::string ReadFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw IoError(path + ": cannot read the config file: it is a directory");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw IoError(path + ": cannot read the config file: " + std::strerror(errno));
-  std::stringstream s;
-  s << f.rdbuf();
-  if (f.bad()) throw IoError(path + ": cannot read the config file: read error");
-  return s.str();
-}
-
 }  // namespace
 
 std::string DefaultConfigPath() {
@@ -348,7 +335,7 @@ std::string DefaultConfigPath() {
 
 Config LoadConfig(const std::string& path) {
   Config config;
-  LoadInto(config, ReadFile(path), path);
+  LoadInto(config, ReadTextFile(path, "config file"), path);
   return config;
 }
 
@@ -360,7 +347,7 @@ Config LoadConfigFromString(const std::string& yaml, const std::string& name) {
 
 Config LoadConfigOrDefault(const std::string& path) {
   Config config = LoadConfig(DefaultConfigPath());
-  if (!path.empty()) LoadInto(config, ReadFile(path), path);
+  if (!path.empty()) LoadInto(config, ReadTextFile(path, "config file"), path);
   return config;
 }
 
