@@ -23,6 +23,7 @@
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
 #include "bbq/io/atomic_file.h"
+#include "bbq/io/case_sets.h"
 #include "bbq/io/cases.h"
 #include "bbq/io/config.h"
 #include "bbq/io/errors.h"
@@ -41,37 +42,6 @@ struct BenchOptions {
 };
 
 constexpr int kPerAxisDefault = 10, kPerAxisMax = 30;
-
-// The paper grid: ball x ∈ [0, 0.5], ball z ∈ [1.5, 2.0], target x ∈ [0.5, 1.5],
-// target z ∈ [0, 0.5], n values per axis, endpoints included, ball at rest. Ordered as a
-// snake (boustrophedon) so consecutive cases are one grid step apart: the warm start of case
-// i uses the cold solution of case i − 1.
-std::vector<JumpRequest> PaperGrid(int n) {
-  auto at = [n](double lo, double hi, int i) { return n == 1 ? lo : lo + (hi - lo) * i / (n - 1); };
-  std::vector<JumpRequest> grid;
-  int idx[4] = {0, 0, 0, 0};
-  const int total = n * n * n * n;
-  for (int c = 0; c < total; ++c) {
-    // Mixed-radix snake: digit d runs backwards when the sum of the higher digits is odd.
-    int rest = c, digits[4];
-    for (int d = 3; d >= 0; --d) {
-      digits[d] = rest % n;
-      rest /= n;
-    }
-    int parity = 0;
-    for (int d = 0; d < 4; ++d) {
-      idx[d] = (parity % 2) ? n - 1 - digits[d] : digits[d];
-      parity += digits[d];
-    }
-    JumpRequest r;
-    r.ball_x = at(0.0, 0.5, idx[0]);
-    r.ball_z = at(1.5, 2.0, idx[1]);
-    r.target_x = at(0.5, 1.5, idx[2]);
-    r.target_z = at(0.0, 0.5, idx[3]);
-    grid.push_back(r);
-  }
-  return grid;
-}
 
 struct Stats {
   double mean = 0, median = 0, p99 = 0, max = 0;

@@ -32,5 +32,6 @@ void RegisterBench(CLI::App& app);
 void RegisterBenchMpc(CLI::App* bench);  // adds `mpc` under the `bench` subcommand
 void RegisterSim(CLI::App& app);
 void RegisterBatch(CLI::App& app);
+void RegisterCases(CLI::App& app);
 
 }  // namespace bbq::app
