@@ -498,7 +498,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
   for (int i = 0; i < kCommandLines; ++i) {
     std::vector<std::string> args;
     std::vector<fs::path> allowed = {in};  // where files may appear (besides the captures)
-    const int verb = h.Int(0, 9);
+    const int verb = h.Int(0, 10);
     auto out_flag = [&](const char* flag) {
       // A named output: hostile names, but none that climbs out of the test's folder (an
       // absolute path or ../.. would be the user's choice of a folder elsewhere).
@@ -554,6 +554,16 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
             h.Chance(0.5) ? h.Text() : "-1"};
         out_flag("--out");
       }
+    } else if (verb == 9) {  // cases: a small grid or a few random cases
+      if (h.Chance(0.5)) {
+        args = {"cases", "grid", "--per-axis", value(0.4, {"1", "2"})};
+      } else {
+        args = {"cases", "random", "--count", value(0.4, {"1", "7"})};
+        if (h.Chance(0.5)) args.insert(args.end(), {"--seed", value(0.5, {"3"})});
+      }
+      if (h.Chance(0.3)) args.insert(args.end(), {"--latency-ms", value(0.4, {"0", "8"})});
+      if (h.Chance(0.3)) args.insert(args.end(), {"--first-seed", value(0.4, {"5"})});
+      if (h.Chance(0.9)) out_flag("--out");
     } else {  // junk
       for (int k = h.Int(0, 6); k > 0; --k)
         args.push_back(h.Chance(0.3) ? "--" + h.Text() : h.Text());
