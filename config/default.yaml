@@ -163,6 +163,7 @@ sim:
   ball_floor_solimp: [0.99, 0.99, 0.001]    # -, -, m, [0, 1]
   init_joints: [0, 0.8, -1.6]               # rad, [-3.5, 3.5]
   init_clearance: 0                         # m, [0, 1]
+  start: "stand_up"                         # one of: stand_up, saved
   release_time: 2.5                         # s, [0, 600]
   settle_speed: 0.05                        # m/s, [0, 10]
   upright_tilt_max: 0.3                     # rad, [0, 3.2]

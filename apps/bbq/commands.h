@@ -30,6 +30,7 @@ void RegisterConfig(CLI::App& app);
 void RegisterPlan(CLI::App& app);
 void RegisterBench(CLI::App& app);
 void RegisterBenchMpc(CLI::App* bench);  // adds `mpc` under the `bench` subcommand
+void RegisterBenchSim(CLI::App* bench);  // adds `sim` under the `bench` subcommand
 void RegisterSim(CLI::App& app);
 void RegisterBatch(CLI::App& app);
 

@@ -61,6 +61,20 @@ const char* ToString(TakeoffTrigger trigger) {
   return "?";
 }
 
+PhaseMachine::PreRelease PhaseMachine::SavePreRelease() const {
+  if (events_.released) throw std::logic_error("PhaseMachine::SavePreRelease after the release");
+  return PreRelease{stand_, events_, phase_, stand_begun_};
+}
+
+void PhaseMachine::RestorePreRelease(const PreRelease& state) {
+  if (events_.released || state.events.released)
+    throw std::logic_error("PhaseMachine::RestorePreRelease after the release");
+  stand_ = state.stand;
+  events_ = state.events;
+  phase_ = state.phase;
+  stand_begun_ = state.stand_begun;
+}
+
 double PlanningLatency(const PhaseParams& p, const Plan& plan) {
   if (p.planning_latency == "fixed") return p.planning_latency_fixed;
   return std::max(1e-3 * plan.cpu_ms, p.planning_budget);

@@ -151,6 +151,20 @@ class PhaseMachine {
   const Plan& plan() const { return plan_; }
   const StandController& stand() const { return stand_; }
   const FlightController& flight() const { return flight_; }
+
+  // Saved starts (sim.start: saved, sim/episode.h): the machine's whole state before the
+  // release (stand controller, phase, events so far), copied out and put back into a machine
+  // built with the same parameters. Only the stand controller has run before the release; the
+  // jump, flight and land controllers and the planner are untouched until then.
+  // SavePreRelease and RestorePreRelease throw std::logic_error once the ball is released.
+  struct PreRelease {
+    StandController stand;
+    EpisodeEvents events;
+    EpisodePhase phase;
+    bool stand_begun;
+  };
+  PreRelease SavePreRelease() const;
+  void RestorePreRelease(const PreRelease& state);
   const LandController& land() const { return land_; }
 
  private:

@@ -67,6 +67,12 @@ struct SimParams {
   double init_clearance = 0.0;                           // m
 
   // Episode (bbq sim).
+  // How an episode starts (sim/episode.h, SavedStarts): "stand_up" simulates the stand-up from
+  // the initial joints; "saved" starts from the pre-release state a full run with the same
+  // config and model saved in this process (the first episode of each such key runs in full),
+  // with the same results (landing, torques, joint ranges, summary) but a log that begins at
+  // the release.
+  std::string start = "stand_up";
   double release_time = 2.5;      // s, ball release after the start (robot is crouched by then)
   double settle_speed = 0.05;     // m/s, base speed below which the robot counts as settled
   double upright_tilt_max = 0.3;  // rad, |roll| and |pitch| limit for `upright_at_end`
@@ -107,6 +113,7 @@ struct SimParams {
     v("ball_floor_solimp", ball_floor_solimp, 0.0, 1.0, "-, -, m");
     v("init_joints", init_joints, -3.5, 3.5, "rad");
     v("init_clearance", init_clearance, 0.0, 1.0, "m");
+    v("start", start, {"stand_up", "saved"});
     v("release_time", release_time, 0.0, 600.0, "s");
     v("settle_speed", settle_speed, 0.0, 10.0, "m/s");
     v("upright_tilt_max", upright_tilt_max, 0.0, 3.2, "rad");

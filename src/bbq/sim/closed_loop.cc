@@ -1,6 +1,7 @@
 #include "bbq/sim/closed_loop.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "bbq/control/base_state.h"
 #include "bbq/io/errors.h"
@@ -62,6 +63,16 @@ JointCommand EpisodeController::Compute(const RobotState& state) {
   return machine_.Compute(state);
 }
 
+std::any EpisodeController::SavePreRelease() const {
+  if (released_) throw std::logic_error("EpisodeController::SavePreRelease after the release");
+  return machine_.SavePreRelease();
+}
+
+void EpisodeController::RestorePreRelease(const std::any& state) {
+  if (released_) throw std::logic_error("EpisodeController::RestorePreRelease after the release");
+  machine_.RestorePreRelease(std::any_cast<const PhaseMachine::PreRelease&>(state));
+}
+
 nlohmann::ordered_json EpisodeController::Summary() const {
   const EpisodeEvents& e = machine_.events();
   const Plan& p = machine_.plan();
@@ -112,14 +123,15 @@ nlohmann::ordered_json EpisodeController::Summary() const {
 }
 
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
-                                    const EpisodeHooks& hooks, Plan* plan_out) {
+                                    const EpisodeHooks& hooks, Plan* plan_out,
+                                    SavedStarts* starts) {
   // The same check as `bbq plan` (one check for every entry point): numbers in range, and no
   // ball released inside or under the robot.
   if (const std::string bad = ValidateRequest(RequestOf(spec), MakePlannerSetup(sim.config()));
       !bad.empty())
     throw UsageError("invalid request: " + bad);
   EpisodeController controller(sim.config(), spec);
-  nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks);
+  nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks, starts);
   const nlohmann::ordered_json extra = controller.Summary();
   for (auto it = extra.begin(); it != extra.end(); ++it)
     summary[it.key()] = nlohmann::json(it.value());

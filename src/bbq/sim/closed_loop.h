@@ -29,6 +29,10 @@ class EpisodeController final : public Controller {
 
   JointCommand Compute(const RobotState& state) override;
   std::string_view Phase() const override { return machine_.Phase(); }
+  // The phase machine's PhaseMachine::PreRelease (the rest of this controller is not touched
+  // before the release). RestorePreRelease throws std::bad_any_cast for another type.
+  std::any SavePreRelease() const override;
+  void RestorePreRelease(const std::any& state) override;
 
   const PhaseMachine& machine() const { return machine_; }
   const Plan& plan() const { return machine_.plan(); }
@@ -52,7 +56,10 @@ class EpisodeController final : public Controller {
 // controller's summary merged into the episode's (`plan`, `planned_takeoff_state`,
 // `achieved_takeoff_state`, ...). `plan_out` (may be null) receives the plan. Throws
 // UsageError (io/errors.h) for a request ValidateRequest refuses, before anything runs.
+// `starts`: the cache of saved starts used with sim.start "saved" (RunEpisode; null: the
+// process's).
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
-                                    const EpisodeHooks& hooks, Plan* plan_out = nullptr);
+                                    const EpisodeHooks& hooks, Plan* plan_out = nullptr,
+                                    SavedStarts* starts = nullptr);
 
 }  // namespace bbq

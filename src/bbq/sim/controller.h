@@ -5,6 +5,7 @@
 // land controllers and the phase machine plug in without any change in sim/.
 #pragma once
 
+#include <any>
 #include <concepts>
 #include <string_view>
 #include <utility>
@@ -18,6 +19,12 @@ class Controller {
   virtual ~Controller() = default;
   virtual JointCommand Compute(const RobotState& state) = 0;
   virtual std::string_view Phase() const = 0;
+  // Saved starts (sim.start: saved, sim/episode.h): the controller's state before the ball's
+  // release, as a value a fresh controller built from the same config takes back (empty: this
+  // controller cannot save it, and episodes always start with the stand-up). Called only
+  // before the release.
+  virtual std::any SavePreRelease() const { return {}; }
+  virtual void RestorePreRelease(const std::any& /*state*/) {}
 };
 
 // Any type with the two members above.

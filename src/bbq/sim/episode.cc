@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "bbq/io/config.h"
+
 namespace bbq {
 
 Eigen::Vector3d RollPitchYaw(const Eigen::Quaterniond& q_WB) {
@@ -69,8 +71,54 @@ class Row {
 
 }  // namespace
 
+SavedStarts& SavedStarts::Process() {
+  static SavedStarts cache;
+  return cache;
+}
+
+std::shared_ptr<const SavedStart> SavedStarts::Find(const std::string& key) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = starts_.find(key);
+  if (it == starts_.end()) {
+    ++misses_;
+    return nullptr;
+  }
+  ++hits_;
+  return it->second;
+}
+
+void SavedStarts::Insert(const std::string& key, std::shared_ptr<const SavedStart> start) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (starts_.size() < kCapacity) starts_.emplace(key, std::move(start));
+}
+
+long SavedStarts::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+long SavedStarts::misses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return misses_;
+}
+
+size_t SavedStarts::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return starts_.size();
+}
+
+void SavedStarts::Clear() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  starts_.clear();
+  hits_ = misses_ = 0;
+}
+
+std::string SavedStartKey(const Simulation& sim) {
+  return DumpConfig(sim.config()) + "\nmodel " + std::to_string(sim.ModelDigest());
+}
+
 nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
-                          std::ostream* log, const EpisodeHooks& hooks) {
+                          std::ostream* log, const EpisodeHooks& hooks, SavedStarts* starts) {
   const Config& c = sim.config();
   const SimParams& sp = c.sim;
   const double r = c.ball.radius;
@@ -103,8 +151,36 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   // Bounded by a tick count, not only by the simulated clock (a reset of the state would set
   // the clock back): at most duration / control_dt ticks.
   const long max_ticks = static_cast<long>(std::ceil(sp.duration / sp.control_dt - 1e-9));
+  // Saved starts (SavedStarts): restore one, or save this run's.
+  SavedStarts* cache = sp.start == "saved" ? (starts ? starts : &SavedStarts::Process()) : nullptr;
+  const std::string key = cache ? SavedStartKey(sim) : std::string();
+  long tick0 = 0;
+  bool save_start = cache != nullptr;
+  if (cache) {
+    if (const std::shared_ptr<const SavedStart> st = cache->Find(key)) {
+      sim.Restore(*st->sim, release);
+      controller.RestorePreRelease(st->controller);
+      tick0 = st->tick;
+      peak = st->peak_tau;
+      q_min = st->q_min;
+      q_max = st->q_max;
+      ball_prev = sim.Ball().p_W;
+      t_prev = sim.time();
+      while (next_progress <= t_prev + 1e-9) next_progress += 0.25;
+      if (hooks.on_frame && hooks.frame_period > 0)
+        while (next_frame <= t_prev + 1e-9) next_frame += hooks.frame_period;
+      save_start = false;
+    }
+  }
   std::string fault;
-  for (long tick = 0; tick < max_ticks && sim.time() < sp.duration - 1e-9; ++tick) {
+  for (long tick = tick0; tick < max_ticks && sim.time() < sp.duration - 1e-9; ++tick) {
+    if (save_start && sim.time() + sp.control_dt > sp.release_time - 1e-9) {
+      save_start = false;
+      std::any cs = controller.SavePreRelease();
+      if (cs.has_value() && !sim.BallReleased())
+        cache->Insert(key, std::make_shared<const SavedStart>(
+                               SavedStart{sim.Save(), std::move(cs), tick, peak, q_min, q_max}));
+    }
     const TickInfo info = sim.Tick(controller);
     if (!info.fault.empty()) {
       fault = info.fault;

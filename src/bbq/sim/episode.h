@@ -9,9 +9,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <any>
 #include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <string>
 
 #include "bbq/io/config.h"
 #include "bbq/sim/controller.h"
@@ -33,14 +38,57 @@ struct EpisodeHooks {
   std::function<void(double, double, double)> on_progress;
 };
 
+// Pre-release starts (sim.start: saved). A start is the state of the simulation
+// (Simulation::Save), of the controller (Controller::SavePreRelease) and of the episode's own
+// bookkeeping (peak torques, joint ranges, tick count) before the first tick that reaches the
+// release (the last tick boundary t with t + control_dt <= release_time): nothing before it
+// depends on the ball, which is held still, or on the target. Its key is everything that
+// determines it: DumpConfig(config) (every parameter, seed, latency, release time, init pose)
+// and Simulation::ModelDigest() (the model as loaded, e.g. randomised masses). An episode in
+// saved mode whose key is cached starts there; else it runs in full and caches its start.
+// Thread-safe. Holds at most kCapacity starts (~0.5 MB each); once full, new keys are not kept
+// (a Monte Carlo whose every case has its own model simply runs every stand-up).
+struct SavedStart {
+  std::shared_ptr<const Simulation::Snapshot> sim;
+  std::any controller;
+  long tick = 0;
+  Vector12d peak_tau, q_min, q_max;
+};
+
+class SavedStarts {
+ public:
+  static constexpr size_t kCapacity = 256;
+  // The process's cache: what RunEpisode uses when it is given none.
+  static SavedStarts& Process();
+
+  std::shared_ptr<const SavedStart> Find(const std::string& key);
+  void Insert(const std::string& key, std::shared_ptr<const SavedStart> start);
+  long hits() const;
+  long misses() const;
+  size_t size() const;
+  void Clear();
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<const SavedStart>> starts_;
+  long hits_ = 0, misses_ = 0;
+};
+
+// The key of `sim`'s start (SavedStarts).
+std::string SavedStartKey(const Simulation& sim);
+
 // Runs the episode. `log` (may be null) receives the CSV log, header first. Returns the summary
 // JSON (release_time, hit, t_hit, landing, landing_error_m, target, upright_at_end, peak
 // torques, success, ...). MuJoCo warnings are reported in `mujoco_warnings` and make `success`
 // false. A simulation fault (Simulation::Fault: invalid state, non-finite torque) ends the
 // episode at once: `error` says why (null otherwise) and `success` is false. The loop runs at
 // most duration / control_dt ticks. The wall time (and real-time factor) includes logging and the hooks.
+// With sim.start "saved" the episode may start from a saved start (SavedStarts; `starts`, or
+// SavedStarts::Process() if null): the log then begins at the release and the hooks are not
+// called for the skipped stand-up; wall and CPU times count only what was simulated.
 nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
-                          std::ostream* log, const EpisodeHooks& hooks = {});
+                          std::ostream* log, const EpisodeHooks& hooks = {},
+                          SavedStarts* starts = nullptr);
 
 // Roll, pitch, yaw (rad) of R = R_z(yaw) R_y(pitch) R_x(roll).
 Eigen::Vector3d RollPitchYaw(const Eigen::Quaterniond& q_WB);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <deque>
 #include <filesystem>
 #include <random>
@@ -14,6 +15,12 @@
 
 namespace bbq {
 namespace {
+
+double ThreadCpu() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 void PrintMujocoWarning(const char* msg) {
   std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
@@ -74,6 +81,8 @@ struct Simulation::Impl {
   std::string fault;              // why the simulation stopped (empty: running)
   mjData* est = nullptr;          // scratch data of the centroidal estimate (FillCentroidal)
   std::vector<int> robot_bodies;  // the trunk's tree
+  bool profile_on = false;
+  TickProfile profile;
 
   // Why the state after a step from t_step is invalid, or "" (Simulation's header comment).
   std::string StateFault(double t_step) const {
@@ -116,6 +125,75 @@ struct Simulation::Impl {
     }
   }
 };
+
+class Simulation::Snapshot {
+ public:
+  explicit Snapshot(const mjModel* m) : d(mj_makeData(m)) {}
+  ~Snapshot() { mj_deleteData(d); }
+  Snapshot(const Snapshot&) = delete;
+  Snapshot& operator=(const Snapshot&) = delete;
+
+  mjData* d;
+  int nq = 0, nv = 0, nbuffer = 0;
+  double release_time = 0.0;
+  std::mt19937_64 rng;
+  std::deque<std::pair<double, Vector12d>> queue;
+  Vector12d active_tau, applied_tau;
+};
+
+std::shared_ptr<const Simulation::Snapshot> Simulation::Save() const {
+  const Impl& I = *impl_;
+  if (I.released) throw std::logic_error("Simulation::Save after the ball's release");
+  if (!I.fault.empty()) throw std::logic_error("Simulation::Save after a fault (" + I.fault + ")");
+  auto s = std::make_shared<Snapshot>(I.h.m);
+  mj_copyData(s->d, I.h.m, I.h.d);
+  s->nq = I.h.m->nq, s->nv = I.h.m->nv, s->nbuffer = I.h.m->nbuffer;
+  s->release_time = I.release.time;
+  s->rng = I.rng;
+  s->queue = I.queue;
+  s->active_tau = I.active_tau;
+  s->applied_tau = I.applied_tau;
+  return s;
+}
+
+void Simulation::Restore(const Snapshot& s, const BallRelease& release) {
+  Impl& I = *impl_;
+  const mjModel* m = I.h.m;
+  if (s.nq != m->nq || s.nv != m->nv || s.nbuffer != m->nbuffer)
+    throw std::logic_error("Simulation::Restore: the snapshot is of another model");
+  if (s.release_time != release.time)
+    throw std::logic_error("Simulation::Restore: the snapshot has another release time");
+  if (s.d->time >= release.time - 1e-9)
+    throw std::logic_error("Simulation::Restore: the snapshot is not before the release");
+  Reset(release);  // checks the release state; the loop state is overwritten below
+  mj_copyData(I.h.d, m, s.d);
+  I.rng = s.rng;
+  I.queue = s.queue;
+  I.active_tau = s.active_tau;
+  I.applied_tau = s.applied_tau;
+  // Hold the ball at this release's position (no mj_forward: the sensor readings stay those of
+  // the last step, as in the run that saved the snapshot; the ball's derived quantities are
+  // recomputed by the next step).
+  I.HoldOrReleaseBall();
+}
+
+uint64_t Simulation::ModelDigest() const {
+  mjModel* m = impl_->h.m;
+  const int site = mj_name2id(m, mjOBJ_SITE, "target");
+  double target[3] = {0, 0, 0};
+  if (site >= 0)
+    for (int k = 0; k < 3; ++k) std::swap(target[k], m->site_pos[3 * site + k]);
+  uint64_t h = 1469598103934665603ull;
+  auto add = [&h](const void* p, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  add(m->buffer, static_cast<size_t>(m->nbuffer));
+  add(&m->opt, sizeof(m->opt));
+  if (site >= 0)
+    for (int k = 0; k < 3; ++k) std::swap(target[k], m->site_pos[3 * site + k]);
+  return h;
+}
 
 Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_unique<Impl>()) {
   InstallMujocoHandlers();
@@ -222,6 +300,7 @@ void Simulation::Reset(const BallRelease& release) {
         "beyond " +
         std::to_string(kMaxStateMagnitude));
   mj_resetData(m, d);
+  I.profile = TickProfile{};
   I.fault.clear();
   I.release = release;
   I.released = false;
@@ -273,6 +352,7 @@ TickInfo Simulation::Tick(Controller& controller) {
   mjData* d = I.h.d;
   const SimParams& sp = config_.sim;
 
+  const double cpu0 = I.profile_on ? ThreadCpu() : 0.0;
   // 1. Measure.
   RobotState s = TrueState();
   for (int k = 0; k < 3; ++k) {
@@ -296,7 +376,14 @@ TickInfo Simulation::Tick(Controller& controller) {
   if (!I.fault.empty())
     throw std::logic_error("Simulation::Tick after a fault (" + I.fault + "); Reset first");
   TickInfo info;
+  const double cpu1 = I.profile_on ? ThreadCpu() : 0.0;
   info.command = controller.Compute(s);
+  const double cpu2 = I.profile_on ? ThreadCpu() : 0.0;
+  if (I.profile_on) {
+    I.profile.measure_s += cpu1 - cpu0;
+    I.profile.control_s += cpu2 - cpu1;
+    ++I.profile.ticks;
+  }
   const double t0 = d->time;
   for (int k = 0; k < kNumJoints; ++k) {
     if (std::isfinite(info.command.tau[k])) continue;
@@ -332,6 +419,11 @@ TickInfo Simulation::Tick(Controller& controller) {
     I.HoldOrReleaseBall();
     const double t_step = d->time;
     mj_step(m, d);
+    if (I.profile_on) {
+      ++I.profile.steps;
+      I.profile.contacts += d->ncon;
+      I.profile.constraints += d->nefc;
+    }
     I.fault = I.StateFault(t_step);
     if (!I.fault.empty()) {
       info.fault = I.fault;
@@ -347,7 +439,16 @@ TickInfo Simulation::Tick(Controller& controller) {
   }
   info.tau_applied = I.applied_tau;
   info.ball_released = I.released;
+  if (I.profile_on) I.profile.physics_s += ThreadCpu() - cpu2;
   return info;
+}
+
+void Simulation::EnableProfile(bool on) {
+  impl_->profile_on = on;
+}
+
+const Simulation::TickProfile& Simulation::Profile() const {
+  return impl_->profile;
 }
 
 double Simulation::time() const {

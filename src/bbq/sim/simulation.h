@@ -23,6 +23,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,6 +74,22 @@ class Simulation {
   void SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
                     const Vector12d& q);
 
+  // Saved starts (sim.start: saved, sim/episode.h). Save copies the whole simulation state:
+  // MuJoCo's mjData (state, solver warm start, the sensor readings of the last step, warning
+  // counters) and the harness's (noise generator, latency queue, active and applied torques).
+  // Restore puts it back into a Simulation of the same model and config (ModelDigest and
+  // DumpConfig equal; checked: sizes and the release time, else std::logic_error) with the
+  // ball held at `release.p_W` instead: a held ball touches nothing, so where it is held has no
+  // effect on the robot. Both require the ball not yet released (std::logic_error). The
+  // profile restarts at zero.
+  class Snapshot;
+  std::shared_ptr<const Snapshot> Save() const;
+  void Restore(const Snapshot& snapshot, const BallRelease& release);
+  // FNV-1a digest of the loaded model's arrays (every mass, inertia, joint, geom, contact and
+  // actuator parameter, after the config was applied) and options, except the visual target
+  // marker (SetTargetMarker): equal digests and equal configs evolve alike.
+  uint64_t ModelDigest() const;
+
   // Moves the (visual only) target marker of the scene to p_W.
   void SetTargetMarker(const Eigen::Vector3d& p_W);
 
@@ -96,6 +113,20 @@ class Simulation {
   const std::string& Fault() const;
   // |qpos|, |qvel| beyond this (m, rad, m/s, rad/s) mean the state has diverged.
   static constexpr double kMaxStateMagnitude = 1e4;
+
+  // Where a tick's thread-CPU time goes (bench sim, issue #12 "Simulation speed"), summed over
+  // the ticks since Reset while profiling is on (EnableProfile; off by default: the clock reads,
+  // 4 per tick, cost ~1 % of an episode). measure_s: the noisy measurement (TrueState, noise,
+  // centroidal fill); control_s: Controller::Compute; physics_s: the physics steps (torque
+  // clamps, ball hold, mj_step, fault and contact checks). contacts / constraints: summed
+  // MuJoCo ncon / nefc after each step (divide by steps for the mean).
+  struct TickProfile {
+    double measure_s = 0.0, control_s = 0.0, physics_s = 0.0;  // s, thread CPU
+    long ticks = 0, steps = 0;
+    double contacts = 0.0, constraints = 0.0;
+  };
+  void EnableProfile(bool on);
+  const TickProfile& Profile() const;
 
   // MuJoCo warnings raised since Reset (contact buffer full, bad qacc = instability / NaN...).
   int WarningCount() const;
