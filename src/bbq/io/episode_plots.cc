@@ -1,17 +1,117 @@
 #include "bbq/io/episode_plots.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
+#include <string_view>
+#include <vector>
 
 #include "bbq/io/plot.h"
 #include "bbq/model/planar.h"
 
 namespace bbq {
 namespace {
+
+// The log columns the plots read (the first is t). phase and ball_trunk_contact are optional:
+// they mark the rows the decimation keeps.
+const std::vector<std::string>& PlotColumns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"t",      "com_x",  "com_z", "base_pitch",
+                                  "vcom_x", "vcom_z", "L_y",   "Ic_yy"};
+    for (const char* leg : {"FR", "FL", "RR", "RL"})
+      for (const char* ax : {"x", "y", "z"}) n.push_back(std::string("grf_") + leg + "_" + ax);
+    return n;
+  }();
+  return names;
+}
+
+constexpr size_t kMaxRows = 3000;
+
+struct LogColumns {
+  std::vector<std::vector<double>> rows;  // PlotColumns() per row
+  std::vector<int> phase;                 // phase id per row (changes matter, not values)
+  std::vector<bool> hit;                  // ball_trunk_contact per row
+};
+
+std::vector<std::string_view> Split(std::string_view line) {
+  std::vector<std::string_view> f;
+  size_t a = 0;
+  while (true) {
+    const size_t b = line.find(',', a);
+    f.push_back(line.substr(a, b == std::string_view::npos ? std::string_view::npos : b - a));
+    if (b == std::string_view::npos) return f;
+    a = b + 1;
+  }
+}
+
+LogColumns ReadLogColumns(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path.string() + ": empty log");
+  const std::vector<std::string_view> header = Split(line);
+  auto index = [&](const std::string& name) {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  };
+  std::vector<int> idx;
+  for (const std::string& c : PlotColumns()) {
+    idx.push_back(index(c));
+    if (idx.back() < 0) throw std::runtime_error(path.string() + ": no column " + c);
+  }
+  const int phase_col = index("phase"), hit_col = index("ball_trunk_contact");
+  LogColumns out;
+  std::vector<std::string> phases;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const std::vector<std::string_view> f = Split(line);
+    std::vector<double> row(idx.size(), std::nan(""));
+    for (size_t k = 0; k < idx.size(); ++k)
+      if (idx[k] < static_cast<int>(f.size()))
+        row[k] = std::strtod(std::string(f[idx[k]]).c_str(), nullptr);
+    out.rows.push_back(std::move(row));
+    int ph = 0;
+    if (phase_col >= 0 && phase_col < static_cast<int>(f.size())) {
+      const auto it = std::find(phases.begin(), phases.end(), f[phase_col]);
+      ph = static_cast<int>(it - phases.begin());
+      if (it == phases.end()) phases.emplace_back(f[phase_col]);
+    }
+    out.phase.push_back(ph);
+    out.hit.push_back(hit_col >= 0 && hit_col < static_cast<int>(f.size()) && f[hit_col] == "1");
+  }
+  return out;
+}
+
+// The rows plotted (see RenderEpisodePlots): inside [t_lo, t_hi] (with one row either side) if
+// `ranged`, decimated to about kMaxRows keeping the event rows.
+PlotData SelectRows(const LogColumns& log, bool ranged, double t_lo, double t_hi) {
+  std::vector<size_t> in;
+  for (size_t i = 0; i < log.rows.size(); ++i) {
+    const double t = log.rows[i][0];
+    const bool next_in = i + 1 < log.rows.size() && log.rows[i + 1][0] >= t_lo;
+    const bool prev_in = i > 0 && log.rows[i - 1][0] <= t_hi;
+    if (!ranged || (t >= t_lo && t <= t_hi) || (t < t_lo && next_in) || (t > t_hi && prev_in))
+      in.push_back(i);
+  }
+  const size_t stride = std::max<size_t>(1, (in.size() + kMaxRows - 1) / kMaxRows);
+  PlotData d{"plot_log", PlotColumns(), {}, true};
+  for (size_t k = 0; k < in.size(); ++k) {
+    const size_t i = in[k];
+    const bool event = [&] {
+      for (size_t j : {i, i + 1})  // this row or the next changes phase / touches
+        if (j > 0 && j < log.rows.size() &&
+            (log.phase[j] != log.phase[j - 1] || log.hit[j] != log.hit[j - 1]))
+          return true;
+      return false;
+    }();
+    if (k % stride == 0 || k + 1 == in.size() || event) d.rows.push_back(log.rows[i]);
+  }
+  return d;
+}
 
 std::string Fmt(const char* f, double a) {
   char buf[64];
@@ -27,9 +127,9 @@ std::string EventLines(const Plan* plan, double t0) {
   const char* name[3] = {"jump", "take-off", "hit"};
   for (int i = 0; i < 3; ++i) {
     const std::string x = Fmt("%.4f", t0 + t[i]);
-    s += "set arrow from " + x + ", graph 0 to " + x +
-         ", graph 1 nohead dt 2 lc rgb '#555555'\n";
-    s += "set label '" + std::string(name[i]) + "' at " + x + ", graph 0.97 offset 0.3,0 font ',9'\n";
+    s += "set arrow from " + x + ", graph 0 to " + x + ", graph 1 nohead dt 2 lc rgb '#555555'\n";
+    s += "set label '" + std::string(name[i]) + "' at " + x +
+         ", graph 0.97 offset 0.3,0 font ',9'\n";
   }
   return s;
 }
@@ -64,19 +164,18 @@ void RenderEpisodePlots(const std::string& dir, const Plan* plan, double release
     t_lo = release_time + plan->t_jump - 0.1;
     t_hi = release_time + plan->t_hit + 0.3;
   }
-  // The time range: around the jump, within what the log covers (else all of it).
-  double t_end = 0.0;
-  {
-    std::ifstream log(fs::path(dir) / "log.csv");
-    std::string line, last;
-    while (std::getline(log, line))
-      if (!line.empty()) last = line;
-    t_end = std::atof(last.c_str());
-  }
+  // The log's rows, only the columns the plots show, into plot_log.dat (gnuplot parsing every
+  // column of a 10-s log took ~2 s CPU per episode): the rows inside the plotted time range
+  // (around the jump; all of them without a plan reaching into the log), at most kMaxRows of
+  // them: beyond that every n-th row, plus every row where the phase changes or the ball
+  // touches the trunk (and the row before), so no event drops out of the plots.
+  const LogColumns cols = ReadLogColumns(fs::path(dir) / "log.csv");
+  const double t_end = cols.rows.empty() ? 0.0 : cols.rows.back()[0];
+  const bool ranged = t_lo < t_end;
+  const double t_hi_shown = std::min(t_hi, t_end);
   const std::string range =
-      t_lo < t_end ? "set xrange [" + Fmt("%.4f", t_lo) + ":" + Fmt("%.4f", std::min(t_hi, t_end)) +
-                         "]\n"
-                   : "";
+      ranged ? "set xrange [" + Fmt("%.4f", t_lo) + ":" + Fmt("%.4f", t_hi_shown) + "]\n" : "";
+  data.push_back(SelectRows(cols, ranged, t_lo, t_hi_shown));
   const std::string events = EventLines(plan, release_time);
   const std::string common =
       "set datafile separator ','\nset datafile columnheaders\nset grid\n"
@@ -85,11 +184,12 @@ void RenderEpisodePlots(const std::string& dir, const Plan* plan, double release
 
   std::string s =
       "set terminal pngcairo size 1000,900 font ',11'\nset output 'trajectory.png'\n"
-      "set multiplot layout 2,1 title 'Whole-robot CoM, trunk pitch, locked pitch rate L_y/I_yy: planned (dashed) vs achieved (solid)'\n" +
+      "set multiplot layout 2,1 title 'Whole-robot CoM, trunk pitch, locked pitch rate L_y/I_yy: "
+      "planned (dashed) vs achieved (solid)'\n" +
       common +
       "set ylabel 'position [m]'\nset y2label 'pitch [rad]'\nset y2tics\nset ytics nomirror\n"
       "set xlabel 'simulation time [s]'\n"
-      "plot 'log.csv' using 't':'com_x' with lines lw 2 lc rgb '#1f77b4' title 'x',"
+      "plot 'plot_log.dat' using 't':'com_x' with lines lw 2 lc rgb '#1f77b4' title 'x',"
       " '' using 't':'com_z' with lines lw 2 lc rgb '#d62728' title 'z',"
       " '' using 't':'base_pitch' axes x1y2 with lines lw 2 lc rgb '#e6a800' title 'pitch'";
   if (planned)
@@ -97,7 +197,7 @@ void RenderEpisodePlots(const std::string& dir, const Plan* plan, double release
          " '' using 1:3 with lines dt 2 lw 2 lc rgb '#d62728' title 'z plan',"
          " '' using 1:4 axes x1y2 with lines dt 2 lw 2 lc rgb '#e6a800' title 'pitch plan'";
   s += "\nset ylabel 'linear velocity [m/s]'\nset y2label 'pitch rate [rad/s]'\n"
-       "plot 'log.csv' using 't':'vcom_x' with lines lw 2 lc rgb '#1f77b4' title 'vx',"
+       "plot 'plot_log.dat' using 't':'vcom_x' with lines lw 2 lc rgb '#1f77b4' title 'vx',"
        " '' using 't':'vcom_z' with lines lw 2 lc rgb '#d62728' title 'vz',"
        " '' using 't':(column('L_y')/column('Ic_yy')) axes x1y2 with lines lw 2 lc rgb '#e6a800'"
        " title 'pitch rate (locked)'";
@@ -110,11 +210,12 @@ void RenderEpisodePlots(const std::string& dir, const Plan* plan, double release
 
   std::string g =
       "set terminal pngcairo size 1000,700 font ',11'\nset output 'grf.png'\n"
-      "set multiplot layout 2,2 title 'Commanded ground reaction forces (world frame, ground on robot)'\n" +
+      "set multiplot layout 2,2 title 'Commanded ground reaction forces (world frame, ground on "
+      "robot)'\n" +
       common + "set ylabel 'GRF [N]'\nset xlabel 'simulation time [s]'\n";
   for (const char* leg : {"FR", "FL", "RR", "RL"}) {
     const std::string L(leg);
-    g += "set title '" + L + "'\nplot 'log.csv' using 't':'grf_" + L +
+    g += "set title '" + L + "'\nplot 'plot_log.dat' using 't':'grf_" + L +
          "_x' with lines lw 2 lc rgb '#1f77b4' title 'f_x', '' using 't':'grf_" + L +
          "_y' with lines lw 2 lc rgb '#ff7f0e' title 'f_y', '' using 't':'grf_" + L +
          "_z' with lines lw 2 lc rgb '#e6a800' title 'f_z'\n";
