@@ -187,7 +187,7 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
       break;
     }
     const double t = sim.time();
-    const RobotState s = sim.TrueState();
+    const RobotState s = sim.TrueState(/*centroidal=*/log != nullptr);  // only the log uses it
     const BallState b = sim.Ball();
     for (int k = 0; k < kNumJoints; ++k) {
       peak[k] = std::max(peak[k], std::abs(info.tau_applied[k]));

@@ -353,8 +353,8 @@ TickInfo Simulation::Tick(Controller& controller) {
   const SimParams& sp = config_.sim;
 
   const double cpu0 = I.profile_on ? ThreadCpu() : 0.0;
-  // 1. Measure.
-  RobotState s = TrueState();
+  // 1. Measure (the centroidal fields once, from the noisy measurement below).
+  RobotState s = TrueState(false);
   for (int k = 0; k < 3; ++k) {
     s.p_WB[k] += I.Noise(sp.noise_base_pos);
     s.v_WB[k] += I.Noise(sp.noise_base_vel);
@@ -455,7 +455,7 @@ double Simulation::time() const {
   return impl_->h.d->time;
 }
 
-RobotState Simulation::TrueState() const {
+RobotState Simulation::TrueState(bool centroidal) const {
   const Impl& I = *impl_;
   const mjData* d = I.h.d;
   RobotState s;
@@ -470,7 +470,7 @@ RobotState Simulation::TrueState() const {
   }
   for (int i = 0; i < kNumLegs; ++i)
     s.contact[i] = d->sensordata[I.touch_adr[i]] > config_.sim.foot_contact_force;
-  FillCentroidal(&s);
+  if (centroidal) FillCentroidal(&s);
   return s;
 }
 

@@ -97,7 +97,9 @@ class Simulation {
   TickInfo Tick(Controller& controller);
 
   double time() const;
-  RobotState TrueState() const;  // noise-free, now
+  // Noise-free, now. Without `centroidal` the centroidal fields are left unset
+  // (has_centroidal false): it saves the kinematics pass of FillCentroidal.
+  RobotState TrueState(bool centroidal = true) const;
   // Fills the centroidal fields of `s` (robot_state.h) from its base and joint state, with
   // the model's masses and inertias (rotor inertia, armature, is not rigid-body inertia and is
   // left out). Does not touch the simulation's own state.
