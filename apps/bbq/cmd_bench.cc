@@ -486,7 +486,8 @@ int RunBenchPlanner(const BenchOptions& o) {
 }  // namespace
 
 void RegisterBench(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "benchmarks: planner (10^4 grid), mpc (QP), sim (simulation speed)");
+  CLI::App* bench = app.add_subcommand(
+      "bench", "benchmarks: planner (10^4 grid), mpc (QP), sim (simulation speed)");
   bench->require_subcommand(1);
   auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = bench->add_subcommand("planner", "the paper's 10^4-case planner test");

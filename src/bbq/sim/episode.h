@@ -46,8 +46,9 @@ struct EpisodeHooks {
 // determines it: DumpConfig(config) (every parameter, seed, latency, release time, init pose)
 // and Simulation::ModelDigest() (the model as loaded, e.g. randomised masses). An episode in
 // saved mode whose key is cached starts there; else it runs in full and caches its start.
-// Thread-safe. Holds at most kCapacity starts (~0.5 MB each); once full, new keys are not kept
-// (a Monte Carlo whose every case has its own model simply runs every stand-up).
+// Thread-safe. Holds at most kCapacity starts (~3 MB each: a copy of MuJoCo's mjData, njmax
+// 600); once full, new keys are not kept. A Monte Carlo whose every case has its own key (a
+// seed or latency per row, randomised models) simply runs every stand-up: no gain there.
 struct SavedStart {
   std::shared_ptr<const Simulation::Snapshot> sim;
   std::any controller;
@@ -57,7 +58,7 @@ struct SavedStart {
 
 class SavedStarts {
  public:
-  static constexpr size_t kCapacity = 256;
+  static constexpr size_t kCapacity = 16;
   // The process's cache: what RunEpisode uses when it is given none.
   static SavedStarts& Process();
 
@@ -82,8 +83,8 @@ std::string SavedStartKey(const Simulation& sim);
 // torques, success, ...). MuJoCo warnings are reported in `mujoco_warnings` and make `success`
 // false. A simulation fault (Simulation::Fault: invalid state, non-finite torque) ends the
 // episode at once: `error` says why (null otherwise) and `success` is false. The loop runs at
-// most duration / control_dt ticks. The wall time (and real-time factor) includes logging and the hooks.
-// With sim.start "saved" the episode may start from a saved start (SavedStarts; `starts`, or
+// most duration / control_dt ticks. The wall time (and real-time factor) includes logging and the
+// hooks. With sim.start "saved" the episode may start from a saved start (SavedStarts; `starts`, or
 // SavedStarts::Process() if null): the log then begins at the release and the hooks are not
 // called for the skipped stand-up; wall and CPU times count only what was simulated.
 nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
