@@ -171,3 +171,59 @@ sim:
   video_width: 640                          # px, [16, 3840]
   video_height: 360                         # px, [16, 2160]
   strip_frames: 6                           # -, [1, 20]
+# Randomised episodes (issue #12 §1; src/bbq/io/randomize.h). Off by default: every episode then
+# runs the nominal model and every figure is as without this section. On, each episode draws its
+# truth from these ranges and its seed (sim.seed, or the case's seed): uniform on each [lo, hi],
+# one hashed stream per factor, so the same seed gives the same truth whatever else runs. The
+# truth goes to the simulated robot and ball only; every controller and the planner keep the
+# nominal robot, ball, collision and world sections, the nominal sim noise and the nominal
+# sim.latency_ms (the latency the loop was designed for: a controller cannot measure its own
+# latency, and compensating the true one would hide the mismatch), and their centroidal
+# measurement is computed with the nominal masses. Each episode's values are in its summary's
+# `randomized` object and in results.csv as rand_<name>, so `bbq sim --from-result` re-runs it.
+randomize:
+  enabled: false
+  # Every robot body's mass and its rotational inertia (MuJoCo body_mass, body_inertia) times
+  # this: the total mass scales by it, the mass distribution does not change.
+  mass_scale: [0.9, 1.1]                    # -, [0.5, 2]
+  # Added to the trunk's centre of mass along trunk x (body_ipos of the trunk).
+  trunk_com_dx_m: [-0.02, 0.02]             # m, [-0.1, 0.1]
+  # Every robot body's rotational inertia about its own CoM (body_inertia) times this, on top of
+  # mass_scale. The whole robot's inertia (robot.inertia_*) changes less, its parallel-axis part
+  # being unchanged: x 1.2 here makes the crouched robot's pitch inertia x 1.058.
+  inertia_scale: [0.8, 1.2]                 # -, [0.5, 2]
+  # Torque delivered per commanded torque (actuator_gear): the torque limits and the torque-speed
+  # curve scale with it (the log's tau_* columns are the delivered torques).
+  motor_strength_scale: [0.85, 1.1]         # -, [0.5, 1.5]
+  # sim.joint_damping (dof_damping) times this, every joint.
+  joint_damping_scale: [0.5, 2]             # -, [0, 10]
+  # sim.joint_friction times this: the amplitude of the harness's smoothed Coulomb friction
+  # torque (MuJoCo's dof_frictionloss stays 0, sim_params.h says why), every joint.
+  joint_friction_scale: [0.5, 2]            # -, [0, 10]
+  # Foot-floor friction coefficient (geom_friction of the four feet and of the floor; other
+  # robot geoms keep world.friction, so they touch the floor with max(world.friction, this)).
+  foot_friction: [0.4, 1.2]                 # -, [0.01, 5]
+  # True loop latency, replacing sim.latency_ms in the command queue.
+  latency_ms: [0, 16]                       # ms, [0, 20]
+  # Per-tick jitter: each tick's command acts latency_ms + u * latency_jitter_ms after its
+  # measurement, u uniform in [0, 1) drawn afresh every tick from the episode's seed (rounded up
+  # to a physics step; a command never acts before the one of the tick before it). Not sampled:
+  # recorded with the episode's values so that a re-run draws the same jitter.
+  latency_jitter_ms: 1                      # ms, [0, 20]
+  # sim.noise_joint_pos and sim.noise_joint_vel times this.
+  joint_noise_scale: [0.5, 2]               # -, [0, 10]
+  # sim.noise_base_rot, sim.noise_gyro (the IMU) and sim.noise_base_pos, sim.noise_base_vel
+  # (the state estimate built on it) times this.
+  imu_noise_scale: [0.5, 2]                 # -, [0, 10]
+  # Ball-trunk normal restitution e: sets the damping ratio z of the ball_trunk pair's solref,
+  # e = exp(-pi z / sqrt(1 - z^2)) (the law sim.ball_trunk_solref was calibrated with; MuJoCo's
+  # bounces at the 0.5 ms step average up to 0.012 above it, tests/sim/randomize_test.cc).
+  ball_restitution: [0.75, 0.85]            # -, [0.3, 0.95]
+  # Ball mass and radius (body_mass, geom_size; thin-shell inertia 2/3 m r^2).
+  ball_mass_kg: [0.056, 0.0594]             # kg, [0.001, 1]
+  ball_radius_m: [0.0327, 0.0343]           # m, [0.01, 0.1]
+  # Release-state noise of the ball sensor: the true release position and velocity are the told
+  # ones plus zero-mean Gaussian offsets with these standard deviations on x, y and z (0: the
+  # perfect releaser of today; the controllers are told the request).
+  release_position_sigma_m: 0               # m, [0, 0.1]
+  release_velocity_sigma_mps: 0             # m/s, [0, 1]

@@ -312,6 +312,22 @@ void VisitKey(Config& config, const std::string& key, F on_field) {
   if (!finder.found()) throw std::logic_error("config: no key '" + key + "'");
 }
 
+// Every [lo, hi] range of the randomize section has lo <= hi (after this file is applied);
+// a refusal names the key's line in this file if the file gives it.
+void CheckRandomizeRanges(const RandomizeParams& p, const YAML::Node& root,
+                          const std::string& name) {
+  for (const auto& [key, range] : p.Ranges()) {
+    if (range[0] <= range[1]) continue;
+    YAML::Mark mark = YAML::Mark::null_mark();
+    if (const YAML::Node section = root["randomize"]; section && section.IsMap())
+      for (const auto& kv : section)
+        if (kv.first.IsScalar() && kv.first.Scalar() == key) mark = kv.first.Mark();
+    RefuseValue(At(name, mark) + "randomize." + key + " =",
+                "[" + FormatNumber(range[0]) + ", " + FormatNumber(range[1]) + "]",
+                "a range [lo, hi] with lo <= hi");
+  }
+}
+
 void LoadInto(Config& config, const std::string& text, const std::string& name) {
   const YAML::Node root = ParseText(text, name);
   if (!root.IsDefined() || root.IsNull()) return;  // an empty file (or comments only)
@@ -320,6 +336,7 @@ void LoadInto(Config& config, const std::string& text, const std::string& name) 
     YamlReader reader(root, name, "");
     config.visit(reader);
     reader.RejectUnknown();
+    CheckRandomizeRanges(config.randomize, root, name);
   } catch (const ConfigError&) {
     throw;
   } catch (const UsageError& e) {  // a refusal of io/validate.h: it is about this config

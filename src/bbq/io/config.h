@@ -19,10 +19,11 @@
 
 #include "bbq/control/params.h"
 #include "bbq/io/errors.h"
+#include "bbq/io/randomize.h"
+#include "bbq/io/sim_params.h"
 #include "bbq/io/validate.h"
 #include "bbq/model/params.h"
 #include "bbq/plan/params.h"
-#include "bbq/io/sim_params.h"
 
 namespace bbq {
 
@@ -34,6 +35,7 @@ struct Config {
   PlannerParams planner;
   ControlParams control;
   SimParams sim;
+  RandomizeParams randomize;  // io/randomize.h: randomised episodes (off by default)
 
   template <class V>
   void visit(V& v) {
@@ -44,6 +46,7 @@ struct Config {
     v.section("planner", planner);
     v.section("control", control);
     v.section("sim", sim);
+    v.section("randomize", randomize);
   }
 };
 

@@ -1,0 +1,105 @@
+#include "bbq/io/randomize.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bbq {
+namespace {
+
+// SplitMix64's finaliser: a bijection of 64-bit words that mixes every input bit into every
+// output bit.
+std::uint64_t Mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// FNV-1a of a name: the stream's key.
+std::uint64_t Fnv1a(std::string_view s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : s) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return h;
+}
+
+// Uniform on [lo, hi] (the clamp: lo + (hi - lo) u may round one ulp above hi).
+double Uniform(const std::array<double, 2>& range, std::uint64_t seed, std::string_view name) {
+  const double x = range[0] + (range[1] - range[0]) * EpisodeUniform(seed, name);
+  return std::min(std::max(x, range[0]), range[1]);
+}
+
+// A standard normal number from the stream `name` (Box-Muller; |z| <= 8.6).
+double Normal(std::uint64_t seed, std::string_view name) {
+  const double u1 = 1.0 - EpisodeUniform(seed, name, 0);  // (0, 1]
+  const double u2 = EpisodeUniform(seed, name, 1);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+}  // namespace
+
+double EpisodeUniform(std::uint64_t seed, std::string_view stream, std::uint64_t index) {
+  const std::uint64_t h = Mix(Mix(Mix(seed) ^ Fnv1a(stream)) ^ index);
+  return static_cast<double>(h >> 11) * 0x1.0p-53;  // 53 bits: [0, 1)
+}
+
+std::vector<std::pair<std::string, std::array<double, 2>>> RandomizeParams::Ranges() const {
+  std::vector<std::pair<std::string, std::array<double, 2>>> out;
+  struct Collect {
+    std::vector<std::pair<std::string, std::array<double, 2>>>* out;
+    void operator()(const char* name, std::array<double, 2>& r, double, double, const char*) {
+      out->emplace_back(name, r);
+    }
+    void operator()(const char*, double&, double, double, const char*) {}
+    void operator()(const char*, bool&) {}
+  } collect{&out};
+  RandomizeParams copy = *this;
+  copy.visit(collect);
+  return out;
+}
+
+std::vector<std::pair<std::string, double>> EpisodeTruth::Named() const {
+  std::vector<std::pair<std::string, double>> out;
+  auto collect = [&out](const char* name, double& x, double, double, const char*) {
+    out.emplace_back(name, x);
+  };
+  EpisodeTruth copy = *this;
+  copy.visit(collect);
+  return out;
+}
+
+EpisodeTruth SampleEpisodeTruth(const RandomizeParams& p, std::uint64_t seed) {
+  EpisodeTruth t;
+  t.mass_scale = Uniform(p.mass_scale, seed, "mass_scale");
+  t.trunk_com_dx_m = Uniform(p.trunk_com_dx_m, seed, "trunk_com_dx_m");
+  t.inertia_scale = Uniform(p.inertia_scale, seed, "inertia_scale");
+  t.motor_strength_scale = Uniform(p.motor_strength_scale, seed, "motor_strength_scale");
+  t.joint_damping_scale = Uniform(p.joint_damping_scale, seed, "joint_damping_scale");
+  t.joint_friction_scale = Uniform(p.joint_friction_scale, seed, "joint_friction_scale");
+  t.foot_friction = Uniform(p.foot_friction, seed, "foot_friction");
+  t.latency_ms = Uniform(p.latency_ms, seed, "latency_ms");
+  t.latency_jitter_ms = p.latency_jitter_ms;
+  t.joint_noise_scale = Uniform(p.joint_noise_scale, seed, "joint_noise_scale");
+  t.imu_noise_scale = Uniform(p.imu_noise_scale, seed, "imu_noise_scale");
+  t.ball_restitution = Uniform(p.ball_restitution, seed, "ball_restitution");
+  t.ball_mass_kg = Uniform(p.ball_mass_kg, seed, "ball_mass_kg");
+  t.ball_radius_m = Uniform(p.ball_radius_m, seed, "ball_radius_m");
+  const char* const axes[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    const std::string dp = std::string("release_d") + axes[k] + "_m";
+    const std::string dv = std::string("release_dv") + axes[k] + "_mps";
+    t.release_dp_m[k] = p.release_position_sigma_m * Normal(seed, dp);
+    t.release_dv_mps[k] = p.release_velocity_sigma_mps * Normal(seed, dv);
+  }
+  return t;
+}
+
+double DampingRatioForRestitution(double e) {
+  const double l = std::log(e);
+  return -l / std::sqrt(M_PI * M_PI + l * l);
+}
+
+double RestitutionForDampingRatio(double z) {
+  return std::exp(-M_PI * z / std::sqrt(1.0 - z * z));
+}
+
+}  // namespace bbq
