@@ -1,7 +1,12 @@
 // bbq sim --ball X,Z[,VX,VZ] --target X[,Z] [--latency-ms L] [--seed S] [--out DIR] [--video]
 //         [--duration S] [--config FILE]
-// One simulated episode (DESIGN.md §7). Until the jump controllers exist the robot stands up,
-// crouches and waits; the ball is released at sim.release_time and falls past or onto it.
+// bbq sim --from-result RESULTS.csv --id ID [--out DIR] [--video] [--duration S] [--config FILE]
+// One simulated closed-loop episode (DESIGN.md §7); the ball is released at sim.release_time.
+// With --from-result the episode is the one recorded in the row `ID` of a results.csv of
+// `bbq batch` (io/result_row.h): its request, latency_ms and seed, and its randomised truth
+// (the rand_* values, used as recorded, not sampled again; none: the nominal model), so with
+// the batch's --config it is the same episode, summary for summary (--ball, --target,
+// --latency-ms and --seed are then refused: the row gives them).
 // Writes DIR/log.csv and DIR/summary.json (and DIR/video.mp4, DIR/strip.png with --video),
 // prints the summary's headline and the simulation speed. Every file is written atomically;
 // a re-run into DIR first removes the files of an earlier run (io/run_folder.h). Exit status
@@ -29,6 +34,7 @@
 #include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
 #include "bbq/io/process.h"
+#include "bbq/io/result_row.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/sim/closed_loop.h"
 #include "bbq/sim/episode.h"
@@ -39,7 +45,7 @@ namespace bbq::app {
 namespace {
 
 struct SimArgs {
-  std::string ball, target, out = "out/sim", config;
+  std::string ball, target, out = "out/sim", config, from_result, id;
   // Numeric flags as given (args.h): checked against the config key each one sets.
   std::optional<std::string> latency_ms, seed, duration;
   bool video = false;
@@ -47,10 +53,32 @@ struct SimArgs {
 
 int RunSim(const SimArgs& a) {
   Config config = LoadConfigOrDefault(a.config);
-  ApplyOption(config, a.latency_ms, "sim.latency_ms", "bbq sim", "--latency-ms");
-  ApplyOption(config, a.seed, "sim.seed", "bbq sim", "--seed");
   ApplyOption(config, a.duration, "sim.duration", "bbq sim", "--duration");
-  const JumpRequest r = ParseRequest("bbq sim", a.ball, a.target);
+  JumpRequest r;
+  std::optional<EpisodeTruth> truth;  // from a results row; else the config decides
+  if (!a.from_result.empty()) {
+    for (const auto& [given, flag] : {std::pair{!a.ball.empty(), "--ball"},
+                                      {!a.target.empty(), "--target"},
+                                      {a.latency_ms.has_value(), "--latency-ms"},
+                                      {a.seed.has_value(), "--seed"}})
+      if (given)
+        throw UsageError(std::string("bbq sim: ") + flag +
+                         " with --from-result: the row gives the request, latency and seed");
+    if (a.id.empty()) throw UsageError("bbq sim: --from-result needs --id ID (the row's id)");
+    const RecordedEpisode e = ReadRecordedEpisode(a.from_result, a.id);
+    r = e.request;
+    config.sim.latency_ms = e.latency_ms;
+    config.sim.seed = e.seed;
+    config.randomize.enabled = false;  // the recorded truth, or none: never a new sample
+    truth = e.truth;
+  } else {
+    if (!a.id.empty()) throw UsageError("bbq sim: --id goes with --from-result");
+    if (a.ball.empty() || a.target.empty())
+      throw UsageError("bbq sim: --ball and --target are required (or --from-result with --id)");
+    ApplyOption(config, a.latency_ms, "sim.latency_ms", "bbq sim", "--latency-ms");
+    ApplyOption(config, a.seed, "sim.seed", "bbq sim", "--seed");
+    r = ParseRequest("bbq sim", a.ball, a.target);
+  }
   EpisodeSpec spec;
   spec.ball_xz = Eigen::Vector2d(r.ball_x, r.ball_z);
   spec.ball_v_xz = Eigen::Vector2d(r.ball_vx, r.ball_vz);
@@ -61,14 +89,14 @@ int RunSim(const SimArgs& a) {
 
   namespace fs = std::filesystem;
   const fs::path dir(a.out);
-  Simulation sim(config);
+  Simulation sim = truth ? Simulation(config, *truth) : Simulation(config);
   sim.SetTargetMarker(Eigen::Vector3d(spec.target_xz.x(), 0.0, spec.target_xz.y()));
   std::unique_ptr<Renderer> renderer;
   if (a.video)
     renderer = std::make_unique<Renderer>(sim, config.sim.video_width, config.sim.video_height);
 
   // Nothing in DIR is touched before the request, the config and the renderer are good.
-  PrepareRunFolder(dir, EpisodeFileNames(), {a.config, DefaultConfigPath()});
+  PrepareRunFolder(dir, EpisodeFileNames(), {a.config, DefaultConfigPath(), a.from_result});
   AtomicFile log(dir / "log.csv");
 
   EpisodeHooks hooks;
@@ -171,8 +199,15 @@ int RunSim(const SimArgs& a) {
 void RegisterSim(CLI::App& app) {
   auto a = std::make_shared<SimArgs>();
   CLI::App* cmd = app.add_subcommand("sim", "simulate one episode in MuJoCo (log, summary, video)");
-  cmd->add_option("--ball", a->ball, "ball release state X,Z[,VX,VZ] (m, m/s)")->required();
-  cmd->add_option("--target", a->target, "desired landing point X[,Z] (m)")->required();
+  cmd->add_option("--ball", a->ball,
+                  "ball release state X,Z[,VX,VZ] (m, m/s); required without --from-result");
+  cmd->add_option("--target", a->target,
+                  "desired landing point X[,Z] (m); required without --from-result");
+  cmd->add_option("--from-result", a->from_result,
+                  "re-run the episode of row --id of this results.csv (bbq batch): its request, "
+                  "latency, seed and randomised values as recorded")
+      ->type_name("RESULTS.csv");
+  cmd->add_option("--id", a->id, "the case id of the row to re-run (with --from-result)");
   cmd->add_option("--latency-ms", a->latency_ms,
                   "loop latency " + ConfigRange("sim.latency_ms").Describe() + " (default: config)")
       ->type_name("MS");

@@ -33,6 +33,13 @@ Config WithKnownLatency(Config c) {
 
 }  // namespace
 
+nlohmann::json RandomizedJson(const std::optional<EpisodeTruth>& truth) {
+  nlohmann::json j = nlohmann::json::object();
+  if (truth)
+    for (const auto& [name, value] : truth->Named()) j[name] = value;
+  return j;
+}
+
 EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& spec)
     : config_(WithKnownLatency(config)),
       request_(RequestOf(spec)),
@@ -125,6 +132,7 @@ nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, st
     summary[it.key()] = nlohmann::json(it.value());
   // Success needs a hit of a planned jump too (RunEpisode judges the landing and the robot).
   summary["success"] = summary["success"].get<bool>() && controller.machine().events().jumped;
+  summary["randomized"] = RandomizedJson(sim.truth());
   if (plan_out) *plan_out = controller.plan();
   return summary;
 }

@@ -10,11 +10,13 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string_view>
 
 #include "bbq/control/mpc_jump.h"
 #include "bbq/control/phase_machine.h"
 #include "bbq/io/config.h"
+#include "bbq/io/randomize.h"
 #include "bbq/model/leg_kinematics.h"
 #include "bbq/plan/planner.h"
 #include "bbq/sim/controller.h"
@@ -48,10 +50,15 @@ class EpisodeController final : public Controller {
   Vector6d start_state_ = Vector6d::Zero();
 };
 
+// The summary's `randomized` object: {name: value} of every value of the truth
+// (io/randomize.h, names with their unit), {} without one.
+nlohmann::json RandomizedJson(const std::optional<EpisodeTruth>& truth);
+
 // Runs one closed-loop episode: RunEpisode (sim/episode.h) with an EpisodeController, and the
 // controller's summary merged into the episode's (`plan`, `planned_takeoff_state`,
-// `achieved_takeoff_state`, ...). `plan_out` (may be null) receives the plan. Throws
-// UsageError (io/errors.h) for a request ValidateRequest refuses, before anything runs.
+// `achieved_takeoff_state`, ..., `randomized`: the simulation's truth, RandomizedJson). `plan_out`
+// (may be null) receives the plan. Throws UsageError (io/errors.h) for a request ValidateRequest
+// refuses, before anything runs.
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
                                     const EpisodeHooks& hooks, Plan* plan_out = nullptr);
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -64,11 +65,21 @@ struct Simulation::Impl {
   int ball_qpos = 0, ball_dof = 0, ball_body = 0, ball_geom = 0, trunk_geom = 0, trunk_body = 0;
   std::array<int, kNumLegs> touch_adr{}, foot_geom{};
   std::array<double, kNumJoints> tau_max{}, speed_max{};
+  int floor_geom = 0;
+  // The truth (Simulation's header comment) and what the loop takes from it; without a truth
+  // these are the nominal config's values (and the scales 1).
+  std::optional<EpisodeTruth> truth;
+  double latency_ms = 0.0, jitter_ms = 0.0;  // ms
+  double joint_friction = 0.0;               // N m, amplitude of the harness friction torque
+  double motor_strength = 1.0;               // -, delivered torque per motor command (gear)
+  double joint_noise_scale = 1.0, imu_noise_scale = 1.0;
   // Loop state.
   BallRelease release;
   bool released = false;
   std::mt19937_64 rng{1};
   std::deque<std::pair<double, Vector12d>> queue;  // (activation time s, torques)
+  double last_activation = -1e300;                 // s, of the newest queued command
+  std::uint64_t ticks = 0;                         // since the reset (the jitter's index)
   Vector12d active_tau = Vector12d::Zero();
   Vector12d applied_tau = Vector12d::Zero();
   std::string fault;              // why the simulation stopped (empty: running)
@@ -97,6 +108,9 @@ struct Simulation::Impl {
     return "";
   }
 
+  // Simulation::FillCentroidal with the model `m` (the true or the nominal one).
+  void FillCentroidal(const mjModel* m, RobotState* s) const;
+
   double Noise(double sigma) {
     if (sigma <= 0.0) return 0.0;
     return std::normal_distribution<double>(0.0, sigma)(rng);
@@ -118,6 +132,17 @@ struct Simulation::Impl {
 };
 
 Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_unique<Impl>()) {
+  Build(config_.randomize.enabled ? std::optional<EpisodeTruth>(SampleEpisodeTruth(
+                                        config_.randomize, static_cast<uint64_t>(config_.sim.seed)))
+                                  : std::nullopt);
+}
+
+Simulation::Simulation(const Config& config, const EpisodeTruth& truth)
+    : config_(config), impl_(std::make_unique<Impl>()) {
+  Build(truth);
+}
+
+void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   InstallMujocoHandlers();
   const SimParams& sp = config_.sim;
   const std::string path = ResolveSourcePath(sp.scene);
@@ -168,6 +193,7 @@ Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_
   }
   // Friction: MuJoCo takes the max of the two geoms; set every robot geom and the floor.
   for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] = config_.world.friction;
+  I.floor_geom = Id(m, mjOBJ_GEOM, "floor");
 
   I.trunk_body = Id(m, mjOBJ_BODY, "trunk");
   for (int b = 0; b < m->nbody; ++b)
@@ -194,11 +220,45 @@ Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_
   set_pair("ball_trunk", sp.ball_trunk_solref, sp.ball_trunk_solimp);
   set_pair("ball_floor", sp.ball_floor_solref, sp.ball_floor_solimp);
   mj_setConst(m, impl_->h.d);
+  I.latency_ms = sp.latency_ms;
+  I.joint_friction = sp.joint_friction;
+
+  if (truth) {  // the nominal model stays for the controllers' measurement (FillCentroidal)
+    const EpisodeTruth& t = *truth;
+    I.truth = t;
+    I.h.nominal = mj_copyModel(nullptr, m);
+    for (int b : I.robot_bodies) {
+      m->body_mass[b] *= t.mass_scale;
+      for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] *= t.mass_scale * t.inertia_scale;
+    }
+    m->body_ipos[3 * I.trunk_body] += t.trunk_com_dx_m;
+    I.motor_strength = t.motor_strength_scale;
+    for (int k = 0; k < kNumJoints; ++k) {
+      m->actuator_gear[6 * k] *= t.motor_strength_scale;  // (nu x 6); actuator k: joint k
+      m->dof_damping[I.dof_adr[k]] = sp.joint_damping * t.joint_damping_scale;
+    }
+    I.joint_friction = sp.joint_friction * t.joint_friction_scale;
+    for (int i = 0; i < kNumLegs; ++i) m->geom_friction[3 * I.foot_geom[i]] = t.foot_friction;
+    m->geom_friction[3 * I.floor_geom] = t.foot_friction;
+    const double rt = t.ball_radius_m, mt = t.ball_mass_kg;
+    m->body_mass[I.ball_body] = mt;
+    for (int k = 0; k < 3; ++k) m->body_inertia[3 * I.ball_body + k] = 2.0 / 3.0 * mt * rt * rt;
+    m->geom_size[3 * I.ball_geom] = rt;
+    m->geom_rbound[I.ball_geom] = rt;
+    m->pair_solref[mjNREF * Id(m, mjOBJ_PAIR, "ball_trunk") + 1] =
+        DampingRatioForRestitution(t.ball_restitution);
+    I.latency_ms = t.latency_ms;
+    I.jitter_ms = t.latency_jitter_ms;
+    I.joint_noise_scale = t.joint_noise_scale;
+    I.imu_noise_scale = t.imu_noise_scale;
+    mj_setConst(m, impl_->h.d);
+  }
 
   Reset(BallRelease{});
 }
 
 Simulation::~Simulation() {
+  if (impl_->h.nominal) mj_deleteModel(impl_->h.nominal);
   mj_deleteData(impl_->est);
   mj_deleteData(impl_->h.d);
   mj_deleteModel(impl_->h.m);
@@ -224,9 +284,16 @@ void Simulation::Reset(const BallRelease& release) {
   mj_resetData(m, d);
   I.fault.clear();
   I.release = release;
+  if (I.truth)
+    for (int k = 0; k < 3; ++k) {
+      I.release.p_W[k] += I.truth->release_dp_m[k];
+      I.release.v_W[k] += I.truth->release_dv_mps[k];
+    }
   I.released = false;
   I.rng.seed(static_cast<uint64_t>(config_.sim.seed));
   I.queue.clear();
+  I.last_activation = -1e300;
+  I.ticks = 0;
   I.active_tau.setZero();
   I.applied_tau.setZero();
   Vector12d q;
@@ -275,22 +342,24 @@ TickInfo Simulation::Tick(Controller& controller) {
 
   // 1. Measure.
   RobotState s = TrueState();
+  const double imu = I.imu_noise_scale, joint = I.joint_noise_scale;
+  const double noise_base_rot = imu * sp.noise_base_rot;
   for (int k = 0; k < 3; ++k) {
-    s.p_WB[k] += I.Noise(sp.noise_base_pos);
-    s.v_WB[k] += I.Noise(sp.noise_base_vel);
-    s.w_B[k] += I.Noise(sp.noise_gyro);
+    s.p_WB[k] += I.Noise(imu * sp.noise_base_pos);
+    s.v_WB[k] += I.Noise(imu * sp.noise_base_vel);
+    s.w_B[k] += I.Noise(imu * sp.noise_gyro);
   }
-  if (sp.noise_base_rot > 0) {
-    const Eigen::Vector3d dr(I.Noise(sp.noise_base_rot), I.Noise(sp.noise_base_rot),
-                             I.Noise(sp.noise_base_rot));
+  if (noise_base_rot > 0) {
+    const Eigen::Vector3d dr(I.Noise(noise_base_rot), I.Noise(noise_base_rot),
+                             I.Noise(noise_base_rot));
     const double a = dr.norm();
     if (a > 0) s.q_WB = (s.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(a, dr / a))).normalized();
   }
   for (int k = 0; k < kNumJoints; ++k) {
-    s.q[k] += I.Noise(sp.noise_joint_pos);
-    s.dq[k] += I.Noise(sp.noise_joint_vel);
+    s.q[k] += I.Noise(joint * sp.noise_joint_pos);
+    s.dq[k] += I.Noise(joint * sp.noise_joint_vel);
   }
-  FillCentroidal(&s);  // from the noisy measurement, as an estimator would
+  FillCentroidal(&s);  // from the noisy measurement with the nominal model, as an estimator would
 
   // 2. Compute, 3. queue (a non-finite torque is never sent: the simulation stops).
   if (!I.fault.empty())
@@ -304,11 +373,17 @@ TickInfo Simulation::Tick(Controller& controller) {
               " N m) on " + kLegNames[k / 3] + "_" + kJointNames[k % 3] +
               " at t = " + std::to_string(t0) + " s; not sent";
     info.fault = I.fault;
-    info.tau_applied = I.applied_tau;
+    info.tau_applied = I.motor_strength * I.applied_tau;
     info.ball_released = I.released;
     return info;
   }
-  I.queue.emplace_back(t0 + sp.latency_ms * 1e-3, info.command.tau);
+  double latency_ms = I.latency_ms;
+  if (I.jitter_ms > 0.0)
+    latency_ms +=
+        I.jitter_ms * EpisodeUniform(static_cast<uint64_t>(sp.seed), "latency_jitter", I.ticks);
+  ++I.ticks;
+  I.last_activation = std::max(I.last_activation, t0 + latency_ms * 1e-3);
+  I.queue.emplace_back(I.last_activation, info.command.tau);
 
   // 4. Physics.
   for (int n = 0; n < I.n_substeps; ++n) {
@@ -327,7 +402,7 @@ TickInfo Simulation::Tick(Controller& controller) {
       I.applied_tau[k] = std::clamp(tau, -lim, lim);
       d->ctrl[k] = I.applied_tau[k];
       // Joint friction (internal to the joint, not an external force).
-      d->qfrc_applied[I.dof_adr[k]] = -sp.joint_friction * std::tanh(w / sp.joint_friction_speed);
+      d->qfrc_applied[I.dof_adr[k]] = -I.joint_friction * std::tanh(w / sp.joint_friction_speed);
     }
     I.HoldOrReleaseBall();
     const double t_step = d->time;
@@ -345,7 +420,7 @@ TickInfo Simulation::Tick(Controller& controller) {
         info.ball_trunk_contact = true;
     }
   }
-  info.tau_applied = I.applied_tau;
+  info.tau_applied = I.motor_strength * I.applied_tau;  // delivered: gear times the command
   info.ball_released = I.released;
   return info;
 }
@@ -369,13 +444,21 @@ RobotState Simulation::TrueState() const {
   }
   for (int i = 0; i < kNumLegs; ++i)
     s.contact[i] = d->sensordata[I.touch_adr[i]] > config_.sim.foot_contact_force;
-  FillCentroidal(&s);
+  I.FillCentroidal(I.h.m, &s);
   return s;
 }
 
 void Simulation::FillCentroidal(RobotState* s) const {
   const Impl& I = *impl_;
-  const mjModel* m = I.h.m;
+  I.FillCentroidal(I.h.nominal ? I.h.nominal : I.h.m, s);
+}
+
+const std::optional<EpisodeTruth>& Simulation::truth() const {
+  return impl_->truth;
+}
+
+void Simulation::Impl::FillCentroidal(const mjModel* m, RobotState* s) const {
+  const Impl& I = *this;
   mjData* e = I.est;
   for (int k = 0; k < 3; ++k) e->qpos[k] = s->p_WB[k];
   e->qpos[3] = s->q_WB.w(), e->qpos[4] = s->q_WB.x(), e->qpos[5] = s->q_WB.y();

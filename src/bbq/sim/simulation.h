@@ -6,7 +6,10 @@
 //      controller sees; feet in contact when their touch sensor reads > foot_contact_force);
 //   2. compute: command = controller.Compute(measurement);
 //   3. the command is queued and becomes active at t_k + latency (rounded up to a physics step);
-//      until then the previous command acts (loop latency, DESIGN.md §6);
+//      until then the previous command acts (loop latency, DESIGN.md §6); with a truth, latency
+//      = truth.latency_ms + u_k truth.latency_jitter_ms, u_k = EpisodeUniform(seed,
+//      "latency_jitter", k) for the k-th tick since the reset, and never before the activation
+//      of the tick before;
 //   4. physics steps of `timestep` until t_k + control_dt; at each, the active torques are
 //      clamped to the torque limits (and, if enabled, the torque-speed curve) and written to the
 //      motors. Nothing else ever pushes the robot: no external force on the trunk.
@@ -19,16 +22,26 @@
 // The ball is held still at its release position (kinematically: position reset and velocity
 // zeroed every physics step) until the release time, then set free with the release velocity.
 //
+// Randomised episodes (io/randomize.h): a Simulation may run a truth, the robot and ball as
+// they really are, different from the nominal config. The truth changes the MuJoCo model
+// (masses, inertias, trunk CoM, actuator gear, damping, foot and floor friction, ball mass,
+// radius and ball-trunk damping ratio), the latency queue, the sensor-noise scales, the harness
+// friction torque and the ball's release state (truth.release_d*). config() stays nominal, and
+// so does everything a controller gets: the measurement's centroidal fields are computed with
+// the nominal model (FillCentroidal). config/default.yaml (section randomize) lists each factor.
+//
 // Frames: W world (x forward, y left, z up); B trunk (URDF trunk frame). Ball state in W.
 #pragma once
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "bbq/control/robot_state.h"
 #include "bbq/io/config.h"
+#include "bbq/io/randomize.h"
 #include "bbq/sim/controller.h"
 
 namespace bbq {
@@ -57,9 +70,14 @@ struct TickInfo {
 class Simulation {
  public:
   // Loads config.sim.scene and applies the config (timestep, damping, friction, armature,
-  // contact parameters, ball mass and radius, torque limits). Throws std::runtime_error with
-  // MuJoCo's message if the model does not load or the config is inconsistent.
+  // contact parameters, ball mass and radius, torque limits). With config.randomize.enabled it
+  // then applies the truth SampleEpisodeTruth(config.randomize, config.sim.seed). Throws
+  // std::runtime_error with MuJoCo's message if the model does not load or the config is
+  // inconsistent.
   explicit Simulation(const Config& config);
+  // The same with a given truth (e.g. recorded in a results.csv row), whatever
+  // config.randomize says.
+  Simulation(const Config& config, const EpisodeTruth& truth);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
@@ -82,8 +100,9 @@ class Simulation {
   double time() const;
   RobotState TrueState() const;  // noise-free, now
   // Fills the centroidal fields of `s` (robot_state.h) from its base and joint state, with
-  // the model's masses and inertias (rotor inertia, armature, is not rigid-body inertia and is
-  // left out). Does not touch the simulation's own state.
+  // the nominal model's masses and inertias (what the controllers assume: the true ones without
+  // a truth; rotor inertia, armature, is not rigid-body inertia and is left out). Does not
+  // touch the simulation's own state. TrueState's centroidal fields use the true model.
   void FillCentroidal(RobotState* s) const;
   BallState Ball() const;
   bool BallReleased() const;
@@ -101,7 +120,10 @@ class Simulation {
   int WarningCount() const;
   std::string WarningText() const;  // e.g. "CONTACTFULL x3; BADQACC x1", empty if none
 
+  // The nominal config (what the controllers are given), whatever the truth.
   const Config& config() const { return config_; }
+  // The truth this simulation runs (none: the nominal model).
+  const std::optional<EpisodeTruth>& truth() const;
   // Torque limit of joint i (N m).
   double TorqueLimit(int joint) const;
   // Position limits of joint i (rad); false if the joint is unlimited (the URDF's continuous
@@ -114,6 +136,7 @@ class Simulation {
 
  private:
   struct Impl;
+  void Build(const std::optional<EpisodeTruth>& truth);
   Config config_;
   std::unique_ptr<Impl> impl_;
 };

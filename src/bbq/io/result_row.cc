@@ -1,0 +1,213 @@
+#include "bbq/io/result_row.h"
+
+#include <algorithm>
+#include <charconv>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "bbq/io/config.h"
+#include "bbq/io/errors.h"
+#include "bbq/io/text_file.h"
+#include "bbq/io/validate.h"
+
+namespace bbq {
+namespace {
+
+struct Record {
+  int line = 0;  // 1-based line where it starts
+  std::vector<std::string> cells;
+};
+
+// RFC 4180 records of `text` (BOM, CRLF, blank lines skipped).
+std::vector<Record> ParseCsvRecords(const std::string& text, const std::string& file) {
+  std::vector<Record> out;
+  size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  int line = 1;
+  while (i < text.size()) {
+    Record r;
+    r.line = line;
+    std::string cell;
+    bool quoted = false, end = false;
+    while (!end) {
+      if (i >= text.size()) {
+        if (quoted)
+          throw UsageError(file + ":" + std::to_string(r.line) +
+                           ": a quoted field is not closed before the end of the file");
+        end = true;
+        break;
+      }
+      const char c = text[i++];
+      if (quoted) {
+        if (c == '"') {
+          if (i < text.size() && text[i] == '"') {
+            cell += '"';
+            ++i;
+          } else {
+            quoted = false;
+          }
+        } else {
+          if (c == '\n') ++line;
+          cell += c;
+        }
+      } else if (c == '"' && cell.empty()) {
+        quoted = true;
+      } else if (c == ',') {
+        r.cells.push_back(std::move(cell));
+        cell.clear();
+      } else if (c == '\n' || c == '\r') {
+        if (c == '\r' && i < text.size() && text[i] == '\n') ++i;
+        ++line;
+        end = true;
+      } else {
+        cell += c;
+      }
+    }
+    r.cells.push_back(std::move(cell));
+    if (r.cells.size() == 1 && r.cells[0].empty()) continue;  // a blank line
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+// A number of the row's column `column` in `range`, which must be present and non-empty.
+double RowNumber(const ResultRow& row, std::string_view column, const NumberRange& range) {
+  const std::string* cell = row.Cell(column);
+  if (!cell)
+    throw UsageError(row.file + ": no column '" + std::string(column) +
+                     "' (a results.csv of bbq batch has it)");
+  return ParseNumber(*cell, row.Source(column), range);
+}
+
+}  // namespace
+
+std::string RandColumn(std::string_view name) {
+  return std::string(kRandPrefix) + std::string(name);
+}
+
+std::string ExactNumber(double x) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), x);
+  return std::string(buf, res.ptr);
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (const char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+std::vector<std::string> RandColumns(const std::vector<nlohmann::json>& summaries) {
+  std::set<std::string> names;
+  for (const nlohmann::json& s : summaries)
+    if (s.is_object() && s.contains("randomized") && s["randomized"].is_object())
+      for (auto it = s["randomized"].begin(); it != s["randomized"].end(); ++it)
+        names.insert(RandColumn(it.key()));
+  return {names.begin(), names.end()};
+}
+
+std::string RandCell(const nlohmann::json& summary, const std::string& column) {
+  if (column.compare(0, kRandPrefix.size(), kRandPrefix) != 0 || !summary.is_object() ||
+      !summary.contains("randomized") || !summary["randomized"].is_object())
+    return "";
+  const nlohmann::json& r = summary["randomized"];
+  const std::string name = column.substr(kRandPrefix.size());
+  return r.contains(name) && r[name].is_number() ? ExactNumber(r[name].get<double>()) : "";
+}
+
+const std::string* ResultRow::Cell(std::string_view column) const {
+  for (size_t i = 0; i < header.size() && i < cells.size(); ++i)
+    if (header[i] == column) return &cells[i];
+  return nullptr;
+}
+
+std::string ResultRow::Source(std::string_view column) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == column)
+      return file + ":" + std::to_string(line) + ": column " + std::to_string(i + 1) + " (" +
+             std::string(column) + ") =";
+  return file + ":" + std::to_string(line) + ": " + std::string(column) + " =";
+}
+
+ResultRow FindResultRow(const std::string& text, const std::string& file, const std::string& id) {
+  const std::vector<Record> records = ParseCsvRecords(text, file);
+  if (records.empty()) throw UsageError(file + ": no header (an empty file)");
+  const Record& head = records[0];
+  std::map<std::string, size_t> columns;
+  for (size_t i = 0; i < head.cells.size(); ++i)
+    if (const auto [it, fresh] = columns.emplace(head.cells[i], i); !fresh)
+      throw UsageError(file + ":" + std::to_string(head.line) + ": header column " +
+                       std::to_string(i + 1) + " '" + head.cells[i] + "' repeats column " +
+                       std::to_string(it->second + 1));
+  const auto id_column = columns.find("id");
+  if (id_column == columns.end())
+    throw UsageError(file + ":" + std::to_string(head.line) + ": the header has no 'id' column");
+  std::optional<ResultRow> found;
+  for (size_t k = 1; k < records.size(); ++k) {
+    const Record& r = records[k];
+    if (r.cells.size() != head.cells.size())
+      throw UsageError(file + ":" + std::to_string(r.line) + ": " + std::to_string(r.cells.size()) +
+                       " cells where the header has " + std::to_string(head.cells.size()));
+    if (r.cells[id_column->second] != id) continue;
+    if (found)
+      throw UsageError(file + ":" + std::to_string(r.line) + ": id '" + id +
+                       "' repeats the row of line " + std::to_string(found->line));
+    found = ResultRow{file, r.line, head.cells, r.cells};
+  }
+  if (!found) throw UsageError(file + ": no row with id '" + id + "'");
+  return *found;
+}
+
+RecordedEpisode RecordedEpisodeFromRow(const ResultRow& row) {
+  RecordedEpisode e;
+  e.id = *row.Cell("id");
+  const NumberRange any{-std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::infinity(), "", false};
+  e.request.ball_x = RowNumber(row, "ball_x", {any.lo, any.hi, "m", false});
+  e.request.ball_z = RowNumber(row, "ball_z", {any.lo, any.hi, "m", false});
+  e.request.ball_vx = RowNumber(row, "ball_vx", {any.lo, any.hi, "m/s", false});
+  e.request.ball_vz = RowNumber(row, "ball_vz", {any.lo, any.hi, "m/s", false});
+  e.request.target_x = RowNumber(row, "target_x", {any.lo, any.hi, "m", false});
+  e.request.target_z = RowNumber(row, "target_z", {any.lo, any.hi, "m", false});
+  e.latency_ms = RowNumber(row, "latency_ms", ConfigRange("sim.latency_ms"));
+  e.seed = static_cast<int>(RowNumber(row, "seed", ConfigRange("sim.seed")));
+
+  // The rand_ cells: all of the truth's names, or none.
+  EpisodeTruth truth;
+  std::set<std::string> known;
+  int given = 0;
+  std::string first_missing;
+  auto read = [&](const char* name, double& field, double lo, double hi, const char* unit) {
+    const std::string column = RandColumn(name);
+    known.insert(column);
+    const std::string* cell = row.Cell(column);
+    if (!cell || cell->empty()) {
+      if (first_missing.empty()) first_missing = column;
+      return;
+    }
+    field = ParseNumber(*cell, row.Source(column), NumberRange{lo, hi, unit, false});
+    ++given;
+  };
+  truth.visit(read);
+  for (size_t i = 0; i < row.header.size(); ++i) {
+    const std::string& column = row.header[i];
+    if (column.compare(0, kRandPrefix.size(), kRandPrefix) == 0 && !known.count(column) &&
+        !row.cells[i].empty())
+      throw UsageError(row.Source(column) + " '" + row.cells[i] +
+                       "': a randomised value this bbq does not know; the episode cannot be "
+                       "re-run exactly");
+  }
+  if (given > 0 && !first_missing.empty())
+    throw UsageError(row.file + ":" + std::to_string(row.line) + ": the row records " +
+                     std::to_string(given) + " randomised values but not " + first_missing +
+                     " (a truth is given whole or not at all)");
+  if (given > 0) e.truth = truth;
+  return e;
+}
+
+RecordedEpisode ReadRecordedEpisode(const std::string& path, const std::string& id) {
+  return RecordedEpisodeFromRow(FindResultRow(ReadTextFile(path, "results file"), path, id));
+}
+
+}  // namespace bbq

@@ -1,0 +1,80 @@
+// results.csv rows (`bbq batch`'s table: one row per case, fixed columns first, then one
+// `rand_<name>` column per randomised value found in any row's summary, sorted by name).
+// This header is the one writer of the rand_ columns and the one reader of a row:
+//   - writing (bbq batch): RandColumns gives the rand_ column names of a set of episode
+//     summaries, RandCell a summary's cell; numbers are written by ExactNumber, so they read
+//     back to the same double and a re-run uses exactly the recorded values;
+//   - reading (bbq sim --from-result): FindResultRow finds the row of a case id (columns by
+//     header name; unknown extra columns ignored), RecordedEpisodeFromRow checks and returns
+//     what the episode ran with: its request, latency, seed and truth.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bbq/io/randomize.h"
+#include "bbq/plan/jump_problem.h"
+
+namespace bbq {
+
+inline constexpr std::string_view kRandPrefix = "rand_";
+
+// "rand_" + name.
+std::string RandColumn(std::string_view name);
+
+// The shortest text that reads back to the same double (std::to_chars), e.g. "0.1", "1e-07".
+std::string ExactNumber(double x);
+
+// One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
+std::string CsvField(const std::string& s);
+
+// The rand_ columns of a table of episode summaries: RandColumn(name) for every name in any
+// summary's `randomized` object, sorted and without repeats ({} if none has one).
+std::vector<std::string> RandColumns(const std::vector<nlohmann::json>& summaries);
+// A summary's cell of the rand_ column `column`: ExactNumber of its recorded value, "" if the
+// summary has no such value.
+std::string RandCell(const nlohmann::json& summary, const std::string& column);
+
+// One row of a results table, with its header.
+struct ResultRow {
+  std::string file;  // for messages
+  int line = 0;      // 1-based line where the row starts
+  std::vector<std::string> header, cells;
+
+  // The cell of the column named `column`, null if the header has no such column.
+  const std::string* Cell(std::string_view column) const;
+  // "results.csv:7: column 9 (seed) =": the source of a cell in messages (io/validate.h).
+  std::string Source(std::string_view column) const;
+};
+
+// The row of `text` whose `id` cell is `id`. CSV as RFC 4180 (a quoted field may hold commas,
+// doubled quotes and line breaks), LF or CRLF line endings, a UTF-8 byte-order mark, blank
+// lines skipped. Throws UsageError naming `file` (and the line) for no header or no `id`
+// column, a repeated column name, a row whose cell count differs from the header's, an
+// unterminated quote, or no row (or more than one) with that id.
+ResultRow FindResultRow(const std::string& text, const std::string& file, const std::string& id);
+
+// What a recorded episode ran with.
+struct RecordedEpisode {
+  std::string id;
+  JumpRequest request;
+  double latency_ms = 0.0;  // ms, the nominal loop latency (what the controllers were told)
+  int seed = 0;
+  std::optional<EpisodeTruth> truth;  // none: the row has no rand_ values (randomize was off)
+};
+
+// The row's columns ball_x, ball_z, ball_vx, ball_vz, target_x, target_z (finite numbers),
+// latency_ms and seed (in the ranges of sim.latency_ms and sim.seed), and its rand_ values:
+// either every EpisodeTruth name, each in its declared range, or none (all rand_ cells empty
+// or no rand_ columns). Every number goes through io/validate.h. Throws UsageError naming the
+// file, line and column for a missing column or cell, a bad number, a truth given in part, or
+// a value in a rand_ column this bbq does not know (it could not be re-run exactly).
+RecordedEpisode RecordedEpisodeFromRow(const ResultRow& row);
+
+// ReadTextFile(path) (IoError if unreadable), FindResultRow, RecordedEpisodeFromRow.
+RecordedEpisode ReadRecordedEpisode(const std::string& path, const std::string& id);
+
+}  // namespace bbq
