@@ -161,6 +161,8 @@ TEST(Randomize, ReleaseNoiseIsGaussianWithTheGivenSigmaAndZeroWhenOff) {
   RandomizeParams p;
   EXPECT_EQ(SampleEpisodeTruth(p, 3).release_dp_m, (std::array<double, 3>{0, 0, 0}));
   EXPECT_EQ(SampleEpisodeTruth(p, 3).release_dv_mps, (std::array<double, 3>{0, 0, 0}));
+  for (int seed = 0; seed < 20; ++seed)  // +0, not -0 (which a results row would show as "-0")
+    for (double x : SampleEpisodeTruth(p, seed).release_dp_m) EXPECT_FALSE(std::signbit(x));
   p.release_position_sigma_m = 0.01;
   p.release_velocity_sigma_mps = 0.1;
   constexpr int kSeeds = 5000;

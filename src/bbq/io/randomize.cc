@@ -87,8 +87,10 @@ EpisodeTruth SampleEpisodeTruth(const RandomizeParams& p, std::uint64_t seed) {
   for (int k = 0; k < 3; ++k) {
     const std::string dp = std::string("release_d") + axes[k] + "_m";
     const std::string dv = std::string("release_dv") + axes[k] + "_mps";
-    t.release_dp_m[k] = p.release_position_sigma_m * Normal(seed, dp);
-    t.release_dv_mps[k] = p.release_velocity_sigma_mps * Normal(seed, dv);
+    // sigma 0: exactly +0 (not -0 from 0 times a negative draw).
+    const double sp = p.release_position_sigma_m, sv = p.release_velocity_sigma_mps;
+    t.release_dp_m[k] = sp > 0.0 ? sp * Normal(seed, dp) : 0.0;
+    t.release_dv_mps[k] = sv > 0.0 ? sv * Normal(seed, dv) : 0.0;
   }
   return t;
 }
