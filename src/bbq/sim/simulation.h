@@ -59,11 +59,11 @@ struct BallState {
 
 // Per-tick record of what happened (for logs and episode bookkeeping).
 struct TickInfo {
-  JointCommand command;                       // what the controller asked for
+  JointCommand command;  // what the controller asked for
   // N m, after clamping, as active at the tick end: the torque delivered to the joint (with a
   // truth, motor_strength_scale times the clamped command).
   Vector12d tau_applied = Vector12d::Zero();
-  bool ball_trunk_contact = false;            // ball touched the trunk during this tick
+  bool ball_trunk_contact = false;  // ball touched the trunk during this tick
   bool ball_released = false;
   // Non-empty if the simulation cannot go on (Simulation::Fault()): set on the tick it happens.
   std::string fault;
