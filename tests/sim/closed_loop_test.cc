@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -119,6 +120,53 @@ INSTANTIATE_TEST_SUITE_P(TableI, ClosedLoop,
                                          c.param.latency_ms);
                            return std::string(name);
                          });
+
+// A raised target (random_grid100.csv r011: ball at rest at (0.192, 1.515) m, target (1.226,
+// 0.484) m, 8 ms): the ball falls through the target height on its way down to the hit, so the
+// first descent through it after the release comes before the hit and ~1 m short of the target
+// (which the summary reported as the landing before issue #12). The landing is the descent
+// after the hit contact, within 5 cm of the target.
+TEST(ClosedLoopRaisedTarget, LandingIsJudgedAfterTheHit) {
+  Config config = testing::EpisodeTestConfig();
+  config.sim.latency_ms = 8.0;
+  config.sim.seed = 12;
+  Simulation sim(config);
+  EpisodeSpec spec;
+  spec.ball_xz = {0.192, 1.515};
+  spec.target_xz = {1.226, 0.484};
+  std::ostringstream log_text;
+  const nlohmann::json s = RunClosedLoopEpisode(sim, spec, &log_text, {});
+  ASSERT_TRUE(s["hit"].get<bool>());
+  const double t_hit = s["t_hit"].get<double>() + s["release_time"].get<double>();
+
+  // From the log: the first descending crossing of the target height after the release is
+  // before the hit and far from the target.
+  const Log log = ParseLog(log_text.str());
+  const int ct = log.Col("t"), cx = log.Col("ball_x"), cz = log.Col("ball_z"),
+            crobot = log.Col("ball_robot_contact");
+  ASSERT_GE(std::min({ct, cx, cz, crobot}), 0);
+  const double z_land = spec.target_xz.y() + config.ball.radius;
+  double t_first = std::nan(""), x_first = std::nan("");
+  for (size_t i = 1; i < log.rows.size(); ++i) {
+    const double za = std::stod(log.rows[i - 1][cz]), zb = std::stod(log.rows[i][cz]);
+    const double t = std::stod(log.rows[i][ct]);
+    if (t > s["release_time"].get<double>() && za > z_land && zb <= z_land) {
+      t_first = t, x_first = std::stod(log.rows[i][cx]);
+      break;
+    }
+  }
+  ASSERT_TRUE(std::isfinite(t_first));
+  EXPECT_LT(t_first, t_hit);
+  EXPECT_GT(std::abs(x_first - spec.target_xz.x()), 0.5);
+
+  // The summary's landing: after the hit contact, at the target.
+  ASSERT_TRUE(s["landing"].is_array());
+  EXPECT_GT(s["t_landing"].get<double>(), s["t_hit_last_contact"].get<double>());
+  EXPECT_LE(s["landing_error_m"].get<double>(), 0.05);
+  EXPECT_FALSE(s["second_contact"].get<bool>());
+  EXPECT_EQ(s["failure_cause"], "none");
+  EXPECT_TRUE(s["success"].get<bool>());
+}
 
 }  // namespace
 }  // namespace bbq

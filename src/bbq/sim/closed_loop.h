@@ -3,8 +3,9 @@
 //
 // At the release the releaser tells the robot the ball's state (the paper's assumption) and
 // the robot its own measured start: the whole-robot CoM's planar state (MeasuredPlanarState)
-// and the stance feet, read from the RobotState of that tick. The planner plans from that start, so the plan is in the
-// world frame; the request is the ball's release state and the target, both in W.
+// and the stance feet, read from the RobotState of that tick. The planner plans from that start, so
+// the plan is in the world frame; the request is the ball's release state and the target, both in
+// W.
 //
 // No MuJoCo here beyond the Controller interface of sim/controller.h.
 #pragma once
@@ -50,7 +51,10 @@ class EpisodeController final : public Controller {
 
 // Runs one closed-loop episode: RunEpisode (sim/episode.h) with an EpisodeController, and the
 // controller's summary merged into the episode's (`plan`, `planned_takeoff_state`,
-// `achieved_takeoff_state`, ...). `plan_out` (may be null) receives the plan. Throws
+// `achieved_takeoff_state`, ...), and the episode judged again with its plan: `failure_cause`
+// by ClassifyEpisode (sim/failure_cause.h: a plan not solved, malformed or rejected by the jump
+// controller is plan_infeasible; one ready after t_j or a robot not crouched at the release is
+// plan_late), `success` iff it is "none". `plan_out` (may be null) receives the plan. Throws
 // UsageError (io/errors.h) for a request ValidateRequest refuses, before anything runs.
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
                                     const EpisodeHooks& hooks, Plan* plan_out = nullptr);

@@ -9,6 +9,9 @@
 #include <optional>
 #include <string>
 
+#include "bbq/sim/ball_judge.h"
+#include "bbq/sim/failure_cause.h"
+
 namespace bbq {
 
 Eigen::Vector3d RollPitchYaw(const Eigen::Quaterniond& q_WB) {
@@ -18,6 +21,8 @@ Eigen::Vector3d RollPitchYaw(const Eigen::Quaterniond& q_WB) {
 }
 
 namespace {
+
+constexpr double kFloorMargin = 0.005;  // m, ball centre within this of r: on the floor
 
 std::string JointName(int k) {
   return std::string(kLegNames[k / 3]) + "_" + kJointNames[k % 3];
@@ -32,7 +37,7 @@ void WriteHeader(std::ostream& os) {
   for (int i = 0; i < kNumLegs; ++i)
     for (const char* ax : {"x", "y", "z"}) os << ",grf_" << kLegNames[i] << "_" << ax;
   for (int i = 0; i < kNumLegs; ++i) os << ",contact_" << kLegNames[i];
-  os << ",ball_trunk_contact\n";
+  os << ",ball_trunk_contact,ball_robot_contact\n";
 }
 
 double ThreadCpuSeconds() {
@@ -82,11 +87,9 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   Row row;
   if (log) WriteHeader(*log);
 
-  const double z_land = spec.target_xz.y() + r;
-  std::optional<double> t_hit, t_land;
-  std::optional<Eigen::Vector3d> p_land;
-  Eigen::Vector3d ball_prev = sim.Ball().p_W;
-  double t_prev = sim.time();
+  BallJudge judge(spec.target_xz.y() + r);
+  std::string hit_geom;
+  bool ball_on_floor = false;  // the ball has come down to the floor (nothing more to judge)
   Vector12d peak = Vector12d::Zero();
   Vector12d q_min = Vector12d::Constant(1e9), q_max = Vector12d::Constant(-1e9);
   double next_frame = 0.0, next_progress = 0.25, t_settled = -1.0;
@@ -118,16 +121,10 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
       q_min[k] = std::min(q_min[k], s.q[k]);
       q_max[k] = std::max(q_max[k], s.q[k]);
     }
-    if (info.ball_trunk_contact && !t_hit) t_hit = t;
-    // Landing: descending crossing of z_land after the hit (or the release without a hit).
-    if (sim.BallReleased() && !p_land && b.v_W.z() < 0 && ball_prev.z() > z_land &&
-        b.p_W.z() <= z_land && (!t_hit || t >= *t_hit)) {
-      const double a = (ball_prev.z() - z_land) / (ball_prev.z() - b.p_W.z());
-      p_land = ball_prev + a * (b.p_W - ball_prev);
-      t_land = t_prev + a * (t - t_prev);
-    }
-    ball_prev = b.p_W;
-    t_prev = t;
+    const bool had_hit = judge.hit();
+    judge.Update(t, b.p_W, sim.BallReleased(), info.ball_robot_contact);
+    if (!had_hit && judge.hit() && info.ball_contact_geom) hit_geom = info.ball_contact_geom;
+    if (sim.BallReleased() && b.p_W.z() <= r + kFloorMargin) ball_on_floor = true;
 
     if (log) {
       const Eigen::Vector3d rpy = RollPitchYaw(s.q_WB);
@@ -148,6 +145,7 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
         for (int a = 0; a < 3; ++a) row.Num(info.command.grf_W[i][a]);
       for (int i = 0; i < kNumLegs; ++i) row.Text(s.contact[i] ? "1" : "0");
       row.Text(info.ball_trunk_contact ? "1" : "0");
+      row.Text(info.ball_robot_contact ? "1" : "0");
       row.End();
       if (row.str().size() > (1 << 20)) {
         log->write(row.str().data(), static_cast<std::streamsize>(row.str().size()));
@@ -162,9 +160,12 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
       hooks.on_progress(t, sp.duration, t / std::max(wall_s(), 1e-9));
       next_progress += 0.25;
     }
-    // Done: the ball has landed and the robot has been still for 0.2 s.
+    // Done: the ball has landed (after the hit; without a hit, once it is down on the floor,
+    // as a hit can still come while it falls past a raised target) and the robot has been
+    // still for 0.2 s.
     const bool still = s.v_WB.norm() < sp.settle_speed && s.w_B.norm() < 10 * sp.settle_speed;
-    if (p_land && still) {
+    const bool judged = judge.landing() && (judge.hit() || ball_on_floor);
+    if (judged && still) {
       if (t_settled < 0) t_settled = t;
       if (t - t_settled >= 0.2) break;
     } else {
@@ -187,13 +188,21 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   j["release_state"] = {{"position", {release.p_W.x(), release.p_W.y(), release.p_W.z()}},
                         {"velocity", {release.v_W.x(), release.v_W.y(), release.v_W.z()}}};
   j["target"] = {spec.target_xz.x(), spec.target_xz.y()};
-  j["hit"] = t_hit.has_value();
-  j["t_hit"] = t_hit ? json(*t_hit - release.time) : json(nullptr);
-  if (p_land) {
-    j["landing"] = {p_land->x(), p_land->z()};
-    j["landing_y"] = p_land->y();
-    j["t_landing"] = *t_land - release.time;
-    j["landing_error_m"] = std::hypot(p_land->x() - spec.target_xz.x(), p_land->y());
+  auto after_release = [&](const std::optional<double>& t) {
+    return t ? json(*t - release.time) : json(nullptr);
+  };
+  j["hit"] = judge.hit();
+  j["t_hit"] = after_release(judge.t_hit());
+  j["hit_geom"] = judge.hit() ? json(hit_geom) : json(nullptr);
+  j["t_hit_last_contact"] = after_release(judge.t_hit_last_contact());
+  j["second_contact"] = judge.second_contact();
+  j["t_second_contact"] = after_release(judge.t_second_contact());
+  const std::optional<Crossing> land = judge.landing();
+  if (land) {
+    j["landing"] = {land->p.x(), land->p.z()};
+    j["landing_y"] = land->p.y();
+    j["t_landing"] = land->t - release.time;
+    j["landing_error_m"] = std::hypot(land->p.x() - spec.target_xz.x(), land->p.y());
   } else {
     j["landing"] = nullptr;
     j["landing_y"] = nullptr;
@@ -239,10 +248,20 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   j["mujoco_warnings"] = sim.WarningText();
   // A fault ends the episode at once (Simulation's header comment): the episode failed.
   j["error"] = fault.empty() ? json(nullptr) : json("simulation stopped: " + fault);
-  const bool success = fault.empty() && t_hit && p_land && upright && sim.WarningCount() == 0 &&
-                       excess <= kLimitTolerance &&
-                       j["landing_error_m"].get<double>() <= sp.success_radius;
-  j["success"] = success;
+  // Without a planner the episode has no plan to fail (EpisodeOutcome's defaults);
+  // RunClosedLoopEpisode judges it again with its plan.
+  EpisodeOutcome outcome;
+  outcome.simulation_fault = !fault.empty();
+  outcome.mujoco_warnings = sim.WarningCount();
+  outcome.hit = judge.hit();
+  outcome.second_contact = judge.second_contact();
+  outcome.upright = upright;
+  outcome.joints_within_limits = excess <= kLimitTolerance;
+  if (land) outcome.landing_error_m = j["landing_error_m"].get<double>();
+  outcome.success_radius = sp.success_radius;
+  const FailureCause cause = ClassifyEpisode(outcome);
+  j["failure_cause"] = ToString(cause);
+  j["success"] = cause == FailureCause::kNone;
   j["sim_time"] = sim.time();
   j["wall_time_s"] = wall;
   j["realtime_factor"] = sim.time() / std::max(wall, 1e-9);

@@ -3,9 +3,14 @@
 // and the robot has settled (or the duration runs out). Writes the per-tick log and returns
 // the summary. Until the jump controllers exist the controller is the stand controller.
 //
-// Landing: the first time after the hit (or after the release if there is no hit) that the
-// descending ball centre crosses z = target_z + r, linearly interpolated between ticks.
-// Times in the summary are relative to the release (t = 0 at release), like a plan's.
+// The ball is judged by sim/ball_judge.h (BallJudge, its header states the conventions): the
+// hit is the ball's first contact with any robot body; the landing is the first descending
+// crossing of z = target_z + r by the ball centre after the hit contact has ended (only what
+// the ball did after the hit; without a hit, the first one after the release, reported for a
+// failed episode); a second contact is the ball touching the robot again after the hit
+// contact ended and before the landing. The episode fails with one cause of
+// sim/failure_cause.h. Times in the summary are relative to the release (t = 0 at release),
+// like a plan's.
 #pragma once
 
 #include <Eigen/Core>
@@ -34,11 +39,13 @@ struct EpisodeHooks {
 };
 
 // Runs the episode. `log` (may be null) receives the CSV log, header first. Returns the summary
-// JSON (release_time, hit, t_hit, landing, landing_error_m, target, upright_at_end, peak
-// torques, success, ...). MuJoCo warnings are reported in `mujoco_warnings` and make `success`
-// false. A simulation fault (Simulation::Fault: invalid state, non-finite torque) ends the
-// episode at once: `error` says why (null otherwise) and `success` is false. The loop runs at
-// most duration / control_dt ticks. The wall time (and real-time factor) includes logging and the hooks.
+// JSON (release_time, hit, t_hit, hit_geom, t_hit_last_contact, second_contact,
+// t_second_contact, landing, landing_error_m, target, upright_at_end, peak torques, success,
+// failure_cause, ...). `success` is failure_cause == "none" (ClassifyEpisode with no plan).
+// MuJoCo warnings are reported in `mujoco_warnings` and make `success` false. A simulation fault
+// (Simulation::Fault: invalid state, non-finite torque) ends the episode at once: `error` says why
+// (null otherwise) and `success` is false. The loop runs at most duration / control_dt ticks. The
+// wall time (and real-time factor) includes logging and the hooks.
 nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
                           std::ostream* log, const EpisodeHooks& hooks = {});
 

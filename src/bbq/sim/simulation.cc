@@ -74,6 +74,7 @@ struct Simulation::Impl {
   std::string fault;              // why the simulation stopped (empty: running)
   mjData* est = nullptr;          // scratch data of the centroidal estimate (FillCentroidal)
   std::vector<int> robot_bodies;  // the trunk's tree
+  std::vector<char> robot_geom;   // per geom: belongs to a body of the trunk's tree
 
   // Why the state after a step from t_step is invalid, or "" (Simulation's header comment).
   std::string StateFault(double t_step) const {
@@ -172,6 +173,9 @@ Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_
   I.trunk_body = Id(m, mjOBJ_BODY, "trunk");
   for (int b = 0; b < m->nbody; ++b)
     if (m->body_rootid[b] == m->body_rootid[I.trunk_body]) I.robot_bodies.push_back(b);
+  I.robot_geom.assign(m->ngeom, 0);
+  for (int g = 0; g < m->ngeom; ++g)
+    I.robot_geom[g] = m->body_rootid[m->geom_bodyid[g]] == m->body_rootid[I.trunk_body];
   I.trunk_geom = Id(m, mjOBJ_GEOM, "trunk");
   I.ball_body = Id(m, mjOBJ_BODY, "ball");
   I.ball_geom = Id(m, mjOBJ_GEOM, "ball");
@@ -339,10 +343,12 @@ TickInfo Simulation::Tick(Controller& controller) {
     }
     for (int c = 0; c < d->ncon; ++c) {
       const mjContact& con = d->contact[c];
-      if (((con.geom1 == I.ball_geom && con.geom2 == I.trunk_geom) ||
-           (con.geom2 == I.ball_geom && con.geom1 == I.trunk_geom)) &&
-          con.dist < 0.0)
-        info.ball_trunk_contact = true;
+      if (con.dist >= 0.0 || (con.geom1 != I.ball_geom && con.geom2 != I.ball_geom)) continue;
+      const int other = con.geom1 == I.ball_geom ? con.geom2 : con.geom1;
+      if (!I.robot_geom[other]) continue;
+      info.ball_trunk_contact |= other == I.trunk_geom;
+      if (!info.ball_robot_contact) info.ball_contact_geom = mj_id2name(m, mjOBJ_GEOM, other);
+      info.ball_robot_contact = true;
     }
   }
   info.tau_applied = I.applied_tau;

@@ -49,6 +49,11 @@ struct TickInfo {
   JointCommand command;                       // what the controller asked for
   Vector12d tau_applied = Vector12d::Zero();  // N m, after clamping, as active at the tick end
   bool ball_trunk_contact = false;            // ball touched the trunk during this tick
+  // Ball touched any robot body (trunk, hip, thigh, calf, foot) during this tick; the first
+  // robot geom it touched in the tick (a name of the model, e.g. "trunk", "FR_calf"; null if
+  // none). Touching: a contact of the ball with penetration (dist < 0) after a physics step.
+  bool ball_robot_contact = false;
+  const char* ball_contact_geom = nullptr;
   bool ball_released = false;
   // Non-empty if the simulation cannot go on (Simulation::Fault()): set on the tick it happens.
   std::string fault;
