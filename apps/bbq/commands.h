@@ -31,6 +31,7 @@ void RegisterPlan(CLI::App& app);
 void RegisterBench(CLI::App& app);
 void RegisterBenchMpc(CLI::App* bench);  // adds `mpc` under the `bench` subcommand
 void RegisterSim(CLI::App& app);
-void RegisterBatch(CLI::App& app);
+void RegisterBatch(CLI::App& app);  // also the hidden `batch-worker`
+void RegisterMerge(CLI::App& app);
 
 }  // namespace bbq::app

@@ -58,12 +58,18 @@ Process::Process(const std::vector<std::string>& argv, const ProcessOptions& opt
   if (argv.empty() || argv[0].empty()) throw StartError("cannot start a program without a name");
   const std::string& program = argv[0];
   SpawnSetup s;
-  int pipe_fds[2] = {-1, -1};
+  int pipe_fds[2] = {-1, -1}, out_fds[2] = {-1, -1};
   if (options.stdin_pipe && pipe2(pipe_fds, O_CLOEXEC) != 0)
     throw StartError(CannotStart(program, errno));
-  auto fail = [&](int err) {
+  if (options.stdout_pipe && pipe2(out_fds, O_CLOEXEC) != 0) {
+    const int err = errno;
     if (pipe_fds[0] >= 0) close(pipe_fds[0]);
     if (pipe_fds[1] >= 0) close(pipe_fds[1]);
+    throw StartError(CannotStart(program, err));
+  }
+  auto fail = [&](int err) {
+    for (int fd : {pipe_fds[0], pipe_fds[1], out_fds[0], out_fds[1]})
+      if (fd >= 0) close(fd);
     throw StartError(CannotStart(program, err));
   };
   // The redirect files open relative to the caller's working directory, before the chdir.
@@ -71,7 +77,10 @@ Process::Process(const std::vector<std::string>& argv, const ProcessOptions& opt
       options.stdin_pipe
           ? posix_spawn_file_actions_adddup2(&s.actions, pipe_fds[0], STDIN_FILENO)
           : posix_spawn_file_actions_addopen(&s.actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  if (rc == 0) rc = Redirected(&s.actions, STDOUT_FILENO, options.out);
+  if (rc == 0)
+    rc = options.stdout_pipe
+             ? posix_spawn_file_actions_adddup2(&s.actions, out_fds[1], STDOUT_FILENO)
+             : Redirected(&s.actions, STDOUT_FILENO, options.out);
   if (rc == 0) rc = Redirected(&s.actions, STDERR_FILENO, options.err);
   if (rc == 0) rc = posix_spawn_file_actions_addclosefrom_np(&s.actions, STDERR_FILENO + 1);
   if (rc == 0 && !options.cwd.empty())
@@ -100,10 +109,15 @@ Process::Process(const std::vector<std::string>& argv, const ProcessOptions& opt
     close(pipe_fds[0]);
     stdin_fd_ = pipe_fds[1];
   }
+  if (options.stdout_pipe) {
+    close(out_fds[1]);
+    stdout_fd_ = out_fds[0];
+  }
 }
 
 Process::~Process() {
   Wait();
+  if (stdout_fd_ >= 0) close(stdout_fd_);
 }
 
 bool Process::Write(const void* data, size_t n) {

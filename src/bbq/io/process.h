@@ -36,6 +36,9 @@ struct Redirect {
 struct ProcessOptions {
   std::string cwd;          // the child's working directory; empty: the caller's
   bool stdin_pipe = false;  // true: Process::Write feeds the child's stdin; false: /dev/null
+  // true: the child's stdout is a pipe the caller reads from Process::stdout_fd() (`out` is
+  // then ignored); EOF on it means the child exited or closed its stdout.
+  bool stdout_pipe = false;
   Redirect out = Redirect::Null();
   Redirect err = Redirect::Null();
 };
@@ -60,10 +63,16 @@ class Process {
   // As Wait(), but if the child is still running `timeout_s` seconds (of elapsed time) after
   // this call it is killed (SIGKILL) and *timed_out (may be null) set: status 128 + 9.
   int WaitFor(double timeout_s, bool* timed_out = nullptr);
+  // The read end of the child's stdout (options.stdout_pipe; close-on-exec, blocking), or -1.
+  // Owned by the Process: closed by its destructor.
+  int stdout_fd() const { return stdout_fd_; }
+  // The child's process id while it has not been waited for, else -1.
+  pid_t pid() const { return pid_; }
 
  private:
   pid_t pid_ = -1;
   int stdin_fd_ = -1;
+  int stdout_fd_ = -1;
   int status_ = -1;
 };
 

@@ -60,7 +60,8 @@ const std::vector<std::string>& EpisodeFileNames() {
 }
 
 const std::vector<std::string>& BatchFileNames() {
-  static const std::vector<std::string> names = {"batch.csv", "summary.json"};
+  static const std::vector<std::string> names = {"results.csv", "summary.json", "throughput.json",
+                                                 "manifest.json", "batch.csv"};
   return names;
 }
 

@@ -16,7 +16,8 @@ namespace bbq {
 // log.csv, summary.json, the plots (trajectory/grf .png and .gp, plan_traj.dat), video.mp4,
 // strip.png, and the *.gp.log files of earlier versions.
 const std::vector<std::string>& EpisodeFileNames();
-// The batch's own files in its folder: batch.csv, summary.json.
+// The batch's own files in its folder (`bbq batch`, `bbq merge`): results.csv, summary.json,
+// throughput.json, manifest.json, and batch.csv of earlier versions.
 const std::vector<std::string>& BatchFileNames();
 
 // Creates `dir` (and its parents) if missing. Throws IoError naming it and the reason.

@@ -1,0 +1,82 @@
+// The result table of `bbq batch` (README "Batch"): results.csv, one row per row of the case
+// set in case-file order, and the pure summary of it (summary.json) that both `bbq batch` and
+// `bbq merge` compute from the same table, so a sharded run merged and an unsharded run give
+// byte-identical files.
+//
+// results.csv: the fixed columns kResultColumns, then `rand_<name>` for every name found in any
+// row's `randomized` object (sorted by name). Numbers are written so they read back exactly
+// (std::to_chars, shortest round-trip form); booleans 0/1; a cell with nothing to say is
+// empty. Fields are quoted as RFC 4180 says (a comma, a quote or a line break). A row whose
+// `failure_cause` is empty is a skipped row of the case file (a broken row or a refused
+// request: never an episode), with the reason in `error`; every other row is a case that ran
+// or was meant to (failure_cause "none" for a success, "unknown" where the episode summary had
+// no failure_cause: an episode that threw, or a summary of a version without one).
+//
+// Neither file holds a wall or CPU time (those go to throughput.json).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "bbq/io/cases.h"
+
+namespace bbq {
+
+// The fixed columns of results.csv, in order.
+const std::vector<std::string>& ResultColumns();
+
+// The failure causes an episode can end with (episode summary `failure_cause`), in the order
+// summary.json lists them; "crashed" and "timed_out" are the batch's own (the episode never
+// returned), "unknown" a summary without a cause.
+const std::vector<std::string>& FailureCauses();
+
+// One row of results.csv: column name -> cell text (absent = empty cell).
+using ResultRow = std::map<std::string, std::string>;
+
+// A number as written in results.csv: the shortest text that reads back to the same double.
+std::string ExactNumber(double x);
+
+// The row of a case from its episode summary (as written to DIR/<id>/summary.json; may be an
+// error summary {"error": ..., "success": false}).
+ResultRow CaseResultRow(const Case& c, const nlohmann::json& summary);
+// The row of a skipped row of the case file.
+ResultRow SkippedResultRow(const CaseError& e);
+
+// results.csv for `rows` (in the order given: case-file order).
+std::string ResultsCsv(const std::vector<ResultRow>& rows);
+// Reads results.csv text (as ResultsCsv writes it; `name` for messages). Throws UsageError
+// naming name:line for a header without the fixed columns or a row with the wrong number of
+// cells.
+std::vector<ResultRow> ParseResultsCsv(const std::string& text, const std::string& name);
+
+// summary.json of a batch (pure: the same rows give the same JSON, in any build):
+//   cases (rows that are cases), skipped_rows, success (count),
+//   success_rate {rate, ci95 [lo, hi], method}: the Wilson score interval at 95 % (z = 1.96),
+//     over the cases (null rate when there are none),
+//   landing_error_m {landed, median, p90, p99, max} over the cases that landed (percentiles by
+//     linear interpolation between the closest ranks, numpy's default; null when none landed),
+//   failure_causes {cause: count} over the cases: every cause of FailureCauses() (0 included),
+//     then any other found, by name,
+//   by_factor {name: {range [min, max], bins [{lo, hi, count, success, success_rate}]}} for
+//     every rand_ column: the sampled range (min to max over the cases) in kFactorBins equal
+//     bins (the last one closed; a single value: one bin), success_rate null for an empty bin,
+//   errors [{id, line, message}]: every row with an error, in row order.
+constexpr int kFactorBins = 5;
+nlohmann::ordered_json SummarizeResults(const std::vector<ResultRow>& rows);
+
+// The Wilson score interval of `successes` of `n` at z (95 %: 1.959963984540054); n > 0.
+void WilsonInterval(size_t successes, size_t n, double z, double* lo, double* hi);
+// The p-quantile (p in [0, 1]) of sorted values by linear interpolation; values not empty.
+double Quantile(const std::vector<double>& sorted, double p);
+
+// 64-bit FNV-1a of `text` as 16 hex digits: the digests of the batch manifest (a change
+// detector for configs and case rows, not a cryptographic hash).
+std::string Digest(const std::string& text);
+// The canonical text of a case row (id, request, latency_ms, seed; not its line number), the
+// input of its digest: two rows with equal canonical text are the same episode.
+std::string CaseCanonical(const Case& c);
+
+}  // namespace bbq
