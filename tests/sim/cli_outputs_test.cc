@@ -80,8 +80,9 @@ TEST(CliOutputs, SimIntoAFileOrDevFullIsAnIoError) {
   EXPECT_EQ(Names(dir), std::set<std::string>{"file"});
 }
 
-// Bad, repeated and out-of-range rows are error rows of batch.csv and summary.json; the good
-// row runs; nothing is written outside --out; no worker aborts the process.
+// Bad, repeated and out-of-range rows are skipped rows of results.csv and error rows of
+// summary.json; the good row runs (with --plots: every episode file); nothing is written
+// outside --out; no worker aborts the process.
 TEST(CliOutputs, BatchRecordsBadRowsAndWritesOnlyInsideItsFolder) {
   const fs::path parent = FreshDir("bbq_test_batch_ids");
   const fs::path inputs = FreshDir("bbq_test_batch_ids_inputs");
@@ -89,21 +90,26 @@ TEST(CliOutputs, BatchRecordsBadRowsAndWritesOnlyInsideItsFolder) {
   std::ofstream(inputs / "short.yaml") << "sim:\n  duration: 0.3\n";
   std::ofstream(inputs / "cases.csv")
       << "id,ball_x,ball_z,target_x,latency_ms\n"
-      << "ok,0,1.56,1.0,0\n../x,0,1.56,1.0,0\n.,0,1.56,1.0,0\nbatch.csv,0,1.56,1.0,0\n"
+      << "ok,0,1.56,1.0,0\n../x,0,1.56,1.0,0\n.,0,1.56,1.0,0\nresults.csv,0,1.56,1.0,0\n"
       << "ok,0,1.56,1.0,0\na/b,0,1.56,1.0,0\n"
       << std::string(65, 'k') << ",0,1.56,1.0,0\n$(x),0,1.56,1.0,0\nlat,0,1.56,1.0,25\n";
   const auto r = RunBbq({"batch", "--cases", (inputs / "cases.csv").string(), "--config",
-                         (inputs / "short.yaml").string(), "--out", "b", "--jobs", "2"},
+                         (inputs / "short.yaml").string(), "--out", "b", "--jobs", "2",
+                         "--plots"},
                         scratch, parent);
   EXPECT_EQ(r.status, kExitFailed) << r.err;  // ran; rows failed
   EXPECT_EQ(Names(parent), std::set<std::string>{"b"});
-  EXPECT_EQ(Names(parent / "b"), (std::set<std::string>{"batch.csv", "summary.json", "ok"}));
+  EXPECT_EQ(Names(parent / "b"), (std::set<std::string>{"results.csv", "summary.json",
+                                                        "throughput.json", "manifest.json",
+                                                        "ok"}));
   EXPECT_EQ(Names(parent / "b" / "ok"), kEpisodeFiles);
-  // batch.csv: one row per case file row; the error column (last) is empty for the good one.
-  std::istringstream csv(ReadAll(parent / "b" / "batch.csv"));
+  // results.csv: one row per case file row; the error column (last: no rand_ columns) is
+  // empty for the good one only.
+  std::istringstream csv(ReadAll(parent / "b" / "results.csv"));
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line.substr(line.size() - 11), ",line,error");
+  EXPECT_EQ(line.substr(0, 8), "id,line,");
+  EXPECT_EQ(line.substr(line.size() - 6), ",error");
   int rows = 0, errors = 0;
   while (std::getline(csv, line)) {
     ++rows;
@@ -113,6 +119,7 @@ TEST(CliOutputs, BatchRecordsBadRowsAndWritesOnlyInsideItsFolder) {
   EXPECT_EQ(errors, 8);
   const auto summary = nlohmann::json::parse(ReadAll(parent / "b" / "summary.json"));
   EXPECT_EQ(summary["cases"].get<int>() + summary["skipped_rows"].get<int>(), 9);
+  EXPECT_EQ(summary["cases"], 1);
   EXPECT_EQ(summary["errors"].size(), 8u);
 }
 
