@@ -455,6 +455,9 @@ bool Under(const fs::path& p, const fs::path& root) {
 }
 
 TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
+  // `bbq batch` runs its episodes in worker processes of the bbq program; in-process here,
+  // the program is the built bbq, not this test executable.
+  setenv("BBQ_BATCH_WORKER", BBQ_BIN_DIR "/bbq", 1);
   const fs::path top = fs::temp_directory_path() / ("bbq_fuzz_cli_" + std::to_string(getpid()));
   fs::remove_all(top);
   const fs::path box = top / "box", work = box / "work", in = box / "in", capture = top / "cap";
@@ -465,7 +468,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
     std::istringstream s(DumpConfig(LoadConfigOrDefault("")));
     for (std::string l; std::getline(s, l);) lines.push_back(l);
   }
-  Hostile h(42);
+  Hostile h(42), hb(43);
   // Input paths as given on the command line, relative to the working folder.
   std::ofstream(in / "small.yaml") << "sim:\n  duration: 0.1\n";
   std::ofstream(in / "empty.yaml") << "";
@@ -481,6 +484,8 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
       configs.push_back(name);
     }
   }
+  // One case file that runs (so batches reach their worker processes), then hostile ones.
+  std::ofstream(in / "good.csv") << "id,ball_x,ball_z,target_x\nc1,0,1.56,1.0\nc2,0,1.56,0.8\n";
   std::vector<std::string> cases = {"../in/missing.csv", "../in"};
   for (int i = 0; i < 20; ++i) {
     const std::string name = "../in/cases" + std::to_string(i) + ".csv";
@@ -494,7 +499,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
     return h.Chance(p_valid) ? h.Pick(valid) : (h.Chance(0.5) ? h.Number() : h.Text());
   };
   constexpr int kCommandLines = 1200;
-  int refused = 0, ran = 0, failed = 0;
+  int refused = 0, ran = 0, failed = 0, batches = 0;
   for (int i = 0; i < kCommandLines; ++i) {
     std::vector<std::string> args;
     std::vector<fs::path> allowed = {in};  // where files may appear (besides the captures)
@@ -530,11 +535,34 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
         out_flag("--out");
       else
         allowed.push_back(work / "out/sim");  // its default
-    } else if (verb == 6) {                   // batch: short episodes or a refused config
-      args = {"batch", "--cases", h.Pick(cases), "--config",
+    } else if (verb == 6) {  // batch: short episodes or a refused config
+      const std::string picked = h.Pick(cases);
+      args = {"batch", "--cases", hb.Chance(0.3) ? "../in/good.csv" : picked, "--config",
               h.Chance(0.4) ? "../in/small.yaml" : h.Pick(configs)};
       if (h.Chance(0.5)) args.insert(args.end(), {"--jobs", value(0.4, {"1", "2"})});
       if (h.Chance(0.95)) out_flag("--out");
+      // The batch's newer options and `bbq merge` draw from their own generator (hb), so the
+      // command lines of the other verbs stay those of earlier versions of this test.
+      auto hvalue = [&](double p_valid, const std::vector<std::string>& valid) {
+        return hb.Chance(p_valid) ? hb.Pick(valid) : (hb.Chance(0.5) ? hb.Number() : hb.Text());
+      };
+      if (hb.Chance(0.2)) args.insert(args.end(), {"--shard", hvalue(0.4, {"1/1", "1/2", "2/2"})});
+      if (hb.Chance(0.2)) args.insert(args.end(), {"--case-timeout", hvalue(0.4, {"30", "60"})});
+      if (hb.Chance(0.1)) args.push_back("--logs");
+      if (hb.Chance(0.05)) args.push_back("--plots");
+      if (hb.Chance(0.2)) args.push_back("--fresh");
+      if (hb.Chance(0.15)) {  // merge instead: of folders that are no shards
+        args = {"merge"};
+        if (hb.Chance(0.9)) {
+          const std::string o = hb.OutPath();
+          args.insert(args.end(), {"--out", o});
+          allowed.push_back(work / o);
+        }
+        for (int k = hb.Int(0, 3); k > 0; --k)
+          args.push_back(hb.Chance(0.5) ? hb.Pick(std::vector<std::string>{"../in", "../in/missing",
+                                                                            "out", "."})
+                                        : hb.Text());
+      }
     } else if (verb == 7) {  // config
       args = {"config"};
       if (h.Chance(0.8)) args.insert(args.end(), {"--config", h.Pick(configs)});
@@ -571,6 +599,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
     } else {
       ++ran;
       failed += r.status == kExitFailed;
+      batches += !args.empty() && args[0] == "batch";  // its episodes ran in worker processes
     }
     // Nothing outside what the command line named; no temporaries; no shell ever ran.
     for (const fs::path& f : FilesUnder(top)) {
@@ -586,8 +615,9 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
     fs::remove_all(work);
     fs::create_directories(work);
   }
-  std::printf("command lines: %d, %d refused (exit 2/3), %d ran (%d of them exit 1)\n",
-              kCommandLines, refused, ran, failed);
+  std::printf("command lines: %d, %d refused (exit 2/3), %d ran (%d of them exit 1, %d batches)\n",
+              kCommandLines, refused, ran, failed, batches);
+  EXPECT_GT(batches, 2);
   EXPECT_GT(refused, 600);
   EXPECT_GT(ran, 50);
   EXPECT_GT(failed, 5);
