@@ -138,8 +138,8 @@ bool ParseCaseLine(const std::string& line, size_t* index, Case* c, std::string*
     *index = std::stoull(f[0]);
     c->id = f[1];
     c->line = std::stoi(f[2]);
-    double* xs[] = {&c->request.ball_x,   &c->request.ball_z,   &c->request.ball_vx,
-                    &c->request.ball_vz,  &c->request.target_x, &c->request.target_z,
+    double* xs[] = {&c->request.ball_x,  &c->request.ball_z,   &c->request.ball_vx,
+                    &c->request.ball_vz, &c->request.target_x, &c->request.target_z,
                     &c->latency_ms};
     for (int k = 0; k < 7; ++k) *xs[k] = std::stod(f[3 + k]);
     c->seed = std::stoi(f[10]);
@@ -164,8 +164,9 @@ json RunCase(const Case& c, const Config& base, const fs::path& dir, const Worke
   spec.target_xz = {c.request.target_x, c.request.target_z};
   std::error_code ec;
   if (fs::is_symlink(fs::symlink_status(dir, ec)))
-    throw IoError(dir.string() + " is a symbolic link; a case folder must be a real folder "
-                                 "inside --out");
+    throw IoError(dir.string() +
+                  " is a symbolic link; a case folder must be a real folder "
+                  "inside --out");
   // A case that runs again replaces its earlier files (a log of an earlier --logs run).
   PrepareRunFolder(dir, EpisodeFileNames(), {});
   Simulation sim(config);
@@ -369,10 +370,10 @@ int RunBatch(const BatchOptions& o) {
                    [](const Row& a, const Row& b) { return a.line < b.line; });
   std::string case_set;
   for (const Row& r : rows)
-    case_set += std::to_string(r.line) + ":" +
-                (r.is_case ? CaseCanonical(r.c)
-                           : "skipped id=" + r.skipped.id + " " + r.skipped.message) +
-                "\n";
+    case_set +=
+        std::to_string(r.line) + ":" +
+        (r.is_case ? CaseCanonical(r.c) : "skipped id=" + r.skipped.id + " " + r.skipped.message) +
+        "\n";
   // This shard's rows, in file order.
   std::vector<const Row*> mine;
   for (size_t i = 0; i < rows.size(); ++i)
@@ -402,9 +403,12 @@ int RunBatch(const BatchOptions& o) {
                        " is not a batch manifest; use --fresh to start over");
     }
     std::string differs;
-    if (old.value("format", "") != kManifestFormat) differs = "a manifest of another version";
-    else if (old.value("config_digest", "") != config_digest) differs = "another config";
-    else if (old["shard"] != manifest["shard"]) differs = "another --shard";
+    if (old.value("format", "") != kManifestFormat)
+      differs = "a manifest of another version";
+    else if (old.value("config_digest", "") != config_digest)
+      differs = "another config";
+    else if (old["shard"] != manifest["shard"])
+      differs = "another --shard";
     else if (old.value("logs", false) != logs || old.value("plots", false) != plots)
       differs = "another output mode (--logs / --plots)";
     if (!differs.empty())
@@ -455,9 +459,12 @@ int RunBatch(const BatchOptions& o) {
 
   // The episodes, in worker processes.
   const char* worker_exe = std::getenv("BBQ_BATCH_WORKER");
-  std::vector<std::string> worker_argv = {
-      worker_exe && *worker_exe ? worker_exe : "/proc/self/exe", "batch-worker", "--out", o.out,
-      "--config-digest", config_digest};
+  std::vector<std::string> worker_argv = {worker_exe && *worker_exe ? worker_exe : "/proc/self/exe",
+                                          "batch-worker",
+                                          "--out",
+                                          o.out,
+                                          "--config-digest",
+                                          config_digest};
   if (!o.config.empty()) worker_argv.insert(worker_argv.end(), {"--config", o.config});
   if (logs) worker_argv.push_back("--logs");
   if (plots) worker_argv.push_back("--plots");
@@ -491,8 +498,12 @@ int RunBatch(const BatchOptions& o) {
                          int signal) {
     const Case& c = mine[i]->c;
     const fs::path dir = out / c.id;
-    json s = {{"id", c.id},           {"line", c.line},          {"case_key", keys[i]},
-              {"success", false},     {"failure_cause", cause}, {"error", message},
+    json s = {{"id", c.id},
+              {"line", c.line},
+              {"case_key", keys[i]},
+              {"success", false},
+              {"failure_cause", cause},
+              {"error", message},
               {"signal", signal ? json(signal) : json(nullptr)}};
     if (!fs::is_symlink(fs::symlink_status(dir, ec))) {
       PrepareRunFolder(dir, EpisodeFileNames(), inputs);  // the killed worker's partial files
@@ -673,8 +684,8 @@ int RunBatch(const BatchOptions& o) {
   }
   const auto& le = summary["landing_error_m"];
   if (le["landed"].get<size_t>() > 0)
-    std::printf(", landing error median %.3f m, p90 %.3f m, max %.3f m",
-                le["median"].get<double>(), le["p90"].get<double>(), le["max"].get<double>());
+    std::printf(", landing error median %.3f m, p90 %.3f m, max %.3f m", le["median"].get<double>(),
+                le["p90"].get<double>(), le["max"].get<double>());
   if (summary["skipped_rows"].get<size_t>() > 0)
     std::printf(", %zu skipped rows", summary["skipped_rows"].get<size_t>());
   std::printf("\n");

@@ -99,16 +99,16 @@ int RunMerge(const MergeOptions& o) {
   for (const Shard& s : shards) {
     for (const char* key : {"format", "config_digest", "cases_digest", "rows", "logs", "plots"})
       if (s.manifest.value(key, json()) != first.manifest.value(key, json()))
-        throw UsageError(s.dir + " and " + first.dir + " are not shards of the same batch: " +
-                         std::string(key) + " differs (" +
+        throw UsageError(s.dir + " and " + first.dir +
+                         " are not shards of the same batch: " + std::string(key) + " differs (" +
                          (std::string(key) == "config_digest" ? "another config"
                           : std::string(key) == "cases_digest"
                               ? "another case file"
                               : s.manifest.value(key, json()).dump()) +
                          ")");
     if (s.n != first.n)
-      throw UsageError(s.dir + " is a shard of " + std::to_string(s.n) + ", " + first.dir +
-                       " of " + std::to_string(first.n));
+      throw UsageError(s.dir + " is a shard of " + std::to_string(s.n) + ", " + first.dir + " of " +
+                       std::to_string(first.n));
   }
   std::map<int, std::string> seen;
   for (const Shard& s : shards) {
@@ -153,8 +153,7 @@ int RunMerge(const MergeOptions& o) {
   for (const Shard& s : shards) {
     std::error_code ec;
     if (fs::exists(out, ec) && fs::equivalent(out, s.dir, ec))
-      throw UsageError(o.out + " is the shard folder " + s.dir +
-                       "; merge into another folder");
+      throw UsageError(o.out + " is the shard folder " + s.dir + "; merge into another folder");
     for (const char* f : {"results.csv", "manifest.json", "summary.json", "throughput.json"})
       inputs.push_back(fs::path(s.dir) / f);
   }

@@ -15,8 +15,11 @@ namespace bbq::app {
 class Progress {
  public:
   Progress(std::string label, size_t total)
-      : label_(std::move(label)), total_(total), tty_(isatty(fileno(stderr))),
-        start_(std::chrono::steady_clock::now()), last_(start_) {}
+      : label_(std::move(label)),
+        total_(total),
+        tty_(isatty(fileno(stderr))),
+        start_(std::chrono::steady_clock::now()),
+        last_(start_) {}
   void Step(size_t n = 1) {
     done_ += n;
     const int pct = total_ ? static_cast<int>(100 * done_ / total_) : 100;

@@ -535,7 +535,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
         out_flag("--out");
       else
         allowed.push_back(work / "out/sim");  // its default
-    } else if (verb == 6) {  // batch: short episodes or a refused config
+    } else if (verb == 6) {                   // batch: short episodes or a refused config
       const std::string picked = h.Pick(cases);
       args = {"batch", "--cases", hb.Chance(0.3) ? "../in/good.csv" : picked, "--config",
               h.Chance(0.4) ? "../in/small.yaml" : h.Pick(configs)};
@@ -560,7 +560,7 @@ TEST(Fuzz, HostileCommandLinesRunOrAreRefusedAndWriteOnlyWhereTheyAreTold) {
         }
         for (int k = hb.Int(0, 3); k > 0; --k)
           args.push_back(hb.Chance(0.5) ? hb.Pick(std::vector<std::string>{"../in", "../in/missing",
-                                                                            "out", "."})
+                                                                           "out", "."})
                                         : hb.Text());
       }
     } else if (verb == 7) {  // config

@@ -54,8 +54,8 @@ TEST(BatchResults, QuantilesInterpolateBetweenRanks) {
 }
 
 TEST(BatchResults, NumbersReadBackExactly) {
-  for (double x : {0.1, 1.0 / 3.0, 1e-300, -2.5e17, 0.0, 123456789.123456789,
-                   std::nextafter(1.0, 2.0)}) {
+  for (double x :
+       {0.1, 1.0 / 3.0, 1e-300, -2.5e17, 0.0, 123456789.123456789, std::nextafter(1.0, 2.0)}) {
     const std::string s = ExactNumber(x);
     EXPECT_EQ(std::stod(s), x) << s;
   }
@@ -124,10 +124,14 @@ std::vector<ResultRow> SampleRows() {
   add("c", false, "landing_beyond_radius", "0.2", "1.1");
   add("d", false, "crashed", "", "1.1");
   add("e", true, "none", "0.02", "1.0");
-  rows.push_back({{"id", "bad"}, {"line", "7"}, {"success", "0"},
-                  {"error", "a, \"quoted\"\nmessage"}});
-  ResultRow f = {{"id", "f"}, {"line", "8"}, {"success", "0"}, {"failure_cause", "unknown"},
-                 {"error", "the episode threw"}, {"rand_latency_ms", "4"}};
+  rows.push_back(
+      {{"id", "bad"}, {"line", "7"}, {"success", "0"}, {"error", "a, \"quoted\"\nmessage"}});
+  ResultRow f = {{"id", "f"},
+                 {"line", "8"},
+                 {"success", "0"},
+                 {"failure_cause", "unknown"},
+                 {"error", "the episode threw"},
+                 {"rand_latency_ms", "4"}};
   rows.push_back(f);
   return rows;
 }

@@ -52,10 +52,8 @@ void WriteConfig(const fs::path& path, const std::string& extra = "") {
   std::ofstream(path) << DumpConfig(testing::EpisodeTestConfig()) << extra;
 }
 
-std::vector<std::string> Batch(const fs::path& cases, const fs::path& config,
-                               const fs::path& out) {
-  return {"batch", "--cases", cases.string(), "--config", config.string(), "--out",
-          out.string()};
+std::vector<std::string> Batch(const fs::path& cases, const fs::path& config, const fs::path& out) {
+  return {"batch", "--cases", cases.string(), "--config", config.string(), "--out", out.string()};
 }
 
 // The case summaries present in a batch folder: id -> bytes.
@@ -145,9 +143,8 @@ std::string BatchAtScale::err_;
 TEST_F(BatchAtScale, OneRunWritesResultsSummaryAndThroughputAndOnlySummariesPerCase) {
   ASSERT_EQ(status_, kExitFailed) << err_;  // the broken row: not every row succeeded
   const fs::path whole = root_ / "whole";
-  EXPECT_EQ(Names(whole), (std::set<std::string>{"results.csv", "summary.json",
-                                                 "throughput.json", "manifest.json", "t050",
-                                                 "t100", "t075", "t125"}));
+  EXPECT_EQ(Names(whole), (std::set<std::string>{"results.csv", "summary.json", "throughput.json",
+                                                 "manifest.json", "t050", "t100", "t075", "t125"}));
   for (const char* id : {"t050", "t100", "t075", "t125"})  // Monte-Carlo mode
     EXPECT_EQ(Names(whole / id), std::set<std::string>{"summary.json"}) << id;
   const auto rows = ParseResultsCsv(ReadAll(whole / "results.csv"), "results.csv");
@@ -194,8 +191,7 @@ TEST_F(BatchAtScale, ThreeShardsMergeToTheBytesOfOneRun) {
   const auto r = RunBbq(merge, root_ / "scratch_merge");
   ASSERT_EQ(r.status, kExitFailed) << r.err;  // as the whole run: the broken row
   EXPECT_EQ(ReadAll(root_ / "merged" / "results.csv"), ReadAll(root_ / "whole" / "results.csv"));
-  EXPECT_EQ(ReadAll(root_ / "merged" / "summary.json"),
-            ReadAll(root_ / "whole" / "summary.json"));
+  EXPECT_EQ(ReadAll(root_ / "merged" / "summary.json"), ReadAll(root_ / "whole" / "summary.json"));
   EXPECT_FALSE(ReadAll(root_ / "merged" / "summary.json").empty());
 
   // Refused: a missing shard, a shard given twice, a shard of another config, the output in a

@@ -94,14 +94,12 @@ TEST(CliOutputs, BatchRecordsBadRowsAndWritesOnlyInsideItsFolder) {
       << "ok,0,1.56,1.0,0\na/b,0,1.56,1.0,0\n"
       << std::string(65, 'k') << ",0,1.56,1.0,0\n$(x),0,1.56,1.0,0\nlat,0,1.56,1.0,25\n";
   const auto r = RunBbq({"batch", "--cases", (inputs / "cases.csv").string(), "--config",
-                         (inputs / "short.yaml").string(), "--out", "b", "--jobs", "2",
-                         "--plots"},
+                         (inputs / "short.yaml").string(), "--out", "b", "--jobs", "2", "--plots"},
                         scratch, parent);
   EXPECT_EQ(r.status, kExitFailed) << r.err;  // ran; rows failed
   EXPECT_EQ(Names(parent), std::set<std::string>{"b"});
   EXPECT_EQ(Names(parent / "b"), (std::set<std::string>{"results.csv", "summary.json",
-                                                        "throughput.json", "manifest.json",
-                                                        "ok"}));
+                                                        "throughput.json", "manifest.json", "ok"}));
   EXPECT_EQ(Names(parent / "b" / "ok"), kEpisodeFiles);
   // results.csv: one row per case file row; the error column (last: no rand_ columns) is
   // empty for the good one only.

@@ -87,9 +87,10 @@ const std::vector<std::string>& ResultColumns() {
 
 const std::vector<std::string>& FailureCauses() {
   static const std::vector<std::string> causes = {
-      "none",         "plan_infeasible",       "plan_late", "missed_hit",
-      "second_contact", "landing_beyond_radius", "fell",      "simulation_error",
-      "crashed",      "timed_out",             "unknown"};
+      "none",       "plan_infeasible",  "plan_late",
+      "missed_hit", "second_contact",   "landing_beyond_radius",
+      "fell",       "simulation_error", "crashed",
+      "timed_out",  "unknown"};
   return causes;
 }
 
@@ -319,14 +320,9 @@ ordered_json SummarizeResults(const std::vector<ResultRow>& rows) {
     }
     by_factor[name] = {{"range", {lo, hi}}, {"bins", bins}};
   }
-  return {{"cases", cases},
-          {"skipped_rows", skipped},
-          {"success", successes},
-          {"success_rate", rate},
-          {"landing_error_m", landing},
-          {"failure_causes", cause_counts},
-          {"by_factor", by_factor},
-          {"errors", error_rows}};
+  return {{"cases", cases},         {"skipped_rows", skipped},    {"success", successes},
+          {"success_rate", rate},   {"landing_error_m", landing}, {"failure_causes", cause_counts},
+          {"by_factor", by_factor}, {"errors", error_rows}};
 }
 
 std::string Digest(const std::string& text) {
