@@ -14,6 +14,7 @@ void RegisterCommands(CLI::App& app) {
   RegisterSim(app);
   RegisterBatch(app);
   RegisterCases(app);
+  RegisterMerge(app);
 }
 
 int Run(CLI::App& app) {

@@ -32,7 +32,8 @@ void RegisterBench(CLI::App& app);
 void RegisterBenchMpc(CLI::App* bench);  // adds `mpc` under the `bench` subcommand
 void RegisterBenchSim(CLI::App* bench);  // adds `sim` under the `bench` subcommand
 void RegisterSim(CLI::App& app);
-void RegisterBatch(CLI::App& app);
+void RegisterBatch(CLI::App& app);  // also the hidden `batch-worker`
+void RegisterMerge(CLI::App& app);
 void RegisterCases(CLI::App& app);
 
 }  // namespace bbq::app

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <set>
@@ -71,7 +72,7 @@ std::vector<Record> ParseCsvRecords(const std::string& text, const std::string& 
 }
 
 // A number of the row's column `column` in `range`, which must be present and non-empty.
-double RowNumber(const ResultRow& row, std::string_view column, const NumberRange& range) {
+double RowNumber(const RecordedRow& row, std::string_view column, const NumberRange& range) {
   const std::string* cell = row.Cell(column);
   if (!cell)
     throw UsageError(row.file + ": no column '" + std::string(column) +
@@ -86,6 +87,7 @@ std::string RandColumn(std::string_view name) {
 }
 
 std::string ExactNumber(double x) {
+  if (!std::isfinite(x)) return "";
   char buf[64];
   const auto res = std::to_chars(buf, buf + sizeof(buf), x);
   return std::string(buf, res.ptr);
@@ -116,13 +118,13 @@ std::string RandCell(const nlohmann::json& summary, const std::string& column) {
   return r.contains(name) && r[name].is_number() ? ExactNumber(r[name].get<double>()) : "";
 }
 
-const std::string* ResultRow::Cell(std::string_view column) const {
+const std::string* RecordedRow::Cell(std::string_view column) const {
   for (size_t i = 0; i < header.size() && i < cells.size(); ++i)
     if (header[i] == column) return &cells[i];
   return nullptr;
 }
 
-std::string ResultRow::Source(std::string_view column) const {
+std::string RecordedRow::Source(std::string_view column) const {
   for (size_t i = 0; i < header.size(); ++i)
     if (header[i] == column)
       return file + ":" + std::to_string(line) + ": column " + std::to_string(i + 1) + " (" +
@@ -130,7 +132,7 @@ std::string ResultRow::Source(std::string_view column) const {
   return file + ":" + std::to_string(line) + ": " + std::string(column) + " =";
 }
 
-ResultRow FindResultRow(const std::string& text, const std::string& file, const std::string& id) {
+RecordedRow FindResultRow(const std::string& text, const std::string& file, const std::string& id) {
   const std::vector<Record> records = ParseCsvRecords(text, file);
   if (records.empty()) throw UsageError(file + ": no header (an empty file)");
   const Record& head = records[0];
@@ -143,7 +145,7 @@ ResultRow FindResultRow(const std::string& text, const std::string& file, const 
   const auto id_column = columns.find("id");
   if (id_column == columns.end())
     throw UsageError(file + ":" + std::to_string(head.line) + ": the header has no 'id' column");
-  std::optional<ResultRow> found;
+  std::optional<RecordedRow> found;
   for (size_t k = 1; k < records.size(); ++k) {
     const Record& r = records[k];
     if (r.cells.size() != head.cells.size())
@@ -153,13 +155,13 @@ ResultRow FindResultRow(const std::string& text, const std::string& file, const 
     if (found)
       throw UsageError(file + ":" + std::to_string(r.line) + ": id '" + id +
                        "' repeats the row of line " + std::to_string(found->line));
-    found = ResultRow{file, r.line, head.cells, r.cells};
+    found = RecordedRow{file, r.line, head.cells, r.cells};
   }
   if (!found) throw UsageError(file + ": no row with id '" + id + "'");
   return *found;
 }
 
-RecordedEpisode RecordedEpisodeFromRow(const ResultRow& row) {
+RecordedEpisode RecordedEpisodeFromRow(const RecordedRow& row) {
   RecordedEpisode e;
   e.id = *row.Cell("id");
   const NumberRange any{-std::numeric_limits<double>::infinity(),

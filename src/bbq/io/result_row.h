@@ -25,7 +25,8 @@ inline constexpr std::string_view kRandPrefix = "rand_";
 // "rand_" + name.
 std::string RandColumn(std::string_view name);
 
-// The shortest text that reads back to the same double (std::to_chars), e.g. "0.1", "1e-07".
+// The shortest text that reads back to the same double (std::to_chars), e.g. "0.1", "1e-07";
+// "" (an empty cell) for a non-finite x.
 std::string ExactNumber(double x);
 
 // One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
@@ -39,7 +40,7 @@ std::vector<std::string> RandColumns(const std::vector<nlohmann::json>& summarie
 std::string RandCell(const nlohmann::json& summary, const std::string& column);
 
 // One row of a results table, with its header.
-struct ResultRow {
+struct RecordedRow {
   std::string file;  // for messages
   int line = 0;      // 1-based line where the row starts
   std::vector<std::string> header, cells;
@@ -55,7 +56,7 @@ struct ResultRow {
 // lines skipped. Throws UsageError naming `file` (and the line) for no header or no `id`
 // column, a repeated column name, a row whose cell count differs from the header's, an
 // unterminated quote, or no row (or more than one) with that id.
-ResultRow FindResultRow(const std::string& text, const std::string& file, const std::string& id);
+RecordedRow FindResultRow(const std::string& text, const std::string& file, const std::string& id);
 
 // What a recorded episode ran with.
 struct RecordedEpisode {
@@ -72,7 +73,7 @@ struct RecordedEpisode {
 // or no rand_ columns). Every number goes through io/validate.h. Throws UsageError naming the
 // file, line and column for a missing column or cell, a bad number, a truth given in part, or
 // a value in a rand_ column this bbq does not know (it could not be re-run exactly).
-RecordedEpisode RecordedEpisodeFromRow(const ResultRow& row);
+RecordedEpisode RecordedEpisodeFromRow(const RecordedRow& row);
 
 // ReadTextFile(path) (IoError if unreadable), FindResultRow, RecordedEpisodeFromRow.
 RecordedEpisode ReadRecordedEpisode(const std::string& path, const std::string& id);
