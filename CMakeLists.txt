@@ -129,6 +129,19 @@ foreach(area model plan qp control io sim cli)
   endif()
 endforeach()
 
+# The Slurm scale-out (scripts/slurm/): a real single-node Slurm brought up and removed by the
+# test itself, an array of 4 shards and the merge against one unsharded batch
+# (tests/slurm/slurm_array_test.sh; `ctest -L slurm`). It starts munged, slurmctld and slurmd,
+# so it runs as root (CI) and is skipped otherwise. It uses the machine's CPUs (PROCESSORS)
+# and runs in the Release build only: it tests the scripts and the scheduler; the sharding
+# and the merge themselves are tested in both builds by the batch's unit tests.
+if(BBQ_BUILD_SIM AND NOT BBQ_SANITIZE)
+  add_test(NAME slurm_array
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/slurm_array_test.sh $<TARGET_FILE:bbq>)
+  set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600
+                       PROCESSORS 2)
+endif()
+
 # The command-line test compares `bbq --version` with the configured version and commit.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/io/test_cli.cc PROPERTIES
                             COMPILE_DEFINITIONS "${BBQ_VERSION_DEFINITIONS}")
