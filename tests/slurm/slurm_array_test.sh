@@ -29,7 +29,10 @@ source "$src/tests/slurm/cluster.sh"
 
 shards=4
 ncases=8
-wait_s=${BBQ_SLURM_TEST_WAIT_S:-360}  # for all jobs of a stage; ctest's TIMEOUT is 600 s
+# One deadline for all the waits, well inside ctest's TIMEOUT (600 s), which kills without a
+# chance to clean up.
+deadline=$((SECONDS + ${BBQ_SLURM_TEST_WAIT_S:-420}))
+left() { echo $((deadline > SECONDS ? deadline - SECONDS : 0)); }
 tmp=$(mktemp -d /tmp/bbq-slurm-test.XXXXXX)
 chmod 755 "$tmp"  # munged's socket folder must be reachable by all
 
@@ -81,13 +84,13 @@ EOF
 plan_id=$(sbatch --parsable --array=1-4 --cpus-per-task=1 --output="$tmp/plan/task-%a.out" \
   "$tmp/plan/task.sh" "$bbq" "$tmp/plan")
 plan_id=${plan_id%%;*}
-cluster_wait_job "$plan_id" "$wait_s" ||
+cluster_wait_job "$plan_id" "$(left)" ||
   fail "the bbq plan array $plan_id did not complete: $CLUSTER_JOB_STATES" "$tmp/plan"
 for k in 1 2 3 4; do
   grep -q '"status": *"solved"' "$tmp/plan/plan-$k.json" ||
     fail "array task $k: its plan is not solved ($tmp/plan/plan-$k.json)" "$tmp/plan"
 done
-echo "ok: the cluster ran a 4-task array of bbq plan"
+echo "ok: the cluster ran a 4-task array of bbq plan (${SECONDS} s since the start)"
 
 # ---- 2. a sharded batch and its merge, against one unsharded batch
 cases=$tmp/cases.csv
@@ -112,7 +115,7 @@ array_id=$(sed -n 's/^array job: \([0-9]*\)$/\1/p' <<< "$submit_out")
 merge_id=$(sed -n 's/^merge job: \([0-9]*\)$/\1/p' <<< "$submit_out")
 [ -n "$array_id" ] && [ -n "$merge_id" ] || fail "submit.sh printed no job ids: $submit_out"
 
-if ! cluster_wait_job "$merge_id" "$wait_s"; then
+if ! cluster_wait_job "$merge_id" "$(left)"; then
   merge_states=$CLUSTER_JOB_STATES
   cluster_wait_job "$array_id" 0 || true
   fail "the merge job $merge_id did not complete (${merge_states:-no state}); shard array $array_id: $(tr '\n' ' ' <<< "$CLUSTER_JOB_STATES")" \
@@ -123,18 +126,23 @@ cluster_wait_job "$array_id" 10 ||
 [ "$(wc -l <<< "$CLUSTER_JOB_STATES")" = "$shards" ] ||
   fail "shard array $array_id ran $(wc -l <<< "$CLUSTER_JOB_STATES") tasks, not $shards: $CLUSTER_JOB_STATES"
 
+cluster_poll "$(left)" cluster_pid_gone "$unsharded_pid" ||
+  fail "the unsharded bbq batch did not end in time" "$tmp"
 urc=0
 wait "$unsharded_pid" || urc=$?
 unsharded_pid=""
 [ "$urc" -le 1 ] || fail "the unsharded bbq batch exited with status $urc" "$tmp"
 
-# Every shard holds exactly its cases, in file order: case i in shard (i mod N) + 1.
+# Every shard holds exactly its cases, in file order: case i in shard (i mod N) + 1, and is
+# left whole by the merge into its parent folder.
 for ((k = 1; k <= shards; k++)); do
   want=()
   for ((i = k - 1; i < ncases; i += shards)); do want+=("${ids[i]}"); done
   [ -f "$tmp/sharded/shard-$k/results.csv" ] || fail "shard $k wrote no results.csv" "$tmp/sharded/slurm"
   got=$(tail -n +2 "$tmp/sharded/shard-$k/results.csv" | cut -d, -f1 | tr '\n' ' ')
   [ "$got" = "${want[*]} " ] || fail "shard $k holds cases '$got', expected '${want[*]} '" "$tmp/sharded/slurm"
+  [ -s "$tmp/sharded/shard-$k/summary.json" ] ||
+    fail "shard $k has no summary.json after the merge" "$tmp/sharded/slurm"
   grep -q "^bbq_shard: job ${array_id}_$k " "$tmp/sharded/slurm/shard-$k.out" ||
     fail "no output of array task ${array_id}_$k" "$tmp/sharded/slurm"
 done
@@ -148,4 +156,4 @@ for f in results.csv summary.json; do
     fail "the merged $f differs from the unsharded run's" "$tmp/sharded/slurm"
   fi
 done
-echo "ok: $shards shards on Slurm, merged: results.csv and summary.json equal the unsharded run's ($ncases cases)"
+echo "ok: $shards shards on Slurm, merged: results.csv and summary.json equal the unsharded run's ($ncases cases; ${SECONDS} s)"
