@@ -23,12 +23,16 @@ CLUSTER_PARTITION=bbqtest
 
 cluster_log() { echo "cluster: $*" >&2; }
 
-# A TCP port no one listens on, from a range above the usual services.
+# A TCP port no socket of this machine uses (/proc/net/tcp and tcp6: local address as
+# HEXIP:HEXPORT in field 2), from a range above the usual services.
 cluster_free_port() {
-  local port
+  local used="" hex port
+  for hex in $(awk 'FNR > 1 { split($2, a, ":"); print a[2] }' /proc/net/tcp /proc/net/tcp6 2> /dev/null); do
+    used+="$((16#$hex))"$'\n'
+  done
   for _ in $(seq 200); do
     port=$((20000 + RANDOM % 20000))
-    if ! ss -Htan | awk '{print $4}' | grep -qE "[:.]$port\$"; then
+    if ! grep -qx "$port" <<< "$used"; then
       echo "$port"
       return 0
     fi
@@ -67,7 +71,7 @@ cluster_up() {
   CLUSTER_DIR=$1
   local d=$CLUSTER_DIR
   local need
-  for need in munged mungekey munge unmunge slurmctld slurmd sbatch squeue scontrol sinfo scancel ss; do
+  for need in munged mungekey munge unmunge slurmctld slurmd sbatch squeue scontrol sinfo scancel; do
     if ! command -v "$need" > /dev/null && ! [ -x "/usr/sbin/$need" ]; then
       cluster_log "'$need' not found: install the packages with 'bash scripts/setup.sh' (as root)"
       return 1
