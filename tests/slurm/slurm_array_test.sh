@@ -2,10 +2,14 @@
 # The Slurm scale-out end to end (issue #12 §3), on a real single-node Slurm brought up here
 # (tests/slurm/cluster.sh) and removed afterwards, also on failure:
 #   1. the cluster runs a job array: 4 tasks, each a `bbq plan` of its own target;
-#   2. scripts/slurm/submit.sh submits 8 cases of Table I as an array of 4 shards and the
-#      merge (afterok); the merged results.csv and summary.json must equal, byte for byte,
-#      those of one unsharded `bbq batch` of the same cases (run here beside the cluster), and
-#      every shard must hold exactly its cases (case i in shard (i mod 4) + 1).
+#   2. scripts/slurm/submit.sh submits 8 cases (7 of Table I and one far target no jump can
+#      reach, so a shard's batch exits 1: a failed case is a result, the merge must still run)
+#      as an array of 4 shards and the merge (afterok); the merged results.csv and
+#      summary.json must equal, byte for byte, those of one unsharded `bbq batch` of the same
+#      cases (run here beside the cluster), and every shard must hold exactly its cases (case
+#      i in shard (i mod 4) + 1);
+#   3. a shard that cannot run (its folder is taken by a file: bbq's I/O error) fails its
+#      array task, and Slurm cancels the merge instead of merging an incomplete set.
 # The episodes use a fixed planning latency (control.phases.planning_latency: fixed), so they
 # do not depend on how busy the machine is.
 #
@@ -94,7 +98,11 @@ echo "ok: the cluster ran a 4-task array of bbq plan (${SECONDS} s since the sta
 
 # ---- 2. a sharded batch and its merge, against one unsharded batch
 cases=$tmp/cases.csv
-{ grep -v '^#' "$src/config/cases/paper_table1.csv" | head -n $((ncases + 1)); } > "$cases"
+{
+  grep -v '^#' "$src/config/cases/paper_table1.csv" | head -n 6
+  echo "far_10m,0,1.56,10,0,0"  # case 5 (0-based): shard 2; refused as infeasible
+  grep -v '^#' "$src/config/cases/paper_table1.csv" | sed -n 7,8p
+} > "$cases"
 printf 'control:\n  phases:\n    planning_latency: "fixed"\n' > "$tmp/test.yaml"
 mapfile -t ids < <(tail -n +2 "$cases" | cut -d, -f1)
 [ "${#ids[@]}" = "$ncases" ] || fail "the case file has ${#ids[@]} cases, not $ncases"
@@ -115,6 +123,17 @@ array_id=$(sed -n 's/^array job: \([0-9]*\)$/\1/p' <<< "$submit_out")
 merge_id=$(sed -n 's/^merge job: \([0-9]*\)$/\1/p' <<< "$submit_out")
 [ -n "$array_id" ] && [ -n "$merge_id" ] || fail "submit.sh printed no job ids: $submit_out"
 
+# Stage 3, queued behind stage 2: shard 2's output folder is a file.
+mkdir -p "$tmp/broken"
+: > "$tmp/broken/shard-2"
+broken_out=$(bash "$src/scripts/slurm/submit.sh" --cases "$cases" --out "$tmp/broken" \
+  --shards "$shards" --cpus 1 --partition "$CLUSTER_PARTITION" --time 10 --merge-time 5 \
+  --bbq "$bbq" --config "$tmp/test.yaml" 2>&1) ||
+  fail "scripts/slurm/submit.sh failed: $broken_out"
+broken_array=$(sed -n 's/^array job: \([0-9]*\)$/\1/p' <<< "$broken_out")
+broken_merge=$(sed -n 's/^merge job: \([0-9]*\)$/\1/p' <<< "$broken_out")
+[ -n "$broken_array" ] && [ -n "$broken_merge" ] || fail "submit.sh printed no job ids: $broken_out"
+
 if ! cluster_wait_job "$merge_id" "$(left)"; then
   merge_states=$CLUSTER_JOB_STATES
   cluster_wait_job "$array_id" 0 || true
@@ -131,7 +150,9 @@ cluster_poll "$(left)" cluster_pid_gone "$unsharded_pid" ||
 urc=0
 wait "$unsharded_pid" || urc=$?
 unsharded_pid=""
-[ "$urc" -le 1 ] || fail "the unsharded bbq batch exited with status $urc" "$tmp"
+[ "$urc" = 1 ] || fail "the unsharded bbq batch exited with status $urc, expected 1 (case far_10m fails)" "$tmp"
+grep -q '"success": 7,' "$tmp/unsharded/summary.json" ||
+  fail "the unsharded summary.json does not count 7 successes of 8" "$tmp"
 
 # Every shard holds exactly its cases, in file order: case i in shard (i mod N) + 1, and is
 # left whole by the merge into its parent folder.
@@ -147,6 +168,11 @@ for ((k = 1; k <= shards; k++)); do
     fail "no output of array task ${array_id}_$k" "$tmp/sharded/slurm"
 done
 
+# far_10m made shard 2's batch and the merge exit 1, which the job scripts count as done.
+grep -q "^bbq_shard: shard 2/$shards done; some cases did not succeed" "$tmp/sharded/slurm/shard-2.out" ||
+  fail "shard 2 (with far_10m) does not report a failed case" "$tmp/sharded/slurm"
+grep -q "some cases did not succeed" "$tmp/sharded/slurm/merge.out" ||
+  fail "the merge does not report a failed case" "$tmp/sharded/slurm"
 got=$(tail -n +2 "$tmp/unsharded/results.csv" | cut -d, -f1 | tr '\n' ' ')
 [ "$got" = "${ids[*]} " ] || fail "the unsharded results.csv holds '$got', expected '${ids[*]} '" "$tmp"
 for f in results.csv summary.json; do
@@ -157,3 +183,15 @@ for f in results.csv summary.json; do
   fi
 done
 echo "ok: $shards shards on Slurm, merged: results.csv and summary.json equal the unsharded run's ($ncases cases; ${SECONDS} s)"
+
+# ---- 3. a shard that fails: its task FAILED, the others COMPLETED, the merge cancelled
+cluster_wait_job "$broken_array" "$(left)" && fail "array $broken_array completed with shard 2's folder taken by a file" "$tmp/broken/slurm"
+[ "$(sort <<< "$CLUSTER_JOB_STATES" | tr '\n' ' ')" = "${broken_array}_1 COMPLETED ${broken_array}_2 FAILED ${broken_array}_3 COMPLETED ${broken_array}_4 COMPLETED " ] ||
+  fail "array $broken_array: expected only task 2 FAILED: $(tr '\n' ' ' <<< "$CLUSTER_JOB_STATES")" "$tmp/broken/slurm"
+cluster_wait_job "$broken_merge" "$(left)" && fail "the merge $broken_merge ran over a failed shard" "$tmp/broken/slurm"
+[ "$CLUSTER_JOB_STATES" = "$broken_merge CANCELLED" ] ||
+  fail "the merge $broken_merge: expected CANCELLED, got: $CLUSTER_JOB_STATES" "$tmp/broken/slurm"
+[ ! -e "$tmp/broken/results.csv" ] || fail "a results.csv was merged over a failed shard" "$tmp/broken/slurm"
+grep -q "FAILED: bbq batch exited with status 3" "$tmp/broken/slurm/shard-2.out" ||
+  fail "shard 2's output does not report bbq's I/O error (status 3)" "$tmp/broken/slurm"
+echo "ok: a shard that cannot run fails its task and Slurm cancels the merge (${SECONDS} s)"
