@@ -13,6 +13,7 @@ void RegisterCommands(CLI::App& app) {
   RegisterBench(app);
   RegisterSim(app);
   RegisterBatch(app);
+  RegisterReport(app);
 }
 
 int Run(CLI::App& app) {

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 #include <vector>
@@ -32,5 +31,6 @@ void RegisterBench(CLI::App& app);
 void RegisterBenchMpc(CLI::App* bench);  // adds `mpc` under the `bench` subcommand
 void RegisterSim(CLI::App& app);
 void RegisterBatch(CLI::App& app);
+void RegisterReport(CLI::App& app);
 
 }  // namespace bbq::app

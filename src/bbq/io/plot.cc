@@ -13,9 +13,10 @@
 namespace bbq {
 
 void RenderPlot(const std::string& dir, const std::string& stem, const std::string& script,
-                const std::vector<PlotData>& data) {
+                const std::vector<PlotData>& data, const std::string& ext) {
   namespace fs = std::filesystem;
-  const std::string set_output = "set output '" + stem + ".png'\n";
+  if (ext != "png" && ext != "svg") throw std::logic_error("RenderPlot(" + stem + "): ext " + ext);
+  const std::string set_output = "set output '" + stem + "." + ext + "'\n";
   const size_t at = script.find(set_output);
   if (at == std::string::npos || script.find(set_output, at + 1) != std::string::npos)
     throw std::logic_error("RenderPlot(" + stem + "): the script must contain \"" +
@@ -39,7 +40,7 @@ void RenderPlot(const std::string& dir, const std::string& stem, const std::stri
   WriteFileAtomic(gp, script);
   // gnuplot runs in `dir` (the script and its data are named relative to it) and reads the
   // script from stdin with the output redirected to a temporary PNG, renamed when complete.
-  AtomicOutput png(fs::path(dir) / (stem + ".png"));
+  AtomicOutput png(fs::path(dir) / (stem + "." + ext));
   AtomicOutput log(fs::path(dir) / (stem + ".gp.log"));
   std::string run = script;
   run.replace(at, set_output.size(), "set output '" + png.temp().filename().string() + "'\n");

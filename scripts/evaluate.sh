@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Produces an evaluation folder and its report (issue #12 §4):
+#   scripts/evaluate.sh OUT [--quick] [--cases MC.csv] [--config MC.yaml] [--jobs N]
+# OUT/planner   bbq bench planner (the paper's 10^4 grid, both solvers)
+# OUT/table1    bbq batch of config/cases/paper_table1.csv (the paper's Table I)
+# OUT/episode   bbq sim of the paper's Fig. 6-7 release (0, 1.56) m with a video
+# OUT/mc        bbq batch of MC.csv with MC.yaml (default: config/cases/random40.csv, the
+#               default config): the Monte Carlo
+# OUT/report.html  bbq report OUT
+# --quick: a small version of each (a 2^4 grid, 2 Table I cases, a short episode, the first 3
+# Monte-Carlo cases), used by the report's browser test. A run that "ran but did not succeed"
+# (exit 1: a failed episode) goes on; a usage or I/O error (exit >= 2) stops the script.
+# The bbq binary: $BBQ, else build/bbq of this checkout.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bbq=${BBQ:-$root/build/bbq}
+usage() { echo "usage: scripts/evaluate.sh OUT [--quick] [--cases MC.csv] [--config MC.yaml] [--jobs N]" >&2; exit 2; }
+[ $# -ge 1 ] || usage
+out=$1; shift
+quick=0; mc_cases=$root/config/cases/random40.csv; mc_config=; jobs=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --quick) quick=1; shift ;;
+    --cases) [ $# -ge 2 ] || usage; mc_cases=$2; shift 2 ;;
+    --config) [ $# -ge 2 ] || usage; mc_config=$2; shift 2 ;;
+    --jobs) [ $# -ge 2 ] || usage; jobs=$2; shift 2 ;;
+    *) usage ;;
+  esac
+done
+[ -x "$bbq" ] || { echo "evaluate.sh: no bbq binary at $bbq (build first, or set BBQ)" >&2; exit 3; }
+[ -f "$mc_cases" ] || { echo "evaluate.sh: no case file $mc_cases" >&2; exit 2; }
+mkdir -p "$out"
+
+# Runs bbq; exit 1 (ran, some episode failed) is a result, anything above is an error.
+run() {
+  echo "evaluate.sh: bbq $*" >&2
+  local rc=0
+  "$bbq" "$@" || rc=$?
+  if [ $rc -gt 1 ]; then echo "evaluate.sh: bbq $1 failed (exit $rc)" >&2; exit $rc; fi
+}
+
+# The first N case rows of a case file (comment lines and the header kept), into OUT/cases/.
+head_cases() {
+  local src=$1 n=$2 dst=$3
+  mkdir -p "$(dirname "$dst")"
+  awk -v n="$n" '/^#/ || !h { print; if (!/^#/) h = 1; next } k < n { print; k++ }' "$src" > "$dst"
+}
+
+t1_cases=$root/config/cases/paper_table1.csv
+if [ $quick = 1 ]; then
+  head_cases "$t1_cases" 2 "$out/cases/table1_quick.csv"; t1_cases=$out/cases/table1_quick.csv
+  head_cases "$mc_cases" 3 "$out/cases/mc_quick.csv"; mc_cases=$out/cases/mc_quick.csv
+  run bench planner --per-axis 2 --out "$out/planner"
+  run sim --ball 0,1.56 --target 1.5 --duration 4 --video --out "$out/episode"
+else
+  run bench planner --solver both --out "$out/planner"
+  run sim --ball 0,1.56 --target 1.5 --video --out "$out/episode"
+fi
+run batch --cases "$t1_cases" --out "$out/table1" --jobs "$jobs"
+mc_args=(batch --cases "$mc_cases" --out "$out/mc" --jobs "$jobs")
+[ -n "$mc_config" ] && mc_args+=(--config "$mc_config")
+run "${mc_args[@]}"
+run report "$out"
