@@ -106,13 +106,14 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/apps/bbq/main.cc PROPERTIES
 target_link_libraries(bbq PRIVATE bbq_cli)
 
 # Tests: one executable per folder of tests/, labelled `unit` (pure math, controllers, I/O: no
-# simulator) or `sim` (MuJoCo: physics and closed-loop episodes), so `ctest -L unit` or
-# `ctest -LE sim` picks a suite.
+# simulator), `sim` (MuJoCo: physics and closed-loop episodes) or `report` (`bbq report` of a
+# small real evaluation, rendered in headless Chromium), so `ctest -L unit` or `ctest -LE sim`
+# picks a suite.
 enable_testing()
 include(GoogleTest)
-foreach(area model plan qp control io sim cli)
+foreach(area model plan qp control io sim cli report)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/*.cc)
-  if(test_srcs AND (BBQ_BUILD_SIM OR NOT area MATCHES "^(sim|cli)$"))
+  if(test_srcs AND (BBQ_BUILD_SIM OR NOT area MATCHES "^(sim|cli|report)$"))
     add_executable(test_${area} ${test_srcs})
     target_link_libraries(test_${area} PRIVATE ${BBQ_LIBS} GTest::gtest_main)
     if(area STREQUAL "cli")
@@ -120,8 +121,8 @@ foreach(area model plan qp control io sim cli)
     endif()
     target_compile_definitions(test_${area} PRIVATE BBQ_BIN_DIR="$<TARGET_FILE_DIR:bbq>")
     add_dependencies(test_${area} bbq)  # tests that start the binary
-    if(area STREQUAL "sim")
-      set(label sim)
+    if(area STREQUAL "sim" OR area STREQUAL "report")
+      set(label ${area})
     else()
       set(label unit)
     endif()

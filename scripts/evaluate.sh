@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Produces an evaluation folder and its report (issue #12 §4):
 #   scripts/evaluate.sh OUT [--quick] [--cases MC.csv] [--config MC.yaml] [--jobs N]
+#                      [--bbq PATH]
 # OUT/planner   bbq bench planner (the paper's 10^4 grid, both solvers)
 # OUT/table1    bbq batch of config/cases/paper_table1.csv (the paper's Table I)
 # OUT/episode   bbq sim of the paper's Fig. 6-7 release (0, 1.56) m with a video
@@ -10,11 +11,11 @@
 # --quick: a small version of each (a 2^4 grid, 2 Table I cases, a short episode, the first 3
 # Monte-Carlo cases), used by the report's browser test. A run that "ran but did not succeed"
 # (exit 1: a failed episode) goes on; a usage or I/O error (exit >= 2) stops the script.
-# The bbq binary: $BBQ, else build/bbq of this checkout.
+# The bbq binary: --bbq PATH, else $BBQ, else build/bbq of this checkout.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bbq=${BBQ:-$root/build/bbq}
-usage() { echo "usage: scripts/evaluate.sh OUT [--quick] [--cases MC.csv] [--config MC.yaml] [--jobs N]" >&2; exit 2; }
+usage() { echo "usage: scripts/evaluate.sh OUT [--quick] [--cases MC.csv] [--config MC.yaml] [--jobs N] [--bbq PATH]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
 out=$1; shift
 quick=0; mc_cases=$root/config/cases/random40.csv; mc_config=; jobs=1
@@ -24,6 +25,7 @@ while [ $# -gt 0 ]; do
     --cases) [ $# -ge 2 ] || usage; mc_cases=$2; shift 2 ;;
     --config) [ $# -ge 2 ] || usage; mc_config=$2; shift 2 ;;
     --jobs) [ $# -ge 2 ] || usage; jobs=$2; shift 2 ;;
+    --bbq) [ $# -ge 2 ] || usage; bbq=$2; shift 2 ;;
     *) usage ;;
   esac
 done

@@ -1129,7 +1129,9 @@ const char* kScript = R"(
     if(document.body)document.body.setAttribute('data-bbq-errors',String(errors.length));
   }
   window.addEventListener('error',function(e){
-    record(e.message?('error: '+e.message):('resource failed: '+(e.target&&(e.target.src||e.target.tagName))));
+    var t=e.target||{};
+    record(e.message?('error: '+e.message)
+      :('resource failed: '+(t.alt||t.tagName||'?')+' '+String(t.src||'').slice(0,60)));
   },true);
   var ce=console.error;
   console.error=function(){record('console.error: '+Array.prototype.join.call(arguments,' '));
@@ -1138,7 +1140,8 @@ const char* kScript = R"(
     var checked=0;
     document.querySelectorAll('figure.image img').forEach(function(img){
       checked++;
-      if(!img.complete||img.naturalWidth<8||img.naturalHeight<8)record('image not rendered: '+img.alt);
+      if(!img.complete||img.naturalWidth<8||img.naturalHeight<8)
+        record('image not rendered: '+img.alt);
     });
     document.querySelectorAll('figure.plot svg').forEach(function(svg){
       checked++;
