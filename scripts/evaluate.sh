@@ -4,12 +4,11 @@
 #                      [--bbq PATH]
 # OUT/planner   bbq bench planner (the paper's 10^4 grid, both solvers)
 # OUT/table1    bbq batch of config/cases/paper_table1.csv (the paper's Table I)
-# OUT/episode   bbq sim of the paper's Fig. 6-7 release (0, 1.56) m with a video
+# OUT/episode   bbq sim of the paper's Figs. 6-7 case (ball at (0, 1.56) m, target 2.5 m), video
 # OUT/mc        bbq batch of MC.csv with MC.yaml (default: config/cases/random40.csv, the
 #               default config): the Monte Carlo
 # OUT/report.html  bbq report OUT
-# --quick: a small version of each (a 2^4 grid, 2 Table I cases, a short episode, the first 3
-# Monte-Carlo cases), used by the report's browser test. A run that "ran but did not succeed"
+# --quick: a small version (a 2^4 grid, 2 Table I cases, the first 3 Monte-Carlo cases), used by the report's browser test. A run that "ran but did not succeed"
 # (exit 1: a failed episode) goes on; a usage or I/O error (exit >= 2) stops the script.
 # The bbq binary: --bbq PATH, else $BBQ, else build/bbq of this checkout.
 set -euo pipefail
@@ -53,11 +52,10 @@ if [ $quick = 1 ]; then
   head_cases "$t1_cases" 2 "$out/cases/table1_quick.csv"; t1_cases=$out/cases/table1_quick.csv
   head_cases "$mc_cases" 3 "$out/cases/mc_quick.csv"; mc_cases=$out/cases/mc_quick.csv
   run bench planner --per-axis 2 --out "$out/planner"
-  run sim --ball 0,1.56 --target 1.5 --duration 4 --video --out "$out/episode"
 else
   run bench planner --solver both --out "$out/planner"
-  run sim --ball 0,1.56 --target 1.5 --video --out "$out/episode"
 fi
+run sim --ball 0,1.56 --target 2.5 --video --out "$out/episode"
 run batch --cases "$t1_cases" --out "$out/table1" --jobs "$jobs"
 mc_args=(batch --cases "$mc_cases" --out "$out/mc" --jobs "$jobs")
 [ -n "$mc_config" ] && mc_args+=(--config "$mc_config")

@@ -742,6 +742,40 @@ std::string Table1Section(const Context& cx, Notes& notes) {
                    std::to_string(success) + " successes)",
                errs.empty() ? "–" : Cm(Quantile(errs, 0.5)),
                errs.empty() ? "–" : Cm(Quantile(errs, 1.0))}});
+  // The paper's layout: one line per (release x, desired x), one column per loop latency.
+  std::vector<std::pair<double, double>> keys;
+  std::set<double> latencies;
+  std::map<std::pair<std::pair<double, double>, double>, const Result*> cell;
+  for (const Result& r : res.rows) {
+    const std::pair<double, double> key{r.ball_x, r.target_x};
+    if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+    const double lat = r.latency_ms.value_or(-1.0);
+    latencies.insert(lat);
+    cell.emplace(std::make_pair(key, lat), &r);
+  }
+  std::vector<std::string> head = {"released x<sub>b</sub><sup>0</sup> [m]",
+                                   "desired x<sub>b</sub><sup>des</sup> [m]",
+                                   "paper (real robot, ~8 ms)"};
+  for (double lat : latencies)
+    head.push_back(lat < 0 ? "ours (config latency)" : "ours, " + Fmt("%.0f", lat) + " ms");
+  std::vector<std::vector<std::string>> grid;
+  for (const auto& key : keys) {
+    std::vector<std::string> line = {Fmt("%.2f", key.first), Fmt("%.2f", key.second),
+                                     "within 10 cm"};
+    for (double lat : latencies) {
+      const auto it = cell.find({key, lat});
+      if (it == cell.end()) {
+        line.push_back("–");
+      } else {
+        const Result& r = *it->second;
+        const bool in = r.error_m && *r.error_m <= kLandingRadiusM;
+        line.push_back(std::string("<span class=\"") + (in ? "ok" : "bad") + "\">" + Cm(r.error_m) +
+                       "</span>" + (r.success ? "" : " (" + Html(r.cause) + ")"));
+      }
+    }
+    grid.push_back(line);
+  }
+  o += Table(head, grid);
   o += ErrorBars(cx, res.rows, "table1-errors",
                  "Table I: landing error per case against the paper's 10 cm", notes);
   o += Table({"id", "ball x [m]", "ball z [m]", "target x [m]", "latency [ms]", "landing error",
