@@ -40,6 +40,7 @@
 
 #include "apps/bbq/commands.h"
 #include "bbq/io/atomic_file.h"
+#include "bbq/io/batch_results.h"
 #include "bbq/io/cases.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plot.h"
@@ -318,20 +319,6 @@ class Row {
   std::string name_, problem_;
 };
 
-// The failure causes of the shared contract (helper_common.md): wt-judge's, then the batch's.
-const std::vector<std::string>& FailureCauses() {
-  static const std::vector<std::string> k = {"plan_infeasible",
-                                             "plan_late",
-                                             "missed_hit",
-                                             "second_contact",
-                                             "landing_beyond_radius",
-                                             "fell",
-                                             "simulation_error",
-                                             "crashed",
-                                             "timed_out"};
-  return k;
-}
-
 // One row of a batch's results.csv (the contract of helper_common.md).
 struct Result {
   std::string id, cause, error, plan_status;
@@ -345,7 +332,7 @@ struct Result {
 struct Results {
   std::vector<Result> rows;
   std::vector<std::string> factors;  // rand_<name> columns with a usable name, in file order
-  size_t left_out = 0;
+  size_t left_out = 0, skipped = 0;
 };
 
 Results ReadResults(const fs::path& path, Notes& notes) {
@@ -379,13 +366,21 @@ Results ReadResults(const fs::path& path, Notes& notes) {
     Result x;
     x.line = row.line();
     x.id = row.Text("id");
+    x.cause = row.Text("failure_cause");
+    x.error = row.Text("error");
+    // An empty failure_cause is a row of the case file the batch skipped (io/batch_results.h):
+    // not an episode.
+    if (x.cause.empty() && row.Has("failure_cause")) {
+      ++res.skipped;
+      notes.Add(name + ":" + std::to_string(x.line) + ": a case-file row the batch skipped (" +
+                x.error.substr(0, 200) + "); not an episode");
+      continue;
+    }
     std::string problem = CaseIdProblem(x.id);
     if (!problem.empty()) problem = name + ":" + std::to_string(x.line) + ": id: " + problem;
     if (problem.empty() && !ids.insert(x.id).second)
       problem = name + ":" + std::to_string(x.line) + ": id '" + x.id + "' appears twice";
     x.success = row.Bool("success");
-    x.cause = row.Text("failure_cause");
-    x.error = row.Text("error");
     x.plan_status = row.Text("plan_status");
     constexpr double kPos = 1e3, kVel = 1e3;  // m, m/s: far beyond any episode
     x.ball_x = row.Num("ball_x", -kPos, kPos).value_or(0.0);
@@ -410,6 +405,14 @@ Results ReadResults(const fs::path& path, Notes& notes) {
     }
     // A cause outside the contract's list is shown as it is (escaped), counted as such.
     if (x.cause.empty()) x.cause = x.success ? "none" : "unknown";
+    // "unknown": a summary without a cause (io/batch_results.h), success or not.
+    if ((x.success && x.cause != "none" && x.cause != "unknown") ||
+        (!x.success && x.cause == "none")) {
+      ++res.left_out;
+      notes.Add(name + ":" + std::to_string(x.line) + ": success " + (x.success ? "1" : "0") +
+                " with failure_cause '" + x.cause + "'; row left out");
+      continue;
+    }
     res.rows.push_back(std::move(x));
   }
   return res;
@@ -418,21 +421,19 @@ Results ReadResults(const fs::path& path, Notes& notes) {
 // ---------------------------------------------------------------------------------------------
 // Statistics.
 
+// The batch's own statistics (io/batch_results.h), so the page and summary.json agree.
 double Quantile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  const double pos = p * (v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  return i + 1 < v.size() ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v.back();
+  return bbq::Quantile(v, p);
 }
 
 // Wilson score interval (95 %) of k successes in n.
 std::pair<double, double> Wilson(size_t k, size_t n) {
   if (n == 0) return {0.0, 1.0};
-  const double z = 1.959964, p = double(k) / n, z2n = z * z / n;
-  const double c = (p + z2n / 2) / (1 + z2n);
-  const double h = z * std::sqrt(p * (1 - p) / n + z2n / (4.0 * n)) / (1 + z2n);
-  return {std::max(0.0, c - h), std::min(1.0, c + h)};
+  double lo = 0, hi = 1;
+  WilsonInterval(k, n, 1.959963984540054, &lo, &hi);
+  return {lo, hi};
 }
 
 std::string Pct(double x) {
@@ -955,11 +956,14 @@ std::string McSection(const Context& cx, Notes& notes) {
   // The batch's own summary.json, checked against the rows.
   try {
     const json sj = ReadJson(d / "summary.json", "batch summary");
-    std::optional<double> rate = JNum(sj, "success_rate", 0.0, 1.0);
-    if (!rate) rate = JNum(JObj(sj, "success_rate"), "value", 0.0, 1.0);
-    if (rate && res.left_out == 0 && std::abs(*rate - double(k) / n) > 1e-9)
-      notes.Add("summary.json's success rate " + Pct(*rate) + " differs from results.csv's " +
-                Pct(double(k) / n));
+    const auto rate = JNum(JObj(sj, "success_rate"), "rate", 0.0, 1.0);
+    const auto cases = JNum(sj, "cases", 0.0, 1e12);
+    if (!rate || !cases)
+      notes.Add((d / "summary.json").string() + ": no success_rate.rate or cases");
+    else if (res.left_out == 0 && (*cases != double(n) || std::abs(*rate - double(k) / n) > 1e-9))
+      notes.Add("summary.json (" + Fmt("%.0f", *cases) + " cases, " + Pct(*rate) +
+                " success) differs from results.csv (" + std::to_string(n) + " cases, " +
+                Pct(double(k) / n) + ")");
   } catch (const BadInput& e) {
     notes.Add(e.what());
   }
@@ -1017,7 +1021,7 @@ std::string McSection(const Context& cx, Notes& notes) {
     std::string figure;
   };
   std::vector<Factor> factors;
-  constexpr int kBins = 5;
+  constexpr int kBins = kFactorBins;  // as summary.json bins them (io/batch_results.h)
   for (const std::string& f : res.factors) {
     std::vector<std::pair<double, bool>> v;
     for (const Result& r : res.rows)
@@ -1086,7 +1090,7 @@ std::string McSection(const Context& cx, Notes& notes) {
   int i = 0;
   std::vector<std::vector<std::string>> rows;
   for (const auto& [cause, count] : causes) {
-    const auto& known = FailureCauses();
+    const auto& known = FailureCauses();  // the batch's list (io/batch_results.h)
     const bool listed = std::find(known.begin(), known.end(), cause) != known.end();
     // Only the contract's words go into the plot's script; another cause is plotted as "other".
     xt += std::string(i ? ", " : "") + "'" + (listed ? cause : std::string("other")) + "' " +

@@ -215,7 +215,9 @@ TEST(Report, HostileInputsGiveNotesNotCrashes) {
             "../d,5,0,1.56,0,0,1,0,0,1,0,fell,solved,1,0,,,,,,0,,1.01,3\n"
             "e,6,0,1.56,0,0,1,0,0,1,yes,none,solved,1,0,1.02,0.01,0.02,0.001,0.01,1,,1.01,3\n"
             "f,7,0,1.56,0,0,1,0,0,1,0,\"<script>alert(1)</script>\",solved,1,0,1.3,0.2,0.36,0.001,"
-            "0.01,1,\"a, \"\"quoted\"\"\nmessage\",0.95,3\n");
+            "0.01,1,\"a, \"\"quoted\"\"\nmessage\",0.95,3\n"
+            "g,10,0,1.56,0,0,1,0,0,1,1,fell,solved,1,0,1.02,0.01,0.02,0.001,0.01,1,,1.01,3\n"
+            "h,11,,,,,,,,,0,,error,0,,,,,,,0,bad row,,\n");
   Write(eval / "episode/summary.json", R"({"release_time": "soon", "t_jump": 1e308,
         "landing_error_m": -4, "plan": [1, 2], "target": [1]})");
   Write(eval / "episode/video.mp4", "not a video");
@@ -226,12 +228,15 @@ TEST(Report, HostileInputsGiveNotesNotCrashes) {
   EXPECT_NE(page.find("id=\"planner\" data-state=\"error\""), std::string::npos);
   EXPECT_NE(page.find("not valid JSON"), std::string::npos);
   // Table I: rows a and f kept; b (nan), c (1e999), ../d (an id that is a path), e (a bad
-  // boolean) left out, each with its note; the bad factor name too.
+  // boolean), g (a success that fell) left out, each with its note, h (a case-file row the
+  // batch skipped) noted; the bad factor name too.
   EXPECT_NE(page.find("id=\"table1\" data-state=\"present\""), std::string::npos);
   for (const char* note :
        {":3: landing_error_m &#39;nan&#39; is invalid", ":4: target_x &#39;1e999&#39; is invalid",
         ":5: id:", ":6: success &#39;yes&#39; is invalid",
-        "&#39;rand_bad name&#39; is not a factor"})
+        "&#39;rand_bad name&#39; is not a factor",
+        ":9: success 1 with failure_cause &#39;fell&#39;",
+        ":10: a case-file row the batch skipped"})
     EXPECT_NE(page.find(note), std::string::npos) << note;
   EXPECT_EQ(page.find("<script>alert"), std::string::npos);  // escaped
   EXPECT_NE(page.find("&lt;script&gt;alert(1)&lt;/script&gt;"), std::string::npos);
