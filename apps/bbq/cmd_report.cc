@@ -953,6 +953,37 @@ std::string McSection(const Context& cx, Notes& notes) {
         std::to_string(errs.size()), errs.empty() ? "–" : Cm(Quantile(errs, 0.5)),
         errs.empty() ? "–" : Cm(Quantile(errs, 0.9)), errs.empty() ? "–" : Cm(Quantile(errs, 0.99)),
         errs.empty() ? "–" : Cm(Quantile(errs, 1.0))}});
+  // What the batch ran (manifest.json) and how fast (throughput.json), when there.
+  std::string config_file;
+  {
+    std::error_code ec;
+    std::string line;
+    if (fs::is_regular_file(d / "manifest.json", ec)) try {
+        const json m = ReadJson(d / "manifest.json", "batch manifest");
+        const auto cases_file = JStr(m, "cases_file");
+        config_file = JStr(m, "config_file").value_or("");
+        line += "cases: <code>" + Html(cases_file.value_or("?")) + "</code>, config: " +
+                (config_file.empty() ? std::string("the default")
+                                     : "<code>" + Html(config_file) + "</code>");
+      } catch (const BadInput& e) {
+        notes.Add(e.what());
+      }
+    if (fs::is_regular_file(d / "throughput.json", ec)) try {
+        const json t = ReadJson(d / "throughput.json", "batch throughput");
+        const auto rate = JNum(t, "episodes_per_s", 0.0, 1e9);
+        const auto jobs = JNum(t, "jobs", 0.0, 1e6);
+        const auto eff = JNum(t, "parallel_efficiency", 0.0, 10.0);
+        const auto cpu = JNum(t, "cpu_per_simulated_s", 0.0, 1e6);
+        if (rate)
+          line += std::string(line.empty() ? "" : "; ") + Fmt("%.2f episodes/s", *rate) +
+                  (jobs ? Fmt(" with %.0f jobs", *jobs) : "") +
+                  (eff ? ", parallel efficiency " + Pct(*eff) : "") +
+                  (cpu ? Fmt(", %.3f CPU s per simulated s", *cpu) : "");
+      } catch (const BadInput& e) {
+        notes.Add(e.what());
+      }
+    if (!line.empty()) o += "<p class=\"small\">Batch: " + line + ".</p>\n";
+  }
   // The batch's own summary.json, checked against the rows.
   try {
     const json sj = ReadJson(d / "summary.json", "batch summary");
@@ -1117,8 +1148,12 @@ std::string McSection(const Context& cx, Notes& notes) {
     if (r.success) continue;
     if (++failures > kMaxListedFailures) continue;
     ++listed;
+    // The contract's re-run (helper_common.md): the row's request, latency, seed and sampled
+    // truth as recorded; the batch's config (manifest.json) for everything else.
     const std::string cmd = "bbq sim --from-result " + ShellWord(results) + " --id " +
-                            ShellWord(r.id) + " --out " + ShellWord("rerun/" + r.id) + " --video";
+                            ShellWord(r.id) +
+                            (config_file.empty() ? "" : " --config " + ShellWord(config_file)) +
+                            " --out " + ShellWord("rerun/" + r.id) + " --video";
     std::string rand;
     for (const auto& [f, v] : r.rand)
       rand += (rand.empty() ? "" : ", ") + f + " = " + Fmt("%.4g", v);

@@ -4,6 +4,7 @@
 // error logged by the page; and hostile evaluation folders give notes, never a crash.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -249,6 +250,36 @@ TEST(Report, HostileInputsGiveNotesNotCrashes) {
   // No scratch folder left.
   for (const auto& e : fs::directory_iterator(eval))
     EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+
+  // A Monte-Carlo folder by hand (the contract's columns, a factor): the factor plot, the
+  // costliest factor first, each failure with the command that re-runs it.
+  std::string mc = head;
+  for (int i = 0; i < 20; ++i) {
+    const bool ok = i % 4 != 0;  // failures at low mass scale
+    char row[512];
+    std::snprintf(row, sizeof row,
+                  "m%02d,%d,0,1.56,0,0,1,0,8,%d,%d,%s,solved,1,0,%.3f,0.01,%.3f,0.001,0.01,1,,"
+                  "%.3f,%.3f\n",
+                  i, i + 2, i, ok ? 1 : 0, ok ? "none" : "second_contact", ok ? 1.02 : 1.3,
+                  ok ? 0.0224 : 0.3, ok ? 1.05 : 0.9, 0.1 * (i % 3));
+    mc += row;
+  }
+  // A column name with a space is refused; the factor is the other one.
+  Write(dir / "eval2/mc/results.csv", mc);
+  Write(dir / "eval2/mc/manifest.json", R"({"cases_file": "c.csv", "config_file": "/x/mc.yaml"})");
+  ASSERT_EQ(RunBbq({"report", (dir / "eval2").string()}, dir / "cli").status, 0);
+  const std::string mcp = ReadAll(dir / "eval2/report.html");
+  EXPECT_NE(mcp.find("id=\"mc\" data-state=\"present\""), std::string::npos);
+  EXPECT_NE(mcp.find("data-plot=\"mc-factor-mass_scale\""), std::string::npos);
+  EXPECT_NE(mcp.find("data-plot=\"mc-causes\""), std::string::npos);
+  const std::string abs_results = (fs::absolute(dir) / "eval2/mc/results.csv").string();
+  for (const char* id : {"m00", "m04", "m08", "m12", "m16"})
+    EXPECT_NE(
+        mcp.find("bbq sim --from-result " + abs_results + " --id " + id + " --config /x/mc.yaml"),
+        std::string::npos)
+        << id;
+  EXPECT_EQ(mcp.find("--id m01 "), std::string::npos);  // a success is not listed
+  EXPECT_NE(mcp.find("75.0 %"), std::string::npos);     // 15 of 20
 
   // An empty folder: every section says it is missing and how to make it.
   fs::create_directories(dir / "empty");
