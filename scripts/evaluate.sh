@@ -8,13 +8,19 @@
 # OUT/mc        bbq batch of MC.csv with MC.yaml (default: config/cases/random40.csv, the
 #               default config): the Monte Carlo
 # OUT/report.html  bbq report OUT
-# --quick: a small version (a 2^4 grid, 2 Table I cases, the first 3 Monte-Carlo cases), used by the report's browser test. A run that "ran but did not succeed"
+# --quick: a small version (a 2^4 grid, 2 Table I cases, the first 3 Monte-Carlo cases), used
+# by the report's browser test (tests/report). A run that "ran but did not succeed"
 # (exit 1: a failed episode) goes on; a usage or I/O error (exit >= 2) stops the script.
-# The bbq binary: --bbq PATH, else $BBQ, else build/bbq of this checkout.
+# The bbq binary: --bbq PATH, else $BBQ, else build/bbq of this checkout. A re-run into OUT
+# resumes its batches (bbq batch is resumable; a changed config is refused there: use a new OUT).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bbq=${BBQ:-$root/build/bbq}
-usage() { echo "usage: scripts/evaluate.sh OUT [--quick] [--cases MC.csv] [--config MC.yaml] [--jobs N] [--bbq PATH]" >&2; exit 2; }
+usage() {
+  echo "usage: scripts/evaluate.sh OUT [--quick] [--cases MC.csv] [--config MC.yaml] [--jobs N]" \
+       "[--bbq PATH]" >&2
+  exit 2
+}
 [ $# -ge 1 ] || usage
 out=$1; shift
 quick=0; mc_cases=$root/config/cases/random40.csv; mc_config=; jobs=1
