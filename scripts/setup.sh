@@ -5,7 +5,8 @@ pkgs=(build-essential cmake pkg-config git
       libeigen3-dev coinor-libipopt-dev libmujoco-dev libqhull-dev libosmesa6-dev
       libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
       ffmpeg gnuplot-nox
-      slurm-wlm munge)  # slurm-wlm, munge: the single-node Slurm of tests/slurm (ctest -L slurm)
+      slurm-wlm munge  # the single-node Slurm of tests/slurm (ctest -L slurm)
+      chromium)        # headless, renders the report in tests/report (ctest -L report)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -15,6 +15,7 @@ void RegisterCommands(CLI::App& app) {
   RegisterBatch(app);
   RegisterCases(app);
   RegisterMerge(app);
+  RegisterReport(app);
 }
 
 int Run(CLI::App& app) {

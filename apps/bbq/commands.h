@@ -35,5 +35,6 @@ void RegisterSim(CLI::App& app);
 void RegisterBatch(CLI::App& app);  // also the hidden `batch-worker`
 void RegisterMerge(CLI::App& app);
 void RegisterCases(CLI::App& app);
+void RegisterReport(CLI::App& app);
 
 }  // namespace bbq::app
