@@ -31,6 +31,7 @@
 #include "bbq/io/plot.h"
 #include "bbq/io/process.h"
 #include "bbq/io/run_folder.h"
+#include "bbq/model/cpu_clock.h"
 
 namespace bbq::app {
 namespace {
@@ -259,12 +260,6 @@ void PrintRun(const SolverRun& r, bool warm) {
 // time. Prints and writes per-status counts, median/p99/max, the worst case, and each case's
 // status and reason; a normal feasible plan (the paper's showcase) is timed beside it as the
 // yardstick of this machine.
-double ThreadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
-}
-
 struct Timed {
   Plan plan;
   double ms = 0.0, cpu_ms = 0.0;

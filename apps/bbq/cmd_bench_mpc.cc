@@ -32,6 +32,7 @@
 #include "bbq/io/atomic_file.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/run_folder.h"
+#include "bbq/model/cpu_clock.h"
 #include "bbq/model/params.h"
 #include "bbq/model/srbm3d.h"
 #include "bbq/qp/dense_qp_solver.h"
@@ -107,14 +108,6 @@ std::string CpuName() {
 
 double Ms(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
-}
-
-// CPU time of this thread, ms: excludes the time the solver sat preempted by other processes
-// (the wall-clock p99 on a shared machine is mostly that).
-double ThreadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
 }
 
 int RunBenchMpc(const BenchMpcOptions& o) {

@@ -29,6 +29,7 @@
 #include "apps/bbq/commands.h"
 #include "bbq/io/config.h"
 #include "bbq/io/errors.h"
+#include "bbq/model/cpu_clock.h"
 #include "bbq/sim/closed_loop.h"
 #include "bbq/sim/simulation.h"
 #include "bbq/sim/speed.h"
@@ -40,12 +41,6 @@ struct BenchSimFlags {
   std::string ball = "0.25,1.56", target = "1.0", config;
   std::optional<std::string> latency_ms, seconds, repeats;
 };
-
-double ThreadCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 std::string CpuModel() {
   std::ifstream in("/proc/cpuinfo");
@@ -66,12 +61,12 @@ struct EpisodeRun {
 
 EpisodeRun RunOnce(const Config& config, const EpisodeSpec& spec, SavedStarts* starts) {
   EpisodeRun r;
-  const double cpu0 = ThreadCpuS();
+  const double cpu0 = ThreadCpuSeconds();
   Simulation sim(config);
   sim.SetTargetMarker({spec.target_xz.x(), 0.0, spec.target_xz.y()});
   sim.EnableProfile(true);
   r.summary = RunClosedLoopEpisode(sim, spec, nullptr, {}, nullptr, starts);
-  r.case_cpu_s = ThreadCpuS() - cpu0;
+  r.case_cpu_s = ThreadCpuSeconds() - cpu0;
   r.episode_cpu_s = r.summary["cpu_time_s"].get<double>();
   r.sim_time_s = r.summary["sim_time"].get<double>();
   r.profile = sim.Profile();

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "bbq/model/cpu_clock.h"
+
 namespace bbq {
 namespace {
 
@@ -41,12 +43,6 @@ constexpr double kSingularRel = 1e-12;
 constexpr double kTinyDiag = 1e-30;  // floor of |diagonal| before the Jacobi scaling
 // A failed line search with the rows still violated by more than this is local infeasibility.
 constexpr double kInfeasibleViolation = 1e-3;
-
-double ThreadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
-}
 
 bool AllFinite(const std::vector<double>& v) {
   for (double x : v)

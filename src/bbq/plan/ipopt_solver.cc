@@ -3,22 +3,17 @@
 #include <IpIpoptApplication.hpp>
 #include <IpIpoptData.hpp>
 #include <IpTNLP.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
 
+#include "bbq/model/cpu_clock.h"
+
 namespace bbq {
 namespace {
 
 using Ipopt::Index;
-
-double ThreadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
-}
 
 using Ipopt::Number;
 
@@ -150,7 +145,8 @@ IpoptSolver::IpoptSolver(const PlannerParams& params) : impl_(std::make_unique<I
   o.SetIntegerValue("mumps_scaling", 0);           // our rows are already O(1)-scaled
   o.SetNumericValue("constr_mult_init_max", 0.0);  // skip the least-squares multiplier guess
   o.SetNumericValue("max_cpu_time", params.max_cpu_s);
-  if (impl_->app->Initialize(std::getenv("BBQ_IPOPT_OPT") ? std::getenv("BBQ_IPOPT_OPT") : "") != Ipopt::Solve_Succeeded)
+  if (impl_->app->Initialize(std::getenv("BBQ_IPOPT_OPT") ? std::getenv("BBQ_IPOPT_OPT") : "") !=
+      Ipopt::Solve_Succeeded)
     throw std::runtime_error("IPOPT failed to initialise");
 }
 

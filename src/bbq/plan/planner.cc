@@ -6,6 +6,7 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "bbq/model/cpu_clock.h"
 #include "bbq/model/landing.h"
 #include "bbq/plan/prechecks.h"
 
@@ -24,12 +25,6 @@ const char* ToString(PlanStatus s) {
 }
 
 namespace {
-
-double ThreadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
-}
 
 // Pairs of bounds that ranges alone cannot check. Throws std::invalid_argument.
 void CheckBoundPairs(const PlannerParams& p) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "bbq/io/config.h"
+#include "bbq/model/cpu_clock.h"
 #include "bbq/sim/ball_judge.h"
 #include "bbq/sim/failure_cause.h"
 
@@ -39,12 +40,6 @@ void WriteHeader(std::ostream& os) {
     for (const char* ax : {"x", "y", "z"}) os << ",grf_" << kLegNames[i] << "_" << ax;
   for (int i = 0; i < kNumLegs; ++i) os << ",contact_" << kLegNames[i];
   os << ",ball_trunk_contact,ball_robot_contact\n";
-}
-
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 // Fast CSV row building (std::to_chars, 7 significant digits): ostream formatting of ~110

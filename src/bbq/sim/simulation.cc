@@ -12,16 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "bbq/model/cpu_clock.h"
 #include "bbq/sim/mujoco_handles.h"
 
 namespace bbq {
 namespace {
-
-double ThreadCpu() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 void PrintMujocoWarning(const char* msg) {
   std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
@@ -94,7 +89,7 @@ struct Simulation::Impl {
   std::vector<int> robot_bodies;  // the trunk's tree
   bool profile_on = false;
   TickProfile profile;
-  std::vector<char> robot_geom;   // per geom: belongs to a body of the trunk's tree
+  std::vector<char> robot_geom;  // per geom: belongs to a body of the trunk's tree
 
   // Why the state after a step from t_step is invalid, or "" (Simulation's header comment).
   std::string StateFault(double t_step) const {
@@ -426,7 +421,7 @@ TickInfo Simulation::Tick(Controller& controller) {
   mjData* d = I.h.d;
   const SimParams& sp = config_.sim;
 
-  const double cpu0 = I.profile_on ? ThreadCpu() : 0.0;
+  const double cpu0 = I.profile_on ? ThreadCpuSeconds() : 0.0;
   // 1. Measure (the centroidal fields once, from the noisy measurement below).
   RobotState s = TrueState(false);
   const double imu = I.imu_noise_scale, joint = I.joint_noise_scale;
@@ -452,9 +447,9 @@ TickInfo Simulation::Tick(Controller& controller) {
   if (!I.fault.empty())
     throw std::logic_error("Simulation::Tick after a fault (" + I.fault + "); Reset first");
   TickInfo info;
-  const double cpu1 = I.profile_on ? ThreadCpu() : 0.0;
+  const double cpu1 = I.profile_on ? ThreadCpuSeconds() : 0.0;
   info.command = controller.Compute(s);
-  const double cpu2 = I.profile_on ? ThreadCpu() : 0.0;
+  const double cpu2 = I.profile_on ? ThreadCpuSeconds() : 0.0;
   if (I.profile_on) {
     I.profile.measure_s += cpu1 - cpu0;
     I.profile.control_s += cpu2 - cpu1;
@@ -523,7 +518,7 @@ TickInfo Simulation::Tick(Controller& controller) {
   }
   info.tau_applied = I.motor_strength * I.applied_tau;  // delivered: gear times the command
   info.ball_released = I.released;
-  if (I.profile_on) I.profile.physics_s += ThreadCpu() - cpu2;
+  if (I.profile_on) I.profile.physics_s += ThreadCpuSeconds() - cpu2;
   return info;
 }
 

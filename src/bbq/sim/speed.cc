@@ -4,19 +4,12 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "bbq/model/cpu_clock.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/simulation.h"
 
 namespace bbq {
-namespace {
-
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 SteppingCost MeasureBareStepping(const Config& config, double sim_seconds) {
   if (!(sim_seconds > 0.0 && sim_seconds <= 600.0))
