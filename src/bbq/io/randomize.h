@@ -21,6 +21,25 @@
 
 namespace bbq {
 
+// Every factor drawn from a range, once: X(name, lo, hi, unit), [lo, hi] the interval its
+// configured range (RandomizeParams) and a recorded value (EpisodeTruth) must lie in. Both
+// structs visit their field of that name through this list, so a factor is named, bounded
+// and given its unit in one place (a factor added here without its two fields does not compile).
+#define BBQ_RANDOM_RANGE_FACTORS(X)       \
+  X(mass_scale, 0.5, 2.0, "-")            \
+  X(trunk_com_dx_m, -0.1, 0.1, "m")       \
+  X(inertia_scale, 0.5, 2.0, "-")         \
+  X(motor_strength_scale, 0.5, 1.5, "-")  \
+  X(joint_damping_scale, 0.0, 10.0, "-")  \
+  X(joint_friction_scale, 0.0, 10.0, "-") \
+  X(foot_friction, 0.01, 5.0, "-")        \
+  X(latency_ms, 0.0, 20.0, "ms")          \
+  X(joint_noise_scale, 0.0, 10.0, "-")    \
+  X(imu_noise_scale, 0.0, 10.0, "-")      \
+  X(ball_restitution, 0.3, 0.95, "-")     \
+  X(ball_mass_kg, 0.001, 1.0, "kg")       \
+  X(ball_radius_m, 0.01, 0.1, "m")
+
 // The config section `randomize`. Each [lo, hi] range is a closed interval (lo <= hi, checked
 // when the config is loaded; lo = hi gives that value in every episode).
 struct RandomizeParams {
@@ -47,20 +66,10 @@ struct RandomizeParams {
   template <class V>
   void visit(V& v) {
     v("enabled", enabled);
-    v("mass_scale", mass_scale, 0.5, 2.0, "-");
-    v("trunk_com_dx_m", trunk_com_dx_m, -0.1, 0.1, "m");
-    v("inertia_scale", inertia_scale, 0.5, 2.0, "-");
-    v("motor_strength_scale", motor_strength_scale, 0.5, 1.5, "-");
-    v("joint_damping_scale", joint_damping_scale, 0.0, 10.0, "-");
-    v("joint_friction_scale", joint_friction_scale, 0.0, 10.0, "-");
-    v("foot_friction", foot_friction, 0.01, 5.0, "-");
-    v("latency_ms", latency_ms, 0.0, 20.0, "ms");
+#define BBQ_VISIT_FACTOR(name, lo, hi, unit) v(#name, name, lo, hi, unit);
+    BBQ_RANDOM_RANGE_FACTORS(BBQ_VISIT_FACTOR)
+#undef BBQ_VISIT_FACTOR
     v("latency_jitter_ms", latency_jitter_ms, 0.0, 20.0, "ms");
-    v("joint_noise_scale", joint_noise_scale, 0.0, 10.0, "-");
-    v("imu_noise_scale", imu_noise_scale, 0.0, 10.0, "-");
-    v("ball_restitution", ball_restitution, 0.3, 0.95, "-");
-    v("ball_mass_kg", ball_mass_kg, 0.001, 1.0, "kg");
-    v("ball_radius_m", ball_radius_m, 0.01, 0.1, "m");
     v("release_position_sigma_m", release_position_sigma_m, 0.0, 0.1, "m");
     v("release_velocity_sigma_mps", release_velocity_sigma_mps, 0.0, 1.0, "m/s");
   }
@@ -94,20 +103,10 @@ struct EpisodeTruth {
   // (the config's allowed range of the factor; the release offsets: 10 sigma of the largest).
   template <class V>
   void visit(V& v) {
-    v("mass_scale", mass_scale, 0.5, 2.0, "-");
-    v("trunk_com_dx_m", trunk_com_dx_m, -0.1, 0.1, "m");
-    v("inertia_scale", inertia_scale, 0.5, 2.0, "-");
-    v("motor_strength_scale", motor_strength_scale, 0.5, 1.5, "-");
-    v("joint_damping_scale", joint_damping_scale, 0.0, 10.0, "-");
-    v("joint_friction_scale", joint_friction_scale, 0.0, 10.0, "-");
-    v("foot_friction", foot_friction, 0.01, 5.0, "-");
-    v("latency_ms", latency_ms, 0.0, 20.0, "ms");
+#define BBQ_VISIT_FACTOR(name, lo, hi, unit) v(#name, name, lo, hi, unit);
+    BBQ_RANDOM_RANGE_FACTORS(BBQ_VISIT_FACTOR)
+#undef BBQ_VISIT_FACTOR
     v("latency_jitter_ms", latency_jitter_ms, 0.0, 20.0, "ms");
-    v("joint_noise_scale", joint_noise_scale, 0.0, 10.0, "-");
-    v("imu_noise_scale", imu_noise_scale, 0.0, 10.0, "-");
-    v("ball_restitution", ball_restitution, 0.3, 0.95, "-");
-    v("ball_mass_kg", ball_mass_kg, 0.001, 1.0, "kg");
-    v("ball_radius_m", ball_radius_m, 0.01, 0.1, "m");
     const char* const axes[3] = {"x", "y", "z"};
     for (int k = 0; k < 3; ++k) {
       v((std::string("release_d") + axes[k] + "_m").c_str(), release_dp_m[k], -1.0, 1.0, "m");
