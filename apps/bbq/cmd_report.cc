@@ -42,6 +42,7 @@
 #include "bbq/io/atomic_file.h"
 #include "bbq/io/batch_results.h"
 #include "bbq/io/cases.h"
+#include "bbq/io/csv.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plot.h"
 #include "bbq/io/process.h"
@@ -208,7 +209,8 @@ const json& JObj(const json& j, const std::string& key) {
   return j.is_object() && j.contains(key) && j[key].is_object() ? j[key] : kNull;
 }
 
-// A CSV file (RFC 4180: quoted fields may hold commas, quotes and line breaks; LF or CRLF).
+// A CSV file as io/csv.h reads it (RFC 4180: quoted fields may hold commas, quotes and line
+// breaks; LF or CRLF), at most kMaxRows rows.
 struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
@@ -216,51 +218,19 @@ struct Csv {
   std::map<std::string, size_t> column;
 };
 
+// An unterminated quote is a note (the rows before it are read); no header or a repeated
+// column name makes the file unusable.
 Csv ParseCsv(const std::string& text, const std::string& name, Notes& notes) {
+  CsvRead read = ReadCsv(text, name, kMaxRows + 1);
+  if (!read.problem.empty()) notes.Add(read.problem);
+  if (read.records.empty()) throw BadInput(name + ": empty (no header row)");
   Csv csv;
-  std::vector<std::string> row(1);
-  bool quoted = false, any = false;
-  size_t line = 1, row_line = 1;
-  auto end_row = [&] {
-    if (any || row.size() > 1 || !row[0].empty()) {
-      if (csv.header.empty()) {
-        csv.header = row;
-      } else if (csv.rows.size() < kMaxRows) {
-        csv.rows.push_back(row);
-        csv.lines.push_back(row_line);
-      }
-    }
-    row.assign(1, "");
-    any = false;
-    row_line = line;
-  };
-  size_t i = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
-  for (; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
-        row.back() += '"', ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        if (c == '\n') ++line;
-        row.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = any = true;
-    } else if (c == ',') {
-      row.emplace_back();
-    } else if (c == '\n') {
-      ++line;
-      end_row();
-    } else if (c != '\r') {
-      row.back() += c;
-    }
+  csv.header = std::move(read.records[0].cells);
+  for (size_t r = 1; r < read.records.size(); ++r) {
+    csv.rows.push_back(std::move(read.records[r].cells));
+    csv.lines.push_back(read.records[r].line);
   }
-  if (quoted) notes.Add(name + ": a quoted field is not closed at the end of the file");
-  end_row();
-  if (csv.header.empty()) throw BadInput(name + ": empty (no header row)");
-  if (csv.rows.size() == kMaxRows)
+  if (read.truncated)
     notes.Add(name + ": only the first " + std::to_string(kMaxRows) + " rows are read");
   for (size_t c = 0; c < csv.header.size(); ++c)
     if (!csv.column.emplace(csv.header[c], c).second)

@@ -7,6 +7,7 @@
 #include <set>
 #include <system_error>
 
+#include "bbq/io/csv.h"
 #include "bbq/io/errors.h"
 
 namespace bbq {
@@ -138,80 +139,36 @@ std::string ResultsCsv(const std::vector<ResultRow>& rows) {
   for (size_t k = 0; k < columns.size(); ++k) out += (k ? "," : "") + columns[k];
   out += "\n";
   for (const ResultRow& r : rows) {
-    for (size_t k = 0; k < columns.size(); ++k) out += (k ? "," : "") + CsvField(Get(r, columns[k]));
+    for (size_t k = 0; k < columns.size(); ++k)
+      out += (k ? "," : "") + CsvField(Get(r, columns[k]));
     out += "\n";
   }
   return out;
 }
 
 std::vector<ResultRow> ParseResultsCsv(const std::string& text, const std::string& name) {
-  // Records of RFC 4180 fields; `lines[k]` is the 1-based line where record k starts.
-  std::vector<std::vector<std::string>> records;
-  std::vector<int> lines;
-  std::vector<std::string> record;
-  std::string field;
-  bool quoted = false, in_record = false;
-  int line = 1, start = 1;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char ch = text[i];
-    if (!in_record) {
-      in_record = true;
-      start = line;
-    }
-    if (quoted) {
-      if (ch == '"') {
-        if (i + 1 < text.size() && text[i + 1] == '"') {
-          field += '"';
-          ++i;
-        } else {
-          quoted = false;
-        }
-      } else {
-        if (ch == '\n') ++line;
-        field += ch;
-      }
-    } else if (ch == '"') {
-      quoted = true;
-    } else if (ch == ',') {
-      record.push_back(std::move(field));
-      field.clear();
-    } else if (ch == '\n') {
-      record.push_back(std::move(field));
-      field.clear();
-      records.push_back(std::move(record));
-      record.clear();
-      lines.push_back(start);
-      in_record = false;
-      ++line;
-    } else {
-      field += ch;
-    }
-  }
-  if (quoted) throw UsageError(name + ":" + std::to_string(start) + ": unterminated quoted field");
-  if (in_record) {
-    record.push_back(std::move(field));
-    records.push_back(std::move(record));
-    lines.push_back(start);
-  }
+  const std::vector<CsvRecord> records = ParseCsv(text, name);
   if (records.empty()) throw UsageError(name + ": empty file (no header)");
-  const std::vector<std::string>& header = records[0];
+  const std::vector<std::string>& header = records[0].cells;
+  const std::string at = name + ":" + std::to_string(records[0].line) + ": ";
   const std::vector<std::string>& fixed = ResultColumns();
   if (header.size() < fixed.size() || !std::equal(fixed.begin(), fixed.end(), header.begin()))
-    throw UsageError(name + ":1: not a bbq results.csv header (expected it to start with '" +
-                     fixed[0] + "," + fixed[1] + ",...," + fixed.back() + "')");
+    throw UsageError(at + "not a bbq results.csv header (expected it to start with '" + fixed[0] +
+                     "," + fixed[1] + ",...," + fixed.back() + "')");
   for (size_t k = fixed.size(); k < header.size(); ++k)
     if (header[k].rfind("rand_", 0) != 0 || header[k].size() == 5)
-      throw UsageError(name + ":1: column " + std::to_string(k + 1) + " '" + header[k] +
+      throw UsageError(at + "column " + std::to_string(k + 1) + " '" + header[k] +
                        "' is not a rand_<name> column");
   std::vector<ResultRow> rows;
   for (size_t r = 1; r < records.size(); ++r) {
-    if (records[r].size() != header.size())
-      throw UsageError(name + ":" + std::to_string(lines[r]) + ": " +
-                       std::to_string(records[r].size()) + " cells, the header has " +
+    const std::vector<std::string>& cells = records[r].cells;
+    if (cells.size() != header.size())
+      throw UsageError(name + ":" + std::to_string(records[r].line) + ": " +
+                       std::to_string(cells.size()) + " cells, the header has " +
                        std::to_string(header.size()));
     ResultRow row;
     for (size_t k = 0; k < header.size(); ++k)
-      if (!records[r][k].empty()) row[header[k]] = records[r][k];
+      if (!cells[k].empty()) row[header[k]] = cells[k];
     rows.push_back(std::move(row));
   }
   return rows;

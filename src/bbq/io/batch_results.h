@@ -45,9 +45,9 @@ ResultRow SkippedResultRow(const CaseError& e);
 
 // results.csv for `rows` (in the order given: case-file order).
 std::string ResultsCsv(const std::vector<ResultRow>& rows);
-// Reads results.csv text (as ResultsCsv writes it; `name` for messages). Throws UsageError
-// naming name:line for a header without the fixed columns or a row with the wrong number of
-// cells.
+// Reads results.csv text (as ResultsCsv writes it; `name` for messages; CSV as io/csv.h reads
+// it). Throws UsageError naming name:line for a header without the fixed columns, a row with
+// the wrong number of cells or an unterminated quote.
 std::vector<ResultRow> ParseResultsCsv(const std::string& text, const std::string& name);
 
 // summary.json of a batch (pure: the same rows give the same JSON, in any build):

@@ -8,68 +8,13 @@
 #include <set>
 
 #include "bbq/io/config.h"
+#include "bbq/io/csv.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/text_file.h"
 #include "bbq/io/validate.h"
 
 namespace bbq {
 namespace {
-
-struct Record {
-  int line = 0;  // 1-based line where it starts
-  std::vector<std::string> cells;
-};
-
-// RFC 4180 records of `text` (BOM, CRLF, blank lines skipped).
-std::vector<Record> ParseCsvRecords(const std::string& text, const std::string& file) {
-  std::vector<Record> out;
-  size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  int line = 1;
-  while (i < text.size()) {
-    Record r;
-    r.line = line;
-    std::string cell;
-    bool quoted = false, end = false;
-    while (!end) {
-      if (i >= text.size()) {
-        if (quoted)
-          throw UsageError(file + ":" + std::to_string(r.line) +
-                           ": a quoted field is not closed before the end of the file");
-        end = true;
-        break;
-      }
-      const char c = text[i++];
-      if (quoted) {
-        if (c == '"') {
-          if (i < text.size() && text[i] == '"') {
-            cell += '"';
-            ++i;
-          } else {
-            quoted = false;
-          }
-        } else {
-          if (c == '\n') ++line;
-          cell += c;
-        }
-      } else if (c == '"' && cell.empty()) {
-        quoted = true;
-      } else if (c == ',') {
-        r.cells.push_back(std::move(cell));
-        cell.clear();
-      } else if (c == '\n' || c == '\r') {
-        if (c == '\r' && i < text.size() && text[i] == '\n') ++i;
-        ++line;
-        end = true;
-      } else {
-        cell += c;
-      }
-    }
-    r.cells.push_back(std::move(cell));
-    if (r.cells.size() == 1 && r.cells[0].empty()) continue;  // a blank line
-    out.push_back(std::move(r));
-  }
-  return out;
-}
 
 // A number of the row's column `column` in `range`, which must be present and non-empty.
 double RowNumber(const RecordedRow& row, std::string_view column, const NumberRange& range) {
@@ -91,13 +36,6 @@ std::string ExactNumber(double x) {
   char buf[64];
   const auto res = std::to_chars(buf, buf + sizeof(buf), x);
   return std::string(buf, res.ptr);
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (const char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return q + "\"";
 }
 
 std::vector<std::string> RandColumns(const std::vector<nlohmann::json>& summaries) {
@@ -133,9 +71,9 @@ std::string RecordedRow::Source(std::string_view column) const {
 }
 
 RecordedRow FindResultRow(const std::string& text, const std::string& file, const std::string& id) {
-  const std::vector<Record> records = ParseCsvRecords(text, file);
+  const std::vector<CsvRecord> records = ParseCsv(text, file);
   if (records.empty()) throw UsageError(file + ": no header (an empty file)");
-  const Record& head = records[0];
+  const CsvRecord& head = records[0];
   std::map<std::string, size_t> columns;
   for (size_t i = 0; i < head.cells.size(); ++i)
     if (const auto [it, fresh] = columns.emplace(head.cells[i], i); !fresh)
@@ -147,7 +85,7 @@ RecordedRow FindResultRow(const std::string& text, const std::string& file, cons
     throw UsageError(file + ":" + std::to_string(head.line) + ": the header has no 'id' column");
   std::optional<RecordedRow> found;
   for (size_t k = 1; k < records.size(); ++k) {
-    const Record& r = records[k];
+    const CsvRecord& r = records[k];
     if (r.cells.size() != head.cells.size())
       throw UsageError(file + ":" + std::to_string(r.line) + ": " + std::to_string(r.cells.size()) +
                        " cells where the header has " + std::to_string(head.cells.size()));

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "bbq/io/csv.h"  // CsvField, ParseCsv
 #include "bbq/io/randomize.h"
 #include "bbq/plan/jump_problem.h"
 
@@ -28,9 +29,6 @@ std::string RandColumn(std::string_view name);
 // The shortest text that reads back to the same double (std::to_chars), e.g. "0.1", "1e-07";
 // "" (an empty cell) for a non-finite x.
 std::string ExactNumber(double x);
-
-// One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
-std::string CsvField(const std::string& s);
 
 // The rand_ columns of a table of episode summaries: RandColumn(name) for every name in any
 // summary's `randomized` object, sorted and without repeats ({} if none has one).
@@ -51,11 +49,10 @@ struct RecordedRow {
   std::string Source(std::string_view column) const;
 };
 
-// The row of `text` whose `id` cell is `id`. CSV as RFC 4180 (a quoted field may hold commas,
-// doubled quotes and line breaks), LF or CRLF line endings, a UTF-8 byte-order mark, blank
-// lines skipped. Throws UsageError naming `file` (and the line) for no header or no `id`
-// column, a repeated column name, a row whose cell count differs from the header's, an
-// unterminated quote, or no row (or more than one) with that id.
+// The row of `text` whose `id` cell is `id`. CSV as io/csv.h reads it (RFC 4180, LF or CRLF,
+// a UTF-8 byte-order mark, blank lines skipped). Throws UsageError naming `file` (and the line) for
+// no header or no `id` column, a repeated column name, a row whose cell count differs from the
+// header's, an unterminated quote, or no row (or more than one) with that id.
 RecordedRow FindResultRow(const std::string& text, const std::string& file, const std::string& id);
 
 // What a recorded episode ran with.
