@@ -23,6 +23,7 @@
 // the page is written (missing sections and notes included), 2 for a bad command line, 3 if
 // DIR cannot be read or FILE not written.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -64,12 +65,15 @@ constexpr double kPaperShowcaseSolveMs = 60.0;  // "spent about 60 ms" (Figs. 6-
 constexpr double kPaperMaxSolveMs = 120.0;      // "maximum solve time is under 120 ms"
 constexpr double kLandingRadiusM = 0.10;        // Table I: every landing within 10 cm
 constexpr double kPaperReleaseS = 0.262, kPaperJumpS = 0.342, kPaperTakeoffS = 0.691;
+// Issue #12's goals for the closed loop: the nominal grid, and the Monte Carlo under mismatch.
+constexpr double kGridGoal = 0.99, kMonteCarloGoal = 0.95;
 
 // Limits on hostile inputs: a file larger than this, or more rows, is not read in full.
 constexpr std::uintmax_t kMaxFileBytes = 512ull << 20;
 constexpr size_t kMaxRows = 2'000'000;
 constexpr size_t kMaxFactors = 40;
 constexpr size_t kMaxListedFailures = 500;
+constexpr size_t kMaxListedGridFailures = 50;  // a grid's failures cluster: the maps show where
 constexpr std::uintmax_t kMaxImageBytes = 32ull << 20;
 
 // ---------------------------------------------------------------------------------------------
@@ -500,6 +504,71 @@ std::string Table(const std::vector<std::string>& head,
   return o + "</tbody></table>\n";
 }
 
+// One case of a grid: its release point, its target and whether it succeeded.
+struct GridCase {
+  double bx, bz, tx, tz;
+  bool ok;
+};
+
+// Success over the grid as two maps: per target (over all release points) and per release
+// point (over all targets). Each axis is cut into at most 10 equal bins over its range (a
+// grid's values, 10 or fewer per axis, fall one to a bin); a cell is drawn at the mean of its
+// cases, coloured by its success share. `what`: "solved" or "success"; `name`: the plots'
+// prefix.
+std::string SuccessMaps(const Context& cx, const std::string& name,
+                        const std::vector<GridCase>& cases, const std::string& what,
+                        const std::string& caption_tail, Notes& notes) {
+  // The cells of one map: the bin of (x, z) -> sums of x, z, successes and cases.
+  auto cells = [&](auto x_of, auto z_of, const std::string& data) {
+    auto bins = [&](auto of, double* lo, double* hi) {
+      std::set<double> values;
+      for (const GridCase& c : cases) values.insert(of(c));
+      *lo = *values.begin(), *hi = *values.rbegin();
+      return std::min<int>(10, static_cast<int>(values.size()));
+    };
+    double x0, x1, z0, z1;
+    const int nx = bins(x_of, &x0, &x1), nz = bins(z_of, &z0, &z1);
+    auto bin = [](double v, double lo, double hi, int n) {
+      return hi > lo ? std::clamp(static_cast<int>((v - lo) / (hi - lo) * n), 0, n - 1) : 0;
+    };
+    std::map<std::pair<int, int>, std::array<double, 4>> sums;
+    for (const GridCase& c : cases) {
+      auto& s = sums[{bin(x_of(c), x0, x1, nx), bin(z_of(c), z0, z1, nz)}];
+      s[0] += x_of(c), s[1] += z_of(c), s[2] += c.ok, s[3] += 1;
+    }
+    PlotData d{data, {"x", "z", "rate"}, {}};
+    for (const auto& [k, s] : sums) d.rows.push_back({s[0] / s[3], s[1] / s[3], 100 * s[2] / s[3]});
+    return d;
+  };
+  if (cases.empty()) return "";
+  const PlotData dt = cells([](const GridCase& c) { return c.tx; },
+                            [](const GridCase& c) { return c.tz; }, name + "_by_target");
+  const PlotData db = cells([](const GridCase& c) { return c.bx; },
+                            [](const GridCase& c) { return c.bz; }, name + "_by_release");
+  const std::string common =
+      "set cbrange [0:100]\nset cblabel '" + what +
+      " [%]'\nset palette defined (0 '#d62728', 50 "
+      "'#ffdd57', 100 '#2ca02c')\nset grid\nset key off\nset offsets 0.05,0.05,0.05,0.05\n";
+  std::string o = "<div class=\"row\">";
+  o += cx.plot->Figure(name + "-by-target", 460, 360,
+                       common + "set title '" + what +
+                           " per target (over all ball positions)'\n"
+                           "set xlabel 'target x [m]'\nset ylabel 'target z [m]'\n"
+                           "plot '" +
+                           dt.name + ".dat' using 1:2:3 with points pt 5 ps 3 lc palette\n",
+                       {dt}, "Success over the grid" + caption_tail + ": by desired landing point",
+                       notes);
+  o += cx.plot->Figure(name + "-by-release", 460, 360,
+                       common + "set title '" + what +
+                           " per release point (over all targets)'\n"
+                           "set xlabel 'ball x [m]'\nset ylabel 'ball z [m]'\n"
+                           "plot '" +
+                           db.name + ".dat' using 1:2:3 with points pt 5 ps 3 lc palette\n",
+                       {db}, "Success over the grid" + caption_tail + ": by ball release point",
+                       notes);
+  return o + "</div>\n";
+}
+
 // planner/: `bbq bench planner --out` (grid mode).
 std::string PlannerSection(const Context& cx, Notes& notes) {
   const fs::path d = cx.dir / "planner";
@@ -579,37 +648,9 @@ std::string PlannerSection(const Context& cx, Notes& notes) {
 
   // Success over the grid: per target cell (over all ball positions) and per ball cell.
   const std::string first = run_order.front();
-  std::map<std::pair<double, double>, std::pair<int, int>> by_target, by_ball;
-  for (const Case& c : runs[first]) {
-    auto& t = by_target[{c.tx, c.tz}];
-    auto& b = by_ball[{c.bx, c.bz}];
-    t.first += c.solved, t.second += 1;
-    b.first += c.solved, b.second += 1;
-  }
-  PlotData dt{"grid_target", {"target_x", "target_z", "rate"}, {}},
-      db{"grid_ball", {"ball_x", "ball_z", "rate"}, {}};
-  for (const auto& [k, v] : by_target)
-    dt.rows.push_back({k.first, k.second, 100.0 * v.first / v.second});
-  for (const auto& [k, v] : by_ball)
-    db.rows.push_back({k.first, k.second, 100.0 * v.first / v.second});
-  const std::string grid_common =
-      "set cbrange [0:100]\nset cblabel 'solved [%]'\nset palette defined (0 '#d62728', 50 "
-      "'#ffdd57', 100 '#2ca02c')\nset grid\nset key off\nset offsets 0.05,0.05,0.05,0.05\n";
-  o += "<div class=\"row\">";
-  o += cx.plot->Figure("planner-grid-target", 460, 360,
-                       grid_common +
-                           "set title 'solved per target (over all ball positions)'\n"
-                           "set xlabel 'target x [m]'\nset ylabel 'target z [m]'\n"
-                           "plot 'grid_target.dat' using 1:2:3 with points pt 5 ps 3 lc palette\n",
-                       {dt}, "Success over the grid (" + first + "): by desired landing point",
-                       notes);
-  o += cx.plot->Figure("planner-grid-ball", 460, 360,
-                       grid_common +
-                           "set title 'solved per release point (over all targets)'\n"
-                           "set xlabel 'ball x [m]'\nset ylabel 'ball z [m]'\n"
-                           "plot 'grid_ball.dat' using 1:2:3 with points pt 5 ps 3 lc palette\n",
-                       {db}, "Success over the grid (" + first + "): by ball release point", notes);
-  o += "</div>\n";
+  std::vector<GridCase> grid;
+  for (const Case& c : runs[first]) grid.push_back({c.bx, c.bz, c.tx, c.tz, c.solved});
+  o += SuccessMaps(cx, "planner", grid, "solved", " (" + first + ")", notes);
 
   // The solve-time histogram, log-spaced bins, with the paper's times marked.
   constexpr int kBinsPerDecade = 10;
@@ -898,9 +939,22 @@ std::string EpisodeSection(const Context& cx, Notes& notes) {
   return o;
 }
 
-// mc/: the Monte-Carlo batch.
-std::string McSection(const Context& cx, Notes& notes) {
-  const fs::path d = cx.dir / "mc";
+// A section of one `bbq batch` folder: what it is measured against and which figures it has.
+struct BatchView {
+  std::string folder;  // DIR/<folder>; also the prefix of its plots' names
+  std::vector<std::vector<std::string>> reference;  // the table's rows above ours (HTML)
+  double goal = 0;                                  // the issue's goal for the success share
+  bool factors = false;    // success against each randomised factor (rand_* columns)
+  bool grid_maps = false;  // success by target and by release point (SuccessMaps)
+  size_t max_listed = kMaxListedFailures;  // failures listed with their re-run command
+};
+
+// DIR/<folder>: a `bbq batch` folder (results.csv, summary.json; manifest.json and
+// throughput.json when there): success with its 95 % interval against the goal, the landing
+// error's quantiles, landing points, its cumulative distribution, the view's own figures,
+// failures by cause and the command that re-runs each one.
+std::string BatchSection(const Context& cx, Notes& notes, const BatchView& v) {
+  const fs::path d = cx.dir / v.folder;
   const Results res = ReadResults(d / "results.csv", notes);
   if (res.rows.empty()) throw BadInput((d / "results.csv").string() + ": no usable rows");
   const size_t n = res.rows.size();
@@ -914,15 +968,27 @@ std::string McSection(const Context& cx, Notes& notes) {
   }
   const auto ci = Wilson(k, n);
   std::string o;
-  o += Table(
-      {"", "episodes", "success (95 % CI)", "landed", "median error", "p90", "p99", "max"},
-      {{"paper (real robot, Table I)", "7", "7 of 7", "7", "–", "–", "–", "&lt; 10 cm"},
-       {"ours (simulation)", std::to_string(n),
-        Pct(double(k) / n) + " <span class=\"ci\">[" + Pct(ci.first) + ", " + Pct(ci.second) +
-            "]</span>",
-        std::to_string(errs.size()), errs.empty() ? "–" : Cm(Quantile(errs, 0.5)),
-        errs.empty() ? "–" : Cm(Quantile(errs, 0.9)), errs.empty() ? "–" : Cm(Quantile(errs, 0.99)),
-        errs.empty() ? "–" : Cm(Quantile(errs, 1.0))}});
+  std::vector<std::vector<std::string>> table = v.reference;
+  table.push_back({"ours (simulation)", std::to_string(n),
+                   Pct(double(k) / n) + " <span class=\"ci\">[" + Pct(ci.first) + ", " +
+                       Pct(ci.second) + "]</span>",
+                   std::to_string(errs.size()), errs.empty() ? "–" : Cm(Quantile(errs, 0.5)),
+                   errs.empty() ? "–" : Cm(Quantile(errs, 0.9)),
+                   errs.empty() ? "–" : Cm(Quantile(errs, 0.99)),
+                   errs.empty() ? "–" : Cm(Quantile(errs, 1.0))});
+  o += Table({"", "episodes", "success (95 % CI)", "landed", "median error", "p90", "p99", "max"},
+             table);
+  // The goal: met when the success share reaches it, established when the whole interval does.
+  const double share = double(k) / n;
+  o += std::string("<p class=\"") + (share >= v.goal ? "ok" : "bad") + "\">Goal (issue #12): ≥ " +
+       Pct(v.goal) + " success. Ours: " + Pct(share) + ", " +
+       (ci.first >= v.goal   ? "the whole 95 % interval above the goal: met."
+        : ci.second < v.goal ? "the whole 95 % interval below the goal: not met."
+        : share >= v.goal    ? "met, but the 95 % interval reaches below the goal (more episodes "
+                               "would settle it)."
+                             : "not met, but the 95 % interval reaches the goal (more episodes "
+                               "would settle it).") +
+       "</p>\n";
   // What the batch ran (manifest.json) and how fast (throughput.json), when there.
   std::string config_file;
   {
@@ -971,7 +1037,7 @@ std::string McSection(const Context& cx, Notes& notes) {
 
   o += "<div class=\"row\">";
   // Landing points around the target (target at the origin), the 10 cm circle.
-  PlotData dl{"mc_landing", {"dx_cm", "dy_cm", "success"}, {}};
+  PlotData dl{v.folder + "_landing", {"dx_cm", "dy_cm", "success"}, {}};
   for (const Result& r : res.rows)
     if (r.landing_x)
       dl.rows.push_back({100.0 * (*r.landing_x - r.target_x), 100.0 * r.landing_y.value_or(0.0),
@@ -980,14 +1046,16 @@ std::string McSection(const Context& cx, Notes& notes) {
     o += "<p class=\"missing\">No episode landed: no landing points.</p>";
   } else {
     o += cx.plot->Figure(
-        "mc-landing", 460, 440,
+        v.folder + "-landing", 460, 440,
         "set size ratio -1\nset grid\nset key bmargin center horizontal\n"
         "set xlabel 'landing x - target x [cm]'\nset ylabel 'landing y [cm]'\n"
         "set object 1 circle at 0,0 size " +
             G(100 * kLandingRadiusM) +
             " fc rgb '#000000' lw 2 dt 2 fs empty\n"
             "set xrange [-25:25]\nset yrange [-25:25]\n"
-            "plot 'mc_landing.dat' using ($3 > 0 ? $1 : 1/0):2 with points pt 7 ps 0.6 "
+            "plot '" +
+            dl.name +
+            ".dat' using ($3 > 0 ? $1 : 1/0):2 with points pt 7 ps 0.6 "
             "lc rgb '#2ca02c' title 'success', '' using ($3 > 0 ? 1/0 : $1):2 with points pt 7 "
             "ps 0.6 lc rgb '#d62728' title 'no success', 1/0 with lines lw 2 dt 2 lc rgb "
             "'#000000' title '10 cm (paper)'\n",
@@ -996,11 +1064,11 @@ std::string McSection(const Context& cx, Notes& notes) {
   // The error's cumulative distribution (episodes that did not land never reach it).
   if (!errs.empty()) {
     std::sort(errs.begin(), errs.end());
-    PlotData dc{"mc_cdf", {"error_cm", "fraction"}, {}};
+    PlotData dc{v.folder + "_cdf", {"error_cm", "fraction"}, {}};
     dc.rows.push_back({0.0, 0.0});
     for (size_t i = 0; i < errs.size(); ++i) dc.rows.push_back({100.0 * errs[i], (i + 1.0) / n});
     o += cx.plot->Figure(
-        "mc-cdf", 460, 440,
+        v.folder + "-cdf", 460, 440,
         "set grid\nset key bottom right\nset xlabel 'landing error [cm]'\n"
         "set ylabel 'fraction of all episodes'\nset yrange [0:1.02]\nset xrange [0:*]\n"
         "set arrow from " +
@@ -1009,10 +1077,18 @@ std::string McSection(const Context& cx, Notes& notes) {
             "set label '10 cm (paper)' at " +
             G(100 * kLandingRadiusM) +
             ", graph 0.1 left offset 0.5,0\n"
-            "plot 'mc_cdf.dat' using 1:2 with steps lw 2 lc rgb '#1f77b4' title 'ours'\n",
+            "plot '" +
+            dc.name + ".dat' using 1:2 with steps lw 2 lc rgb '#1f77b4' title 'ours'\n",
         {dc}, "Cumulative distribution of the landing error", notes);
   }
   o += "</div>\n";
+
+  if (v.grid_maps) {
+    std::vector<GridCase> grid;
+    for (const Result& r : res.rows)
+      grid.push_back({r.ball_x, r.ball_z, r.target_x, r.target_z, r.success});
+    o += SuccessMaps(cx, v.folder, grid, "success", "", notes);
+  }
 
   // Success against each randomised factor: 5 equal-width bins over its sampled range, with
   // the Wilson interval; the factors ranked by the spread of their binned success.
@@ -1023,16 +1099,17 @@ std::string McSection(const Context& cx, Notes& notes) {
   };
   std::vector<Factor> factors;
   constexpr int kBins = kFactorBins;  // as summary.json bins them (io/batch_results.h)
-  for (const std::string& f : res.factors) {
-    std::vector<std::pair<double, bool>> v;
+  for (const std::string& f : v.factors ? res.factors : std::vector<std::string>{}) {
+    std::vector<std::pair<double, bool>> samples;
     for (const Result& r : res.rows)
-      if (const auto it = r.rand.find(f); it != r.rand.end()) v.push_back({it->second, r.success});
-    if (v.size() < 2) continue;
-    double lo = v[0].first, hi = v[0].first;
-    for (const auto& [x, ok] : v) lo = std::min(lo, x), hi = std::max(hi, x);
+      if (const auto it = r.rand.find(f); it != r.rand.end())
+        samples.push_back({it->second, r.success});
+    if (samples.size() < 2) continue;
+    double lo = samples[0].first, hi = samples[0].first;
+    for (const auto& [x, ok] : samples) lo = std::min(lo, x), hi = std::max(hi, x);
     if (!(hi > lo)) continue;  // a constant factor says nothing
     std::vector<size_t> bk(kBins, 0), bn(kBins, 0);
-    for (const auto& [x, ok] : v) {
+    for (const auto& [x, ok] : samples) {
       const int b = std::clamp(static_cast<int>((x - lo) / (hi - lo) * kBins), 0, kBins - 1);
       bn[b] += 1, bk[b] += ok;
     }
@@ -1050,7 +1127,7 @@ std::string McSection(const Context& cx, Notes& notes) {
     }
     fa.spread = best - fa.worst;
     fa.figure =
-        cx.plot->Figure("mc-factor-" + f, 300, 240,
+        cx.plot->Figure(v.folder + "-factor-" + f, 300, 240,
                         "set title '" + f +
                             "'\nset yrange [0:105]\nset grid\nset key off\n"
                             "set ylabel 'success [%]'\nset xrange [" +
@@ -1063,7 +1140,9 @@ std::string McSection(const Context& cx, Notes& notes) {
                         {pd}, f, notes);
     factors.push_back(std::move(fa));
   }
-  if (res.factors.empty()) {
+  if (!v.factors) {
+    // A batch of the nominal model: no factor to show.
+  } else if (res.factors.empty()) {
     o += "<p class=\"missing\">No randomised factor in results.csv (no rand_* columns: the "
          "batch ran with the config's randomize section off).</p>\n";
   } else if (factors.empty()) {
@@ -1086,7 +1165,7 @@ std::string McSection(const Context& cx, Notes& notes) {
     o += "<p class=\"ok\">No failure.</p>\n";
     return o;
   }
-  PlotData dfc{"mc_causes", {"i", "count"}, {}};
+  PlotData dfc{v.folder + "_causes", {"i", "count"}, {}};
   std::string xt = "set xtics rotate by 30 right (";
   int i = 0;
   std::vector<std::vector<std::string>> rows;
@@ -1102,21 +1181,22 @@ std::string McSection(const Context& cx, Notes& notes) {
   }
   xt += ")\n";
   o += Table({"cause", "episodes", "of all"}, rows, "small");
-  o += cx.plot->Figure("mc-causes", 700, 360,
+  o += cx.plot->Figure(v.folder + "-causes", 700, 360,
                        xt +
                            "set boxwidth 0.6\nset style fill solid 0.7 border -1\nset grid "
                            "ytics\nset key off\nset ylabel 'episodes'\nset yrange [0:*]\n"
                            "set xrange [-0.7:" +
                            G(i - 0.3) +
                            "]\n"
-                           "plot 'mc_causes.dat' using 1:2 with boxes lc rgb '#d62728'\n",
+                           "plot '" +
+                           dfc.name + ".dat' using 1:2 with boxes lc rgb '#d62728'\n",
                        {dfc}, "Failures by cause", notes);
-  const std::string results = (cx.abs / "mc" / "results.csv").string();
+  const std::string results = (cx.abs / v.folder / "results.csv").string();
   std::vector<std::vector<std::string>> fr;
   size_t listed = 0, failures = 0;
   for (const Result& r : res.rows) {
     if (r.success) continue;
-    if (++failures > kMaxListedFailures) continue;
+    if (++failures > v.max_listed) continue;
     ++listed;
     // The contract's re-run (helper_common.md): the row's request, latency, seed and sampled
     // truth as recorded; the batch's config (manifest.json) for everything else.
@@ -1125,8 +1205,8 @@ std::string McSection(const Context& cx, Notes& notes) {
                             (config_file.empty() ? "" : " --config " + ShellWord(config_file)) +
                             " --out " + ShellWord("rerun/" + r.id) + " --video";
     std::string rand;
-    for (const auto& [f, v] : r.rand)
-      rand += (rand.empty() ? "" : ", ") + f + " = " + Fmt("%.4g", v);
+    for (const auto& [f, x] : r.rand)
+      rand += (rand.empty() ? "" : ", ") + f + " = " + Fmt("%.4g", x);
     fr.push_back({Html(r.id), Html(r.cause), Cm(r.error_m),
                   Html(r.error.substr(0, 200)) +
                       (rand.empty() ? "" : "<br><small>" + Html(rand) + "</small>"),
@@ -1139,6 +1219,29 @@ std::string McSection(const Context& cx, Notes& notes) {
     o += "<p class=\"small\">" + std::to_string(failures - listed) +
          " further failures not listed (see results.csv).</p>\n";
   return o;
+}
+
+// mc/: the Monte-Carlo batch, against the paper's Table I and the issue's 95 %.
+std::string McSection(const Context& cx, Notes& notes) {
+  BatchView v;
+  v.folder = "mc";
+  v.reference = {{"paper (real robot, Table I)", "7", "7 of 7", "7", "–", "–", "–", "&lt; 10 cm"}};
+  v.goal = kMonteCarloGoal;
+  v.factors = true;
+  return BatchSection(cx, notes, v);
+}
+
+// grid/: the closed loop over the paper's grid (nominal model), against the paper's planner
+// over the same grid and the issue's 99 %; where it fails over the grid.
+std::string GridSection(const Context& cx, Notes& notes) {
+  BatchView v;
+  v.folder = "grid";
+  v.reference = {{"paper: the planner alone over this grid (no closed loop)", "10000",
+                  Pct(kPaperSuccessRate) + " solved", "–", "–", "–", "–", "–"}};
+  v.goal = kGridGoal;
+  v.grid_maps = true;
+  v.max_listed = kMaxListedGridFailures;
+  return BatchSection(cx, notes, v);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1221,7 +1324,7 @@ int RunReport(const std::string& dir_arg, const std::string& out_arg) {
   for (const char* f :
        {"planner/summary.json", "planner/cases.jsonl", "table1/results.csv", "table1/summary.json",
         "episode/summary.json", "episode/trajectory.png", "episode/grf.png", "episode/video.mp4",
-        "mc/results.csv", "mc/summary.json"})
+        "grid/results.csv", "grid/summary.json", "mc/results.csv", "mc/summary.json"})
     inputs.push_back(dir / f);
   RefuseInputAsOutput(out, inputs);
   const fs::path out_dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
@@ -1250,6 +1353,10 @@ int RunReport(const std::string& dir_arg, const std::string& out_arg) {
        "bbq batch --cases config/cases/paper_table1.csv --out DIR/table1", Table1Section},
       {"episode", "Figs. 6-7: one episode", "episode",
        "bbq sim --ball 0,1.56 --target 1.0 --video --out DIR/episode", EpisodeSection},
+      {"grid", "Closed loop over the paper's grid", "grid",
+       "bbq cases grid --same-seed --out GRID.csv, then bbq batch --cases GRID.csv --config "
+       "SAVED_START.yaml --out DIR/grid (SAVED_START.yaml: sim: {start: saved})",
+       GridSection},
       {"mc", "Monte Carlo under model mismatch", "mc",
        "bbq batch --cases CASES.csv --config RANDOMIZED.yaml --out DIR/mc", McSection}};
   std::string body, toc;
@@ -1315,7 +1422,8 @@ void RegisterReport(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand(
       "report", "one self-contained HTML page of an evaluation folder, beside the paper's");
-  cmd->add_option("DIR", *dir, "evaluation folder (planner/, table1/, episode/, mc/)")->required();
+  cmd->add_option("DIR", *dir, "evaluation folder (planner/, table1/, episode/, grid/, mc/)")
+      ->required();
   cmd->add_option("--out", *out, "the HTML file (default: DIR/report.html)");
   Verbs().push_back({cmd, [dir, out] { return RunReport(*dir, *out); }});
 }
