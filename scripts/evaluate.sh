@@ -5,10 +5,15 @@
 # OUT/planner   bbq bench planner (the paper's 10^4 grid, both solvers)
 # OUT/table1    bbq batch of config/cases/paper_table1.csv (the paper's Table I)
 # OUT/episode   bbq sim of the paper's Figs. 6-7 case (ball at (0, 1.56) m, target 2.5 m), video
+# OUT/grid      bbq batch of `bbq cases grid --same-seed` (the paper's 10^4 grid, 8 ms latency,
+#               the nominal model) with a config of sim.start: "saved" (OUT/cases/grid.yaml;
+#               one seed, so every episode starts from the same saved stand-up): the closed
+#               loop over the grid
 # OUT/mc        bbq batch of MC.csv with MC.yaml (default: config/cases/random40.csv, the
 #               default config): the Monte Carlo
 # OUT/report.html  bbq report OUT
-# --quick: a small version (a 2^4 grid, 2 Table I cases, the first 3 Monte-Carlo cases), used
+# --quick: a small version (a 2^4 planner grid, a 2^4 closed-loop grid, 2 Table I cases, the
+# first 3 Monte-Carlo cases), used
 # by the report's browser test (tests/report). A run that "ran but did not succeed"
 # (exit 1: a failed episode) goes on; a usage or I/O error (exit >= 2) stops the script.
 # The bbq binary: --bbq PATH, else $BBQ, else build/bbq of this checkout. A re-run into OUT
@@ -54,15 +59,24 @@ head_cases() {
 }
 
 t1_cases=$root/config/cases/paper_table1.csv
+grid_args=(cases grid --same-seed --out "$out/cases/grid.csv")
 if [ $quick = 1 ]; then
   head_cases "$t1_cases" 2 "$out/cases/table1_quick.csv"; t1_cases=$out/cases/table1_quick.csv
   head_cases "$mc_cases" 3 "$out/cases/mc_quick.csv"; mc_cases=$out/cases/mc_quick.csv
+  grid_args+=(--per-axis 2)
   run bench planner --per-axis 2 --out "$out/planner"
 else
   run bench planner --solver both --out "$out/planner"
 fi
 run sim --ball 0,1.56 --target 2.5 --video --out "$out/episode"
 run batch --cases "$t1_cases" --out "$out/table1" --jobs "$jobs"
+# The closed loop over the grid: one seed for all, so they share the saved start.
+mkdir -p "$out/cases"
+printf '# The closed loop over the grid (scripts/evaluate.sh): every episode from the saved start.\nsim:\n  start: "saved"\n' \
+  > "$out/cases/grid.yaml"
+run "${grid_args[@]}"
+run batch --cases "$out/cases/grid.csv" --config "$out/cases/grid.yaml" --out "$out/grid" \
+  --jobs "$jobs"
 mc_args=(batch --cases "$mc_cases" --out "$out/mc" --jobs "$jobs")
 [ -n "$mc_config" ] && mc_args+=(--config "$mc_config")
 run "${mc_args[@]}"

@@ -118,7 +118,7 @@ TEST(Report, QuickEvaluationRendersInChromiumWithEveryPlotAndNoError) {
   const fs::path dir = FreshDir("bbq_test_report_eval");
   const fs::path eval = dir / "eval";
   // The evaluation folder from real runs: a 2^4 planner grid, 2 Table I cases, one episode
-  // with its video, 3 Monte-Carlo cases; then `bbq report eval`.
+  // with its video, a 2^4 closed-loop grid, 3 Monte-Carlo cases; then `bbq report eval`.
   ProcessOptions o;
   o.out = Redirect::File((dir / "evaluate.out").string());
   o.err = Redirect::File((dir / "evaluate.err").string());
@@ -153,7 +153,7 @@ TEST(Report, QuickEvaluationRendersInChromiumWithEveryPlotAndNoError) {
   EXPECT_EQ(Attr(dom, "data-bbq-errors"), "0") << SectionOf(dom, "bbq-errors");
   EXPECT_EQ(Count(dom, "<li>"), Count(page, "<li>")) << "the page recorded errors in #bbq-errors";
   size_t figures = 0;
-  for (const char* id : {"planner", "table1", "episode", "mc"}) {
+  for (const char* id : {"planner", "table1", "episode", "grid", "mc"}) {
     const std::string sec = SectionOf(dom, id);
     ASSERT_FALSE(sec.empty()) << id;
     EXPECT_NE(sec.find("data-state=\"present\""), std::string::npos)
@@ -169,6 +169,18 @@ TEST(Report, QuickEvaluationRendersInChromiumWithEveryPlotAndNoError) {
   const size_t images = ImagesWithContent(SectionOf(dom, "episode"));
   EXPECT_GE(images, 5u);
   EXPECT_LE(images, 6u);
+  // The closed-loop grid: its 16 episodes; success by target and by release point, and the
+  // landing points and the error's distribution if any landed.
+  const std::string grid = SectionOf(dom, "grid");
+  EXPECT_NE(grid.find("<td>16</td>"), std::string::npos) << grid.substr(0, 3000);
+  EXPECT_NE(grid.find("Goal (issue #12): ≥ 99.0 % success"), std::string::npos);
+  for (const char* plot : {"grid-by-target", "grid-by-release"})
+    EXPECT_NE(grid.find(std::string("data-plot=\"") + plot + "\""), std::string::npos) << plot;
+  EXPECT_GE(PlotsWithContent(grid), 2u);
+  EXPECT_EQ(PlotsWithContent(grid), Count(grid, "<figure class=\"plot\""));
+  const std::string grid_results = ReadAll(eval / "grid/results.csv");
+  EXPECT_EQ(Count(grid_results, "\ng"), 16u);  // rows g00..g15
+  EXPECT_NE(ReadAll(eval / "cases/grid.yaml").find("start: \"saved\""), std::string::npos);
   // Monte Carlo: the landing points and the error's distribution at least.
   EXPECT_GE(PlotsWithContent(SectionOf(dom, "mc")), 2u);
   // The page checked every figure it holds in the browser (size and content after layout).
@@ -281,11 +293,42 @@ TEST(Report, HostileInputsGiveNotesNotCrashes) {
   EXPECT_EQ(mcp.find("--id m01 "), std::string::npos);  // a success is not listed
   EXPECT_NE(mcp.find("75.0 %"), std::string::npos);     // 15 of 20
 
+  // A closed-loop grid folder by hand: 80 cases over a grid, the 60 with target x >= 1 fail;
+  // the success maps, the goal not met, 50 failures listed with their re-run and the rest
+  // counted, no factor plots (a nominal batch).
+  std::string grid = head;
+  for (int i = 0; i < 80; ++i) {
+    const bool ok = (i / 4) % 4 == 0;
+    char row[512];
+    std::snprintf(row, sizeof row,
+                  "g%02d,%d,%.3f,%.3f,0,0,%.6f,%.3f,8,1,%d,%s,solved,1,0,%.3f,0.01,%.3f,0.001,"
+                  "0.01,1,,1,3\n",
+                  i, i + 2, 0.5 * (i % 2), 1.5 + 0.5 * ((i / 2) % 2), 0.5 + ((i / 4) % 4) / 3.0,
+                  0.125 * (i / 16), ok ? 1 : 0, ok ? "none" : "landing_beyond_radius", 1.0,
+                  ok ? 0.05 : 0.2);
+    grid += row;
+  }
+  Write(dir / "eval2/grid/results.csv", grid);
+  ASSERT_EQ(RunBbq({"report", (dir / "eval2").string()}, dir / "cli").status, 0);
+  const std::string gp = ReadAll(dir / "eval2/report.html");
+  const size_t gs = gp.find("<section id=\"grid\""), ge = gp.find("</section>", gs);
+  ASSERT_NE(gs, std::string::npos);
+  const std::string gsec = gp.substr(gs, ge - gs);
+  EXPECT_NE(gsec.find("data-state=\"present\""), std::string::npos) << gsec.substr(0, 2000);
+  for (const char* plot : {"grid-by-target", "grid-by-release", "grid-cdf", "grid-causes"})
+    EXPECT_NE(gsec.find(std::string("data-plot=\"") + plot + "\""), std::string::npos) << plot;
+  EXPECT_EQ(gsec.find("data-plot=\"grid-factor-"), std::string::npos);
+  EXPECT_NE(gsec.find("25.0 %"), std::string::npos);  // 20 of 80
+  EXPECT_NE(gsec.find("below the goal: not met"), std::string::npos);
+  EXPECT_EQ(Count(gsec, "bbq sim --from-result"), 50u);
+  EXPECT_NE(gsec.find("10 further failures not listed"), std::string::npos);
+
   // An empty folder: every section says it is missing and how to make it.
   fs::create_directories(dir / "empty");
   ASSERT_EQ(RunBbq({"report", (dir / "empty").string()}, dir / "cli").status, 0);
   const std::string empty = ReadAll(dir / "empty/report.html");
-  EXPECT_EQ(Count(empty, "data-state=\"missing\""), 4u);
+  EXPECT_EQ(Count(empty, "data-state=\"missing\""), 5u);
+  EXPECT_NE(empty.find("bbq cases grid --same-seed"), std::string::npos);
   EXPECT_NE(empty.find("bbq bench planner --out DIR/planner"), std::string::npos);
   // No such folder: I/O error; an output that is an input: usage error, the input untouched.
   EXPECT_EQ(RunBbq({"report", (dir / "nope").string()}, dir / "cli").status, 3);
