@@ -1,20 +1,15 @@
 #include "bbq/io/case_sets.h"
 
-#include <charconv>
 #include <random>
 #include <stdexcept>
+
+#include "bbq/io/result_row.h"  // ExactNumber
 
 namespace bbq {
 namespace {
 
 constexpr double kBallXMin = 0.0, kBallXMax = 0.5, kBallZMin = 1.5, kBallZMax = 2.0;
 constexpr double kTargetXMin = 0.5, kTargetXMax = 1.5, kTargetZMin = 0.0, kTargetZMax = 0.5;
-
-std::string Shortest(double x) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, res.ptr);
-}
 
 }  // namespace
 
@@ -95,8 +90,8 @@ std::string FormatCases(const std::vector<Case>& cases, const std::vector<std::s
     const JumpRequest& r = c.request;
     s += c.id;
     for (double x : {r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z})
-      s += "," + Shortest(x);
-    if (latency) s += "," + Shortest(c.latency_ms);
+      s += "," + ExactNumber(x);
+    if (latency) s += "," + ExactNumber(c.latency_ms);
     if (seed) s += "," + std::to_string(c.seed);
     s += "\n";
   }
