@@ -2,6 +2,8 @@
 // io/process.h, never a shell. Header-only; include from any test executable.
 #pragma once
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -52,9 +54,12 @@ inline std::set<std::string> Names(const std::filesystem::path& dir) {
   return names;
 }
 
-// A fresh, empty folder under the system's temporary folder.
+// An empty folder of the temporary directory: `name` and this process's id, so test processes
+// that ctest -j runs at the same time (each test of a suite in its own process, each with its
+// own SetUpTestSuite) never share one.
 inline std::filesystem::path FreshDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / name;
+  const auto dir =
+      std::filesystem::temp_directory_path() / (name + "." + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
