@@ -7,18 +7,12 @@
 #include "bbq/io/cases.h"
 #include "bbq/io/config.h"
 #include "bbq/io/errors.h"
+#include "config_error.h"
 
 namespace bbq {
 namespace {
 
-std::string ErrorOf(const std::string& yaml) {
-  try {
-    LoadConfigFromString(yaml, "test.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ConfigErrorOf;
 
 TEST(Config, ShippedDefaultLoadsAndRoundTrips) {
   const Config c = LoadConfig(DefaultConfigPath());
@@ -34,17 +28,17 @@ TEST(Config, OverridesOnlyWhatIsGiven) {
 }
 
 TEST(Config, UnknownKeyNamesFileAndKey) {
-  const std::string e = ErrorOf("planner:\n  knotz: 3\n");
+  const std::string e = ConfigErrorOf("planner:\n  knotz: 3\n");
   EXPECT_NE(e.find("test.yaml"), std::string::npos) << e;
   EXPECT_NE(e.find("planner.knotz"), std::string::npos) << e;
 }
 
 TEST(Config, OutOfRangeNamesValueAndRange) {
-  const std::string e = ErrorOf("planner:\n  knots: 3\n");
+  const std::string e = ConfigErrorOf("planner:\n  knots: 3\n");
   EXPECT_EQ(e, "test.yaml:2: planner.knots = '3' is invalid; allowed: an integer in [5, 200]");
-  const std::string l = ErrorOf("sim:\n  latency_ms: -5\n");
+  const std::string l = ConfigErrorOf("sim:\n  latency_ms: -5\n");
   EXPECT_EQ(l, "test.yaml:2: sim.latency_ms = '-5' is invalid; allowed: [0, 20] ms");
-  const std::string a = ErrorOf("control:\n  stand:\n    kp: [40, 100, 2000]\n");
+  const std::string a = ConfigErrorOf("control:\n  stand:\n    kp: [40, 100, 2000]\n");
   EXPECT_NE(a.find("test.yaml:3: control.stand.kp[2] = '2000'"), std::string::npos) << a;
   EXPECT_NE(a.find("[0, 1000] N m/rad"), std::string::npos) << a;
 }
@@ -52,55 +46,57 @@ TEST(Config, OutOfRangeNamesValueAndRange) {
 TEST(Config, NumbersAreCheckedByTheValidationLayer) {
   // Integers written as integers; reals plain decimal and finite; nothing else.
   for (const char* bad : {"20.5", "1e1", "0x14", "20.0", "\"\"", "[20]"})
-    EXPECT_NE(ErrorOf(std::string("planner:\n  knots: ") + bad + "\n").find("planner.knots"),
+    EXPECT_NE(ConfigErrorOf(std::string("planner:\n  knots: ") + bad + "\n").find("planner.knots"),
               std::string::npos)
         << bad;
   for (const char* bad : {".inf", "-.inf", ".nan", "0x10", "1e400", "fast"})
     EXPECT_NE(
-        ErrorOf(std::string("planner:\n  t_jump: ") + bad + "\n")
+        ConfigErrorOf(std::string("planner:\n  t_jump: ") + bad + "\n")
             .find("planner.t_jump = '" + std::string(bad) + "' is invalid; allowed: [0, 5] s"),
         std::string::npos)
-        << bad << ": " << ErrorOf(std::string("planner:\n  t_jump: ") + bad + "\n");
+        << bad << ": " << ConfigErrorOf(std::string("planner:\n  t_jump: ") + bad + "\n");
   EXPECT_EQ(LoadConfigFromString("planner:\n  t_jump: 1e-1\n").planner.t_jump, 0.1);
 }
 
 TEST(Config, DuplicateKeyIsRefusedWithTheLineOfTheSecond) {
-  const std::string e = ErrorOf("planner:\n  knots: 30\n  t_jump: 0.1\n  knots: 40\n");
+  const std::string e = ConfigErrorOf("planner:\n  knots: 30\n  t_jump: 0.1\n  knots: 40\n");
   EXPECT_EQ(e, "test.yaml:4: duplicate key 'planner.knots' (first at line 2)");
-  const std::string deep =
-      ErrorOf("control:\n  stand:\n    kp: [1, 2, 3]\n    kd: [1, 2, 3]\n    kp: [4, 5, 6]\n");
+  const std::string deep = ConfigErrorOf(
+      "control:\n  stand:\n    kp: [1, 2, 3]\n    kd: [1, 2, 3]\n    kp: [4, 5, 6]\n");
   EXPECT_NE(deep.find("test.yaml:5: duplicate key 'control.stand.kp' (first at line 3)"),
             std::string::npos)
       << deep;
   // Flow mappings too.
-  EXPECT_NE(ErrorOf("planner: {knots: 30, knots: 40}\n").find("duplicate key 'planner.knots'"),
-            std::string::npos);
+  EXPECT_NE(
+      ConfigErrorOf("planner: {knots: 30, knots: 40}\n").find("duplicate key 'planner.knots'"),
+      std::string::npos);
   // The same key in two different sections is not a duplicate.
-  EXPECT_EQ(ErrorOf("world:\n  friction: 0.5\ncontrol:\n  jump_mpc:\n    friction: 0.5\n"), "");
+  EXPECT_EQ(ConfigErrorOf("world:\n  friction: 0.5\ncontrol:\n  jump_mpc:\n    friction: 0.5\n"),
+            "");
 }
 
 TEST(Config, RepeatedSectionIsRefused) {
-  const std::string e = ErrorOf("sim:\n  seed: 2\nplanner:\n  knots: 30\nsim:\n  seed: 3\n");
+  const std::string e = ConfigErrorOf("sim:\n  seed: 2\nplanner:\n  knots: 30\nsim:\n  seed: 3\n");
   EXPECT_EQ(e, "test.yaml:5: repeated section 'sim' (first at line 1)");
 }
 
 TEST(Config, SecondDocumentIsRefused) {
-  const std::string e = ErrorOf("planner:\n  knots: 30\n---\nplanner:\n  knots: 40\n");
+  const std::string e = ConfigErrorOf("planner:\n  knots: 30\n---\nplanner:\n  knots: 40\n");
   EXPECT_NE(e.find("test.yaml:"), std::string::npos) << e;
   EXPECT_NE(e.find("a second YAML document"), std::string::npos) << e;
   // One document with explicit markers is fine.
-  EXPECT_EQ(ErrorOf("---\nplanner:\n  knots: 30\n...\n"), "");
+  EXPECT_EQ(ConfigErrorOf("---\nplanner:\n  knots: 30\n...\n"), "");
 }
 
 TEST(Config, KeyWithoutValueIsRefused) {
   for (const char* yaml : {"planner:\n  knots:\n", "planner:\n  knots: ~\n",
                            "planner:\n  knots: null\n", "planner:\n  solver:\n"}) {
-    const std::string e = ErrorOf(yaml);
+    const std::string e = ConfigErrorOf(yaml);
     EXPECT_NE(e.find("test.yaml:2: planner."), std::string::npos) << yaml << ": " << e;
     EXPECT_NE(e.find("has no value"), std::string::npos) << yaml << ": " << e;
   }
-  EXPECT_NE(ErrorOf("sim:\n").find("test.yaml:1: sim has no value"), std::string::npos);
-  EXPECT_NE(ErrorOf("control:\n  stand:\n    kp: [1, ~, 3]\n").find("control.stand.kp[1]"),
+  EXPECT_NE(ConfigErrorOf("sim:\n").find("test.yaml:1: sim has no value"), std::string::npos);
+  EXPECT_NE(ConfigErrorOf("control:\n  stand:\n    kp: [1, ~, 3]\n").find("control.stand.kp[1]"),
             std::string::npos);
   // An empty file (or comments only) changes nothing.
   EXPECT_EQ(DumpConfig(LoadConfigFromString("")), DumpConfig(Config{}));
@@ -108,12 +104,13 @@ TEST(Config, KeyWithoutValueIsRefused) {
 }
 
 TEST(Config, EnumeratedKeysListTheAllowedWords) {
-  EXPECT_EQ(ErrorOf("planner:\n  solver: foo\n"),
+  EXPECT_EQ(ConfigErrorOf("planner:\n  solver: foo\n"),
             "test.yaml:2: planner.solver = 'foo' is invalid; allowed: one of: fast, ipopt");
-  EXPECT_EQ(ErrorOf("control:\n  phases:\n    planning_latency: measure\n"),
+  EXPECT_EQ(ConfigErrorOf("control:\n  phases:\n    planning_latency: measure\n"),
             "test.yaml:3: control.phases.planning_latency = 'measure' is invalid; allowed: one of: "
             "measured, fixed");
-  EXPECT_NE(ErrorOf("planner:\n  solver: [fast]\n").find("one of: fast, ipopt"), std::string::npos);
+  EXPECT_NE(ConfigErrorOf("planner:\n  solver: [fast]\n").find("one of: fast, ipopt"),
+            std::string::npos);
   EXPECT_EQ(LoadConfigFromString("planner:\n  solver: ipopt\n").planner.solver, "ipopt");
   EXPECT_EQ(LoadConfigFromString("control:\n  phases:\n    planning_latency: fixed\n")
                 .control.phases.planning_latency,
@@ -138,8 +135,9 @@ TEST(Config, DumpShowsTheAllowedWordsOfEnumeratedKeys) {
   EXPECT_NE(
       shipped.str().find("  solver: \"fast\"                            # one of: fast, ipopt\n"),
       std::string::npos);
-  EXPECT_NE(shipped.str().find("planning_latency: \"measured\"            # one of: measured, fixed\n"),
-            std::string::npos);
+  EXPECT_NE(
+      shipped.str().find("planning_latency: \"measured\"            # one of: measured, fixed\n"),
+      std::string::npos);
 }
 
 TEST(Config, DumpQuotesFreeTextSoItLoadsBack) {
@@ -203,10 +201,10 @@ TEST(Config, UnreadableFileIsAnIoErrorAndBadFileAUsageError) {
 }
 
 TEST(Config, WrongTypeIsRejected) {
-  EXPECT_NE(ErrorOf("planner:\n  knots: many\n").find("an integer"), std::string::npos);
-  EXPECT_NE(ErrorOf("robot:\n  mass: [1, 2]\n").find("robot.mass"), std::string::npos);
-  EXPECT_NE(ErrorOf("robot: 3\n").find("robot"), std::string::npos);
-  EXPECT_NE(ErrorOf("planner:\n  t_jump: .nan\n").find("planner.t_jump"), std::string::npos);
+  EXPECT_NE(ConfigErrorOf("planner:\n  knots: many\n").find("an integer"), std::string::npos);
+  EXPECT_NE(ConfigErrorOf("robot:\n  mass: [1, 2]\n").find("robot.mass"), std::string::npos);
+  EXPECT_NE(ConfigErrorOf("robot: 3\n").find("robot"), std::string::npos);
+  EXPECT_NE(ConfigErrorOf("planner:\n  t_jump: .nan\n").find("planner.t_jump"), std::string::npos);
 }
 
 TEST(Cases, BrokenRowsAreReportedByLineAndTheRestRead) {

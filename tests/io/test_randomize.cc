@@ -11,18 +11,12 @@
 
 #include "bbq/io/config.h"
 #include "bbq/io/randomize.h"
+#include "config_error.h"
 
 namespace bbq {
 namespace {
 
-std::string ErrorOf(const std::string& yaml) {
-  try {
-    LoadConfigFromString(yaml, "test.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ConfigErrorOf;
 
 // The ranges each sampled name is drawn from (the release offsets are Gaussian: not here).
 std::map<std::string, std::array<double, 2>> RangeByName(const RandomizeParams& p) {
@@ -59,19 +53,21 @@ TEST(RandomizeConfig, StrictLikeEveryOtherSection) {
   EXPECT_TRUE(LoadConfigFromString("randomize:\n  enabled: true\n").randomize.enabled);
   EXPECT_EQ(LoadConfigFromString("randomize:\n  latency_ms: [4, 12]\n").randomize.latency_ms,
             (std::array<double, 2>{4.0, 12.0}));
-  EXPECT_NE(ErrorOf("randomize:\n  mas_scale: [1, 1]\n").find("unknown key 'randomize.mas_scale'"),
-            std::string::npos);
-  EXPECT_EQ(ErrorOf("randomize:\n  latency_ms: [0, 30]\n"),
+  EXPECT_NE(
+      ConfigErrorOf("randomize:\n  mas_scale: [1, 1]\n").find("unknown key 'randomize.mas_scale'"),
+      std::string::npos);
+  EXPECT_EQ(ConfigErrorOf("randomize:\n  latency_ms: [0, 30]\n"),
             "test.yaml:2: randomize.latency_ms[1] = '30' is invalid; allowed: [0, 20] ms");
-  EXPECT_NE(ErrorOf("randomize:\n  mass_scale: 1.0\n").find("a list of 2 numbers"),
+  EXPECT_NE(ConfigErrorOf("randomize:\n  mass_scale: 1.0\n").find("a list of 2 numbers"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("randomize:\n  enabled: maybe\n").find("true or false"), std::string::npos);
+  EXPECT_NE(ConfigErrorOf("randomize:\n  enabled: maybe\n").find("true or false"),
+            std::string::npos);
   // A range's low end above its high end, with the key's line.
-  EXPECT_EQ(ErrorOf("randomize:\n  enabled: true\n  foot_friction: [1.2, 0.4]\n"),
+  EXPECT_EQ(ConfigErrorOf("randomize:\n  enabled: true\n  foot_friction: [1.2, 0.4]\n"),
             "test.yaml:3: randomize.foot_friction = '[1.2, 0.4]' is invalid; allowed: a range "
             "[lo, hi] with lo <= hi");
   // lo = hi is a fixed value.
-  EXPECT_EQ(ErrorOf("randomize:\n  foot_friction: [0.7, 0.7]\n"), "");
+  EXPECT_EQ(ConfigErrorOf("randomize:\n  foot_friction: [0.7, 0.7]\n"), "");
   // The dump loads back to itself with the section in it.
   Config c;
   c.randomize.enabled = true;
