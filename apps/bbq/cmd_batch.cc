@@ -27,9 +27,10 @@
 // times: a sharded run merged by `bbq merge` gives the same bytes) and DIR/throughput.json
 // (wall time, episodes/s, CPU per episode and per simulated second, parallel efficiency),
 // also printed. Broken rows and refused requests are skipped rows of results.csv. Per-row
-// `latency_ms` and `seed` override the config. --shard K/N runs the rows i (0-based, file
-// order, skipped rows included) with i mod N = K - 1. Exit status 0 if every row ran and
-// succeeded, 1 if not, 128 + signal if interrupted, else as main.cc.
+// `latency_ms` and `seed` override the config; with randomize on, a row without a seed gets
+// sim.seed + its line (each row its own truth; the summary records the seed used). --shard K/N runs
+// the rows i (0-based, file order, skipped rows included) with i mod N = K - 1. Exit status 0 if
+// every row ran and succeeded, 1 if not, 128 + signal if interrupted, else as main.cc.
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -157,7 +158,15 @@ json RunCase(const Case& c, const Config& base, const fs::path& dir, const Worke
   Config config = base;
   // Given per-row values were range-checked when the file was read (io/cases.h).
   if (c.latency_ms >= 0) config.sim.latency_ms = c.latency_ms;
-  if (c.seed >= 0) config.sim.seed = c.seed;
+  if (c.seed >= 0) {
+    config.sim.seed = c.seed;
+  } else if (config.randomize.enabled) {
+    // A randomised row without a seed: its own seed from its line (fixed by the file, so the
+    // same in any shard or re-run), else every such row would share one truth.
+    constexpr long long kSeedMax = 1000000000;  // sim.seed's range, io/config.cc
+    config.sim.seed =
+        static_cast<int>((config.sim.seed + static_cast<long long>(c.line)) % (kSeedMax + 1));
+  }
   EpisodeSpec spec;
   spec.ball_xz = {c.request.ball_x, c.request.ball_z};
   spec.ball_v_xz = {c.request.ball_vx, c.request.ball_vz};

@@ -358,5 +358,26 @@ TEST(BatchResume, AnotherConfigIsRefusedAndAChangedRowRunsAgain) {
   fs::remove_all(root);
 }
 
+// With randomize on, rows without a seed each get their own (sim.seed + line): two rows must
+// not share one truth, and the seed used is recorded so --from-result re-runs the row.
+TEST(BatchRandomize, RowsWithoutASeedGetTheirOwnTruth) {
+  const fs::path root = FreshDir("bbq_test_batch_randomize");
+  Config c = testing::EpisodeTestConfig();
+  c.randomize.enabled = true;
+  std::ofstream(root / "r.yaml") << DumpConfig(c);
+  std::ofstream(root / "cases.csv") << "id,ball_x,ball_z,target_x\nc1,0,1.56,1.0\nc2,0,1.56,1.0\n";
+  const auto r = RunBbq(Batch(root / "cases.csv", root / "r.yaml", root / "out"), root / "s");
+  ASSERT_TRUE(r.status == kExitOk || r.status == kExitFailed) << r.err;
+  const auto rows = ParseResultsCsv(ReadAll(root / "out" / "results.csv"), "results.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  const int seed = testing::EpisodeTestConfig().sim.seed;
+  EXPECT_EQ(rows[0].at("seed"), std::to_string(seed + 2));  // line 2
+  EXPECT_EQ(rows[1].at("seed"), std::to_string(seed + 3));
+  ASSERT_TRUE(rows[0].count("rand_mass_scale") && rows[1].count("rand_mass_scale"));
+  EXPECT_NE(rows[0].at("rand_mass_scale"), rows[1].at("rand_mass_scale"));
+  EXPECT_NE(rows[0].at("rand_latency_ms"), rows[1].at("rand_latency_ms"));
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace bbq
