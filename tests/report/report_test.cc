@@ -165,10 +165,12 @@ TEST(Report, QuickEvaluationRendersInChromiumWithEveryPlotAndNoError) {
   EXPECT_EQ(PlotsWithContent(SectionOf(dom, "planner")), 3u);
   // Table I: the landing-error bars.
   EXPECT_EQ(PlotsWithContent(SectionOf(dom, "table1")), 1u);
-  // episode: Figs. 6-7 and 3-4 stills from the video.
+  // episode: Figs. 6-7 and the stills: 3-4 at its events (jump, take-off, hit, after), or,
+  // when it has fewer than 3 (a slow sanitizer build's plan can be late: the measured planning
+  // latency), those plus 4 at fixed shares of its time (cmd_report.cc): 5 to 8 images.
   const size_t images = ImagesWithContent(SectionOf(dom, "episode"));
   EXPECT_GE(images, 5u);
-  EXPECT_LE(images, 6u);
+  EXPECT_LE(images, 8u);
   // The closed-loop grid: its 16 episodes; success by target and by release point, and the
   // landing points and the error's distribution if any landed.
   const std::string grid = SectionOf(dom, "grid");

@@ -272,7 +272,7 @@ TEST_F(BatchAtScale, AnInterruptedBatchResumesToTheSameResults) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
-// A worker killed by SIGSEGV during its case: "crashed" with the signal; a case that runs past
+// A worker killed by SIGABRT (an abort: a crash) during its case: "crashed" with the signal; a case that runs past
 // --case-timeout: "timed_out". The batch records both, starts a new worker and ends.
 TEST(BatchIsolation, ACrashedAndAHungEpisodeAreRecordedAndTheBatchGoesOn) {
   const fs::path root = FreshDir("bbq_test_batch_crash");
@@ -289,23 +289,23 @@ TEST(BatchIsolation, ACrashedAndAHungEpisodeAreRecordedAndTheBatchGoesOn) {
   auto args = Batch(root / "cases.csv", root / "long.yaml", dir);
   args.insert(args.end(), {"--case-timeout", "3"});
   auto p = Start(args, root / "err");
-  // The first case runs once its folder exists: end its worker with a segmentation fault.
+  // The first case runs once its folder exists: end its worker with an abort.
   ASSERT_TRUE(WaitUntil([&] { return fs::exists(dir / "c1"); }));
   std::vector<pid_t> kids;
   ASSERT_TRUE(WaitUntil([&] { return !(kids = Children(p->pid())).empty(); }));
   ASSERT_EQ(kids.size(), 1u);
-  kill(kids[0], SIGSEGV);
+  kill(kids[0], SIGABRT);  // not SIGSEGV: ASan catches that one and exits 1
   const int status = p->Wait();
   const std::string err = ReadAll(root / "err");
   EXPECT_EQ(status, kExitFailed) << err;
   const auto rows = ParseResultsCsv(ReadAll(dir / "results.csv"), "results.csv");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].at("failure_cause"), "crashed");
-  EXPECT_NE(rows[0].at("error").find("signal 11"), std::string::npos) << rows[0].at("error");
+  EXPECT_NE(rows[0].at("error").find("signal 6"), std::string::npos) << rows[0].at("error");
   EXPECT_EQ(rows[1].at("failure_cause"), "timed_out");
   EXPECT_NE(rows[1].at("error").find("--case-timeout 3 s"), std::string::npos);
   const json c1 = json::parse(ReadAll(dir / "c1" / "summary.json"));
-  EXPECT_EQ(c1["signal"], SIGSEGV);
+  EXPECT_EQ(c1["signal"], SIGABRT);
   const json s = json::parse(ReadAll(dir / "summary.json"));
   EXPECT_EQ(s["failure_causes"]["crashed"], 1);
   EXPECT_EQ(s["failure_causes"]["timed_out"], 1);
