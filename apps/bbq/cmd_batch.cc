@@ -158,15 +158,7 @@ json RunCase(const Case& c, const Config& base, const fs::path& dir, const Worke
   Config config = base;
   // Given per-row values were range-checked when the file was read (io/cases.h).
   if (c.latency_ms >= 0) config.sim.latency_ms = c.latency_ms;
-  if (c.seed >= 0) {
-    config.sim.seed = c.seed;
-  } else if (config.randomize.enabled) {
-    // A randomised row without a seed: its own seed from its line (fixed by the file, so the
-    // same in any shard or re-run), else every such row would share one truth.
-    constexpr long long kSeedMax = 1000000000;  // sim.seed's range, io/config.cc
-    config.sim.seed =
-        static_cast<int>((config.sim.seed + static_cast<long long>(c.line)) % (kSeedMax + 1));
-  }
+  if (c.seed >= 0) config.sim.seed = c.seed;  // given, or derived by RunBatch
   EpisodeSpec spec;
   spec.ball_xz = {c.request.ball_x, c.request.ball_z};
   spec.ball_v_xz = {c.request.ball_vx, c.request.ball_vz};
@@ -366,6 +358,13 @@ int RunBatch(const BatchOptions& o) {
     } else {
       r.is_case = true;
       r.c = c;
+      if (c.seed < 0 && base.randomize.enabled) {
+        // A randomised row without a seed gets its own, sim.seed + its line (fixed by the
+        // file: the same in any shard), else every such row would share one truth. Set here,
+        // so the case's key, the worker and results.csv all carry it.
+        const long long span = static_cast<long long>(ConfigRange("sim.seed").hi) + 1;
+        r.c.seed = static_cast<int>((base.sim.seed + static_cast<long long>(c.line)) % span);
+      }
     }
     rows.push_back(r);
   }

@@ -39,15 +39,6 @@ struct Shard {
   int k = 0, n = 0;
 };
 
-json ReadJson(const fs::path& path, const std::string& what) {
-  const std::string text = ReadTextFile(path.string(), what);
-  try {
-    return json::parse(text);
-  } catch (const json::exception&) {
-    throw UsageError(path.string() + ": not a readable " + what + " (JSON)");
-  }
-}
-
 long long LineOf(const ResultRow& row, const std::string& dir) {
   const auto it = row.find("line");
   try {
@@ -69,7 +60,7 @@ int RunMerge(const MergeOptions& o) {
     if (!fs::is_directory(d, ec)) throw IoError(dir + ": not a folder (a shard's --out)");
     if (!fs::exists(d / "manifest.json", ec))
       throw UsageError(dir + ": no manifest.json: not the folder of a bbq batch");
-    s.manifest = ReadJson(d / "manifest.json", "batch manifest");
+    s.manifest = ReadJsonObject((d / "manifest.json").string(), "batch manifest");
     const json& sh = s.manifest.contains("shard") ? s.manifest["shard"] : json();
     if (!sh.is_array() || sh.size() != 2 || !sh[0].is_number_integer() ||
         !sh[1].is_number_integer() || !s.manifest.contains("config_digest") ||

@@ -47,6 +47,7 @@
 #include "bbq/io/errors.h"
 #include "bbq/io/plot.h"
 #include "bbq/io/process.h"
+#include "bbq/io/result_row.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/io/text_file.h"
 #include "bbq/io/validate.h"
@@ -185,11 +186,12 @@ std::string ReadInput(const fs::path& p, const std::string& what) {
 }
 
 json ReadJson(const fs::path& p, const std::string& what) {
-  const std::string text = ReadInput(p, what);
-  json j = json::parse(text, nullptr, false);
-  if (j.is_discarded()) throw BadInput(p.string() + ": the " + what + " is not valid JSON");
-  if (!j.is_object()) throw BadInput(p.string() + ": the " + what + " is not a JSON object");
-  return j;
+  const std::string text = ReadInput(p, what);  // the size limit; BadInput if unreadable
+  try {
+    return ParseJsonObject(text, p.string(), what);
+  } catch (const UsageError& e) {
+    throw BadInput(e.what());
+  }
 }
 
 // A finite number at j[key] in [lo, hi], else nothing.
@@ -295,11 +297,11 @@ class Row {
 
 // One row of a batch's results.csv (the contract of helper_common.md).
 struct Result {
-  std::string id, cause, error, plan_status;
+  std::string id, cause, error;
   size_t line = 0;
   bool success = false;
   double ball_x = 0, ball_z = 0, target_x = 0, target_z = 0;
-  std::optional<double> latency_ms, landing_x, landing_y, error_m, takeoff_pos, takeoff_vel;
+  std::optional<double> latency_ms, landing_x, landing_y, error_m, takeoff_pos;
   std::map<std::string, double> rand;
 };
 
@@ -318,8 +320,8 @@ Results ReadResults(const fs::path& path, Notes& notes) {
                      "' (expected the results.csv of `bbq batch`)");
   Results res;
   for (const std::string& h : csv.header) {
-    if (h.rfind("rand_", 0) != 0) continue;
-    const std::string f = h.substr(5);
+    if (h.rfind(kRandPrefix, 0) != 0) continue;
+    const std::string f = h.substr(kRandPrefix.size());
     const bool ok = !f.empty() && f.size() <= 64 &&
                     f.find_first_not_of(
                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
@@ -355,8 +357,7 @@ Results ReadResults(const fs::path& path, Notes& notes) {
     if (problem.empty() && !ids.insert(x.id).second)
       problem = name + ":" + std::to_string(x.line) + ": id '" + x.id + "' appears twice";
     x.success = row.Bool("success");
-    x.plan_status = row.Text("plan_status");
-    constexpr double kPos = 1e3, kVel = 1e3;  // m, m/s: far beyond any episode
+    constexpr double kPos = 1e3;  // m: far beyond any episode
     x.ball_x = row.Num("ball_x", -kPos, kPos).value_or(0.0);
     x.ball_z = row.Num("ball_z", -kPos, kPos).value_or(0.0);
     x.target_x = row.Need("target_x", -kPos, kPos);
@@ -366,9 +367,8 @@ Results ReadResults(const fs::path& path, Notes& notes) {
     x.landing_y = row.Num("landing_y", -kPos, kPos);
     x.error_m = row.Num("landing_error_m", 0.0, kPos);
     x.takeoff_pos = row.Num("takeoff_position_error_m", 0.0, kPos);
-    x.takeoff_vel = row.Num("takeoff_velocity_error_mps", 0.0, kVel);
     for (const std::string& f : res.factors)
-      if (const auto v = row.Num("rand_" + f, -1e9, 1e9)) x.rand[f] = *v;
+      if (const auto v = row.Num(RandColumn(f), -1e9, 1e9)) x.rand[f] = *v;
     if (problem.empty()) problem = row.problem();
     if (problem.empty() && x.success && !x.error_m)
       problem = name + ":" + std::to_string(x.line) + ": a success without a landing error";
@@ -838,12 +838,19 @@ std::string Still(const Context& cx, const fs::path& video, double t, int k, std
   ProcessOptions o;
   o.cwd = cx.scratch.string();
   o.err = Redirect::File(log.string());
-  Process ffmpeg(
-      {"ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-ss", Fmt("%.3f", t), "-i",
-       fs::absolute(video).string(), "-frames:v", "1", "-f", "image2", "-c:v", "png", out.string()},
-      o);
+  std::unique_ptr<Process> ffmpeg;
+  try {  // no ffmpeg: no still (a note), not the end of the report
+    ffmpeg = std::make_unique<Process>(
+        std::vector<std::string>{"ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-ss",
+                                 Fmt("%.3f", t), "-i", fs::absolute(video).string(), "-frames:v",
+                                 "1", "-f", "image2", "-c:v", "png", out.string()},
+        o);
+  } catch (const StartError& e) {
+    *why = e.what();
+    return "";
+  }
   bool timed_out = false;
-  const int status = ffmpeg.WaitFor(30.0, &timed_out);
+  const int status = ffmpeg->WaitFor(30.0, &timed_out);
   std::error_code ec;
   std::string bytes;
   if (fs::is_regular_file(out, ec) && fs::file_size(out, ec) <= kMaxImageBytes) {
@@ -1320,12 +1327,11 @@ int RunReport(const std::string& dir_arg, const std::string& out_arg) {
   if (out.filename().empty() || out.filename() == "." || out.filename() == "..")
     throw UsageError("bbq report: --out '" + out_arg + "' is not a file name");
   // An output that is one of the inputs is refused (io/run_folder.h).
-  std::vector<fs::path> inputs;
-  for (const char* f :
-       {"planner/summary.json", "planner/cases.jsonl", "table1/results.csv", "table1/summary.json",
-        "episode/summary.json", "episode/trajectory.png", "episode/grf.png", "episode/video.mp4",
-        "grid/results.csv", "grid/summary.json", "mc/results.csv", "mc/summary.json"})
-    inputs.push_back(dir / f);
+  // The inputs: every file the batch and episode folders hold (their own lists of names).
+  std::vector<fs::path> inputs = {dir / "planner/summary.json", dir / "planner/cases.jsonl"};
+  for (const char* batch : {"table1", "grid", "mc"})
+    for (const std::string& f : BatchFileNames()) inputs.push_back(dir / batch / f);
+  for (const std::string& f : EpisodeFileNames()) inputs.push_back(dir / "episode" / f);
   RefuseInputAsOutput(out, inputs);
   const fs::path out_dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
   if (!fs::is_directory(out_dir, ec))

@@ -222,7 +222,7 @@ TEST(BatchResults, DigestsTellRowsApart) {
   b = a;
   b.seed = 3;
   EXPECT_NE(CaseCanonical(a), CaseCanonical(b));
-  EXPECT_EQ(Digest("abc"), Digest("abc"));
+  EXPECT_EQ(Digest("a"), "af63dc4c8601ec8c");  // the published FNV-1a 64 of "a"
   EXPECT_EQ(Digest("").size(), 16u);
   EXPECT_EQ(Digest(""), "cbf29ce484222325");  // FNV-1a 64 offset basis
 }

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "bbq/io/batch_results.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/randomize.h"
 #include "bbq/io/result_row.h"
@@ -20,23 +22,22 @@ const char* const kFixed =
 
 // A results table: the fixed columns, an extra column, then the rand_ columns of `truths`.
 std::string Table(const std::vector<std::pair<std::string, std::optional<EpisodeTruth>>>& rows) {
-  std::vector<nlohmann::json> summaries;
-  for (const auto& [id, truth] : rows) {
-    nlohmann::json s;
-    s["randomized"] = nlohmann::json::object();
+  // The rand_ columns: every truth's names (Named() is the same list for every truth), sorted
+  // as results.csv sorts them.
+  std::map<std::string, size_t> rand;  // column -> index in Named()
+  for (const auto& [id, truth] : rows)
     if (truth)
-      for (const auto& [name, value] : truth->Named()) s["randomized"][name] = value;
-    summaries.push_back(s);
-  }
-  const std::vector<std::string> rand = RandColumns(summaries);
+      for (size_t k = 0; k < truth->Named().size(); ++k)
+        rand.emplace(RandColumn(truth->Named()[k].first), k);
   std::string t = std::string(kFixed) + ",future_column";
-  for (const std::string& c : rand) t += "," + c;
+  for (const auto& [c, k] : rand) t += "," + c;
   t += "\r\n";
   for (size_t i = 0; i < rows.size(); ++i) {
     t += rows[i].first + "," + std::to_string(i + 2) + "," + ExactNumber(0.1 * (i + 1)) +
          ",1.56,0,-0.5,1,0.25,8,7,0,missed_hit,solved,1,0,0.9,0,0.1,0.01,0.02,1," +
          CsvField("a message, with \"quotes\"\nand a line break") + ",x";
-    for (const std::string& c : rand) t += "," + RandCell(summaries[i], c);
+    for (const auto& [c, k] : rand)
+      t += "," + (rows[i].second ? ExactNumber(rows[i].second->Named()[k].second) : "");
     t += "\r\n";
   }
   return t;
@@ -72,13 +73,20 @@ TEST(ResultRow, RandColumnsAreTheSortedUnionOfTheRecordedNames) {
   a["randomized"] = {{"mass_scale", 1.05}, {"ball_mass_kg", 0.057}};
   b["randomized"] = {{"latency_ms", 3.5}, {"mass_scale", 0.95}};
   none["randomized"] = nlohmann::json::object();
-  const std::vector<nlohmann::json> all = {a, b, none, nlohmann::json{{"error", "crashed"}}};
-  EXPECT_EQ(RandColumns(all),
-            (std::vector<std::string>{"rand_ball_mass_kg", "rand_latency_ms", "rand_mass_scale"}));
-  EXPECT_EQ(RandCell(a, "rand_mass_scale"), "1.05");
-  EXPECT_EQ(RandCell(a, "rand_latency_ms"), "");
-  EXPECT_EQ(RandCell(none, "rand_mass_scale"), "");
-  EXPECT_TRUE(RandColumns({none}).empty());
+  Case c;
+  c.id = "c";
+  const std::string csv =
+      ResultsCsv({CaseResultRow(c, a), CaseResultRow(c, b), CaseResultRow(c, none),
+                  CaseResultRow(c, nlohmann::json{{"error", "crashed"}})});
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(header.find(",rand_ball_mass_kg,rand_latency_ms,rand_mass_scale"), std::string::npos)
+      << header;
+  const std::vector<ResultRow> rows = ParseResultsCsv(csv, "results.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].at("rand_mass_scale"), "1.05");
+  EXPECT_EQ(rows[0].count("rand_latency_ms"), 0u);  // empty cell
+  EXPECT_EQ(rows[2].count("rand_mass_scale"), 0u);
+  EXPECT_EQ(ResultsCsv({CaseResultRow(c, none)}).find("rand_"), std::string::npos);
 }
 
 TEST(ResultRow, RowReadsBackTheRecordedEpisodeExactly) {

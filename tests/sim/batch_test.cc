@@ -272,7 +272,8 @@ TEST_F(BatchAtScale, AnInterruptedBatchResumesToTheSameResults) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
-// A worker killed by SIGABRT (an abort: a crash) during its case: "crashed" with the signal; a case that runs past
+// A worker killed by SIGABRT (an abort: a crash) during its case: "crashed" with the signal; a case
+// that runs past
 // --case-timeout: "timed_out". The batch records both, starts a new worker and ends.
 TEST(BatchIsolation, ACrashedAndAHungEpisodeAreRecordedAndTheBatchGoesOn) {
   const fs::path root = FreshDir("bbq_test_batch_crash");
@@ -376,6 +377,17 @@ TEST(BatchRandomize, RowsWithoutASeedGetTheirOwnTruth) {
   ASSERT_TRUE(rows[0].count("rand_mass_scale") && rows[1].count("rand_mass_scale"));
   EXPECT_NE(rows[0].at("rand_mass_scale"), rows[1].at("rand_mass_scale"));
   EXPECT_NE(rows[0].at("rand_latency_ms"), rows[1].at("rand_latency_ms"));
+  // A row inserted above: c1 moves to line 3 and its seed with it, so the re-run must run it
+  // again (its key holds the seed) and draw the truth c2 had on line 3.
+  std::ofstream(root / "cases.csv")
+      << "id,ball_x,ball_z,target_x\nc0,0,1.56,1.0\nc1,0,1.56,1.0\nc2,0,1.56,1.0\n";
+  const auto again = RunBbq(Batch(root / "cases.csv", root / "r.yaml", root / "out"), root / "s");
+  ASSERT_TRUE(again.status == kExitOk || again.status == kExitFailed) << again.err;
+  const auto moved = ParseResultsCsv(ReadAll(root / "out" / "results.csv"), "results.csv");
+  ASSERT_EQ(moved.size(), 3u);
+  EXPECT_EQ(moved[1].at("id"), "c1");
+  EXPECT_EQ(moved[1].at("seed"), std::to_string(seed + 3));
+  EXPECT_EQ(moved[1].at("rand_mass_scale"), rows[1].at("rand_mass_scale"));
   fs::remove_all(root);
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "../bbq_cli.h"
+#include "bbq/io/batch_results.h"
 #include "bbq/io/config.h"
 #include "bbq/io/result_row.h"
 #include "bbq/sim/closed_loop.h"
@@ -385,20 +386,28 @@ TEST(Randomize, FromResultRerunsTheRecordedEpisodeExactly) {
   EXPECT_NE(summary["randomized"]["release_dx_m"].get<double>(), 0.0);
   ASSERT_EQ(summary["plan_status"], "solved") << summary["plan_message"];
 
-  // The results row: fixed columns first, then the rand_ columns (io/result_row.h).
-  const std::vector<std::string> rand = RandColumns({summary});
-  ASSERT_EQ(rand.size(), 20u);
-  std::string csv =
-      "id,line,ball_x,ball_z,ball_vx,ball_vz,target_x,target_z,latency_ms,seed,"
-      "success,error";
-  for (const auto& col : rand) csv += "," + col;
-  csv += "\nother,2,0,1.56,0,0,1,0,0,1,0," + std::string(rand.size(), ',') + "\n";
-  csv += "mc7,3," + ExactNumber(spec.ball_xz.x()) + "," + ExactNumber(spec.ball_xz.y()) + ",0,0," +
-         ExactNumber(spec.target_xz.x()) + "," + ExactNumber(spec.target_xz.y()) + "," +
-         ExactNumber(summary["latency_ms"].get<double>()) + "," + summary["seed"].dump() + "," +
-         (summary["success"].get<bool>() ? "1" : "0") + "," + CsvField("none, so far");
-  for (const auto& col : rand) csv += "," + RandCell(summary, col);
-  csv += "\n";
+  // The results row as bbq batch writes it (io/batch_results.h), below another row without a
+  // truth: fixed columns first, then the rand_ columns.
+  Case mc7;
+  mc7.id = "mc7";
+  mc7.line = 3;
+  mc7.request.ball_x = spec.ball_xz.x();
+  mc7.request.ball_z = spec.ball_xz.y();
+  mc7.request.target_x = spec.target_xz.x();
+  mc7.request.target_z = spec.target_xz.y();
+  Case other = mc7;
+  other.id = "other";
+  other.line = 2;
+  other.latency_ms = 0.0;  // a row with its own latency and seed, and no truth
+  other.seed = 1;
+  const std::string csv =
+      ResultsCsv({CaseResultRow(other, {{"success", false}}), CaseResultRow(mc7, summary)});
+  const std::string header = csv.substr(0, csv.find('\n'));
+  size_t rand_columns = 0;
+  for (size_t at = header.find(",rand_"); at != std::string::npos;
+       at = header.find(",rand_", at + 1))
+    ++rand_columns;
+  ASSERT_EQ(rand_columns, 20u);
   std::ofstream(dir / "results.csv") << csv;
 
   const auto r =

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "bbq/io/csv.h"
+#include "bbq/io/digest.h"
 #include "bbq/io/errors.h"
 
 namespace bbq {
@@ -120,7 +121,7 @@ ResultRow CaseResultRow(const Case& c, const json& s) {
   const json& rand = Field(s, "randomized");
   if (rand.is_object())
     for (auto it = rand.begin(); it != rand.end(); ++it)
-      if (const std::string v = NumberCell(*it); !v.empty()) row["rand_" + it.key()] = v;
+      if (const std::string v = NumberCell(*it); !v.empty()) row[RandColumn(it.key())] = v;
   return row;
 }
 
@@ -133,7 +134,7 @@ std::string ResultsCsv(const std::vector<ResultRow>& rows) {
   std::set<std::string> rand;
   for (const ResultRow& r : rows)
     for (const auto& [key, value] : r)
-      if (key.rfind("rand_", 0) == 0) rand.insert(key);
+      if (key.rfind(kRandPrefix, 0) == 0) rand.insert(key);
   columns.insert(columns.end(), rand.begin(), rand.end());
   std::string out;
   for (size_t k = 0; k < columns.size(); ++k) out += (k ? "," : "") + columns[k];
@@ -156,7 +157,7 @@ std::vector<ResultRow> ParseResultsCsv(const std::string& text, const std::strin
     throw UsageError(at + "not a bbq results.csv header (expected it to start with '" + fixed[0] +
                      "," + fixed[1] + ",...," + fixed.back() + "')");
   for (size_t k = fixed.size(); k < header.size(); ++k)
-    if (header[k].rfind("rand_", 0) != 0 || header[k].size() == 5)
+    if (header[k].rfind(kRandPrefix, 0) != 0 || header[k].size() == kRandPrefix.size())
       throw UsageError(at + "column " + std::to_string(k + 1) + " '" + header[k] +
                        "' is not a rand_<name> column");
   std::vector<ResultRow> rows;
@@ -216,8 +217,8 @@ ordered_json SummarizeResults(const std::vector<ResultRow>& rows) {
     double x;
     if (ReadNumber(Get(r, "landing_error_m"), &x)) errors.push_back(x);
     for (const auto& [key, value] : r)
-      if (key.rfind("rand_", 0) == 0 && ReadNumber(value, &x))
-        factors[key.substr(5)].emplace_back(x, success);
+      if (key.rfind(kRandPrefix, 0) == 0 && ReadNumber(value, &x))
+        factors[key.substr(kRandPrefix.size())].emplace_back(x, success);
   }
   ordered_json rate = {{"rate", nullptr}, {"ci95", nullptr}};
   if (cases > 0) {
@@ -268,13 +269,8 @@ ordered_json SummarizeResults(const std::vector<ResultRow>& rows) {
 }
 
 std::string Digest(const std::string& text) {
-  uint64_t h = 14695981039346656037ull;  // the FNV-1a 64 offset basis
-  for (unsigned char ch : text) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
   char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(Fnv1a64(text)));
   return buf;
 }
 

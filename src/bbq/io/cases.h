@@ -7,7 +7,8 @@
 // UTF-8 byte-order mark are accepted; blank lines and lines starting with '#' are skipped.
 // A case id names the case's folder in a batch (DIR/<id>/), so it is checked (CaseIdProblem):
 // 1-64 characters of [A-Za-z0-9._-], not starting with '.', not one of the batch's own file
-// names (results.csv, summary.json, ...: BatchFileNames(); case-insensitive), unique in the file (case-insensitive).
+// names (results.csv, summary.json, ...: BatchFileNames(); case-insensitive), unique in the file
+// (case-insensitive).
 #pragma once
 
 #include <string>

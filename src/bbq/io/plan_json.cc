@@ -10,7 +10,8 @@ namespace {
 template <class V>
 nlohmann::ordered_json Array(const V& v) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  for (int i = 0; i < v.size(); ++i) a.push_back(std::isfinite(v[i]) ? nlohmann::ordered_json(v[i]) : nullptr);
+  for (int i = 0; i < v.size(); ++i)
+    a.push_back(std::isfinite(v[i]) ? nlohmann::ordered_json(v[i]) : nullptr);
   return a;
 }
 
@@ -49,17 +50,24 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["predicted_landing"] = Array(p.predicted_landing);
   j["landing_gradient"] = Array(p.landing_gradient);
   j["lateral_landing_gain"] = p.lateral_landing_gain;
-  j["check"] = {{"max_violation", p.max_violation},
-                {"landing_error_m", std::isfinite(p.landing_error) ? nlohmann::ordered_json(p.landing_error)
-                                                                   : nlohmann::ordered_json(nullptr)},
-                {"early_contact", p.early_contact}};
-  j["model"] = {{"restitution", p.restitution},     {"tangential_keep", p.tangential_keep},
-                {"ball_radius", p.ball_radius},     {"contact_height", p.contact_height},
-                {"gravity", p.gravity},             {"friction_coefficient", p.friction},
-                {"mass", p.mass},                   {"pitch_inertia", p.inertia},
-                {"foot_front", Array(p.foot_front)}, {"foot_rear", Array(p.foot_rear)}};
+  j["check"] = {
+      {"max_violation", p.max_violation},
+      {"landing_error_m", std::isfinite(p.landing_error) ? nlohmann::ordered_json(p.landing_error)
+                                                         : nlohmann::ordered_json(nullptr)},
+      {"early_contact", p.early_contact}};
+  j["model"] = {{"restitution", p.restitution},
+                {"tangential_keep", p.tangential_keep},
+                {"ball_radius", p.ball_radius},
+                {"contact_height", p.contact_height},
+                {"gravity", p.gravity},
+                {"friction_coefficient", p.friction},
+                {"mass", p.mass},
+                {"pitch_inertia", p.inertia},
+                {"foot_front", Array(p.foot_front)},
+                {"foot_rear", Array(p.foot_rear)}};
   if (with_trajectory) {
-    nlohmann::ordered_json states = nlohmann::ordered_json::array(), inputs = nlohmann::ordered_json::array();
+    nlohmann::ordered_json states = nlohmann::ordered_json::array(),
+                           inputs = nlohmann::ordered_json::array();
     for (const auto& s : p.states) states.push_back(Array(s));
     for (const auto& u : p.inputs) inputs.push_back(Array(u));
     j["trajectory"] = {{"t", p.t}, {"states", states}, {"inputs", inputs}};
@@ -70,8 +78,10 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
 std::string PlanSummary(const Plan& p, const JumpRequest& r) {
   std::ostringstream o;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "ball released at (%.3f, %.3f) m with (%.3f, %.3f) m/s; target x = %.3f m, z = %.3f m\n",
-                r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z);
+  std::snprintf(
+      buf, sizeof buf,
+      "ball released at (%.3f, %.3f) m with (%.3f, %.3f) m/s; target x = %.3f m, z = %.3f m\n",
+      r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z);
   o << buf;
   std::snprintf(buf, sizeof buf, "status: %s  (%s, %.1f ms, %d iterations, %d attempt%s)\n",
                 ToString(p.status), p.solver.c_str(), p.solve_ms, p.iterations, p.attempts,
@@ -83,15 +93,19 @@ std::string PlanSummary(const Plan& p, const JumpRequest& r) {
                 p.t_takeoff, p.t_hit);
   o << buf;
   const auto& x = p.takeoff_state;
-  std::snprintf(buf, sizeof buf,
-                "take-off: x %.3f z %.3f m, pitch %.3f rad, vx %.3f vz %.3f m/s, pitch rate %.3f rad/s\n",
-                x[0], x[1], x[2], x[3], x[4], x[5]);
+  std::snprintf(
+      buf, sizeof buf,
+      "take-off: x %.3f z %.3f m, pitch %.3f rad, vx %.3f vz %.3f m/s, pitch rate %.3f rad/s\n",
+      x[0], x[1], x[2], x[3], x[4], x[5]);
   o << buf;
-  std::snprintf(buf, sizeof buf, "hit: contact %.3f m along the trunk, pitch %.3f rad, ball at (%.3f, %.3f) m, leaves at (%.3f, %.3f) m/s\n",
+  std::snprintf(buf, sizeof buf,
+                "hit: contact %.3f m along the trunk, pitch %.3f rad, ball at (%.3f, %.3f) m, "
+                "leaves at (%.3f, %.3f) m/s\n",
                 p.l_hit, p.pitch_hit, p.ball_hit_position[0], p.ball_hit_position[1],
                 p.ball_velocity_after_hit[0], p.ball_velocity_after_hit[1]);
   o << buf;
-  std::snprintf(buf, sizeof buf, "predicted landing x = %.4f m (error %.2e m), max violation %.1e\n",
+  std::snprintf(buf, sizeof buf,
+                "predicted landing x = %.4f m (error %.2e m), max violation %.1e\n",
                 p.predicted_landing[0], p.landing_error, p.max_violation);
   o << buf;
   return o.str();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bbq/io/digest.h"
+
 namespace bbq {
 namespace {
 
@@ -13,13 +15,6 @@ std::uint64_t Mix(std::uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
   return x ^ (x >> 31);
-}
-
-// FNV-1a of a name: the stream's key.
-std::uint64_t Fnv1a(std::string_view s) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (const char c : s) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
-  return h;
 }
 
 // Uniform on [lo, hi] (the clamp: lo + (hi - lo) u may round one ulp above hi).
@@ -38,7 +33,8 @@ double Normal(std::uint64_t seed, std::string_view name) {
 }  // namespace
 
 double EpisodeUniform(std::uint64_t seed, std::string_view stream, std::uint64_t index) {
-  const std::uint64_t h = Mix(Mix(Mix(seed) ^ Fnv1a(stream)) ^ index);
+  // The stream's key: FNV-1a of its name.
+  const std::uint64_t h = Mix(Mix(Mix(seed) ^ Fnv1a64(stream)) ^ index);
   return static_cast<double>(h >> 11) * 0x1.0p-53;  // 53 bits: [0, 1)
 }
 

@@ -38,24 +38,6 @@ std::string ExactNumber(double x) {
   return std::string(buf, res.ptr);
 }
 
-std::vector<std::string> RandColumns(const std::vector<nlohmann::json>& summaries) {
-  std::set<std::string> names;
-  for (const nlohmann::json& s : summaries)
-    if (s.is_object() && s.contains("randomized") && s["randomized"].is_object())
-      for (auto it = s["randomized"].begin(); it != s["randomized"].end(); ++it)
-        names.insert(RandColumn(it.key()));
-  return {names.begin(), names.end()};
-}
-
-std::string RandCell(const nlohmann::json& summary, const std::string& column) {
-  if (column.compare(0, kRandPrefix.size(), kRandPrefix) != 0 || !summary.is_object() ||
-      !summary.contains("randomized") || !summary["randomized"].is_object())
-    return "";
-  const nlohmann::json& r = summary["randomized"];
-  const std::string name = column.substr(kRandPrefix.size());
-  return r.contains(name) && r[name].is_number() ? ExactNumber(r[name].get<double>()) : "";
-}
-
 const std::string* RecordedRow::Cell(std::string_view column) const {
   for (size_t i = 0; i < header.size() && i < cells.size(); ++i)
     if (header[i] == column) return &cells[i];

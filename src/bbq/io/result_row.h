@@ -1,10 +1,8 @@
 // results.csv rows (`bbq batch`'s table: one row per case, fixed columns first, then one
 // `rand_<name>` column per randomised value found in any row's summary, sorted by name).
-// This header is the one writer of the rand_ columns and the one reader of a row:
-//   - writing (bbq batch): RandColumns gives the rand_ column names of a set of episode
-//     summaries, RandCell a summary's cell; numbers are written by ExactNumber, so they read
-//     back to the same double and a re-run uses exactly the recorded values;
-//   - reading (bbq sim --from-result): FindResultRow finds the row of a case id (columns by
+// The table is written by io/batch_results.h (numbers by ExactNumber, so they read back to the
+// same double and a re-run uses exactly the recorded values). This header is its reader:
+// (bbq sim --from-result): FindResultRow finds the row of a case id (columns by
 //     header name; unknown extra columns ignored), RecordedEpisodeFromRow checks and returns
 //     what the episode ran with: its request, latency, seed and truth.
 #pragma once
@@ -29,13 +27,6 @@ std::string RandColumn(std::string_view name);
 // The shortest text that reads back to the same double (std::to_chars), e.g. "0.1", "1e-07";
 // "" (an empty cell) for a non-finite x.
 std::string ExactNumber(double x);
-
-// The rand_ columns of a table of episode summaries: RandColumn(name) for every name in any
-// summary's `randomized` object, sorted and without repeats ({} if none has one).
-std::vector<std::string> RandColumns(const std::vector<nlohmann::json>& summaries);
-// A summary's cell of the rand_ column `column`: ExactNumber of its recorded value, "" if the
-// summary has no such value.
-std::string RandCell(const nlohmann::json& summary, const std::string& column);
 
 // One row of a results table, with its header.
 struct RecordedRow {

@@ -1,7 +1,8 @@
 // Simulation parameters (MuJoCo harness, src/bbq/sim). Pure struct: no MuJoCo here; it lives in
-// io/ with the rest of the configuration, so io/ never includes sim/ (sim/ sits above io/). Contact parameters use MuJoCo's conventions: solref = (time constant s, damping
-// ratio -), solimp = (dmin, dmax, width m, midpoint, power); see models/scene.xml and
-// tests/sim/contact_calibration_test.cc for how the ball-trunk ones were chosen.
+// io/ with the rest of the configuration, so io/ never includes sim/ (sim/ sits above io/). Contact
+// parameters use MuJoCo's conventions: solref = (time constant s, damping ratio -), solimp = (dmin,
+// dmax, width m, midpoint, power); see models/scene.xml and tests/sim/contact_calibration_test.cc
+// for how the ball-trunk ones were chosen.
 #pragma once
 
 #include <array>

@@ -22,4 +22,16 @@ std::string ReadTextFile(const std::string& path, const std::string& what) {
   return s.str();
 }
 
+nlohmann::json ReadJsonObject(const std::string& path, const std::string& what) {
+  return ParseJsonObject(ReadTextFile(path, what), path, what);
+}
+
+nlohmann::json ParseJsonObject(const std::string& text, const std::string& path,
+                               const std::string& what) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw UsageError(path + ": the " + what + " is not valid JSON");
+  if (!j.is_object()) throw UsageError(path + ": the " + what + " is not a JSON object");
+  return j;
+}
+
 }  // namespace bbq

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <deque>
 #include <filesystem>
 #include <optional>
@@ -12,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "bbq/io/digest.h"
 #include "bbq/model/cpu_clock.h"
 #include "bbq/sim/mujoco_handles.h"
 
@@ -191,21 +191,22 @@ void Simulation::Restore(const Snapshot& s, const BallRelease& release) {
 }
 
 uint64_t Simulation::ModelDigest() const {
-  mjModel* m = impl_->h.m;
+  // The model's one buffer (every array of mjModel) and its options; the target marker's
+  // position (SetTargetMarker, visual only) is left out: the hash runs over the buffer on
+  // either side of it.
+  const mjModel* m = impl_->h.m;
+  const char* buf = static_cast<const char*>(m->buffer);
+  const std::string_view all(buf, static_cast<size_t>(m->nbuffer));
+  uint64_t h = kFnv1aBasis;
   const int site = mj_name2id(m, mjOBJ_SITE, "target");
-  double target[3] = {0, 0, 0};
-  if (site >= 0)
-    for (int k = 0; k < 3; ++k) std::swap(target[k], m->site_pos[3 * site + k]);
-  uint64_t h = 1469598103934665603ull;
-  auto add = [&h](const void* p, size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  };
-  add(m->buffer, static_cast<size_t>(m->nbuffer));
-  add(&m->opt, sizeof(m->opt));
-  if (site >= 0)
-    for (int k = 0; k < 3; ++k) std::swap(target[k], m->site_pos[3 * site + k]);
-  return h;
+  if (site >= 0) {
+    const size_t at = reinterpret_cast<const char*>(m->site_pos + 3 * site) - buf;
+    h = Fnv1a64(all.substr(0, at), h);
+    h = Fnv1a64(all.substr(at + 3 * sizeof(mjtNum)), h);
+  } else {
+    h = Fnv1a64(all, h);
+  }
+  return Fnv1a64(std::string_view(reinterpret_cast<const char*>(&m->opt), sizeof(m->opt)), h);
 }
 
 Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_unique<Impl>()) {
