@@ -65,6 +65,7 @@
 #include "bbq/io/process.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/io/text_file.h"
+#include "bbq/model/cpu_clock.h"
 #include "bbq/sim/closed_loop.h"
 
 namespace bbq::app {
@@ -95,12 +96,6 @@ std::string Dump(const J& j, int indent = -1) {
   return j.dump(indent, ' ', false, J::error_handler_t::replace);
 }
 
-double ProcessCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 double ChildrenCpuSeconds() {
   rusage ru{};
   getrusage(RUSAGE_CHILDREN, &ru);
@@ -117,37 +112,39 @@ std::string CaseKey(const std::string& config_digest, const Case& c, bool logs, 
 
 // --- the worker ----------------------------------------------------------------------------
 
-// A case as the batch sends it to a worker: one line of tab-separated fields, numbers exact.
+// A case as the batch sends it to a worker: one line of JSON (doubles read back exactly, like
+// the worker's "done" answer).
 std::string CaseLine(size_t index, const Case& c, const std::string& key) {
   const JumpRequest& r = c.request;
-  std::string s = std::to_string(index) + "\t" + c.id + "\t" + std::to_string(c.line);
-  for (double x : {r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z, c.latency_ms})
-    s += "\t" + ExactNumber(x);
-  return s + "\t" + std::to_string(c.seed) + "\t" + key + "\n";
+  const json j = {{"index", index},
+                  {"id", c.id},
+                  {"line", c.line},
+                  {"ball", {r.ball_x, r.ball_z, r.ball_vx, r.ball_vz}},
+                  {"target", {r.target_x, r.target_z}},
+                  {"latency_ms", c.latency_ms},
+                  {"seed", c.seed},
+                  {"key", key}};
+  return Dump(j) + "\n";
 }
 
 bool ParseCaseLine(const std::string& line, size_t* index, Case* c, std::string* key) {
-  std::vector<std::string> f(1);
-  for (char ch : line) {
-    if (ch == '\t')
-      f.emplace_back();
-    else
-      f.back().push_back(ch);
-  }
-  if (f.size() != 12) return false;
   try {
-    *index = std::stoull(f[0]);
-    c->id = f[1];
-    c->line = std::stoi(f[2]);
-    double* xs[] = {&c->request.ball_x,  &c->request.ball_z,   &c->request.ball_vx,
-                    &c->request.ball_vz, &c->request.target_x, &c->request.target_z,
-                    &c->latency_ms};
-    for (int k = 0; k < 7; ++k) *xs[k] = std::stod(f[3 + k]);
-    c->seed = std::stoi(f[10]);
-  } catch (const std::exception&) {
+    const json j = json::parse(line);
+    *index = j.at("index").get<size_t>();
+    c->id = j.at("id").get<std::string>();
+    c->line = j.at("line").get<int>();
+    const auto ball = j.at("ball").get<std::vector<double>>();
+    const auto target = j.at("target").get<std::vector<double>>();
+    if (ball.size() != 4 || target.size() != 2) return false;
+    c->request.ball_x = ball[0], c->request.ball_z = ball[1];
+    c->request.ball_vx = ball[2], c->request.ball_vz = ball[3];
+    c->request.target_x = target[0], c->request.target_z = target[1];
+    c->latency_ms = j.at("latency_ms").get<double>();
+    c->seed = j.at("seed").get<int>();
+    *key = j.at("key").get<std::string>();
+  } catch (const json::exception&) {
     return false;
   }
-  *key = f[11];
   return true;
 }
 
@@ -683,35 +680,24 @@ int RunBatch(const BatchOptions& o) {
        "(workers used x wall_s), workers used = min(jobs, episodes)"}};
   WriteFileAtomic(out / "throughput.json", Dump(throughput, 2) + "\n");
 
-  const size_t cases = summary["cases"].get<size_t>(), ok = summary["success"].get<size_t>();
-  std::printf("%s: %zu cases, %zu successes", verb.c_str(), cases, ok);
-  if (cases) {
-    const auto& rate = summary["success_rate"];
-    std::printf(" (%.1f %%, 95 %% CI %.1f-%.1f %%)", 100 * rate["rate"].get<double>(),
-                100 * rate["ci95"][0].get<double>(), 100 * rate["ci95"][1].get<double>());
+  // One line per line of the summary's text, each with the verb.
+  const std::string text = SummaryText(summary);
+  for (size_t at = 0, nl; at < text.size(); at = nl + 1) {
+    nl = std::min(text.find('\n', at), text.size());
+    std::printf("%s: %s\n", verb.c_str(), text.substr(at, nl - at).c_str());
   }
-  const auto& le = summary["landing_error_m"];
-  if (le["landed"].get<size_t>() > 0)
-    std::printf(", landing error median %.3f m, p90 %.3f m, max %.3f m", le["median"].get<double>(),
-                le["p90"].get<double>(), le["max"].get<double>());
-  if (summary["skipped_rows"].get<size_t>() > 0)
-    std::printf(", %zu skipped rows", summary["skipped_rows"].get<size_t>());
-  std::printf("\n");
-  std::string causes;
-  for (const auto& [cause, count] : summary["failure_causes"].items())
-    if (cause != "none" && count.get<size_t>() > 0)
-      causes += (causes.empty() ? "" : ", ") + cause + " " + std::to_string(count.get<size_t>());
-  if (!causes.empty()) std::printf("%s: failures: %s\n", verb.c_str(), causes.c_str());
-  if (n > 0)
+  if (n > 0 && wall > 0 && sim_time > 0)  // the figures of throughput.json
     std::printf(
         "%s: %zu episodes in %.1f s wall (%.2f episodes/s, %d jobs), %.3f s CPU per episode "
         "(%.3f s per simulated s), parallel efficiency %.0f %%, overhead %.3f s CPU per case\n",
-        verb.c_str(), n, wall, n / std::max(wall, 1e-9), jobs, episode_cpu / n,
-        sim_time > 0 ? episode_cpu / sim_time : 0.0, 100 * episode_cpu / (used * wall),
-        (worker_cpu - episode_cpu) / n);
+        verb.c_str(), n, wall, throughput["episodes_per_s"].get<double>(), jobs,
+        throughput["cpu_per_episode_s"].get<double>(),
+        throughput["cpu_per_simulated_s"].get<double>(),
+        100 * throughput["parallel_efficiency"].get<double>(),
+        throughput["overhead_cpu_per_case_s"].get<double>());
   std::printf("%s: wrote %s/results.csv, %s/summary.json, %s/throughput.json\n", verb.c_str(),
               o.out.c_str(), o.out.c_str(), o.out.c_str());
-  return ok == cases && summary["skipped_rows"].get<size_t>() == 0 ? kExitOk : kExitFailed;
+  return EveryRowSucceeded(summary) ? kExitOk : kExitFailed;
 }
 
 }  // namespace

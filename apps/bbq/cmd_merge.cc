@@ -9,6 +9,7 @@
 // of the case set ran and succeeded, 1 if not, else as main.cc.
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -20,6 +21,7 @@
 #include "bbq/io/errors.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/io/text_file.h"
+#include "bbq/io/validate.h"
 
 namespace bbq::app {
 namespace {
@@ -41,11 +43,8 @@ struct Shard {
 
 long long LineOf(const ResultRow& row, const std::string& dir) {
   const auto it = row.find("line");
-  try {
-    if (it != row.end()) return std::stoll(it->second);
-  } catch (const std::exception&) {
-  }
-  throw UsageError(dir + "/results.csv: a row without a line number");
+  if (it == row.end()) throw UsageError(dir + "/results.csv: a row without a line number");
+  return ParseInteger(it->second, dir + "/results.csv: line", 1, std::numeric_limits<int>::max());
 }
 
 int RunMerge(const MergeOptions& o) {
@@ -176,16 +175,13 @@ int RunMerge(const MergeOptions& o) {
        "shard_wall_s: each shard's wall time by K"}};
   WriteFileAtomic(out / "throughput.json",
                   throughput.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
-  const size_t cases = summary["cases"].get<size_t>(), ok = summary["success"].get<size_t>();
-  std::printf("%s: %d shards, %zu cases, %zu successes", verb.c_str(), first.n, cases, ok);
-  if (cases)
-    std::printf(" (%.1f %%, 95 %% CI %.1f-%.1f %%)",
-                100 * summary["success_rate"]["rate"].get<double>(),
-                100 * summary["success_rate"]["ci95"][0].get<double>(),
-                100 * summary["success_rate"]["ci95"][1].get<double>());
-  std::printf("; wrote %s/results.csv, %s/summary.json, %s/throughput.json\n", o.out.c_str(),
-              o.out.c_str(), o.out.c_str());
-  return ok == cases && summary["skipped_rows"].get<size_t>() == 0 ? kExitOk : kExitFailed;
+  std::string text = SummaryText(summary);
+  for (size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 1))
+    text.insert(at + 1, verb + ": ");
+  std::printf("%s: %d shards, %s\n", verb.c_str(), first.n, text.c_str());
+  std::printf("%s: wrote %s/results.csv, %s/summary.json, %s/throughput.json\n", verb.c_str(),
+              o.out.c_str(), o.out.c_str(), o.out.c_str());
+  return EveryRowSucceeded(summary) ? kExitOk : kExitFailed;
 }
 
 }  // namespace

@@ -284,4 +284,36 @@ std::string CaseCanonical(const Case& c) {
   return s;
 }
 
+std::string SummaryText(const ordered_json& summary) {
+  char buf[256];
+  const size_t cases = summary["cases"].get<size_t>(), ok = summary["success"].get<size_t>();
+  std::string t = std::to_string(cases) + " cases, " + std::to_string(ok) + " successes";
+  if (cases) {
+    const auto& rate = summary["success_rate"];
+    std::snprintf(buf, sizeof buf, " (%.1f %%, 95 %% CI %.1f-%.1f %%)",
+                  100 * rate["rate"].get<double>(), 100 * rate["ci95"][0].get<double>(),
+                  100 * rate["ci95"][1].get<double>());
+    t += buf;
+  }
+  const auto& le = summary["landing_error_m"];
+  if (le["landed"].get<size_t>() > 0) {
+    std::snprintf(buf, sizeof buf, ", landing error median %.3f m, p90 %.3f m, max %.3f m",
+                  le["median"].get<double>(), le["p90"].get<double>(), le["max"].get<double>());
+    t += buf;
+  }
+  if (summary["skipped_rows"].get<size_t>() > 0)
+    t += ", " + std::to_string(summary["skipped_rows"].get<size_t>()) + " skipped rows";
+  std::string causes;
+  for (const auto& [cause, count] : summary["failure_causes"].items())
+    if (cause != "none" && count.get<size_t>() > 0)
+      causes += (causes.empty() ? "" : ", ") + cause + " " + std::to_string(count.get<size_t>());
+  if (!causes.empty()) t += "\nfailures: " + causes;
+  return t;
+}
+
+bool EveryRowSucceeded(const ordered_json& summary) {
+  return summary["success"].get<size_t>() == summary["cases"].get<size_t>() &&
+         summary["skipped_rows"].get<size_t>() == 0;
+}
+
 }  // namespace bbq

@@ -65,6 +65,13 @@ std::vector<ResultRow> ParseResultsCsv(const std::string& text, const std::strin
 constexpr int kFactorBins = 5;
 nlohmann::ordered_json SummarizeResults(const std::vector<ResultRow>& rows);
 
+// A SummarizeResults summary for a person, as `bbq batch` and `bbq merge` print it: "N cases,
+// K successes (r %, 95 % CI lo-hi %), landing error median / p90 / max, S skipped rows" and,
+// if any case failed, a second line "failures: <cause> <count>, ...".
+std::string SummaryText(const nlohmann::ordered_json& summary);
+// Every row ran and succeeded (no failed case, no skipped row): the batch's exit status 0.
+bool EveryRowSucceeded(const nlohmann::ordered_json& summary);
+
 // The Wilson score interval of `successes` of `n` at z (95 %: 1.959963984540054); n > 0.
 void WilsonInterval(size_t successes, size_t n, double z, double* lo, double* hi);
 // The p-quantile (p in [0, 1]) of sorted values by linear interpolation; values not empty.

@@ -65,20 +65,10 @@ std::vector<std::pair<std::string, double>> EpisodeTruth::Named() const {
 
 EpisodeTruth SampleEpisodeTruth(const RandomizeParams& p, std::uint64_t seed) {
   EpisodeTruth t;
-  t.mass_scale = Uniform(p.mass_scale, seed, "mass_scale");
-  t.trunk_com_dx_m = Uniform(p.trunk_com_dx_m, seed, "trunk_com_dx_m");
-  t.inertia_scale = Uniform(p.inertia_scale, seed, "inertia_scale");
-  t.motor_strength_scale = Uniform(p.motor_strength_scale, seed, "motor_strength_scale");
-  t.joint_damping_scale = Uniform(p.joint_damping_scale, seed, "joint_damping_scale");
-  t.joint_friction_scale = Uniform(p.joint_friction_scale, seed, "joint_friction_scale");
-  t.foot_friction = Uniform(p.foot_friction, seed, "foot_friction");
-  t.latency_ms = Uniform(p.latency_ms, seed, "latency_ms");
+#define BBQ_SAMPLE_FACTOR(name, lo, hi, unit) t.name = Uniform(p.name, seed, #name);
+  BBQ_RANDOM_RANGE_FACTORS(BBQ_SAMPLE_FACTOR)
+#undef BBQ_SAMPLE_FACTOR
   t.latency_jitter_ms = p.latency_jitter_ms;
-  t.joint_noise_scale = Uniform(p.joint_noise_scale, seed, "joint_noise_scale");
-  t.imu_noise_scale = Uniform(p.imu_noise_scale, seed, "imu_noise_scale");
-  t.ball_restitution = Uniform(p.ball_restitution, seed, "ball_restitution");
-  t.ball_mass_kg = Uniform(p.ball_mass_kg, seed, "ball_mass_kg");
-  t.ball_radius_m = Uniform(p.ball_radius_m, seed, "ball_radius_m");
   const char* const axes[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k) {
     const std::string dp = std::string("release_d") + axes[k] + "_m";

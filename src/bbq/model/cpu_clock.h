@@ -18,4 +18,11 @@ inline double ThreadCpuMs() {
   return 1e3 * ThreadCpuSeconds();
 }
 
+// The CPU time of the whole process (all its threads): a batch worker's own cost.
+inline double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 }  // namespace bbq

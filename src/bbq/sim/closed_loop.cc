@@ -139,16 +139,14 @@ nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, st
       !bad.empty())
     throw UsageError("invalid request: " + bad);
   EpisodeController controller(sim.config(), spec);
-  nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks, starts);
+  EpisodeOutcome o;  // the ball's and the robot's judgement, then the plan's below
+  nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks, starts, &o);
   const nlohmann::ordered_json extra = controller.Summary();
   for (auto it = extra.begin(); it != extra.end(); ++it)
     summary[it.key()] = nlohmann::json(it.value());
   // Judged again with the plan (RunEpisode judged the ball and the robot without one).
   const EpisodeEvents& e = controller.machine().events();
   const Plan& plan = controller.plan();
-  EpisodeOutcome o;
-  o.simulation_fault = !summary["error"].is_null();
-  o.mujoco_warnings = sim.WarningCount();
   o.plan_usable = e.plan_status == PlanStatus::kSolved && e.jump_allowed;
   // Late: solved and well formed, but ready after t_j or the robot not in its crouch at the
   // release (the phase machine's checks, in its order: a late plan is reported as late).
@@ -158,13 +156,6 @@ nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, st
     o.plan_late = true;
   }
   o.jumped = e.jumped;
-  o.hit = summary["hit"].get<bool>();
-  o.second_contact = summary["second_contact"].get<bool>();
-  o.upright = summary["upright_at_end"].get<bool>();
-  o.joints_within_limits = summary["joints_within_limits"].get<bool>();
-  if (summary["landing_error_m"].is_number())
-    o.landing_error_m = summary["landing_error_m"].get<double>();
-  o.success_radius = sim.config().sim.success_radius;
   const FailureCause cause = ClassifyEpisode(o);
   summary["failure_cause"] = ToString(cause);
   summary["success"] = cause == FailureCause::kNone;

@@ -117,7 +117,8 @@ std::string SavedStartKey(const Simulation& sim) {
 }
 
 nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
-                          std::ostream* log, const EpisodeHooks& hooks, SavedStarts* starts) {
+                          std::ostream* log, const EpisodeHooks& hooks, SavedStarts* starts,
+                          EpisodeOutcome* outcome_out) {
   const Config& c = sim.config();
   const SimParams& sp = c.sim;
   // The ball's true radius (a randomised truth's, else the config's) for the landing height.
@@ -329,6 +330,7 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   outcome.joints_within_limits = excess <= kLimitTolerance;
   if (land) outcome.landing_error_m = j["landing_error_m"].get<double>();
   outcome.success_radius = sp.success_radius;
+  if (outcome_out) *outcome_out = outcome;
   const FailureCause cause = ClassifyEpisode(outcome);
   j["failure_cause"] = ToString(cause);
   j["success"] = cause == FailureCause::kNone;

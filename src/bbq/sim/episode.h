@@ -25,6 +25,7 @@
 
 #include "bbq/io/config.h"
 #include "bbq/sim/controller.h"
+#include "bbq/sim/failure_cause.h"
 #include "bbq/sim/simulation.h"
 
 namespace bbq {
@@ -94,9 +95,11 @@ std::string SavedStartKey(const Simulation& sim);
 // With sim.start "saved" the episode may start from a saved start (SavedStarts; `starts`, or
 // SavedStarts::Process() if null): the log then begins at the release and the hooks are not
 // called for the skipped stand-up; wall and CPU times count only what was simulated.
+// `outcome` (may be null) receives what the judges found, the input of ClassifyEpisode (for a
+// caller that judges again with its plan, RunClosedLoopEpisode).
 nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const EpisodeSpec& spec,
                           std::ostream* log, const EpisodeHooks& hooks = {},
-                          SavedStarts* starts = nullptr);
+                          SavedStarts* starts = nullptr, EpisodeOutcome* outcome = nullptr);
 
 // Roll, pitch, yaw (rad) of R = R_z(yaw) R_y(pitch) R_x(roll).
 Eigen::Vector3d RollPitchYaw(const Eigen::Quaterniond& q_WB);
