@@ -13,8 +13,8 @@
 #               default config): the Monte Carlo
 # OUT/report.html  bbq report OUT
 # --quick: a small version (a 2^4 planner grid, a 2^4 closed-loop grid, 2 Table I cases, the
-# first 3 Monte-Carlo cases), used
-# by the report's browser test (tests/report). A run that "ran but did not succeed"
+# first 3 Monte-Carlo cases), every run with the fixed planning latency (the same in any build),
+# used by the report's browser test (tests/report). A run that "ran but did not succeed"
 # (exit 1: a failed episode) goes on; a usage or I/O error (exit >= 2) stops the script.
 # The bbq binary: --bbq PATH, else $BBQ, else build/bbq of this checkout. A re-run into OUT
 # resumes its batches (bbq batch is resumable; a changed config is refused there: use a new OUT).
@@ -60,6 +60,21 @@ head_cases() {
 
 t1_cases=$root/config/cases/paper_table1.csv
 grid_args=(cases grid --same-seed --out "$out/cases/grid.csv")
+mkdir -p "$out/cases"
+# --quick: every run with the fixed planning latency (the plan acts 80 ms after the release, as
+# a measured solve under the budget does), so the small evaluation is the same in any build,
+# however slow (a sanitizer build's measured solve would make its plans late).
+quick_yaml=
+latency_yaml=()  # the YAML lines of the fixed planning latency (--quick)
+if [ $quick = 1 ]; then
+  quick_yaml=$out/cases/quick.yaml
+  latency_yaml=('control:' '  phases:' '    planning_latency: "fixed"')
+  printf '%s\n' '# scripts/evaluate.sh --quick: results independent of the build speed.' \
+    "${latency_yaml[@]}" > "$quick_yaml"
+  [ -n "$mc_config" ] || mc_config=$quick_yaml
+fi
+quick_args=()
+[ -n "$quick_yaml" ] && quick_args=(--config "$quick_yaml")
 if [ $quick = 1 ]; then
   head_cases "$t1_cases" 2 "$out/cases/table1_quick.csv"; t1_cases=$out/cases/table1_quick.csv
   head_cases "$mc_cases" 3 "$out/cases/mc_quick.csv"; mc_cases=$out/cases/mc_quick.csv
@@ -68,12 +83,11 @@ if [ $quick = 1 ]; then
 else
   run bench planner --solver both --out "$out/planner"
 fi
-run sim --ball 0,1.56 --target 2.5 --video --out "$out/episode"
-run batch --cases "$t1_cases" --out "$out/table1" --jobs "$jobs"
+run sim --ball 0,1.56 --target 2.5 --video --out "$out/episode" "${quick_args[@]}"
+run batch --cases "$t1_cases" --out "$out/table1" --jobs "$jobs" "${quick_args[@]}"
 # The closed loop over the grid: one seed for all, so they share the saved start.
-mkdir -p "$out/cases"
-printf '# The closed loop over the grid (scripts/evaluate.sh): every episode from the saved start.\nsim:\n  start: "saved"\n' \
-  > "$out/cases/grid.yaml"
+printf '%s\n' '# The closed loop over the grid (scripts/evaluate.sh): every episode from the saved start.' \
+  'sim:' '  start: "saved"' "${latency_yaml[@]}" > "$out/cases/grid.yaml"
 run "${grid_args[@]}"
 run batch --cases "$out/cases/grid.csv" --config "$out/cases/grid.yaml" --out "$out/grid" \
   --jobs "$jobs"

@@ -165,12 +165,12 @@ TEST(Report, QuickEvaluationRendersInChromiumWithEveryPlotAndNoError) {
   EXPECT_EQ(PlotsWithContent(SectionOf(dom, "planner")), 3u);
   // Table I: the landing-error bars.
   EXPECT_EQ(PlotsWithContent(SectionOf(dom, "table1")), 1u);
-  // episode: Figs. 6-7 and the stills: 3-4 at its events (jump, take-off, hit, after), or,
-  // when it has fewer than 3 (a slow sanitizer build's plan can be late: the measured planning
-  // latency), those plus 4 at fixed shares of its time (cmd_report.cc): 5 to 8 images.
+  // episode: Figs. 6-7 and 3-4 stills from the video at its events (jump, take-off, hit,
+  // after it: evaluate.sh --quick plans with the fixed latency, so in any build).
   const size_t images = ImagesWithContent(SectionOf(dom, "episode"));
   EXPECT_GE(images, 5u);
-  EXPECT_LE(images, 8u);
+  EXPECT_LE(images, 6u);
+  EXPECT_EQ(SectionOf(dom, "episode").find("no still at"), std::string::npos);
   // The closed-loop grid: its 16 episodes; success by target and by release point, and the
   // landing points and the error's distribution if any landed.
   const std::string grid = SectionOf(dom, "grid");
@@ -297,17 +297,17 @@ TEST(Report, HostileInputsGiveNotesNotCrashes) {
 
   // A closed-loop grid folder by hand: 80 cases over a grid, the 60 with target x >= 1 fail;
   // the success maps, the goal not met, 50 failures listed with their re-run and the rest
-  // counted, no factor plots (a nominal batch).
+  // counted, no factor plots (the grid section shows none, even for a factor that varies).
   std::string grid = head;
   for (int i = 0; i < 80; ++i) {
     const bool ok = (i / 4) % 4 == 0;
     char row[512];
     std::snprintf(row, sizeof row,
                   "g%02d,%d,%.3f,%.3f,0,0,%.6f,%.3f,8,1,%d,%s,solved,1,0,%.3f,0.01,%.3f,0.001,"
-                  "0.01,1,,1,3\n",
+                  "0.01,1,,%.3f,3\n",
                   i, i + 2, 0.5 * (i % 2), 1.5 + 0.5 * ((i / 2) % 2), 0.5 + ((i / 4) % 4) / 3.0,
                   0.125 * (i / 16), ok ? 1 : 0, ok ? "none" : "landing_beyond_radius", 1.0,
-                  ok ? 0.05 : 0.2);
+                  ok ? 0.05 : 0.2, 0.9 + 0.0025 * i);  // a factor that varies: still no plot
     grid += row;
   }
   Write(dir / "eval2/grid/results.csv", grid);
