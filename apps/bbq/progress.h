@@ -22,7 +22,7 @@ class Progress {
         last_(start_) {}
   void Step(size_t n = 1) {
     done_ += n;
-    const int pct = total_ ? static_cast<int>(100 * done_ / total_) : 100;
+    const int pct = Percent();
     const auto now = std::chrono::steady_clock::now();
     const bool due = tty_ ? now - last_ >= std::chrono::milliseconds(200) || done_ == total_
                           : pct / 10 != last_pct_ / 10 || now - last_ >= std::chrono::seconds(60);
@@ -42,8 +42,9 @@ class Progress {
   }
 
  private:
+  int Percent() const { return total_ ? static_cast<int>(100 * done_ / total_) : 100; }
   void Print(std::chrono::steady_clock::time_point now) {
-    const int pct = total_ ? static_cast<int>(100 * done_ / total_) : 100;
+    const int pct = Percent();
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double rate = elapsed > 0 ? done_ / elapsed : 0.0;
     const double eta = done_ ? elapsed * (total_ - done_) / done_ : 0.0;

@@ -19,8 +19,9 @@ using nlohmann::ordered_json;
 
 // A JSON number as a cell: integers as integers, reals exactly; anything else empty.
 std::string NumberCell(const json& j) {
-  if (j.is_number_integer()) return std::to_string(j.get<long long>());
+  // Unsigned first: is_number_integer() holds for unsigned values too.
   if (j.is_number_unsigned()) return std::to_string(j.get<unsigned long long>());
+  if (j.is_number_integer()) return std::to_string(j.get<long long>());
   if (j.is_number_float()) return ExactNumber(j.get<double>());
   return "";
 }

@@ -59,19 +59,14 @@ Process::Process(const std::vector<std::string>& argv, const ProcessOptions& opt
   const std::string& program = argv[0];
   SpawnSetup s;
   int pipe_fds[2] = {-1, -1}, out_fds[2] = {-1, -1};
-  if (options.stdin_pipe && pipe2(pipe_fds, O_CLOEXEC) != 0)
-    throw StartError(CannotStart(program, errno));
-  if (options.stdout_pipe && pipe2(out_fds, O_CLOEXEC) != 0) {
-    const int err = errno;
-    if (pipe_fds[0] >= 0) close(pipe_fds[0]);
-    if (pipe_fds[1] >= 0) close(pipe_fds[1]);
-    throw StartError(CannotStart(program, err));
-  }
+  // Closes whatever pipe end is open (-1: none) and throws.
   auto fail = [&](int err) {
     for (int fd : {pipe_fds[0], pipe_fds[1], out_fds[0], out_fds[1]})
       if (fd >= 0) close(fd);
     throw StartError(CannotStart(program, err));
   };
+  if (options.stdin_pipe && pipe2(pipe_fds, O_CLOEXEC) != 0) fail(errno);
+  if (options.stdout_pipe && pipe2(out_fds, O_CLOEXEC) != 0) fail(errno);
   // The redirect files open relative to the caller's working directory, before the chdir.
   int rc =
       options.stdin_pipe
