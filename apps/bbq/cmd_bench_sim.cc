@@ -14,7 +14,6 @@
 //   - the saved start's landing against the full episode's (they must agree).
 // Each figure is the least of R repeats (the least disturbed by other processes). Prints only;
 // exit status 0 once it ran.
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,5 @@
 #include "bbq/sim/episode.h"
 
-#include <time.h>
 
 #include <algorithm>
 #include <charconv>

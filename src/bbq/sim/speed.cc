@@ -1,7 +1,6 @@
 #include "bbq/sim/speed.h"
 
 #include <cmath>
-#include <ctime>
 #include <stdexcept>
 
 #include "bbq/model/cpu_clock.h"
