@@ -60,9 +60,6 @@ planner:
   force_z_min: 0                            # N, [0, 10000]
   force_z_max: 500                          # N, [0, 10000]
   approach_speed_min: 0.3                   # m/s, [0, 10]
-  rest_front_x: 0.327                       # m, [0, 2]
-  rest_top_z: 0.353                         # m, [0, 2]
-  landing_clearance: -1                     # m, [-1, 2] (< 0: off; 0.1 measured, see plan/params.h)
   cost_scale: 0.0001                        # -, [1e-12, 1000]
   max_iterations: 200                       # -, [1, 100000]
   max_cpu_s: 0.5                            # s, [0.001, 600]

@@ -9,11 +9,8 @@
 namespace bbq {
 namespace {
 
-// With the landed robot's clearance row (event row 9) on, so that its derivatives are checked
-// too (the shipped default has it off).
-JumpProblem MakeProblem(double landing_clearance = 0.1) {
+JumpProblem MakeProblem() {
   PlannerSetup s;
-  s.planner.landing_clearance = landing_clearance;
   JumpProblem p(MakeProblemData(s));
   JumpRequest r;
   r.ball_x = 0.2;
@@ -113,23 +110,6 @@ TEST(JumpProblem, HessianOfLagrangianMatchesFiniteDifferences) {
       ASSERT_NEAR(an, fd, 1e-5 * std::max(1.0, std::abs(fd))) << "entry " << i << "," << j;
     }
   }
-}
-
-// The clearance row (jump_problem.h, row 9): a live function with its lower bound when on
-// (its derivatives: the finite-difference tests above), a constant 1 when off.
-TEST(JumpProblem, ClearanceRowOnAndOff) {
-  const JumpProblem on = MakeProblem(0.1), off = MakeProblem(-1.0);
-  const std::vector<double> w = RandomPoint(on, 4);
-  std::vector<double> g_on(on.num_constraints()), g_off(off.num_constraints());
-  on.Constraints(w.data(), g_on.data());
-  off.Constraints(w.data(), g_off.data());
-  const int row = on.event_row() + 9;
-  EXPECT_EQ(g_off[row], 1.0);
-  EXPECT_NE(g_on[row], 1.0);
-  std::vector<double> lo(on.num_variables()), hi(on.num_variables()), glo(on.num_constraints()),
-      ghi(on.num_constraints());
-  on.Bounds(lo.data(), hi.data(), glo.data(), ghi.data());
-  EXPECT_EQ(glo[row], 0.1);
 }
 
 TEST(JumpProblem, CostGradientMatchesFiniteDifferences) {

@@ -152,22 +152,6 @@ void JumpProblem::EventBlock(const T* in, T* out) const {
   out[6] = approach;
   out[7] = q[4] * dur - 0.5 * g * dur * dur;
   out[8] = dur;
-
-  // Row 9: the clearance of the landed robot (header comment).
-  const double z_c = data_.params.rest_top_z + b.radius;
-  if (data_.params.landing_clearance < 0.0 || z_c <= z_land) {
-    out[9] = T(1.0);
-  } else {
-    using std::sqrt;
-    constexpr double kEps4 = 1e-4;  // ε⁴, ε = 0.1 m/s
-    const T v_l = v_out[1] - g * tau_e;
-    const T a = v_l * v_l - 2.0 * g * (z_c - z_land);
-    const T s_root = sqrt(0.5 * (a + sqrt(a * a + kEps4)));
-    const T delta = (-v_l - s_root) * (1.0 / g);
-    const T x_rest = q[0] + q[3] * q[4] * (2.0 / g);
-    out[9] =
-        p_ball[0] + v_out[0] * (tau_e - delta) - (x_rest + data_.params.rest_front_x + b.radius);
-  }
 }
 
 template <class T>
@@ -370,8 +354,6 @@ void JumpProblem::Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi)
   g_hi[e + 7] = kInf;
   g_lo[e + 8] = p.flight_min;
   g_hi[e + 8] = p.flight_max;
-  g_lo[e + 9] = std::max(p.landing_clearance, 0.0);
-  g_hi[e + 9] = kInf;
 }
 
 double JumpProblem::Cost(const double* w) const {

@@ -28,20 +28,6 @@
 //                    approaching at the hit: (v⁻ − v_p)·n ≤ −v_approach       (1)
 //                    hit no lower than take-off: ż_t Δ − ½gΔ² ≥ 0             (1)
 //                    flight time Δ = t_h − t_t ∈ [flight_min, flight_max]    (1)
-//                    the descent clears the landed robot: c ≥ landing_clearance (1)
-//   Row 9, the clearance (issue #12: a ball falling back onto the robot). The robot lands and
-//   rests with its CoM at x_r = x_t + ẋ_t T, T = 2 ż_t / g (the ballistic CoM back at its
-//   take-off height); its trunk's front end at x_r + a (a = rest_front_x), its top at
-//   z_top = rest_top_z. The ball centre descends through z_c = z_top + r at s_c = τ_e − δ
-//   after the hit, δ ≥ 0 the time from z_c down to z_land on its parabola:
-//     v_L = v⁺_z − g τ_e (the velocity at the landing, < 0 by row 5),
-//     ½ g δ² + v_L δ + (z_c − z_land) = 0  →  δ = (−v_L − S) / g,  S = √(v_L² − 2 g (z_c − z_land)),
-//   the smaller root (the larger one is on the rising branch). S takes a smooth max(·, 0),
-//   ½ (a + √(a² + ε⁴)) with ε = 0.1 m/s, so that iterates whose ball never rises to z_c stay
-//   finite; at a solution the argument is a physical v_z² ≫ ε². Then
-//     c = p_x,hit + v⁺_x s_c − (x_r + a + r).
-//   When z_c ≤ z_land (the target is above the landed trunk: the ball lands before it can fall
-//   onto the robot) or landing_clearance < 0, c = 1 (a constant, always satisfied).
 // Bounds: X_0 = initial (crouched) state; take-off bounds on X_{N−1}; force bounds on U;
 // |l_h|, |θ_h|, t_t − t_j, τ_e as in PlannerParams.
 #pragma once
@@ -79,7 +65,7 @@ struct JumpProblemData {
 class JumpProblem {
  public:
   static constexpr int kNx = 6, kNu = 4, kNg = 5;  // state, input, global variables
-  static constexpr int kEventRows = 10;
+  static constexpr int kEventRows = 9;
   enum Global { kTt = 0, kTh = 1, kLh = 2, kThetaH = 3, kTauE = 4 };
 
   explicit JumpProblem(const JumpProblemData& data);

@@ -35,16 +35,6 @@ struct PlannerParams {
   double force_z_min = 0.0;       // N, per leg pair
   double force_z_max = 500.0;     // N, per leg pair
   double approach_speed_min = 0.3;  // m/s, ball approaching the trunk at the hit
-  // The ball's descent clears the landed robot (plan/jump_problem.h, event row 9; issue #12):
-  // at rest after the landing the robot has its CoM at x_t + ẋ_t · 2 ż_t / g (measured within
-  // -4..+5 cm on config/cases/random_grid100.csv), its trunk's front end rest_front_x ahead of
-  // the CoM and its top at rest_top_z (measured 0.332-0.353 m); the ball centre, descending
-  // through rest_top_z + r, must be landing_clearance + r or more ahead of that front end.
-  // 0.1 m: on random_grid100.csv every ball that fell back onto the robot had a planned
-  // clearance <= 0.075 m, every other one >= 0.139 m. Negative: no clearance constraint.
-  double rest_front_x = 0.327;      // m, trunk front end ahead of the CoM at rest
-  double rest_top_z = 0.353;        // m, trunk top at rest
-  double landing_clearance = -1.0;  // m, < 0: off (0.1: the measured margin above)
   double cost_scale = 1e-4;       // -, weight of Σ uᵀu
   // Solver limits (every solve is bounded) and retries.
   int max_iterations = 200;
@@ -85,9 +75,6 @@ struct PlannerParams {
     v("force_z_min", force_z_min, 0.0, 10000.0, "N");
     v("force_z_max", force_z_max, 0.0, 10000.0, "N");
     v("approach_speed_min", approach_speed_min, 0.0, 10.0, "m/s");
-    v("rest_front_x", rest_front_x, 0.0, 2.0, "m");
-    v("rest_top_z", rest_top_z, 0.0, 2.0, "m");
-    v("landing_clearance", landing_clearance, -1.0, 2.0, "m");
     v("cost_scale", cost_scale, 1e-12, 1e3, "-");
     v("max_iterations", max_iterations, 1, 100000, "-");
     v("max_cpu_s", max_cpu_s, 1e-3, 600.0, "s");
