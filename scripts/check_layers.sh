@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # Fails on an include that points up the layers of src/bbq (README "What it is"):
-#   model <- plan, qp <- control <- io <- sim      (plan and qp: both on model only)
+#   model <- plan, qp, estimate <- control <- io <- sim   (plan, qp, estimate: each on model only)
 # A folder may include its own headers and those of the folders below it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 declare -A allowed=(
   [model]="model"
+  [estimate]="estimate model"
   [plan]="plan model"
   [qp]="qp model"
-  [control]="control plan qp model"
-  [io]="io control plan qp model"
-  [sim]="sim io control plan qp model"
+  [control]="control estimate plan qp model"
+  [io]="io control estimate plan qp model"
+  [sim]="sim io control estimate plan qp model"
 )
 bad=0
 for dir in "${!allowed[@]}"; do

@@ -11,6 +11,8 @@
 #include <Eigen/Geometry>
 #include <array>
 
+#include "bbq/estimate/ball_measurement.h"
+
 namespace bbq {
 
 inline constexpr int kNumLegs = 4;
@@ -42,6 +44,14 @@ struct RobotState {
   Eigen::Vector3d vcom_W = Eigen::Vector3d::Zero(); // m/s
   Eigen::Vector3d L_W = Eigen::Vector3d::Zero();    // kg m^2/s
   Eigen::Matrix3d Ic_W = Eigen::Matrix3d::Identity();  // kg m^2
+
+  // Ball detections that reached the controller since the previous tick (t_arrival in
+  // (t − control_dt, t]), in order of arrival; empty with ball.sensor = perfect (the releaser
+  // hands the ball's state over instead). At most kMaxBallMeasurements per tick (a 1 kHz loop
+  // and sensors of at most 1 kHz give 1; more are dropped, oldest first kept).
+  static constexpr int kMaxBallMeasurements = 4;
+  std::array<BallMeasurement, kMaxBallMeasurements> ball{};
+  int num_ball = 0;
 };
 
 // What a controller outputs for one control tick: joint torques (N m), applied as is.

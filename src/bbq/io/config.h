@@ -20,6 +20,7 @@
 #include "bbq/control/params.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/randomize.h"
+#include "bbq/io/sensor_params.h"
 #include "bbq/io/sim_params.h"
 #include "bbq/io/validate.h"
 #include "bbq/model/params.h"
@@ -36,6 +37,8 @@ struct Config {
   ControlParams control;
   SimParams sim;
   RandomizeParams randomize;  // io/randomize.h: randomised episodes (off by default)
+  AirParams air;              // model/params.h: drag on the ball (off: vacuum)
+  SensorParams sensors;       // io/sensor_params.h: the ball sensors of ball.sensor
 
   template <class V>
   void visit(V& v) {
@@ -47,6 +50,8 @@ struct Config {
     v.section("control", control);
     v.section("sim", sim);
     v.section("randomize", randomize);
+    v.section("air", air);
+    v.section("sensors", sensors);
   }
 };
 

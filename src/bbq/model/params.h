@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 
 namespace bbq {
 
@@ -75,15 +76,46 @@ struct RobotParams {
   }
 };
 
-// ITF tennis ball; no drag in the planning model.
+// ITF tennis ball, and what the robot knows of it (issue #11).
+//   sensor   how the robot sees the ball: "perfect" (the paper's: the releaser hands over the
+//            exact state at the release time), "mocap" (external motion capture), "camera"
+//            (a camera on the trunk, its error model), "camera_render" (that camera rendered
+//            and the ball found in the image); the last three: section `sensors` (io/).
+//   release  how the ball is let go: "releaser" (the paper's: held still at the case's
+//            position, let go with the case's velocity), "hand" (a person: position, time
+//            and velocity random, the hand moving before), "toss" (thrown from in front,
+//            already flying when first seen); section `releases` (io/).
 struct BallParams {
   double mass = 0.057;    // kg
   double radius = 0.0335; // m
+  std::string sensor = "perfect";
+  std::string release = "releaser";
 
   template <class V>
   void visit(V& v) {
     v("mass", mass, 1e-4, 10.0, "kg");
     v("radius", radius, 1e-3, 1.0, "m");
+    v("sensor", sensor, {"perfect", "mocap", "camera", "camera_render"});
+    v("release", release, {"releaser", "hand", "toss"});
+  }
+};
+
+// The air the ball flies through (model/ball_flight.h). Off: vacuum (the paper's model). On,
+// the simulation applies MuJoCo's fluid model to the ball with this density and viscosity, and
+// the planner and the ball estimator predict the flight with the quadratic drag of
+// drag_coefficient (k = ρ C_d π r² / (2 m)).
+struct AirParams {
+  bool enabled = false;
+  double density = 1.204;          // kg/m³, dry air at 20 °C, sea level
+  double viscosity = 1.81e-5;      // Pa s, dynamic viscosity of that air
+  double drag_coefficient = 0.55;  // -, tennis ball (Mehta & Pallis 2001)
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled);
+    v("density", density, 0.0, 10.0, "kg/m^3");
+    v("viscosity", viscosity, 0.0, 1.0, "Pa s");
+    v("drag_coefficient", drag_coefficient, 0.0, 5.0, "-");
   }
 };
 
