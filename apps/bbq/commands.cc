@@ -16,6 +16,7 @@ void RegisterCommands(CLI::App& app) {
   RegisterCases(app);
   RegisterMerge(app);
   RegisterReport(app);
+  RegisterCompare(app);
 }
 
 int Run(CLI::App& app) {

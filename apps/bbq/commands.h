@@ -36,5 +36,6 @@ void RegisterBatch(CLI::App& app);  // also the hidden `batch-worker`
 void RegisterMerge(CLI::App& app);
 void RegisterCases(CLI::App& app);
 void RegisterReport(CLI::App& app);
+void RegisterCompare(CLI::App& app);
 
 }  // namespace bbq::app

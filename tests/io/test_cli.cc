@@ -9,7 +9,9 @@
 #include <regex>
 
 #include "../bbq_cli.h"
+#include "bbq/io/batch_results.h"
 #include "bbq/io/errors.h"
+#include "bbq/io/text_file.h"
 
 namespace bbq {
 namespace {
@@ -89,6 +91,56 @@ TEST(Cli, UnwritableOutputsExitThreeAndInputsAreNeverOverwritten) {
   EXPECT_EQ(good.status, kExitOk) << good.err;
   EXPECT_NE(ReadAll(dir / "r.jsonl").find("\"id\":\"show\""), std::string::npos);
   EXPECT_EQ(Names(dir), (std::set<std::string>{"cases.csv", "r.jsonl", "taken.jsonl"}));
+}
+
+// bbq compare: the fractions within 5 and 10 cm are of ALL cases (a case that did not land is
+// not within), the quantiles over the landed ones; labels are checked (they enter a script).
+TEST(Cli, CompareCountsEveryCaseAndRefusesUnsafeLabels) {
+  const fs::path dir = FreshDir("bbq_test_cli_compare");
+  const fs::path scratch = FreshDir("bbq_test_cli_compare_scratch");
+  auto write_batch = [&](const std::string& name, const std::vector<double>& errors) {
+    std::vector<ResultRow> rows;
+    for (size_t i = 0; i < errors.size(); ++i) {
+      ResultRow r{{"id", "c" + std::to_string(i)},     {"line", std::to_string(i + 2)},
+                  {"target_x", "1"},                     {"failure_cause", "none"},
+                  {"upright_at_end", i == 0 ? "0" : "1"}};
+      if (errors[i] >= 0) {
+        r["landing_error_m"] = std::to_string(errors[i]);
+        r["landing_x"] = std::to_string(1.0 + errors[i]);
+        r["landing_y"] = "0";
+      } else {
+        r["failure_cause"] = "missed_hit";
+      }
+      rows.push_back(r);
+    }
+    fs::create_directories(dir / name);
+    std::ofstream(dir / name / "results.csv") << ResultsCsv(rows);
+  };
+  write_batch("a", {0.01, 0.02, 0.04, 0.06, 0.2});  // 3 of 5 within 5 cm, 4 within 10
+  write_batch("b", {0.01, -1.0, 0.03, 0.08});       // one missed: 2 of 4 within 5, 3 within 10
+  const fs::path out = dir / "cmp";
+  const auto r = RunBbq({"compare", "--out", out.string(), "replan on=" + (dir / "a").string(),
+                         "replan off=" + (dir / "b").string()},
+                        scratch);
+  ASSERT_EQ(r.status, kExitOk) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadAll(out / "compare.json"));
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0]["label"], "replan on");
+  EXPECT_DOUBLE_EQ(j[0]["within_5cm"].get<double>(), 0.6);
+  EXPECT_DOUBLE_EQ(j[0]["within_10cm"].get<double>(), 0.8);
+  EXPECT_NEAR(j[0]["landing_error_m"]["median"].get<double>(), 0.04, 1e-12);
+  EXPECT_EQ(j[0]["upright"], 4);
+  EXPECT_EQ(j[1]["cases"], 4);
+  EXPECT_EQ(j[1]["landed"], 3);
+  EXPECT_DOUBLE_EQ(j[1]["within_5cm"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j[1]["within_10cm"].get<double>(), 0.75);
+  EXPECT_EQ(j[1]["failure_causes"]["missed_hit"], 1);
+  EXPECT_GT(fs::file_size(out / "landings.png"), 1000u);
+  EXPECT_GT(fs::file_size(out / "landing_errors.png"), 1000u);
+  for (const std::string& bad : std::vector<std::string>{"x'; system(\"ls\")", "=" + (dir / "a").string(), "nolabel"}) {
+    const auto refused = RunBbq({"compare", "--out", out.string(), bad}, scratch);
+    EXPECT_EQ(refused.status, kExitUsage) << bad << ": " << refused.err;
+  }
 }
 
 }  // namespace
