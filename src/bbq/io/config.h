@@ -20,6 +20,7 @@
 #include "bbq/control/params.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/randomize.h"
+#include "bbq/io/release_params.h"
 #include "bbq/io/sensor_params.h"
 #include "bbq/io/sim_params.h"
 #include "bbq/io/validate.h"
@@ -39,6 +40,7 @@ struct Config {
   RandomizeParams randomize;  // io/randomize.h: randomised episodes (off by default)
   AirParams air;              // model/params.h: drag on the ball (off: vacuum)
   SensorParams sensors;       // io/sensor_params.h: the ball sensors of ball.sensor
+  ReleaseParams releases;     // io/release_params.h: the ball releases of ball.release
 
   template <class V>
   void visit(V& v) {
@@ -52,6 +54,7 @@ struct Config {
     v.section("randomize", randomize);
     v.section("air", air);
     v.section("sensors", sensors);
+    v.section("releases", releases);
   }
 };
 

@@ -138,7 +138,17 @@ nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, st
   if (const std::string bad = ValidateRequest(RequestOf(spec), MakePlannerSetup(sim.config()));
       !bad.empty())
     throw UsageError("invalid request: " + bad);
-  EpisodeController controller(sim.config(), spec);
+  // What the robot is told (ReleaseMotion::told): the releaser's case as today; a hand's or a
+  // toss's true state (the perfect sensor's).
+  Config told_config = sim.config();
+  EpisodeSpec told = spec;
+  if (sim.config().ball.release != "releaser") {
+    const ReleaseMotion motion = sim.MotionFor(CaseRelease(sim.config(), spec));
+    told_config.sim.release_time = motion.told.time;
+    told.ball_xz = Eigen::Vector2d(motion.told.p_W.x(), motion.told.p_W.z());
+    told.ball_v_xz = Eigen::Vector2d(motion.told.v_W.x(), motion.told.v_W.z());
+  }
+  EpisodeController controller(told_config, told);
   EpisodeOutcome o;  // the ball's and the robot's judgement, then the plan's below
   nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks, starts, &o);
   const nlohmann::ordered_json extra = controller.Summary();

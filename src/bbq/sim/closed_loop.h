@@ -1,6 +1,8 @@
 // The whole bbq episode's controller (DESIGN.md §1): the phase machine (stand, crouch, plan,
 // jump MPC, flight, land, rest) with the planner, driven by the ball releaser.
 //
+// With ball.release = hand or toss the robot is told the true release (ReleaseMotion::told: the
+// hand's release, the state a toss passes the case point with), as a perfect sensor would.
 // At the release the releaser tells the robot the ball's state (the paper's assumption) and
 // the robot its own measured start: the whole-robot CoM's planar state (MeasuredPlanarState)
 // and the stance feet, read from the RobotState of that tick. The planner plans from that start, so

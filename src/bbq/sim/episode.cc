@@ -29,7 +29,7 @@ std::string JointName(int k) {
   return std::string(kLegNames[k / 3]) + "_" + kJointNames[k % 3];
 }
 
-void WriteHeader(std::ostream& os) {
+void WriteHeader(std::ostream& os, bool ball_sensor) {
   os << "t,phase,base_x,base_y,base_z,base_roll,base_pitch,base_yaw,base_vx,base_vy,base_vz,"
         "base_wx,base_wy,base_wz,com_x,com_y,com_z,vcom_x,vcom_y,vcom_z,L_x,L_y,L_z,Ic_yy,ball_x,"
         "ball_y,ball_z,ball_vx,ball_vy,ball_vz";
@@ -38,7 +38,9 @@ void WriteHeader(std::ostream& os) {
   for (int i = 0; i < kNumLegs; ++i)
     for (const char* ax : {"x", "y", "z"}) os << ",grf_" << kLegNames[i] << "_" << ax;
   for (int i = 0; i < kNumLegs; ++i) os << ",contact_" << kLegNames[i];
-  os << ",ball_trunk_contact,ball_robot_contact\n";
+  os << ",ball_trunk_contact,ball_robot_contact";
+  if (ball_sensor) os << ",meas_count,meas_t_capture,meas_x,meas_y,meas_z";
+  os << "\n";
 }
 
 // Fast CSV row building (std::to_chars, 7 significant digits): ostream formatting of ~110
@@ -111,6 +113,14 @@ void SavedStarts::Clear() {
   hits_ = misses_ = 0;
 }
 
+BallRelease CaseRelease(const Config& config, const EpisodeSpec& spec) {
+  BallRelease release;
+  release.time = config.sim.release_time;
+  release.p_W = Eigen::Vector3d(spec.ball_xz.x(), 0.0, spec.ball_xz.y());
+  release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), 0.0, spec.ball_v_xz.y());
+  return release;
+}
+
 std::string SavedStartKey(const Simulation& sim) {
   return DumpConfig(sim.config()) + "\nmodel " + std::to_string(sim.ModelDigest());
 }
@@ -122,13 +132,13 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   const SimParams& sp = c.sim;
   // The ball's true radius (a randomised truth's, else the config's) for the landing height.
   const double r = sim.truth() ? sim.truth()->ball_radius_m : c.ball.radius;
-  BallRelease release;
-  release.time = sp.release_time;
-  release.p_W = Eigen::Vector3d(spec.ball_xz.x(), 0.0, spec.ball_xz.y());
-  release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), 0.0, spec.ball_v_xz.y());
+  BallRelease release = CaseRelease(c, spec);
   sim.Reset(release);
+  const ReleaseMotion& motion = sim.release_motion();
+  release.time = motion.told.time;  // the summary's time origin (the header comment)
+  const bool ball_sensor = c.ball.sensor != "perfect";
   Row row;
-  if (log) WriteHeader(*log);
+  if (log) WriteHeader(*log, ball_sensor);
 
   BallJudge judge(spec.target_xz.y() + r);
   std::string hit_geom;
@@ -150,7 +160,10 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   // the clock back): at most duration / control_dt ticks.
   const long max_ticks = static_cast<long>(std::ceil(sp.duration / sp.control_dt - 1e-9));
   // Saved starts (SavedStarts): restore one, or save this run's.
-  SavedStarts* cache = sp.start == "saved" ? (starts ? starts : &SavedStarts::Process()) : nullptr;
+  const bool can_save = !ball_sensor && motion.kind == ReleaseMotion::Kind::kReleaser;
+  SavedStarts* cache = sp.start == "saved" && can_save
+                           ? (starts ? starts : &SavedStarts::Process())
+                           : nullptr;
   const std::string key = cache ? SavedStartKey(sim) : std::string();
   long tick0 = 0;
   bool save_start = cache != nullptr;
@@ -216,6 +229,16 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
       for (int i = 0; i < kNumLegs; ++i) row.Text(s.contact[i] ? "1" : "0");
       row.Text(info.ball_trunk_contact ? "1" : "0");
       row.Text(info.ball_robot_contact ? "1" : "0");
+      if (ball_sensor) {
+        row.Num(info.num_ball);
+        if (info.num_ball > 0) {
+          const BallMeasurement& m = info.ball[info.num_ball - 1];
+          row.Num(m.t_capture);
+          for (int a = 0; a < 3; ++a) row.Num(m.p_W[a]);
+        } else {
+          for (int a = 0; a < 4; ++a) row.Text("");
+        }
+      }
       row.End();
       if (row.str().size() > (1 << 20)) {
         log->write(row.str().data(), static_cast<std::streamsize>(row.str().size()));
@@ -258,6 +281,17 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   j["release_state"] = {{"position", {release.p_W.x(), release.p_W.y(), release.p_W.z()}},
                         {"velocity", {release.v_W.x(), release.v_W.y(), release.v_W.z()}}};
   j["target"] = {spec.target_xz.x(), spec.target_xz.y()};
+  auto state_json = [](const BallRelease& b) {
+    return json{{"t", b.time},
+                {"p", {b.p_W.x(), b.p_W.y(), b.p_W.z()}},
+                {"v", {b.v_W.x(), b.v_W.y(), b.v_W.z()}}};
+  };
+  j["ball_sensor"] = c.ball.sensor;
+  j["ball_release"] = c.ball.release;
+  j["release_truth"] = state_json(motion.release);
+  if (motion.kind == ReleaseMotion::Kind::kToss)
+    j["toss"] = {{"apex_z", motion.apex_z},
+                 {"case_point", state_json(motion.told)}};
   auto after_release = [&](const std::optional<double>& t) {
     return t ? json(*t - release.time) : json(nullptr);
   };

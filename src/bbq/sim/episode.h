@@ -10,7 +10,15 @@
 // failed episode); a second contact is the ball touching the robot again after the hit
 // contact ended and before the landing. The episode fails with one cause of
 // sim/failure_cause.h. Times in the summary are relative to the release (t = 0 at release),
-// like a plan's.
+// like a plan's: `release_time` is the release the robot is told with ball.sensor = perfect
+// (ReleaseMotion::told: the releaser's and the hand's release, the moment a toss passes the case
+// point). The summary also has `ball_sensor`, `ball_release` (the config words), `release_truth`
+// {t, p: [x, y, z], v: [x, y, z]} (the true release: the ball let go, or thrown; W, s on the
+// simulation clock) and, for a toss, `toss` {apex_z, case_point: {t, p, v}}.
+// With a ball sensor the log's rows end in meas_count, meas_t_capture, meas_x, meas_y, meas_z:
+// the detections delivered in the tick and the last of them (empty cells when none); with
+// ball.sensor = perfect the log is as before (no such columns). Saved starts are only used
+// with ball.sensor = perfect and ball.release = releaser (Simulation::Save).
 #pragma once
 
 #include <Eigen/Core>
@@ -35,6 +43,10 @@ struct EpisodeSpec {
   Eigen::Vector2d ball_v_xz = Eigen::Vector2d::Zero();    // m/s
   Eigen::Vector2d target_xz = Eigen::Vector2d(1.0, 0.0);  // m, desired landing point
 };
+
+// The case's release state of `spec` (the ball at rest or moving as the case says, at
+// sim.release_time): what Simulation::Reset turns into ball.release's true motion.
+BallRelease CaseRelease(const Config& config, const EpisodeSpec& spec);
 
 struct EpisodeHooks {
   // Called every `frame_period` s of simulated time (0 = never) after the tick, e.g. to render.

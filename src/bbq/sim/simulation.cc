@@ -90,6 +90,19 @@ struct Simulation::Impl {
   bool profile_on = false;
   TickProfile profile;
   std::vector<char> robot_geom;  // per geom: belongs to a body of the trunk's tree
+  // The ball's release (ball.release) and sensor (ball.sensor; none for perfect).
+  ReleaseMotion motion;
+  std::optional<BallSensorModel> sensor;
+  bool render_sensor = false;  // camera_render: frames go to `detector`
+  bool camera_model = false;   // camera: the model of sim/ball_sensor.h
+  Simulation::CameraDetector detector;
+  long next_frame = 0;                  // the next frame to capture
+  std::deque<BallMeasurement> pending;  // captured, not yet delivered (arrival order)
+  mjData* cam = nullptr;                // scratch data of the camera's line of sight
+  CameraParams camera;
+
+  // Captures every frame due by now (sim/ball_sensor.h) from the state in `h.d`.
+  void CaptureFrames();
 
   // Why the state after a step from t_step is invalid, or "" (Simulation's header comment).
   std::string StateFault(double t_step) const {
@@ -129,6 +142,10 @@ struct Simulation::Impl {
     for (int k = 0; k < 3; ++k) qp[k] = release.p_W[k];
     qp[3] = 1.0, qp[4] = qp[5] = qp[6] = 0.0;
     for (int k = 0; k < 6; ++k) qv[k] = 0.0;
+    if (motion.kind == ReleaseMotion::Kind::kHand) {  // on the hand's path
+      const Eigen::Vector3d p = motion.HeldPosition(d->time), v = motion.HeldVelocity(d->time);
+      for (int k = 0; k < 3; ++k) qp[k] = p[k], qv[k] = v[k];
+    }
     if (d->time >= release.time - 1e-9) {
       for (int k = 0; k < 3; ++k) qv[k] = release.v_W[k];
       released = true;
@@ -155,6 +172,8 @@ class Simulation::Snapshot {
 std::shared_ptr<const Simulation::Snapshot> Simulation::Save() const {
   const Impl& I = *impl_;
   if (I.released) throw std::logic_error("Simulation::Save after the ball's release");
+  if (I.sensor || I.motion.kind != ReleaseMotion::Kind::kReleaser)
+    throw std::logic_error("Simulation::Save needs ball.sensor perfect and ball.release releaser");
   if (!I.fault.empty()) throw std::logic_error("Simulation::Save after a fault (" + I.fault + ")");
   auto s = std::make_shared<Snapshot>(I.h.m);
   mj_copyData(s->d, I.h.m, I.h.d);
@@ -335,10 +354,71 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
     mj_setConst(m, impl_->h.d);
   }
 
+  I.camera = config_.sensors.camera;
+  if (config_.ball.sensor != "perfect") {
+    I.sensor.emplace(config_, config_.ball.sensor);
+    I.render_sensor = config_.ball.sensor == "camera_render";
+    I.camera_model = config_.ball.sensor == "camera";
+    I.cam = mj_makeData(m);
+  }
   Reset(BallRelease{});
 }
 
+void Simulation::Impl::CaptureFrames() {
+  if (!sensor) return;
+  const mjModel* m = h.m;
+  const mjData* d = h.d;
+  while (sensor->FrameTime(next_frame) <= d->time + 1e-9) {
+    SensorCapture c;
+    c.frame = next_frame++;
+    c.t_capture = d->time;
+    c.ball_W = Eigen::Map<const Eigen::Vector3d>(d->qpos + ball_qpos);
+    c.visible = d->time >= motion.visible_from - 1e-9;
+    const Eigen::Vector3d p_WB(d->qpos[0], d->qpos[1], d->qpos[2]);
+    const Eigen::Quaterniond q_WB(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]);
+    c.T_WC = bbq::CameraPoseW(camera, p_WB, q_WB);
+    std::optional<BallMeasurement> meas;
+    const bool is_camera = render_sensor || camera_model;
+    if (is_camera) {
+      // The line of sight, on the state now (h.d's kinematics lag its qpos by a step).
+      mj_copyData(cam, m, d);
+      mj_kinematics(m, cam);
+      const Eigen::Vector3d p_C = c.T_WC.inverse() * c.ball_W;
+      if (CameraSees(camera, p_C) && p_C.z() >= camera.min_range) {
+        const Eigen::Vector3d o = c.T_WC.translation(), dir = c.ball_W - o;
+        int geom = -1;
+        const double x = mj_ray(m, cam, o.data(), dir.data(), nullptr, 1, ball_body, &geom);
+        c.occluded = x >= 0.0 && x < 1.0 && geom >= 0 && robot_geom[geom];
+      }
+    }
+    if (render_sensor) {
+      if (!detector)
+        throw std::logic_error(
+            "ball.sensor camera_render: no camera detector installed "
+            "(Simulation::SetCameraDetector)");
+      mj_camlight(m, cam);
+      Simulation::Handles view{const_cast<mjModel*>(m), cam, nullptr};
+      Simulation::CameraFrame f;
+      f.frame = c.frame;
+      f.t_capture = c.t_capture;
+      f.T_WC = c.T_WC;
+      f.ball_W = c.ball_W;
+      f.visible = c.visible;
+      f.state = &view;
+      meas = detector(f);
+      if (meas) {
+        meas->t_capture = c.t_capture;
+        meas->t_arrival = c.t_capture + sensor->latency();
+      }
+    } else {
+      meas = sensor->Measure(c);
+    }
+    if (meas) pending.push_back(*meas);
+  }
+}
+
 Simulation::~Simulation() {
+  if (impl_->cam) mj_deleteData(impl_->cam);
   if (impl_->h.nominal) mj_deleteModel(impl_->h.nominal);
   mj_deleteData(impl_->est);
   mj_deleteData(impl_->h.d);
@@ -371,6 +451,11 @@ void Simulation::Reset(const BallRelease& release) {
       I.release.p_W[k] += I.truth->release_dp_m[k];
       I.release.v_W[k] += I.truth->release_dv_mps[k];
     }
+  I.motion = MakeReleaseMotion(config_, I.release);
+  I.release = I.motion.release;
+  I.next_frame = 0;
+  I.pending.clear();
+  if (I.sensor) I.sensor->Reset();
   I.released = false;
   I.rng.seed(static_cast<uint64_t>(config_.sim.seed));
   I.queue.clear();
@@ -408,6 +493,30 @@ void Simulation::SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterni
   mj_forward(I.h.m, d);
 }
 
+const ReleaseMotion& Simulation::release_motion() const {
+  return impl_->motion;
+}
+
+ReleaseMotion Simulation::MotionFor(const BallRelease& case_release) const {
+  BallRelease r = case_release;
+  if (impl_->truth)
+    for (int k = 0; k < 3; ++k) {
+      r.p_W[k] += impl_->truth->release_dp_m[k];
+      r.v_W[k] += impl_->truth->release_dv_mps[k];
+    }
+  return MakeReleaseMotion(config_, r);
+}
+
+Eigen::Isometry3d Simulation::CameraPoseW() const {
+  const mjData* d = impl_->h.d;
+  return bbq::CameraPoseW(impl_->camera, Eigen::Vector3d(d->qpos[0], d->qpos[1], d->qpos[2]),
+                          Eigen::Quaterniond(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]));
+}
+
+void Simulation::SetCameraDetector(CameraDetector detector) {
+  impl_->detector = std::move(detector);
+}
+
 void Simulation::SetTargetMarker(const Eigen::Vector3d& p_W) {
   mjModel* m = impl_->h.m;
   const int site = mj_name2id(m, mjOBJ_SITE, "target");
@@ -423,6 +532,11 @@ TickInfo Simulation::Tick(Controller& controller) {
   const SimParams& sp = config_.sim;
 
   const double cpu0 = I.profile_on ? ThreadCpuSeconds() : 0.0;
+  // 0. Ball frames due by now (a frame due at t with no latency arrives in this tick).
+  if (I.sensor && I.fault.empty()) {
+    I.HoldOrReleaseBall();
+    I.CaptureFrames();
+  }
   // 1. Measure (the centroidal fields once, from the noisy measurement below).
   RobotState s = TrueState(false);
   const double imu = I.imu_noise_scale, joint = I.joint_noise_scale;
@@ -443,11 +557,18 @@ TickInfo Simulation::Tick(Controller& controller) {
     s.dq[k] += I.Noise(joint * sp.noise_joint_vel);
   }
   FillCentroidal(&s);  // from the noisy measurement with the nominal model, as an estimator would
+  // The ball detections that have arrived (sim/ball_sensor.h): t_arrival in (t − control_dt, t].
+  while (!I.pending.empty() && I.pending.front().t_arrival <= s.t + 1e-9) {
+    if (s.num_ball < RobotState::kMaxBallMeasurements) s.ball[s.num_ball++] = I.pending.front();
+    I.pending.pop_front();
+  }
 
   // 2. Compute, 3. queue (a non-finite torque is never sent: the simulation stops).
   if (!I.fault.empty())
     throw std::logic_error("Simulation::Tick after a fault (" + I.fault + "); Reset first");
   TickInfo info;
+  info.num_ball = s.num_ball;
+  info.ball = s.ball;
   const double cpu1 = I.profile_on ? ThreadCpuSeconds() : 0.0;
   info.command = controller.Compute(s);
   const double cpu2 = I.profile_on ? ThreadCpuSeconds() : 0.0;
@@ -495,6 +616,7 @@ TickInfo Simulation::Tick(Controller& controller) {
       d->qfrc_applied[I.dof_adr[k]] = -I.joint_friction * std::tanh(w / sp.joint_friction_speed);
     }
     I.HoldOrReleaseBall();
+    I.CaptureFrames();
     const double t_step = d->time;
     mj_step(m, d);
     if (I.profile_on) {

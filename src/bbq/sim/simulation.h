@@ -19,8 +19,16 @@
 //   - the state becomes invalid: MuJoCo's BADQPOS / BADQVEL / BADQACC warnings (MuJoCo then
 //     resets the state, time back to 0, which would otherwise restart the episode), or any
 //     position or velocity non-finite or beyond kMaxStateMagnitude.
-// The ball is held still at its release position (kinematically: position reset and velocity
-// zeroed every physics step) until the release time, then set free with the release velocity.
+// The ball is held kinematically (position and velocity set every physics step) until the release
+// time, then set free with the release velocity: by ball.release (sim/ball_release.h,
+// io/release_params.h) still at its release position (releaser, toss) or on the hand's path.
+//
+// Ball sensors (ball.sensor != perfect; sim/ball_sensor.h states the models and the timing):
+// frames are captured inside the physics loop at the first step boundary at or after each
+// frame's due time (the true state then, the ball as held or flying), queued, and delivered in
+// RobotState::ball of the tick whose measurement time t has t_arrival in (t − control_dt, t];
+// they are drawn from their own seeded streams, so the robot's noise (and everything with
+// ball.sensor = perfect) is as without them. The controller is never given the true ball.
 //
 // Randomised episodes (io/randomize.h): a Simulation may run a truth, the robot and ball as
 // they really are, different from the nominal config. The truth changes the MuJoCo model
@@ -35,6 +43,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -43,15 +52,11 @@
 #include "bbq/control/robot_state.h"
 #include "bbq/io/config.h"
 #include "bbq/io/randomize.h"
+#include "bbq/sim/ball_release.h"
+#include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/controller.h"
 
 namespace bbq {
-
-struct BallRelease {
-  double time = 0.0;                               // s, simulation time of the release
-  Eigen::Vector3d p_W = Eigen::Vector3d(0, 0, 2);  // m, ball centre at release
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();   // m/s, ball velocity at release
-};
 
 struct BallState {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // m
@@ -71,6 +76,10 @@ struct TickInfo {
   bool ball_robot_contact = false;
   const char* ball_contact_geom = nullptr;
   bool ball_released = false;
+  // The ball detections delivered to the controller this tick (RobotState::ball; none with
+  // ball.sensor = perfect).
+  int num_ball = 0;
+  std::array<BallMeasurement, RobotState::kMaxBallMeasurements> ball{};
   // Non-empty if the simulation cannot go on (Simulation::Fault()): set on the tick it happens.
   std::string fault;
 };
@@ -90,9 +99,11 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  // Back to t = 0: robot in config.sim.init_joints just above the floor, ball held at
-  // `release.p_W` until `release.time`. Also resets the noise generator (seed), the
-  // latency queue and the fault. Throws std::invalid_argument for a non-finite release state or
+  // Back to t = 0: robot in config.sim.init_joints just above the floor, ball held until its
+  // release. `release` is the case's release state (with a truth plus its release offsets);
+  // ball.release turns it into the true motion (MakeReleaseMotion, release_motion()): the
+  // releaser holds the ball at `release.p_W` until `release.time`. Also resets the noise
+  // generator (seed), the latency queue, the ball sensor and the fault. Throws std::invalid_argument for a non-finite release state or
   // one beyond kMaxStateMagnitude (requests are checked before, by ValidateRequest).
   void Reset(const BallRelease& release);
   // Puts the robot in a given state (trunk pose, joint angles; velocities zero) instead.
@@ -106,7 +117,9 @@ class Simulation {
   // DumpConfig equal; checked: sizes and the release time, else std::logic_error) with the
   // ball held at `release.p_W` instead: a held ball touches nothing, so where it is held has no
   // effect on the robot. Both require the ball not yet released (std::logic_error). The
-  // profile restarts at zero.
+  // profile restarts at zero. Only with ball.sensor = perfect and ball.release = releaser
+  // (std::logic_error otherwise): a sensor's measurements of the held ball, or a hand's path,
+  // would depend on where the ball is held.
   class Snapshot;
   std::shared_ptr<const Snapshot> Save() const;
   void Restore(const Snapshot& snapshot, const BallRelease& release);
@@ -114,6 +127,31 @@ class Simulation {
   // actuator parameter, after the config was applied) and options, except the visual target
   // marker (SetTargetMarker): equal digests and equal configs evolve alike.
   uint64_t ModelDigest() const;
+
+  // The ball's true motion of the last Reset (ball.release), and the one a Reset with
+  // `case_release` would give (the truth's release offsets added first, as Reset does).
+  const ReleaseMotion& release_motion() const;
+  ReleaseMotion MotionFor(const BallRelease& case_release) const;
+
+  // The camera (config sensors.camera) on the true trunk now: T_WC (sim/ball_sensor.h).
+  Eigen::Isometry3d CameraPoseW() const;
+  struct Handles;
+  // camera_render's hook: with ball.sensor = camera_render, each camera frame's detection is
+  // detector(frame) instead of the camera model's (which gives none without a detector: a
+  // std::logic_error at the first frame). The frame's `state` are the model and a scratch
+  // mjData holding the true state at t_capture with its kinematics and cameras computed
+  // (mj_kinematics, mj_camlight): what an offscreen render of that instant needs; `ball_W` is
+  // the truth (for statistics only). The Simulation stamps t_capture and t_arrival.
+  struct CameraFrame {
+    long frame = 0;
+    double t_capture = 0.0;                                  // s
+    Eigen::Isometry3d T_WC = Eigen::Isometry3d::Identity();  // camera in W (true trunk)
+    Eigen::Vector3d ball_W = Eigen::Vector3d::Zero();        // m, true centre
+    bool visible = true;  // false before ReleaseMotion::visible_from
+    const Handles* state = nullptr;
+  };
+  using CameraDetector = std::function<std::optional<BallMeasurement>(const CameraFrame&)>;
+  void SetCameraDetector(CameraDetector detector);
 
   // Moves the (visual only) target marker of the scene to p_W.
   void SetTargetMarker(const Eigen::Vector3d& p_W);
@@ -171,7 +209,6 @@ class Simulation {
   bool PositionLimits(int joint, double* lower, double* upper) const;
 
   // For the renderer (src/bbq/sim only): the mjModel / mjData behind this simulation.
-  struct Handles;
   const Handles& handles() const;
 
  private:
