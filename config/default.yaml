@@ -31,6 +31,15 @@ robot:
 ball:
   mass: 0.057                               # kg, [0.0001, 10]
   radius: 0.0335                            # m, [0.001, 1]
+  # What the robot sees of the ball (sections sensors, sim/ball_sensor.h): perfect: the releaser
+  # tells the robot the ball's release state and time (the paper's); mocap, camera: seeded
+  # detections of the true ball with latency, in RobotState::ball (the controller never sees
+  # the truth); camera_render: the camera rendered offscreen and the ball found in the image.
+  sensor: "perfect"                         # one of: perfect, mocap, camera, camera_render
+  # How the ball is let go (section releases, sim/ball_release.h): releaser (the paper's: held
+  # still at the case's point, let go at sim.release_time), hand (a person drops it), toss
+  # (thrown from in front, through the case's point).
+  release: "releaser"                       # one of: releaser, hand, toss
 collision:
   restitution: 0.789                        # -, [0, 1]
   tangential_keep: 1                        # -, [0, 1]
@@ -228,3 +237,79 @@ randomize:
   # perfect releaser of today; the controllers are told the request).
   release_position_sigma_m: 0               # m, [0, 0.1]
   release_velocity_sigma_mps: 0             # m/s, [0, 1]
+sensors:
+  # The ball sensors of ball.sensor (io/sensor_params.h states the models). Frames are due every
+  # 1 / rate_hz s on the simulated clock and captured at the first 0.5 ms physics step at or after
+  # that (the true state then), delivered latency later in the first control tick t with arrival
+  # in (t - control_dt, t]. Every draw is seeded by (sim.seed, the sensor, the frame): the
+  # robot's own sensor noise is as with ball.sensor = perfect.
+  mocap:
+    # External motion capture: the ball centre + N(0, sigma^2) per axis of W; a frame not
+    # already lost starts a dropout with probability `dropout`, of dropout_run frames on average
+    # (2.9 % of the frames lost with these values).
+    rate_hz: 200                            # Hz, [1, 2000]
+    latency_ms: 5                           # ms, [0, 500]
+    sigma: 0.001                            # m, [0, 0.1]
+    dropout: 0.01                           # -, [0, 0.5]
+    dropout_run: 3                          # frames, [1, 100]
+  camera:
+    # A depth camera on the trunk (D435-like), its frame C OpenCV's (z optical axis, x right, y
+    # down): at pos_B in the trunk frame, looking straight up (image x along the trunk's -y)
+    # tilted forward by pitch; its pose from the TRUE trunk pose at the capture. No detection
+    # outside the field of view, nearer than min_range (depth) or behind a robot body (mj_ray
+    # from the optical centre to the ball centre); else missed with miss_rate, an outlier
+    # (uniform within outlier_range of the ball) with outlier_rate, else the true centre +
+    # N(0, sigma^2) per axis of C: lateral pixel_sigma Z / f (f = 320 px / tan(hfov / 2): 1.48 mm
+    # per axis at 1 m, 2.1 mm over both), depth depth_sigma_1m Z^2 (stereo: sigma_Z = Z^2
+    # sigma_d / (f b), Intel RealSense D400 datasheet's RMS model). Each detection carries
+    # that covariance in W. The pose sees a ball falling from the paper's box over 81-88 % of
+    # its fall to the hit (0.28 m, 0.35 rad saw none at x = 0).
+    pos_B: [0.1, 0, 0.06]                   # m, [-2, 2]
+    pitch: 0.15                             # rad, [-1.6, 1.6]
+    hfov_deg: 87                            # deg, [1, 170]
+    vfov_deg: 58                            # deg, [1, 170]
+    # The image of camera_render (the model states pixel_sigma at 640 px).
+    width: 160                              # px, [16, 4096]
+    height: 106                             # px, [16, 4096]
+    rate_hz: 60                             # Hz, [1, 1000]
+    latency_ms: 30                          # ms, [0, 500]
+    pixel_sigma: 0.5                        # px, [0, 20]
+    depth_sigma_1m: 0.004                   # m, [0, 0.5]
+    min_range: 0.1                          # m, [0, 10]
+    miss_rate: 0.05                         # -, [0, 1]
+    outlier_rate: 0.01                      # -, [0, 1]
+    outlier_range: 0.5                      # m, [0, 10]
+releases:
+  # The releases of ball.release (io/release_params.h states the models), drawn from the
+  # episode's sim.seed (their own streams): a case row and a seed fix the episode. The summary's
+  # release_truth is the true release (t, p, v in W); release_time is the one a perfect sensor
+  # tells the robot (the hand's release, the moment a toss passes the case point).
+  hand:
+    # A person drops the ball: at the case's point + an offset uniform in +-offset_box (x, y,
+    # z), at a time uniform in time_window (after the crouch), with velocity = the hand's + N(0,
+    # velocity_sigma^2) per axis. Before, the ball is held on the hand's smooth path: into place
+    # from approach_offset away (over approach_duration, ending hold_before before the release)
+    # and a sway of sway_amplitude per axis at sway_hz (random phases) all along.
+    offset_box: [0.03, 0.02, 0.03]          # m, [0, 0.5]
+    time_window: [2.3, 3]                   # s, [0, 600]
+    velocity_sigma: 0.15                    # m/s, [0, 2]
+    approach_offset: [-0.1, 0.05, -0.25]    # m, [-2, 2]
+    approach_duration: 0.8                  # s, [0.01, 10]
+    hold_before: 0.4                        # s, [0, 10]
+    sway_amplitude: 0.02                    # m, [0, 0.2]
+    sway_hz: 1                              # Hz, [0, 10]
+  toss:
+    # Thrown from in front in a lob that comes down through the case's point (+ a lateral offset
+    # in +-case_y) with horizontal speed `speed` from heading_deg (0: from +x; + from +y), its
+    # apex apex_above over the point, thrown from throw_z height (the throw point follows: 0.1-1
+    # m in front of the point with these values), reaching the point at a time in
+    # arrival_window. The ranges are what the planner solves at the case point (|vx| <= ~1.5
+    # m/s, a descent of <= 3 m/s); a throw from 1-3 m away through the paper's box needs 3 m/s
+    # across or a 5 m/s descent there, which it does not. The throw is solved for the flight
+    # model (air.enabled: with drag). No sensor sees the ball before the throw.
+    speed: [0.2, 1]                         # m/s, [0, 10]
+    heading_deg: [-20, 20]                  # deg, [-90, 90]
+    apex_above: [0.1, 0.4]                  # m, [0, 30]
+    throw_z: [1, 1.5]                       # m, [0.1, 5]
+    case_y: 0.02                            # m, [0, 0.5]
+    arrival_window: [3.6, 4.1]              # s, [0, 600]

@@ -2,6 +2,8 @@
 // statistics against the models of io/sensor_params.h, the delivery timing in the Simulation,
 // the camera's field of view and occlusion, the hand's and the toss's statistics, and that a
 // seed fixes everything.
+#include "bbq/sim/ball_sensor.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include "bbq/control/stand.h"
 #include "bbq/io/config.h"
 #include "bbq/sim/ball_release.h"
-#include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/closed_loop.h"
 #include "bbq/sim/episode.h"
 #include "bbq/sim/simulation.h"
@@ -149,8 +150,8 @@ TEST(BallSensor, CameraErrorGrowsWithRangeAsTheModelSays) {
     std::printf(
         "camera Z %.1f m: sigma x %.2f y %.2f z %.2f mm (model %.2f, %.2f), missed %.2f %%, "
         "outliers %.2f %%\n",
-        Z, 1e3 * Of(e[0]).sigma, 1e3 * Of(e[1]).sigma, 1e3 * Of(e[2]).sigma, 1e3 * s[0],
-        1e3 * s[2], 100 * miss, 100 * out);
+        Z, 1e3 * Of(e[0]).sigma, 1e3 * Of(e[1]).sigma, 1e3 * Of(e[2]).sigma, 1e3 * s[0], 1e3 * s[2],
+        100 * miss, 100 * out);
   }
   // The stated figure: 0.5 px at 640 px over 87°: 1.48 mm per lateral axis at 1 m (2.1 mm
   // over both), depth 4 mm at 1 m, 16 mm at 2 m.
@@ -173,7 +174,8 @@ TEST(BallSensor, CameraFieldOfViewAndRange) {
     return cam.Measure(cap, why).has_value();
   };
   NoDetection why;
-  const double th = std::tan(0.5 * cp.hfov_deg * M_PI / 180), tv = std::tan(0.5 * cp.vfov_deg * M_PI / 180);
+  const double th = std::tan(0.5 * cp.hfov_deg * M_PI / 180),
+               tv = std::tan(0.5 * cp.vfov_deg * M_PI / 180);
   EXPECT_TRUE(seen(Eigen::Vector3d(0.98 * th, 0, 1.0), &why));
   EXPECT_FALSE(seen(Eigen::Vector3d(1.02 * th, 0, 1.0), &why));
   EXPECT_EQ(why, NoDetection::kOutsideView);
@@ -269,8 +271,8 @@ TEST(BallSensor, PerfectSensingLogHasNoMeasurementColumns) {
     std::ostringstream log;
     const nlohmann::json j = RunClosedLoopEpisode(sim, spec, &log, {});
     const std::string header = log.str().substr(0, log.str().find('\n'));
-    const bool has = header.find(",meas_count,meas_t_capture,meas_x,meas_y,meas_z") !=
-                     std::string::npos;
+    const bool has =
+        header.find(",meas_count,meas_t_capture,meas_x,meas_y,meas_z") != std::string::npos;
     EXPECT_EQ(has, std::string(kind) != "perfect") << header;
     EXPECT_EQ(j["ball_sensor"], kind);
     EXPECT_EQ(j["release_truth"]["t"].get<double>(), c.sim.release_time);
@@ -307,10 +309,11 @@ TEST(BallRelease, HandStatistics) {
       EXPECT_NEAR((fd - m.HeldVelocity(s)).norm(), 0.0, 1e-6);
     }
     if (seed == 1) {  // the hand moved into place from approach_offset away
-      EXPECT_NEAR((m.HeldPosition(0.0) - m.release.p_W).norm(),
-                  Eigen::Vector3d(hp.approach_offset[0], hp.approach_offset[1],
-                                  hp.approach_offset[2]).norm(),
-                  2 * 2 * hp.sway_amplitude + 1e-9);
+      EXPECT_NEAR(
+          (m.HeldPosition(0.0) - m.release.p_W).norm(),
+          Eigen::Vector3d(hp.approach_offset[0], hp.approach_offset[1], hp.approach_offset[2])
+              .norm(),
+          2 * 2 * hp.sway_amplitude + 1e-9);
     }
   }
   for (int a = 0; a < 3; ++a) {
@@ -496,11 +499,12 @@ TEST(BallSensor, TheDefaultCameraSeesTheBallOverMostOfItsFall) {
         }
       const double frac = seen / frames;
       worst = std::min(worst, frac);
-      std::printf("camera: ball from (%.2f, %.2f): %d of %.0f frames of the fall detected (%.0f %%), "
-                  "lowest seen z %.2f m, hit at %.3f s\n",
-                  x, z, seen, frames, 100 * frac, z_lowest, t_hit - c.sim.release_time);
+      std::printf(
+          "camera: ball from (%.2f, %.2f): %d of %.0f frames of the fall detected (%.0f %%), "
+          "lowest seen z %.2f m, hit at %.3f s\n",
+          x, z, seen, frames, 100 * frac, z_lowest, t_hit - c.sim.release_time);
     }
-  EXPECT_GE(worst, 0.7);
+  EXPECT_GE(worst, 0.75);
 }
 
 }  // namespace

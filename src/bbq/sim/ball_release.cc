@@ -24,7 +24,8 @@ double SmoothRate(double x) {
 
 class Draws {
  public:
-  Draws(int seed, std::string prefix) : seed_(static_cast<uint64_t>(seed)), prefix_(std::move(prefix)) {}
+  Draws(int seed, std::string prefix)
+      : seed_(static_cast<uint64_t>(seed)), prefix_(std::move(prefix)) {}
   double Uniform(const std::string& name, double lo, double hi) const {
     return lo + (hi - lo) * EpisodeUniform(seed_, prefix_ + name);
   }
@@ -85,10 +86,11 @@ double LobTime(double g, double z0, double h, double z1) {
 
 ReleaseMotion Toss(const Config& c, const BallRelease& cr) {
   const TossReleaseParams& p = c.releases.toss;
-  for (const auto& [w, key] :
-       {std::pair{p.speed, "toss.speed"}, {p.heading_deg, "toss.heading_deg"},
-        {p.apex_above, "toss.apex_above"}, {p.throw_z, "toss.throw_z"},
-        {p.arrival_window, "toss.arrival_window"}})
+  for (const auto& [w, key] : {std::pair{p.speed, "toss.speed"},
+                               {p.heading_deg, "toss.heading_deg"},
+                               {p.apex_above, "toss.apex_above"},
+                               {p.throw_z, "toss.throw_z"},
+                               {p.arrival_window, "toss.arrival_window"}})
     CheckWindow(w, key);
   const Draws draw(c.sim.seed, "release.toss.");
   const double g = c.world.gravity;
@@ -144,7 +146,8 @@ ReleaseMotion Toss(const Config& c, const BallRelease& cr) {
 
 Eigen::Vector3d ReleaseMotion::HeldPosition(double t) const {
   if (kind != Kind::kHand) return release.p_W;
-  Eigen::Vector3d p = release.p_W + approach * (1.0 - Smooth((t - approach_t0) / approach_duration));
+  Eigen::Vector3d p =
+      release.p_W + approach * (1.0 - Smooth((t - approach_t0) / approach_duration));
   for (int k = 0; k < 3; ++k)
     p[k] += sway_amplitude[k] * (std::sin(sway_omega * t + sway_phase[k]) -
                                  std::sin(sway_omega * release.time + sway_phase[k]));
@@ -162,8 +165,8 @@ Eigen::Vector3d ReleaseMotion::HeldVelocity(double t) const {
 
 BallFlight ConfigBallFlight(const Config& c) {
   if (!c.air.enabled) return BallFlight{c.world.gravity, 0.0};
-  return BallFlight::FromAir(c.world.gravity, c.air.density, c.air.drag_coefficient,
-                             c.ball.radius, c.ball.mass);
+  return BallFlight::FromAir(c.world.gravity, c.air.density, c.air.drag_coefficient, c.ball.radius,
+                             c.ball.mass);
 }
 
 ReleaseMotion MakeReleaseMotion(const Config& config, const BallRelease& case_release) {

@@ -106,7 +106,8 @@ std::optional<BallMeasurement> BallSensorModel::Measure(const SensorCapture& c, 
       long len = 1;
       if (mocap_.dropout_run > 1.0) {
         const double u = 1.0 - EpisodeUniform(seed_, "mocap.dropout_run", uf);  // (0, 1]
-        len += static_cast<long>(std::floor(std::log(u) / std::log(1.0 - 1.0 / mocap_.dropout_run)));
+        len +=
+            static_cast<long>(std::floor(std::log(u) / std::log(1.0 - 1.0 / mocap_.dropout_run)));
       }
       dropout_left_ = len - 1;  // this frame is the run's first
       lost = true;

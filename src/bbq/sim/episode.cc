@@ -161,9 +161,8 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   const long max_ticks = static_cast<long>(std::ceil(sp.duration / sp.control_dt - 1e-9));
   // Saved starts (SavedStarts): restore one, or save this run's.
   const bool can_save = !ball_sensor && motion.kind == ReleaseMotion::Kind::kReleaser;
-  SavedStarts* cache = sp.start == "saved" && can_save
-                           ? (starts ? starts : &SavedStarts::Process())
-                           : nullptr;
+  SavedStarts* cache =
+      sp.start == "saved" && can_save ? (starts ? starts : &SavedStarts::Process()) : nullptr;
   const std::string key = cache ? SavedStartKey(sim) : std::string();
   long tick0 = 0;
   bool save_start = cache != nullptr;
@@ -290,8 +289,7 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   j["ball_release"] = c.ball.release;
   j["release_truth"] = state_json(motion.release);
   if (motion.kind == ReleaseMotion::Kind::kToss)
-    j["toss"] = {{"apex_z", motion.apex_z},
-                 {"case_point", state_json(motion.told)}};
+    j["toss"] = {{"apex_z", motion.apex_z}, {"case_point", state_json(motion.told)}};
   auto after_release = [&](const std::optional<double>& t) {
     return t ? json(*t - release.time) : json(nullptr);
   };

@@ -381,7 +381,8 @@ void Simulation::Impl::CaptureFrames() {
     const bool is_camera = render_sensor || camera_model;
     if (is_camera) {
       // The line of sight, on the state now (h.d's kinematics lag its qpos by a step).
-      mj_copyData(cam, m, d);
+      mju_copy(cam->qpos, d->qpos, m->nq);
+      cam->time = d->time;
       mj_kinematics(m, cam);
       const Eigen::Vector3d p_C = c.T_WC.inverse() * c.ball_W;
       if (CameraSees(camera, p_C) && p_C.z() >= camera.min_range) {
@@ -405,7 +406,7 @@ void Simulation::Impl::CaptureFrames() {
       f.ball_W = c.ball_W;
       f.visible = c.visible;
       f.state = &view;
-      meas = detector(f);
+      if (c.visible) meas = detector(f);  // a ball still in the thrower's hand is never seen
       if (meas) {
         meas->t_capture = c.t_capture;
         meas->t_arrival = c.t_capture + sensor->latency();
