@@ -33,14 +33,14 @@
 namespace bbq {
 
 struct HandReleaseParams {
-  std::array<double, 3> offset_box = {0.03, 0.02, 0.03};  // m, half-widths x, y, z
-  std::array<double, 2> time_window = {2.3, 3.0};          // s, release time (robot crouched)
-  double velocity_sigma = 0.15;                            // m/s, per axis
+  std::array<double, 3> offset_box = {0.03, 0.02, 0.03};         // m, half-widths x, y, z
+  std::array<double, 2> time_window = {2.3, 3.0};                // s, release time (robot crouched)
+  double velocity_sigma = 0.15;                                  // m/s, per axis
   std::array<double, 3> approach_offset = {-0.10, 0.05, -0.25};  // m, start minus release point
-  double approach_duration = 0.8;                          // s, moving into place
-  double hold_before = 0.4;                                // s, in place before the release
-  double sway_amplitude = 0.02;                            // m, per axis
-  double sway_hz = 1.0;                                    // Hz
+  double approach_duration = 0.8;                                // s, moving into place
+  double hold_before = 0.4;                                      // s, in place before the release
+  double sway_amplitude = 0.02;                                  // m, per axis
+  double sway_hz = 1.0;                                          // Hz
 
   template <class V>
   void visit(V& v) {

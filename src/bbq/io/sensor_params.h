@@ -45,8 +45,12 @@ struct MocapParams {
 };
 
 struct CameraParams {
-  std::array<double, 3> pos_B = {0.28, 0.0, 0.06};  // m, optical centre in the trunk frame
-  double pitch = 0.35;           // rad, optical axis tilted forward from straight up
+  // Chosen so that the camera sees a ball falling over the crouched robot from the paper's box
+  // (x 0-0.5 m, z 1.5-2.0 m) over most of its fall: 81-88 % of the frames from the release to
+  // the hit have a detection (the 5 % misses included), down to 0.69-0.93 m
+  // (tests/sim/ball_sensor_test.cc); the first guess (0.28 m, 0.35 rad) never saw a ball at x = 0.
+  std::array<double, 3> pos_B = {0.10, 0.0, 0.06};  // m, optical centre in the trunk frame
+  double pitch = 0.15;           // rad, optical axis tilted forward from straight up
   double hfov_deg = 87.0;        // deg, horizontal field of view (D435-like)
   double vfov_deg = 58.0;        // deg, vertical field of view
   int width = 160, height = 106; // px, image of camera_render (the model scales to 640 px)

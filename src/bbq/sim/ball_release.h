@@ -39,12 +39,12 @@ struct ReleaseMotion {
   // release.time: p = release.p_W + approach (1 − S(x)) + A ∘ (sin(ω t + φ) − sin(ω t_r + φ)),
   // x = (t − approach_t0) / approach_duration, S the quintic smoothstep (0 below 0, 1 above 1).
   // Other kinds: the release position, still.
-  Eigen::Vector3d approach = Eigen::Vector3d::Zero();    // m
-  Eigen::Vector3d sway_amplitude = Eigen::Vector3d::Zero();  // m
-  Eigen::Vector3d sway_phase = Eigen::Vector3d::Zero();  // rad
-  double sway_omega = 0.0;                               // rad/s
-  double approach_t0 = 0.0, approach_duration = 1.0;     // s
-  Eigen::Vector3d hand_velocity = Eigen::Vector3d::Zero();  // m/s, HeldVelocity(release.time)
+  Eigen::Vector3d approach = Eigen::Vector3d::Zero();         // m
+  Eigen::Vector3d sway_amplitude = Eigen::Vector3d::Zero();   // m
+  Eigen::Vector3d sway_phase = Eigen::Vector3d::Zero();       // rad
+  double sway_omega = 0.0;                                    // rad/s
+  double approach_t0 = 0.0, approach_duration = 1.0;          // s
+  Eigen::Vector3d hand_velocity = Eigen::Vector3d::Zero();    // m/s, HeldVelocity(release.time)
   Eigen::Vector3d random_velocity = Eigen::Vector3d::Zero();  // m/s, the N(0, σ²) part
   double apex_z = 0.0;  // m, toss: the lob's apex height (vacuum's)
 

@@ -56,9 +56,9 @@ bool CameraSees(const CameraParams& p, const Eigen::Vector3d& p_C);
 
 // What the Simulation knows at a frame's capture.
 struct SensorCapture {
-  long frame = 0;          // k
-  double t_capture = 0.0;  // s
-  Eigen::Vector3d ball_W = Eigen::Vector3d::Zero();  // m, true ball centre
+  long frame = 0;                                          // k
+  double t_capture = 0.0;                                  // s
+  Eigen::Vector3d ball_W = Eigen::Vector3d::Zero();        // m, true ball centre
   Eigen::Isometry3d T_WC = Eigen::Isometry3d::Identity();  // camera pose (true trunk), camera
   bool occluded = false;  // camera: a robot body on the line of sight (mj_ray)
   bool visible = true;    // false before ReleaseMotion::visible_from (a toss in the hand)

@@ -103,8 +103,9 @@ class Simulation {
   // release. `release` is the case's release state (with a truth plus its release offsets);
   // ball.release turns it into the true motion (MakeReleaseMotion, release_motion()): the
   // releaser holds the ball at `release.p_W` until `release.time`. Also resets the noise
-  // generator (seed), the latency queue, the ball sensor and the fault. Throws std::invalid_argument for a non-finite release state or
-  // one beyond kMaxStateMagnitude (requests are checked before, by ValidateRequest).
+  // generator (seed), the latency queue, the ball sensor and the fault. Throws
+  // std::invalid_argument for a non-finite release state or one beyond kMaxStateMagnitude
+  // (requests are checked before, by ValidateRequest).
   void Reset(const BallRelease& release);
   // Puts the robot in a given state (trunk pose, joint angles; velocities zero) instead.
   void SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
@@ -141,7 +142,8 @@ class Simulation {
   // std::logic_error at the first frame). The frame's `state` are the model and a scratch
   // mjData holding the true state at t_capture with its kinematics and cameras computed
   // (mj_kinematics, mj_camlight): what an offscreen render of that instant needs; `ball_W` is
-  // the truth (for statistics only). The Simulation stamps t_capture and t_arrival.
+  // the truth (for statistics only). The Simulation stamps t_capture and t_arrival. Not called
+  // for a frame before ReleaseMotion::visible_from (a toss in the thrower's hand).
   struct CameraFrame {
     long frame = 0;
     double t_capture = 0.0;                                  // s
