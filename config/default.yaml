@@ -60,6 +60,13 @@ planner:
   force_z_min: 0                            # N, [0, 10000]
   force_z_max: 500                          # N, [0, 10000]
   approach_speed_min: 0.3                   # m/s, [0, 10]
+  # The lateral rule (README "Lateral offsets"): the planner is planar (the robot's sagittal
+  # plane y = 0; it does not step sideways). The ball's centre at the hit must be within
+  # trunk_width / 2 - lateral_margin of it (5.0 cm), and the trunk roll at the hit that lands
+  # the ball at target_y (the jump MPC makes it) within max_hit_roll; else the request is
+  # infeasible, refused before the jump with the reason.
+  lateral_margin: 0.025                     # m, [0, 1]
+  max_hit_roll: 0.1                         # rad, [0, 0.5]
   cost_scale: 0.0001                        # -, [1e-12, 1000]
   max_iterations: 200                       # -, [1, 100000]
   max_cpu_s: 0.5                            # s, [0.001, 600]

@@ -43,21 +43,29 @@ inline std::vector<double> ParseList(const std::string& text, const std::string&
   return v;
 }
 
-// --ball X,Z[,VX,VZ] and --target X[,Z] into a request; `verb` is "bbq sim". The ranges of the
-// request itself are checked by ValidateRequest (plan/planner.h).
+// --ball X,Z[,VX,VZ], --target X[,Z[,Y]] and --ball-y Y[,VY] (empty: not given, 0) into a
+// request; `verb` is "bbq sim". The ranges of the request itself are checked by
+// ValidateRequest (plan/planner.h).
 inline JumpRequest ParseRequest(const std::string& verb, const std::string& ball,
-                                const std::string& target) {
+                                const std::string& target, const std::string& ball_y = "") {
   JumpRequest r;
   const auto b = ParseList(ball, verb + ": --ball", {2, 4}, "X,Z or X,Z,VX,VZ (m, m/s)",
                            {"X", "Z", "VX", "VZ"}, {"m", "m", "m/s", "m/s"});
-  const auto t =
-      ParseList(target, verb + ": --target", {1, 2}, "X or X,Z (m)", {"X", "Z"}, {"m", "m"});
+  const auto t = ParseList(target, verb + ": --target", {1, 2, 3}, "X, X,Z or X,Z,Y (m)",
+                           {"X", "Z", "Y"}, {"m", "m", "m"});
+  if (!ball_y.empty()) {
+    const auto y = ParseList(ball_y, verb + ": --ball-y", {1, 2}, "Y or Y,VY (m, m/s)", {"Y", "VY"},
+                             {"m", "m/s"});
+    r.ball_y = y[0];
+    r.ball_vy = y.size() == 2 ? y[1] : 0.0;
+  }
+  r.target_y = t.size() == 3 ? t[2] : 0.0;
   r.ball_x = b[0];
   r.ball_z = b[1];
   r.ball_vx = b.size() == 4 ? b[2] : 0.0;
   r.ball_vz = b.size() == 4 ? b[3] : 0.0;
   r.target_x = t[0];
-  r.target_z = t.size() == 2 ? t[1] : 0.0;
+  r.target_z = t.size() >= 2 ? t[1] : 0.0;
   return r;
 }
 

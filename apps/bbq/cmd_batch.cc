@@ -120,6 +120,7 @@ std::string CaseLine(size_t index, const Case& c, const std::string& key) {
                   {"line", c.line},
                   {"ball", {r.ball_x, r.ball_z, r.ball_vx, r.ball_vz}},
                   {"target", {r.target_x, r.target_z}},
+                  {"lateral", {r.ball_y, r.ball_vy, r.target_y}},
                   {"latency_ms", c.latency_ms},
                   {"seed", c.seed},
                   {"key", key}};
@@ -134,7 +135,10 @@ bool ParseCaseLine(const std::string& line, size_t* index, Case* c, std::string*
     c->line = j.at("line").get<int>();
     const auto ball = j.at("ball").get<std::vector<double>>();
     const auto target = j.at("target").get<std::vector<double>>();
-    if (ball.size() != 4 || target.size() != 2) return false;
+    const auto lateral = j.at("lateral").get<std::vector<double>>();
+    if (ball.size() != 4 || target.size() != 2 || lateral.size() != 3) return false;
+    c->request.ball_y = lateral[0], c->request.ball_vy = lateral[1];
+    c->request.target_y = lateral[2];
     c->request.ball_x = ball[0], c->request.ball_z = ball[1];
     c->request.ball_vx = ball[2], c->request.ball_vz = ball[3];
     c->request.target_x = target[0], c->request.target_z = target[1];
@@ -159,6 +163,9 @@ json RunCase(const Case& c, const Config& base, const fs::path& dir, const Worke
   spec.ball_xz = {c.request.ball_x, c.request.ball_z};
   spec.ball_v_xz = {c.request.ball_vx, c.request.ball_vz};
   spec.target_xz = {c.request.target_x, c.request.target_z};
+  spec.ball_y = c.request.ball_y;
+  spec.ball_vy = c.request.ball_vy;
+  spec.target_y = c.request.target_y;
   std::error_code ec;
   if (fs::is_symlink(fs::symlink_status(dir, ec)))
     throw IoError(dir.string() +
@@ -167,7 +174,7 @@ json RunCase(const Case& c, const Config& base, const fs::path& dir, const Worke
   // A case that runs again replaces its earlier files (a log of an earlier --logs run).
   PrepareRunFolder(dir, EpisodeFileNames(), {});
   Simulation sim(config);
-  sim.SetTargetMarker({spec.target_xz.x(), 0.0, spec.target_xz.y()});
+  sim.SetTargetMarker({spec.target_xz.x(), spec.target_y, spec.target_xz.y()});
   Plan plan;
   json summary;
   if (o.logs || o.plots) {

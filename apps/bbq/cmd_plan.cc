@@ -1,4 +1,4 @@
-// bbq plan --ball X,Z[,VX,VZ] --target X[,Z] [--config FILE] [--solver S]
+// bbq plan --ball X,Z[,VX,VZ] --target X[,Z[,Y]] [--ball-y Y[,VY]] [--config FILE] [--solver S]
 // bbq plan --cases CASES.csv --out RESULTS.jsonl [--solver S]
 // One plan: a readable summary on stderr, the plan JSON on stdout.
 // Exit status 0 if every plan is solved, 1 if one is not (or a row is broken), else as
@@ -22,7 +22,7 @@ namespace bbq::app {
 namespace {
 
 struct PlanOptions {
-  std::string ball, target, config, cases, out;
+  std::string ball, ball_y, target, config, cases, out;
   std::optional<std::string> solver;  // as given: checked as planner.solver (args.h)
   bool quiet = false;
 };
@@ -35,7 +35,7 @@ int RunPlan(const PlanOptions& o) {
   if (o.cases.empty()) {
     if (o.ball.empty() || o.target.empty())
       throw std::invalid_argument("bbq plan needs --ball and --target, or --cases");
-    const JumpRequest req = ParseRequest("bbq plan", o.ball, o.target);
+    const JumpRequest req = ParseRequest("bbq plan", o.ball, o.target, o.ball_y);
     const std::string bad = ValidateRequest(req, setup);
     if (!bad.empty()) throw UsageError("invalid request: " + bad);
     const Plan plan = planner.Solve(req);
@@ -92,7 +92,8 @@ void RegisterPlan(CLI::App& app) {
   auto o = std::make_shared<PlanOptions>();
   CLI::App* cmd = app.add_subcommand("plan", "plan a jump for one ball and target, or a case file");
   cmd->add_option("--ball", o->ball, "ball release state X,Z[,VX,VZ] (m, m/s)");
-  cmd->add_option("--target", o->target, "landing target X[,Z] (m)");
+  cmd->add_option("--target", o->target, "landing target X[,Z[,Y]] (m)");
+  cmd->add_option("--ball-y", o->ball_y, "the ball's lateral release state Y[,VY] (m, m/s)");
   cmd->add_option("--config", o->config, "YAML file loaded on top of config/default.yaml");
   cmd->add_option("--solver", o->solver, "fast | ipopt (default from config)");
   cmd->add_option("--cases", o->cases, "CASES.csv: one plan per row");

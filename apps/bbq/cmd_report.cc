@@ -301,6 +301,7 @@ struct Result {
   size_t line = 0;
   bool success = false;
   double ball_x = 0, ball_z = 0, target_x = 0, target_z = 0;
+  double target_y = 0;  // the lateral column (absent in an older results.csv: 0)
   std::optional<double> latency_ms, landing_x, landing_y, error_m, takeoff_pos;
   std::map<std::string, double> rand;
 };
@@ -362,6 +363,7 @@ Results ReadResults(const fs::path& path, Notes& notes) {
     x.ball_z = row.Num("ball_z", -kPos, kPos).value_or(0.0);
     x.target_x = row.Need("target_x", -kPos, kPos);
     x.target_z = row.Num("target_z", -kPos, kPos).value_or(0.0);
+    x.target_y = row.Num("target_y", -kPos, kPos).value_or(0.0);
     x.latency_ms = row.Num("latency_ms", 0.0, 1e3);
     x.landing_x = row.Num("landing_x", -kPos, kPos);
     x.landing_y = row.Num("landing_y", -kPos, kPos);
@@ -1047,8 +1049,8 @@ std::string BatchSection(const Context& cx, Notes& notes, const BatchView& v) {
   PlotData dl{v.folder + "_landing", {"dx_cm", "dy_cm", "success"}, {}};
   for (const Result& r : res.rows)
     if (r.landing_x)
-      dl.rows.push_back({100.0 * (*r.landing_x - r.target_x), 100.0 * r.landing_y.value_or(0.0),
-                         r.success ? 1.0 : 0.0});
+      dl.rows.push_back({100.0 * (*r.landing_x - r.target_x),
+                         100.0 * (r.landing_y.value_or(0.0) - r.target_y), r.success ? 1.0 : 0.0});
   if (dl.rows.empty()) {
     o += "<p class=\"missing\">No episode landed: no landing points.</p>";
   } else {

@@ -1,12 +1,12 @@
-// bbq sim --ball X,Z[,VX,VZ] --target X[,Z] [--latency-ms L] [--seed S] [--out DIR] [--video]
-//         [--duration S] [--config FILE]
+// bbq sim --ball X,Z[,VX,VZ] --target X[,Z[,Y]] [--ball-y Y[,VY]] [--latency-ms L] [--seed S]
+//         [--out DIR] [--video] [--duration S] [--config FILE]
 // bbq sim --from-result RESULTS.csv --id ID [--out DIR] [--video] [--duration S] [--config FILE]
 // One simulated closed-loop episode (DESIGN.md §7); the ball is released at sim.release_time.
 // With --from-result the episode is the one recorded in the row `ID` of a results.csv of
 // `bbq batch` (io/result_row.h): its request, latency_ms and seed, and its randomised truth
 // (the rand_* values, used as recorded, not sampled again; none: the nominal model), so with
-// the batch's --config it is the same episode, summary for summary (--ball, --target,
-// --latency-ms and --seed are then refused: the row gives them).
+// the batch's --config it is the same episode, summary for summary (--ball, --ball-y,
+// --target, --latency-ms and --seed are then refused: the row gives them).
 // Writes DIR/log.csv and DIR/summary.json (and DIR/video.mp4, DIR/strip.png with --video),
 // prints the summary's headline and the simulation speed. Every file is written atomically;
 // a re-run into DIR first removes the files of an earlier run (io/run_folder.h). Exit status
@@ -45,7 +45,7 @@ namespace bbq::app {
 namespace {
 
 struct SimArgs {
-  std::string ball, target, out = "out/sim", config, from_result, id;
+  std::string ball, ball_y, target, out = "out/sim", config, from_result, id;
   // Numeric flags as given (args.h): checked against the config key each one sets.
   std::optional<std::string> latency_ms, seed, duration;
   bool video = false;
@@ -58,6 +58,7 @@ int RunSim(const SimArgs& a) {
   std::optional<EpisodeTruth> truth;  // from a results row; else the config decides
   if (!a.from_result.empty()) {
     for (const auto& [given, flag] : {std::pair{!a.ball.empty(), "--ball"},
+                                      {!a.ball_y.empty(), "--ball-y"},
                                       {!a.target.empty(), "--target"},
                                       {a.latency_ms.has_value(), "--latency-ms"},
                                       {a.seed.has_value(), "--seed"}})
@@ -77,12 +78,15 @@ int RunSim(const SimArgs& a) {
       throw UsageError("bbq sim: --ball and --target are required (or --from-result with --id)");
     ApplyOption(config, a.latency_ms, "sim.latency_ms", "bbq sim", "--latency-ms");
     ApplyOption(config, a.seed, "sim.seed", "bbq sim", "--seed");
-    r = ParseRequest("bbq sim", a.ball, a.target);
+    r = ParseRequest("bbq sim", a.ball, a.target, a.ball_y);
   }
   EpisodeSpec spec;
   spec.ball_xz = Eigen::Vector2d(r.ball_x, r.ball_z);
   spec.ball_v_xz = Eigen::Vector2d(r.ball_vx, r.ball_vz);
   spec.target_xz = Eigen::Vector2d(r.target_x, r.target_z);
+  spec.ball_y = r.ball_y;
+  spec.ball_vy = r.ball_vy;
+  spec.target_y = r.target_y;
   // The one check of every entry point (plan/planner.h), before anything is written.
   if (const std::string bad = ValidateRequest(r, MakePlannerSetup(config)); !bad.empty())
     throw UsageError("invalid request: " + bad);
@@ -90,7 +94,7 @@ int RunSim(const SimArgs& a) {
   namespace fs = std::filesystem;
   const fs::path dir(a.out);
   Simulation sim = truth ? Simulation(config, *truth) : Simulation(config);
-  sim.SetTargetMarker(Eigen::Vector3d(spec.target_xz.x(), 0.0, spec.target_xz.y()));
+  sim.SetTargetMarker(Eigen::Vector3d(spec.target_xz.x(), spec.target_y, spec.target_xz.y()));
   std::unique_ptr<Renderer> renderer;
   if (a.video)
     renderer = std::make_unique<Renderer>(sim, config.sim.video_width, config.sim.video_height);
@@ -202,7 +206,10 @@ void RegisterSim(CLI::App& app) {
   cmd->add_option("--ball", a->ball,
                   "ball release state X,Z[,VX,VZ] (m, m/s); required without --from-result");
   cmd->add_option("--target", a->target,
-                  "desired landing point X[,Z] (m); required without --from-result");
+                  "desired landing point X[,Z[,Y]] (m); required without --from-result");
+  cmd->add_option("--ball-y", a->ball_y,
+                  "the ball's lateral release position and speed Y[,VY] (m, m/s; default 0: in "
+                  "the robot's sagittal plane)");
   cmd->add_option("--from-result", a->from_result,
                   "re-run the episode of row --id of this results.csv (bbq batch): its request, "
                   "latency, seed and randomised values as recorded")

@@ -80,9 +80,21 @@ JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double g
   }
   JumpReference ref;
   ref.t_takeoff = t_release + plan.t_takeoff;
+  // The hit roll (plan.h hit_roll; 0 for a ball and target in the sagittal plane): the roll
+  // reference rises as φ_h S(σ), S = 3σ² − 2σ³, σ = (t − t_0)/(t_t − t_0) over the stance, so
+  // it leaves the crouch and reaches take-off at rest (roll rate 0: the roll at the hit is the
+  // take-off's). The terminal cost's lateral term ∇y · (x_h − x_ref,h) thus drives the
+  // first-order lateral landing, ∇y · x_h, to lateral_landing_gain φ_h = the wanted shift.
+  const double roll = plan.hit_roll;
+  const double t0 = plan.t.front(), span = plan.t_takeoff - plan.t.front();
   for (size_t k = 0; k < plan.t.size(); ++k) {
     const Vector6d& s = plan.states[k];  // [x, z, θ, ẋ, ż, θ̇]
     Srbm3d::State x = Srbm3d::State::Zero();
+    if (roll != 0.0 && span > 0.0) {
+      const double sigma = std::clamp((plan.t[k] - t0) / span, 0.0, 1.0);
+      x(Srbm3d::kTheta + 0) = roll * sigma * sigma * (3.0 - 2.0 * sigma);
+      x(Srbm3d::kOmega + 0) = roll * 6.0 * sigma * (1.0 - sigma) / span;
+    }
     x(Srbm3d::kTheta + 1) = s(2);
     x(Srbm3d::kPos + 0) = s(0);
     x(Srbm3d::kPos + 2) = s(1);

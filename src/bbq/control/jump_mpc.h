@@ -37,7 +37,8 @@
 //   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W with Q_p = terminal_scale Q on x_h
 //      plus, when the horizon ends at take-off, landing_weight ((∇x_land · e_h)² +
 //      (∇y_land · e_h)²), e_h = x_h − x_ref,h: the first-order landing error, along and across,
-//      of the take-off error (the plan's landing gradient and lateral gain),
+//      of the take-off error (the plan's landing gradient and lateral gain; with a hit roll in
+//      the reference, the lateral term holds the landing at the plan's lateral shift),
 //      friction pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by qp::DenseQpSolver.
 //   5. Torques from the first knot's forces f_i (ground on robot, W; DESIGN.md §3.5):
 //      the leg pushes the ground with −f_i, so τ_i = J_iᵀ R_WBᵀ (−f_i) = −J_iᵀ R_WBᵀ f_i,
@@ -89,7 +90,10 @@ struct JumpReference {
 
 // The planner's planar CoM trajectory [x, z, θ, ẋ, ż, θ̇] (plan/plan.h, sagittal plane y = 0,
 // zero roll and yaw) as a JumpReference: Θ = (0, θ, 0), p = (x, 0, z), ω = (0, θ̇, 0),
-// ṗ = (ẋ, 0, ż), g = gravity. Plan times are from the ball's release; `t_release` (s) is the
+// ṗ = (ẋ, 0, ż), g = gravity; with a plan.hit_roll φ_h ≠ 0 (a lateral shift of the landing)
+// the roll Θ_x and its rate ω_x follow φ_h S(σ) over the stance (S: the smoothstep, at rest at
+// both ends; see the .cc), so the take-off, and thus the hit, has roll φ_h.
+// Plan times are from the ball's release; `t_release` (s) is the
 // release on the controller's clock. Throws std::invalid_argument for a plan without knots.
 JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double gravity);
 

@@ -80,6 +80,11 @@ const std::vector<std::string>& ResultColumns() {
   return columns;
 }
 
+const std::vector<std::string>& LateralResultColumns() {
+  static const std::vector<std::string> columns = {"ball_y", "ball_vy", "target_y"};
+  return columns;
+}
+
 const std::vector<std::string>& FailureCauses() {
   static const std::vector<std::string> causes = {
       "none",       "plan_infeasible",  "plan_late",
@@ -99,6 +104,9 @@ ResultRow CaseResultRow(const Case& c, const json& s) {
   row["ball_vz"] = ExactNumber(c.request.ball_vz);
   row["target_x"] = ExactNumber(c.request.target_x);
   row["target_z"] = ExactNumber(c.request.target_z);
+  row["ball_y"] = ExactNumber(c.request.ball_y);
+  row["ball_vy"] = ExactNumber(c.request.ball_vy);
+  row["target_y"] = ExactNumber(c.request.target_y);
   // The episode's effective values; the row's own where the episode never reported them.
   row["latency_ms"] = NumberCell(Field(s, "latency_ms"));
   if (row["latency_ms"].empty() && c.latency_ms >= 0) row["latency_ms"] = ExactNumber(c.latency_ms);
@@ -132,6 +140,7 @@ ResultRow SkippedResultRow(const CaseError& e) {
 
 std::string ResultsCsv(const std::vector<ResultRow>& rows) {
   std::vector<std::string> columns = ResultColumns();
+  columns.insert(columns.end(), LateralResultColumns().begin(), LateralResultColumns().end());
   std::set<std::string> rand;
   for (const ResultRow& r : rows)
     for (const auto& [key, value] : r)
@@ -157,7 +166,17 @@ std::vector<ResultRow> ParseResultsCsv(const std::string& text, const std::strin
   if (header.size() < fixed.size() || !std::equal(fixed.begin(), fixed.end(), header.begin()))
     throw UsageError(at + "not a bbq results.csv header (expected it to start with '" + fixed[0] +
                      "," + fixed[1] + ",...," + fixed.back() + "')");
-  for (size_t k = fixed.size(); k < header.size(); ++k)
+  // The lateral columns follow the fixed ones, all or none (a results.csv from before them).
+  const std::vector<std::string>& lateral = LateralResultColumns();
+  size_t first_rand = fixed.size();
+  if (header.size() > fixed.size() && header[fixed.size()] == lateral[0]) {
+    if (header.size() < fixed.size() + lateral.size() ||
+        !std::equal(lateral.begin(), lateral.end(), header.begin() + fixed.size()))
+      throw UsageError(at + "the lateral columns after '" + fixed.back() + "' must be '" +
+                       lateral[0] + "," + lateral[1] + "," + lateral[2] + "'");
+    first_rand += lateral.size();
+  }
+  for (size_t k = first_rand; k < header.size(); ++k)
     if (header[k].rfind(kRandPrefix, 0) != 0 || header[k].size() == kRandPrefix.size())
       throw UsageError(at + "column " + std::to_string(k + 1) + " '" + header[k] +
                        "' is not a rand_<name> column");
@@ -280,6 +299,9 @@ std::string CaseCanonical(const Case& c) {
   std::string s = "id=" + c.id;
   for (double x : {r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z})
     s += "," + ExactNumber(x);
+  // The lateral part only when there is one: a planar case keeps its key of before.
+  if (r.ball_y != 0.0 || r.ball_vy != 0.0 || r.target_y != 0.0)
+    for (double y : {r.ball_y, r.ball_vy, r.target_y}) s += ",y=" + ExactNumber(y);
   s += ",latency_ms=" + (c.latency_ms >= 0 ? ExactNumber(c.latency_ms) : std::string("config"));
   s += ",seed=" + (c.seed >= 0 ? std::to_string(c.seed) : std::string("config"));
   return s;

@@ -3,13 +3,13 @@
 // `bbq merge` compute from the same table, so a sharded run merged and an unsharded run give
 // byte-identical files.
 //
-// results.csv: the fixed columns kResultColumns, then `rand_<name>` for every name found in any
-// row's `randomized` object (sorted by name). Numbers are written so they read back exactly
-// (std::to_chars, shortest round-trip form); booleans 0/1; a cell with nothing to say is
-// empty. Fields are quoted as RFC 4180 says (a comma, a quote or a line break). A row whose
-// `failure_cause` is empty is a skipped row of the case file (a broken row or a refused
-// request: never an episode), with the reason in `error`; every other row is a case that ran
-// or was meant to (failure_cause "none" for a success, "unknown" where the episode summary had
+// results.csv: the fixed columns kResultColumns, the lateral columns LateralResultColumns, then
+// `rand_<name>` for every name found in any row's `randomized` object (sorted by name). Numbers are
+// written so they read back exactly (std::to_chars, shortest round-trip form); booleans 0/1; a cell
+// with nothing to say is empty. Fields are quoted as RFC 4180 says (a comma, a quote or a line
+// break). A row whose `failure_cause` is empty is a skipped row of the case file (a broken row or a
+// refused request: never an episode), with the reason in `error`; every other row is a case that
+// ran or was meant to (failure_cause "none" for a success, "unknown" where the episode summary had
 // no failure_cause: an episode that threw, or a summary of a version without one).
 //
 // Neither file holds a wall or CPU time (those go to throughput.json).
@@ -28,6 +28,9 @@ namespace bbq {
 
 // The fixed columns of results.csv, in order.
 const std::vector<std::string>& ResultColumns();
+// The lateral columns ball_y, ball_vy, target_y (the case's lateral request), written right
+// after the fixed ones; a results.csv without them (an older bbq) still reads (then 0).
+const std::vector<std::string>& LateralResultColumns();
 
 // The failure causes an episode can end with (episode summary `failure_cause`), in the order
 // summary.json lists them; "crashed" and "timed_out" are the batch's own (the episode never

@@ -36,10 +36,12 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 // empty cell, a repeated name, an unknown name or a missing required one.
 std::map<std::string, int> ParseHeader(const std::vector<std::string>& cells,
                                        const std::string& where) {
-  static const char* const kKnown[] = {"ball_x",   "ball_z", "ball_vx",    "ball_vz", "target_x",
-                                       "target_z", "id",     "latency_ms", "seed"};
+  static const char* const kKnown[] = {"ball_x",   "ball_z",   "ball_vx", "ball_vz",
+                                       "target_x", "target_z", "id",      "latency_ms",
+                                       "seed",     "ball_y",   "ball_vy", "target_y"};
   const std::string expected =
-      " (need ball_x,ball_z,target_x; optional ball_vx,ball_vz,target_z,id,latency_ms,seed)";
+      " (need ball_x,ball_z,target_x; optional ball_vx,ball_vz,target_z,id,latency_ms,seed,"
+      "ball_y,ball_vy,target_y)";
   std::map<std::string, int> col;
   for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
     const std::string& key = cells[i];
@@ -146,6 +148,10 @@ CaseFile ParseCases(const std::string& text, const std::string& name) {
     number("target_x", position, true, &c.request.target_x);
     c.request.target_z = 0.0;
     number("target_z", position, false, &c.request.target_z);
+    c.request.ball_y = c.request.ball_vy = c.request.target_y = 0.0;  // the sagittal plane
+    number("ball_y", position, false, &c.request.ball_y);
+    number("ball_vy", speed, false, &c.request.ball_vy);
+    number("target_y", position, false, &c.request.target_y);
     number("latency_ms", latency_range, false, &c.latency_ms);
     double seed = -1.0;
     number("seed", seed_range, false, &seed);

@@ -1,5 +1,7 @@
 // CASES.csv (DESIGN.md §7): header `ball_x,ball_z,ball_vx,ball_vz,target_x,target_z`, optional
-// columns `id`, `latency_ms`, `seed`; missing velocity = released at rest, missing target_z = 0.
+// columns `id`, `latency_ms`, `seed`; missing velocity = released at rest, missing target_z = 0;
+// optional lateral columns `ball_y` (m), `ball_vy` (m/s), `target_y` (m), missing = 0 (in the
+// robot's sagittal plane; the lateral rule of plan/prechecks.h decides what can be met).
 // A broken row is reported with its line number and skipped; the rest are read. Every number
 // goes through io/validate.h: finite; `latency_ms` and `seed` in the ranges the config declares
 // for sim.latency_ms ([0, 20] ms) and sim.seed (an integer in [0, 1e9]). A row error names the

@@ -50,6 +50,10 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["predicted_landing"] = Array(p.predicted_landing);
   j["landing_gradient"] = Array(p.landing_gradient);
   j["lateral_landing_gain"] = p.lateral_landing_gain;
+  j["ball_hit_y"] = p.ball_hit_y;
+  j["level_landing_y"] = p.level_landing_y;
+  j["lateral_shift"] = p.lateral_shift;
+  j["hit_roll"] = p.hit_roll;
   j["check"] = {
       {"max_violation", p.max_violation},
       {"landing_error_m", std::isfinite(p.landing_error) ? nlohmann::ordered_json(p.landing_error)
@@ -83,6 +87,11 @@ std::string PlanSummary(const Plan& p, const JumpRequest& r) {
       "ball released at (%.3f, %.3f) m with (%.3f, %.3f) m/s; target x = %.3f m, z = %.3f m\n",
       r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z);
   o << buf;
+  if (r.ball_y != 0.0 || r.ball_vy != 0.0 || r.target_y != 0.0) {
+    std::snprintf(buf, sizeof buf, "lateral: ball y = %.3f m with %.3f m/s; target y = %.3f m\n",
+                  r.ball_y, r.ball_vy, r.target_y);
+    o << buf;
+  }
   std::snprintf(buf, sizeof buf, "status: %s  (%s, %.1f ms, %d iterations, %d attempt%s)\n",
                 ToString(p.status), p.solver.c_str(), p.solve_ms, p.iterations, p.attempts,
                 p.attempts == 1 ? "" : "s");
@@ -108,6 +117,14 @@ std::string PlanSummary(const Plan& p, const JumpRequest& r) {
                 "predicted landing x = %.4f m (error %.2e m), max violation %.1e\n",
                 p.predicted_landing[0], p.landing_error, p.max_violation);
   o << buf;
+  if (p.lateral_shift != 0.0 || p.ball_hit_y != 0.0) {
+    std::snprintf(buf, sizeof buf,
+                  "lateral: ball at y = %.3f m at the hit, a level hit lands it at y = %.3f m; "
+                  "shift %.3f m by a hit roll of %.4f rad (%.2f m/rad)\n",
+                  p.ball_hit_y, p.level_landing_y, p.lateral_shift, p.hit_roll,
+                  p.lateral_landing_gain);
+    o << buf;
+  }
   return o.str();
 }
 

@@ -25,6 +25,15 @@ double RowNumber(const RecordedRow& row, std::string_view column, const NumberRa
   return ParseNumber(*cell, row.Source(column), range);
 }
 
+// An optional column (the lateral ones, absent from the results of a bbq before them): 0 when
+// the column is absent or its cell empty.
+double OptionalRowNumber(const RecordedRow& row, std::string_view column,
+                         const NumberRange& range) {
+  const std::string* cell = row.Cell(column);
+  if (!cell || cell->empty()) return 0.0;
+  return ParseNumber(*cell, row.Source(column), range);
+}
+
 }  // namespace
 
 std::string RandColumn(std::string_view name) {
@@ -92,6 +101,9 @@ RecordedEpisode RecordedEpisodeFromRow(const RecordedRow& row) {
   e.request.ball_vz = RowNumber(row, "ball_vz", {any.lo, any.hi, "m/s", false});
   e.request.target_x = RowNumber(row, "target_x", {any.lo, any.hi, "m", false});
   e.request.target_z = RowNumber(row, "target_z", {any.lo, any.hi, "m", false});
+  e.request.ball_y = OptionalRowNumber(row, "ball_y", {any.lo, any.hi, "m", false});
+  e.request.ball_vy = OptionalRowNumber(row, "ball_vy", {any.lo, any.hi, "m/s", false});
+  e.request.target_y = OptionalRowNumber(row, "target_y", {any.lo, any.hi, "m", false});
   e.latency_ms = RowNumber(row, "latency_ms", ConfigRange("sim.latency_ms"));
   e.seed = static_cast<int>(RowNumber(row, "seed", ConfigRange("sim.seed")));
 

@@ -56,6 +56,8 @@ struct RecordedEpisode {
 };
 
 // The row's columns ball_x, ball_z, ball_vx, ball_vz, target_x, target_z (finite numbers),
+// ball_y, ball_vy, target_y if present (finite; absent or empty: 0, a results.csv from before
+// them),
 // latency_ms and seed (in the ranges of sim.latency_ms and sim.seed), and its rand_ values:
 // either every EpisodeTruth name, each in its declared range, or none (all rand_ cells empty
 // or no rand_ columns). Every number goes through io/validate.h. Throws UsageError naming the

@@ -41,10 +41,15 @@
 namespace bbq {
 
 // One planning request: the ball's state at release (t = 0) and the desired landing point.
+// The lateral part (y: across the robot, W) is not in the planar NLP, which stays in the
+// robot's sagittal plane y = 0: the planner only checks it (plan/prechecks.h, the lateral
+// rule) and turns it into the trunk roll at the hit (Plan::hit_roll) that the jump MPC makes.
 struct JumpRequest {
   double ball_x = 0.0, ball_z = 1.56;    // m
   double ball_vx = 0.0, ball_vz = 0.0;   // m/s
   double target_x = 1.0, target_z = 0.0; // m (the ball centre lands at target_z + r)
+  double ball_y = 0.0, ball_vy = 0.0;    // m, m/s: across the robot at release
+  double target_y = 0.0;                 // m
 };
 
 struct JumpProblemData {
@@ -60,6 +65,7 @@ struct JumpProblemData {
   double thigh_length = 0.25, calf_length = 0.25;  // m, l₁, l₂
   double calf_speed_limit = 15.89;                  // rad/s, ω
   double initial_state[6] = {0, 0.3, 0, 0, 0, 0};
+  double trunk_half_width = 0.075;  // m, half the trunk top's width (the lateral rule)
 };
 
 class JumpProblem {

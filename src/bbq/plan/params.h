@@ -35,6 +35,11 @@ struct PlannerParams {
   double force_z_min = 0.0;       // N, per leg pair
   double force_z_max = 500.0;     // N, per leg pair
   double approach_speed_min = 0.3;  // m/s, ball approaching the trunk at the hit
+  // The lateral rule (README "Lateral offsets"): the ball's centre at the hit must be over the
+  // trunk top, |y_b(t_h)| <= trunk_width / 2 - lateral_margin, and the trunk roll at the hit
+  // that sends the ball to target_y, |φ_h| <= max_hit_roll; else the request is infeasible.
+  double lateral_margin = 0.025;  // m, kept between the ball's centre and the trunk's side
+  double max_hit_roll = 0.1;      // rad, |φ_h|
   double cost_scale = 1e-4;       // -, weight of Σ uᵀu
   // Solver limits (every solve is bounded) and retries.
   int max_iterations = 200;
@@ -75,6 +80,8 @@ struct PlannerParams {
     v("force_z_min", force_z_min, 0.0, 10000.0, "N");
     v("force_z_max", force_z_max, 0.0, 10000.0, "N");
     v("approach_speed_min", approach_speed_min, 0.0, 10.0, "m/s");
+    v("lateral_margin", lateral_margin, 0.0, 1.0, "m");
+    v("max_hit_roll", max_hit_roll, 0.0, 0.5, "rad");
     v("cost_scale", cost_scale, 1e-12, 1e3, "-");
     v("max_iterations", max_iterations, 1, 100000, "-");
     v("max_cpu_s", max_cpu_s, 1e-3, 600.0, "s");

@@ -36,6 +36,17 @@ struct Plan {
   // so the ball leaves with v_y = −Δv_n φ and lands −Δv_n τ_e φ aside (Δv_n = (1 + e) × the
   // approach speed, τ_e its flight time). The planar planner keeps φ = 0; the MPC holds it.
   double lateral_landing_gain = 0.0;
+  // The lateral part of the request (JumpRequest y; the lateral rule of plan/prechecks.h). The
+  // planar plan is in the robot's sagittal plane y = 0: the ball meets the trunk top at
+  // ball_hit_y across it (the top is flat, so the planar hit is the same anywhere along its
+  // width), leaves with k_t v_y sideways and, after a level hit (no roll), lands at
+  // level_landing_y. The wanted lateral shift target_y − level_landing_y is made by the roll
+  // φ_h = hit_roll = lateral_shift / lateral_landing_gain at the hit (the jump MPC's terminal
+  // target). The robot does not step sideways.
+  double ball_hit_y = 0.0;       // m, y_b + v_y t_h
+  double level_landing_y = 0.0;  // m, ball_hit_y + k_t v_y τ (τ: the flight after the hit)
+  double lateral_shift = 0.0;    // m, target_y − level_landing_y
+  double hit_roll = 0.0;         // rad, φ_h (0 when no shift is wanted)
   Eigen::Vector2d foot_front = Eigen::Vector2d::Zero(), foot_rear = Eigen::Vector2d::Zero();
 
   // The model used (enough to re-check the plan independently).

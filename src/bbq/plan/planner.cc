@@ -71,22 +71,27 @@ JumpProblemData MakeProblemData(const PlannerSetup& s) {
   d.thigh_length = s.robot.thigh_length;
   d.calf_length = s.robot.calf_length;
   d.calf_speed_limit = s.robot.calf_speed_limit;
+  d.trunk_half_width = 0.5 * s.robot.trunk_width;
   const double x0[6] = {0.0, s.planner.init_height, 0.0, 0.0, 0.0, 0.0};
   std::copy(x0, x0 + 6, d.initial_state);
   return d;
 }
 
 std::string ValidateRequest(const JumpRequest& r) {
-  const double v[6] = {r.ball_x, r.ball_z, r.ball_vx, r.ball_vz, r.target_x, r.target_z};
-  const char* names[6] = {"ball_x", "ball_z", "ball_vx", "ball_vz", "target_x", "target_z"};
+  constexpr int kN = 9;
+  const double v[kN] = {r.ball_x,   r.ball_z, r.ball_vx, r.ball_vz, r.target_x,
+                        r.target_z, r.ball_y, r.ball_vy, r.target_y};
+  const char* names[kN] = {"ball_x",   "ball_z", "ball_vx", "ball_vz", "target_x",
+                           "target_z", "ball_y", "ball_vy", "target_y"};
+  const bool speed[kN] = {false, false, true, true, false, false, false, true, false};
   constexpr double kMaxPosition = 100.0, kMaxSpeed = 50.0;  // m, m/s: beyond any sane request
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kN; ++i) {
     if (!std::isfinite(v[i])) return std::string(names[i]) + " is not a finite number";
-    const double lim = (i == 2 || i == 3) ? kMaxSpeed : kMaxPosition;
+    const double lim = speed[i] ? kMaxSpeed : kMaxPosition;
     if (std::abs(v[i]) > lim) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "%s = %.6g is outside [%g, %g] %s", names[i], v[i], -lim, lim,
-                    (i == 2 || i == 3) ? "m/s" : "m");
+                    speed[i] ? "m/s" : "m");
       return buf;
     }
   }
@@ -224,7 +229,8 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
     infeasible += last.status == NlpResult::Status::kInfeasible;
     if (last.status == NlpResult::Status::kConverged) {
       Plan p = Finish(last, made, total_ms, total_cpu_ms, fast);
-      if (p.status == PlanStatus::kSolved) return p;
+      // Solved, or refused by the lateral rule (another start would not move the ball).
+      if (p.status != PlanStatus::kFailed) return p;
     }
     if (last.status == NlpResult::Status::kTimeLimit) break;  // the request's budget
   }
@@ -261,7 +267,7 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
   const NlpResult r = RunSolver(use_fast_, start, true);
   if (r.status == NlpResult::Status::kConverged) {
     Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_);
-    if (p.status == PlanStatus::kSolved) return p;
+    if (p.status != PlanStatus::kFailed) return p;  // solved, or refused by the lateral rule
   }
   if (CpuLeftMs() <= 0.0) return OutOfBudget(Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_));
   Plan p = SolveCold(request);
@@ -326,6 +332,11 @@ Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, doub
   }
   if (VerifyPlan(problem_, setup_.robot, &p)) {
     p.status = PlanStatus::kSolved;
+    // The lateral rule on the plan's own hit (plan/prechecks.h): refused before any jump.
+    if (const std::string why = LateralReason(d, problem_.request(), p); !why.empty()) {
+      p.status = PlanStatus::kInfeasible;
+      p.message = "no jump can do this: " + why;
+    }
   } else {
     p.status = PlanStatus::kFailed;
     p.message = "independent check failed: violation " + std::to_string(p.max_violation) +
@@ -419,6 +430,15 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
   release.v[0] = req.ball_vx, release.v[1] = req.ball_vz;
   if (std::isfinite(tau))
     plan->lateral_landing_gain = -(1.0 + d.ball.restitution) * std::max(-approach, 0.0) * tau;
+  // The lateral part (Plan's comment): a level hit keeps k_t of the ball's v_y (the trunk's
+  // contact point has no planned lateral speed); the roll makes up the rest to target_y.
+  plan->ball_hit_y = req.ball_y + req.ball_vy * plan->t_hit;
+  plan->level_landing_y = plan->ball_hit_y;
+  if (std::isfinite(tau)) plan->level_landing_y += d.ball.tangential_keep * req.ball_vy * tau;
+  plan->lateral_shift = req.target_y - plan->level_landing_y;
+  plan->hit_roll = plan->lateral_shift != 0.0 && plan->lateral_landing_gain < 0.0
+                       ? plan->lateral_shift / plan->lateral_landing_gain
+                       : 0.0;
   plan->landing_gradient = LandingGradient(d.ball, release, roll[N - 1].data(), plan->t_takeoff,
                                            plan->t_hit, d.params.flight_max, z_land);
   return plan->max_violation <= d.params.constraint_tolerance &&

@@ -94,6 +94,10 @@ std::string Fmt(const char* format, double a = 0, double b = 0, double c = 0, do
   return buf;
 }
 
+// m: a ball exactly at the reach (5.0 cm written as 0.05) is within it, whatever the rounding of
+// trunk_width / 2 − lateral_margin.
+constexpr double kLateralSlack = 1e-9;
+
 }  // namespace
 
 HitEnvelope ComputeHitEnvelope(const JumpProblem& problem) {
@@ -227,6 +231,28 @@ std::string InfeasibilityReason(const JumpProblem& problem, const JumpRequest& r
           "only be at x in [%.2f, %.2f] m",
           hull.lo, hull.hi, std::min(xa, xb), std::max(xa, xb), env.x_lo, env.x_hi);
   }
+  // 2b. Lateral reach (the lateral rule): |y(t)| = |y0 + vy0 t| <= L at some remaining time.
+  {
+    const Interval hull = times.Hull();
+    const double ya = req.ball_y + req.ball_vy * hull.lo, yb = req.ball_y + req.ball_vy * hull.hi;
+    const double closest = (ya <= 0.0 && yb >= 0.0) || (yb <= 0.0 && ya >= 0.0)
+                               ? 0.0
+                               : std::min(std::abs(ya), std::abs(yb));
+    const double reach = LateralReach(d);
+    if (closest > reach + kLateralSlack) {
+      if (req.ball_vy == 0.0)
+        return Fmt(
+            "the ball is %.1f cm to the side; the trunk top reaches %.1f cm (trunk_width / 2 "
+            "- planner.lateral_margin: the robot does not step sideways)",
+            100.0 * std::abs(req.ball_y), 100.0 * reach);
+      return Fmt(
+          "the ball is %.1f-%.1f cm to the side while it is at a height a hit can have "
+          "(%.2f-%.2f s after release); the trunk top reaches %.1f cm (trunk_width / 2 - "
+          "planner.lateral_margin: the robot does not step sideways)",
+          100.0 * std::min(std::abs(ya), std::abs(yb)),
+          100.0 * std::max(std::abs(ya), std::abs(yb)), hull.lo, hull.hi, 100.0 * reach);
+    }
+  }
   // The ball at the hit, over the remaining times (their hull: a superset).
   const Interval th = times.Hull();
   const double vx = req.ball_vx;
@@ -313,6 +339,32 @@ std::string InfeasibilityReason(const JumpProblem& problem, const JumpRequest& r
         "backward landing a hit can give this ball (~%.2f m: at most %.2f m/s backward "
         "for at most %.2f s)",
         req.target_x, land_lo, std::max(-vxo.lo, 0.0), tau_max);
+  return "";
+}
+
+double LateralReach(const JumpProblemData& d) {
+  return d.trunk_half_width - d.params.lateral_margin;
+}
+
+std::string LateralReason(const JumpProblemData& d, const JumpRequest& req, const Plan& plan) {
+  const double reach = LateralReach(d);
+  if (std::abs(plan.ball_hit_y) > reach + kLateralSlack)
+    return Fmt(
+        "the ball is %.1f cm to the side at the hit (%.3f s after release); the trunk top "
+        "reaches %.1f cm (trunk_width / 2 - planner.lateral_margin: the robot does not step "
+        "sideways)",
+        100.0 * std::abs(plan.ball_hit_y), plan.t_hit, 100.0 * reach);
+  if (std::abs(plan.hit_roll) > d.params.max_hit_roll) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "target_y = %.3f m is %.1f cm to the side of where a level hit lands the ball "
+                  "(y = %.3f m): that needs a trunk roll of %.3f rad at the hit (%.3f m of "
+                  "landing per rad), beyond planner.max_hit_roll = %.3f rad",
+                  req.target_y, 100.0 * std::abs(plan.lateral_shift), plan.level_landing_y,
+                  std::abs(plan.hit_roll), std::abs(plan.lateral_landing_gain),
+                  d.params.max_hit_roll);
+    return buf;
+  }
   return "";
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "bbq/plan/jump_problem.h"
+#include "bbq/plan/plan.h"
 
 namespace bbq {
 
@@ -36,5 +37,20 @@ HitEnvelope ComputeHitEnvelope(const JumpProblem& problem);
 // start); otherwise a sentence saying why no jump can exist. Pure: does not change `problem`
 // (its own request is not used). Expects a valid request (ValidateRequest, plan/planner.h).
 std::string InfeasibilityReason(const JumpProblem& problem, const JumpRequest& request);
+
+// The lateral rule (README "Lateral offsets"). The planar NLP keeps the robot in its sagittal
+// plane y = 0 (it does not step sideways), so the ball must come down over the trunk top: its
+// centre at the hit within the reach L = trunk_half_width − planner.lateral_margin,
+// |y_b + v_y t_h| <= L; and the target's lateral shift from a level hit must be made by a trunk
+// roll at the hit within planner.max_hit_roll (Plan::hit_roll).
+// LateralReachReason: empty unless |y_b(t)| > L over the whole hit window the hit envelope
+// and the ball's height allow (a necessary condition, like InfeasibilityReason's; it calls it).
+// LateralReason: the rule on a plan's own hit (t_h, hit_roll; VerifyPlan filled them): empty if
+// it holds, else why not, e.g. "the ball is 6.1 cm to the side at the hit; the trunk top
+// reaches 5.0 cm (trunk_width / 2 − planner.lateral_margin)". JumpPlanner refuses such a plan
+// as kInfeasible before any jump.
+double LateralReach(const JumpProblemData& data);  // m, L
+std::string LateralReason(const JumpProblemData& data, const JumpRequest& request,
+                          const Plan& plan);
 
 }  // namespace bbq

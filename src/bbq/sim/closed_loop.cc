@@ -19,6 +19,9 @@ JumpRequest RequestOf(const EpisodeSpec& spec) {
   r.ball_vz = spec.ball_v_xz.y();
   r.target_x = spec.target_xz.x();
   r.target_z = spec.target_xz.y();
+  r.ball_y = spec.ball_y;
+  r.ball_vy = spec.ball_vy;
+  r.target_y = spec.target_y;
   return r;
 }
 

@@ -124,8 +124,8 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   const double r = sim.truth() ? sim.truth()->ball_radius_m : c.ball.radius;
   BallRelease release;
   release.time = sp.release_time;
-  release.p_W = Eigen::Vector3d(spec.ball_xz.x(), 0.0, spec.ball_xz.y());
-  release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), 0.0, spec.ball_v_xz.y());
+  release.p_W = Eigen::Vector3d(spec.ball_xz.x(), spec.ball_y, spec.ball_xz.y());
+  release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), spec.ball_vy, spec.ball_v_xz.y());
   sim.Reset(release);
   Row row;
   if (log) WriteHeader(*log);
@@ -258,6 +258,7 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   j["release_state"] = {{"position", {release.p_W.x(), release.p_W.y(), release.p_W.z()}},
                         {"velocity", {release.v_W.x(), release.v_W.y(), release.v_W.z()}}};
   j["target"] = {spec.target_xz.x(), spec.target_xz.y()};
+  j["target_y"] = spec.target_y;
   auto after_release = [&](const std::optional<double>& t) {
     return t ? json(*t - release.time) : json(nullptr);
   };
@@ -272,7 +273,9 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
     j["landing"] = {land->p.x(), land->p.z()};
     j["landing_y"] = land->p.y();
     j["t_landing"] = land->t - release.time;
-    j["landing_error_m"] = std::hypot(land->p.x() - spec.target_xz.x(), land->p.y());
+    // The horizontal distance to the target, along x and across (y).
+    j["landing_error_m"] =
+        std::hypot(land->p.x() - spec.target_xz.x(), land->p.y() - spec.target_y);
   } else {
     j["landing"] = nullptr;
     j["landing_y"] = nullptr;

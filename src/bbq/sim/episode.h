@@ -31,9 +31,12 @@
 namespace bbq {
 
 struct EpisodeSpec {
-  Eigen::Vector2d ball_xz = Eigen::Vector2d(0.3, 1.8);    // m, ball centre at release (y = 0)
+  Eigen::Vector2d ball_xz = Eigen::Vector2d(0.3, 1.8);    // m, ball centre at release
   Eigen::Vector2d ball_v_xz = Eigen::Vector2d::Zero();    // m/s
   Eigen::Vector2d target_xz = Eigen::Vector2d(1.0, 0.0);  // m, desired landing point
+  // The lateral part (y, across the robot; the lateral rule of plan/prechecks.h).
+  double ball_y = 0.0, ball_vy = 0.0;  // m, m/s: ball centre and velocity at release
+  double target_y = 0.0;               // m
 };
 
 struct EpisodeHooks {
