@@ -1,6 +1,7 @@
 // JumpMpc without a simulator: dynamic horizon, discretisation, hover, push, torque mapping.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <stdexcept>
 
@@ -251,6 +252,128 @@ TEST(JumpMpc, BadParametersThrow) {
   p = JumpMpcParams{};
   p.horizon = 0;
   EXPECT_THROW(JumpMpc(p, RobotParams{}, WorldParams{}), std::invalid_argument);
+}
+
+// The hit roll (plan.h hit_roll, the lateral rule): the reference's roll rises over the stance
+// from 0 to φ_h, at rest at both ends, its rate the derivative of its angle; the first-order
+// lateral landing of the reference at take-off is the plan's lateral shift.
+TEST(JumpMpc, ReferenceFromPlanCarriesTheHitRoll) {
+  Plan plan;
+  Vector6d s;
+  s << 0.0, 0.30, 0.0, 0.0, 0.0, 0.0;
+  for (int k = 0; k <= 10; ++k) {
+    plan.t.push_back(0.08 + 0.03 * k);
+    plan.states.push_back(s);
+  }
+  plan.t_takeoff = plan.t.back();
+  plan.t_hit = plan.t_takeoff + 0.2;
+  plan.lateral_landing_gain = -6.0;  // m/rad
+  plan.lateral_shift = 0.05;         // m
+  plan.hit_roll = plan.lateral_shift / plan.lateral_landing_gain;
+  const JumpReference ref = JumpReferenceFromPlan(plan, 1.0, 9.81);
+  const Srbm3d::State first = ref.x.front(), last = ref.x.back();
+  EXPECT_EQ(first(Srbm3d::kTheta + 0), 0.0);
+  EXPECT_EQ(first(Srbm3d::kOmega + 0), 0.0);
+  EXPECT_NEAR(last(Srbm3d::kTheta + 0), plan.hit_roll, 1e-15);
+  EXPECT_NEAR(last(Srbm3d::kOmega + 0), 0.0, 1e-15);
+  EXPECT_NEAR(ref.lateral_landing_gradient.dot(last), plan.lateral_shift, 1e-12);
+  // ω_x is the derivative of Θ_x (finite differences of the smoothstep at the inner knots).
+  for (size_t k = 1; k + 1 < ref.x.size(); ++k) {
+    const double slope = (ref.x[k + 1](Srbm3d::kTheta) - ref.x[k - 1](Srbm3d::kTheta)) /
+                         (ref.t[k + 1] - ref.t[k - 1]);
+    EXPECT_NEAR(ref.x[k](Srbm3d::kOmega), slope, 0.03 * std::abs(plan.hit_roll) / 0.3)
+        << "knot " << k;
+  }
+  // No roll wanted: the reference is the planar plan's exactly (the sagittal plane).
+  plan.hit_roll = 0.0;
+  const JumpReference flat = JumpReferenceFromPlan(plan, 1.0, 9.81);
+  for (const Srbm3d::State& x : flat.x) {
+    EXPECT_EQ(x(Srbm3d::kTheta + 0), 0.0);
+    EXPECT_EQ(x(Srbm3d::kOmega + 0), 0.0);
+  }
+}
+
+// The MPC in closed loop with the SRBM it models (no simulator): the robot stands on its four
+// feet (fixed on the ground, the legs follow by inverse kinematics) through a 0.3 s "stance" to a
+// take-off; the plan asks for the hit roll φ_h. The roll at the hit (φ_t + ω_x (t_h − t_t), the
+// flight keeps the rate) must have φ_h's sign and size; without a hit roll it stays level.
+double HitRollOfTheMpc(double hit_roll) {
+  const RobotParams robot;
+  const WorldParams world;
+  const JumpMpcParams params;
+  JumpMpc mpc(params, robot, world);
+  const LegKinematics kin(robot);
+  const Srbm3d model(robot, params.model_mass);
+  RobotState s = Standing(robot);
+  s.t = 0.0;
+  s.has_centroidal = true;
+  const Eigen::Matrix3d I_B =
+      Eigen::Vector3d(robot.inertia_xx, robot.inertia_yy, robot.inertia_zz).asDiagonal();
+  s.Ic_W = I_B;
+  Srbm3d::FootVectors foot_centre;  // W, fixed
+  for (int i = 0; i < kNumLegs; ++i)
+    foot_centre[i] = s.p_WB + kin.FootPosition(i, s.q.segment<3>(3 * i));
+  Srbm3d::State x = Srbm3d::State::Zero();
+  x.segment<3>(Srbm3d::kPos) = s.p_WB;
+  x(Srbm3d::kGravity) = world.gravity;
+
+  Plan plan;  // standing still from t = 0 to the take-off at 0.3 s, the hit 0.2 s later
+  Vector6d planar;
+  planar << x(Srbm3d::kPos + 0), x(Srbm3d::kPos + 2), 0.0, 0.0, 0.0, 0.0;
+  for (int k = 0; k <= 10; ++k) {
+    plan.t.push_back(0.03 * k);
+    plan.states.push_back(planar);
+  }
+  plan.t_takeoff = plan.t.back();
+  plan.t_hit = plan.t_takeoff + 0.2;
+  plan.lateral_landing_gain = -6.0;  // m/rad
+  plan.hit_roll = hit_roll;
+  plan.lateral_shift = hit_roll * plan.lateral_landing_gain;
+  const JumpReference ref = JumpReferenceFromPlan(plan, 0.0, world.gravity);
+
+  constexpr double kDt = 1e-3;  // s, the control tick
+  constexpr int kSub = 10;      // Euler substeps of the model per tick
+  for (double t = 0.0; t < plan.t_takeoff - 1e-9; t += kDt) {
+    // The robot state of the SRBM state: trunk = CoM, legs to the fixed feet.
+    const Eigen::Vector3d th = x.segment<3>(Srbm3d::kTheta);
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(th.z(), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(th.y(), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(th.x(), Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    s.t = t;
+    s.q_WB = Eigen::Quaterniond(R);
+    s.p_WB = s.com_W = x.segment<3>(Srbm3d::kPos);
+    s.v_WB = s.vcom_W = x.segment<3>(Srbm3d::kVel);
+    s.w_B = R.transpose() * x.segment<3>(Srbm3d::kOmega);
+    s.Ic_W = R * I_B * R.transpose();
+    s.L_W = s.Ic_W * x.segment<3>(Srbm3d::kOmega);
+    for (int i = 0; i < kNumLegs; ++i) {
+      Eigen::Vector3d q;
+      EXPECT_TRUE(kin.InverseKinematics(i, R.transpose() * (foot_centre[i] - s.p_WB), &q));
+      s.q.segment<3>(3 * i) = q;
+    }
+    const JointCommand cmd = mpc.Compute(s, ref, t);
+    EXPECT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved) << "t = " << t;
+    Srbm3d::Input u;
+    for (int i = 0; i < kNumLegs; ++i) u.segment<3>(3 * i) = cmd.grf_W[i];
+    for (int k = 0; k < kSub; ++k) {
+      Srbm3d::FootVectors r;
+      for (int i = 0; i < kNumLegs; ++i)
+        r[i] =
+            foot_centre[i] - Eigen::Vector3d(0, 0, robot.foot_radius) - x.segment<3>(Srbm3d::kPos);
+      x += (kDt / kSub) * model.Derivative(x(Srbm3d::kTheta + 2), r, x, u);
+    }
+  }
+  return x(Srbm3d::kTheta + 0) + x(Srbm3d::kOmega + 0) * (plan.t_hit - plan.t_takeoff);
+}
+
+TEST(JumpMpc, LateralShiftRollsTheTrunkToTheHitRoll) {
+  constexpr double kRoll = 0.02;  // rad: 12 cm of landing at 6 m/rad
+  const double plus = HitRollOfTheMpc(kRoll), minus = HitRollOfTheMpc(-kRoll);
+  const double level = HitRollOfTheMpc(0.0);
+  EXPECT_NEAR(plus, kRoll, 0.15 * kRoll);
+  EXPECT_NEAR(minus, -kRoll, 0.15 * kRoll);
+  EXPECT_LT(std::abs(level), 0.05 * kRoll);
 }
 
 }  // namespace

@@ -190,7 +190,8 @@ TEST(BatchResults, ResultsCsvReadsBackToTheSameBytesAndSummary) {
   // Header: the fixed columns, then the rand_ columns of any row, sorted.
   const std::string header = csv.substr(0, csv.find('\n'));
   EXPECT_EQ(header.substr(0, 8), "id,line,");
-  EXPECT_TRUE(header.ends_with(",error,rand_latency_ms,rand_mass_scale")) << header;
+  EXPECT_TRUE(header.ends_with(",error,ball_y,ball_vy,target_y,rand_latency_ms,rand_mass_scale"))
+      << header;
   const auto back = ParseResultsCsv(csv, "results.csv");
   ASSERT_EQ(back.size(), rows.size());
   EXPECT_EQ(back[5].at("error"), "a, \"quoted\"\nmessage");
@@ -225,6 +226,39 @@ TEST(BatchResults, DigestsTellRowsApart) {
   EXPECT_EQ(Digest("a"), "af63dc4c8601ec8c");  // the published FNV-1a 64 of "a"
   EXPECT_EQ(Digest("").size(), 16u);
   EXPECT_EQ(Digest(""), "cbf29ce484222325");  // FNV-1a 64 offset basis
+}
+
+TEST(BatchResults, LateralColumnsAreWrittenAfterTheFixedOnesAndOptionalOnRead) {
+  Case c = MakeCase("side", 2);
+  c.request.ball_y = 0.03;
+  c.request.target_y = -0.05;
+  const ResultRow row = CaseResultRow(c, json{{"success", true}, {"failure_cause", "none"}});
+  EXPECT_EQ(row.at("ball_y"), "0.03");
+  EXPECT_EQ(row.at("ball_vy"), "0");
+  EXPECT_EQ(row.at("target_y"), "-0.05");
+  const std::string csv = ResultsCsv({row});
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_TRUE(header.ends_with(",upright_at_end,error,ball_y,ball_vy,target_y")) << header;
+  EXPECT_EQ(ParseResultsCsv(csv, "results.csv").at(0).at("target_y"), "-0.05");
+  // A results.csv of a bbq before the lateral columns still reads (fixed, then rand_).
+  std::string old_header;
+  for (const std::string& col : ResultColumns())
+    old_header += (old_header.empty() ? "" : ",") + col;
+  const std::string old_csv =
+      old_header + ",rand_mass_scale\n" + std::string(ResultColumns().size(), ',') + "1.1\n";
+  const auto old_rows = ParseResultsCsv(old_csv, "old.csv");
+  ASSERT_EQ(old_rows.size(), 1u);
+  EXPECT_EQ(old_rows[0].count("ball_y"), 0u);
+  EXPECT_EQ(old_rows[0].at("rand_mass_scale"), "1.1");
+  // Only part of them, or out of order: refused.
+  EXPECT_THROW(ParseResultsCsv(old_header + ",ball_y,target_y\n", "r.csv"), UsageError);
+  // A planar case keeps the key it had before the lateral columns; a lateral one differs.
+  const Case planar = MakeCase("a", 2);
+  EXPECT_EQ(CaseCanonical(planar).find("y="), std::string::npos) << CaseCanonical(planar);
+  EXPECT_NE(CaseCanonical(planar), CaseCanonical(c));
+  Case drift = planar;
+  drift.request.ball_vy = 0.01;
+  EXPECT_NE(CaseCanonical(planar), CaseCanonical(drift));
 }
 
 }  // namespace

@@ -132,5 +132,28 @@ TEST(CaseFile, EveryShippedCaseFileParsesWithoutErrors) {
   EXPECT_GE(files, 3);
 }
 
+TEST(CaseFile, LateralColumnsAreOptionalZeroByDefaultAndChecked) {
+  const CaseFile f = ParseCases(
+      "ball_x,ball_z,target_x,ball_y,ball_vy,target_y\n"
+      "0,1.56,1.0,0.03,-0.01,0.05\n"
+      "0,1.56,1.0,,,\n",
+      "cases.csv");
+  ASSERT_TRUE(f.errors.empty()) << f.errors[0].message;
+  ASSERT_EQ(f.cases.size(), 2u);
+  EXPECT_EQ(f.cases[0].request.ball_y, 0.03);
+  EXPECT_EQ(f.cases[0].request.ball_vy, -0.01);
+  EXPECT_EQ(f.cases[0].request.target_y, 0.05);
+  EXPECT_EQ(f.cases[1].request.ball_y, 0.0);  // empty: in the sagittal plane
+  EXPECT_EQ(f.cases[1].request.target_y, 0.0);
+  const CaseFile planar = ParseCases("ball_x,ball_z,target_x\n0,1.56,1\n", "cases.csv");
+  ASSERT_EQ(planar.cases.size(), 1u);
+  EXPECT_EQ(planar.cases[0].request.ball_vy, 0.0);
+  // A bad lateral cell is a row error naming its column.
+  const CaseFile bad = ParseCases("ball_x,ball_z,target_x,target_y\n0,1.56,1,nan\n", "cases.csv");
+  ASSERT_EQ(bad.errors.size(), 1u);
+  EXPECT_NE(bad.errors[0].message.find("column 4 (target_y) = 'nan' is invalid"), std::string::npos)
+      << bad.errors[0].message;
+}
+
 }  // namespace
 }  // namespace bbq

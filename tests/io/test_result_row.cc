@@ -169,5 +169,26 @@ TEST(ResultRow, ByteOrderMarkAndBlankLinesAreAccepted) {
             SomeTruth(4).Named());
 }
 
+TEST(ResultRow, LateralColumnsReadBackAndAreZeroWhenAbsent) {
+  const std::string text = std::string(kFixed) +
+                           ",ball_y,ball_vy,target_y\n"
+                           "side,2,0,1.56,0,0,1,0,8,7,1,none,solved,1,0,1,0.05,0.01,0.01,0.02,1,"
+                           ",0.03,-0.01,0.05\n";
+  const RecordedEpisode e = RecordedEpisodeFromRow(FindResultRow(text, "results.csv", "side"));
+  EXPECT_EQ(e.request.ball_y, 0.03);
+  EXPECT_EQ(e.request.ball_vy, -0.01);
+  EXPECT_EQ(e.request.target_y, 0.05);
+  // A table without them (Table(): a bbq before them): the sagittal plane.
+  const RecordedEpisode old =
+      RecordedEpisodeFromRow(FindResultRow(Table({{"p", std::nullopt}}), "r.csv", "p"));
+  EXPECT_EQ(old.request.ball_y, 0.0);
+  EXPECT_EQ(old.request.target_y, 0.0);
+  // A bad cell is refused naming its column.
+  std::string bad = text;
+  bad.replace(bad.rfind("0.05"), 4, "inf");
+  EXPECT_NE(UsageErrorOf(bad, "side").find("column 25 (target_y)"), std::string::npos)
+      << UsageErrorOf(bad, "side");
+}
+
 }  // namespace
 }  // namespace bbq

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "../bbq_cli.h"
+#include "bbq/io/batch_results.h"
 #include "bbq/io/errors.h"
 
 namespace bbq {
@@ -102,17 +103,16 @@ TEST(CliOutputs, BatchRecordsBadRowsAndWritesOnlyInsideItsFolder) {
   EXPECT_EQ(Names(parent / "b"), (std::set<std::string>{"results.csv", "summary.json",
                                                         "throughput.json", "manifest.json", "ok"}));
   EXPECT_EQ(Names(parent / "b" / "ok"), kEpisodeFiles);
-  // results.csv: one row per case file row; the error column (last: no rand_ columns) is
-  // empty for the good one only.
-  std::istringstream csv(ReadAll(parent / "b" / "results.csv"));
-  std::string line;
-  std::getline(csv, line);
-  EXPECT_EQ(line.substr(0, 8), "id,line,");
-  EXPECT_EQ(line.substr(line.size() - 6), ",error");
+  // results.csv: one row per case file row; the error column is empty for the good one only.
+  const std::string csv = ReadAll(parent / "b" / "results.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(header.substr(0, 8), "id,line,");
+  // No rand_ columns: the fixed ones end with error, then the lateral ones.
+  EXPECT_TRUE(header.ends_with(",error,ball_y,ball_vy,target_y")) << header;
   int rows = 0, errors = 0;
-  while (std::getline(csv, line)) {
+  for (const ResultRow& row : ParseResultsCsv(csv, "results.csv")) {
     ++rows;
-    errors += line.back() != ',';
+    errors += row.count("error") > 0;
   }
   EXPECT_EQ(rows, 9);
   EXPECT_EQ(errors, 8);
