@@ -119,8 +119,20 @@ TEST(CliNumbers, BallAndTargetListsGoThroughTheLayer) {
                 "bbq plan: --ball: VX = 'nan' is invalid; allowed: a finite number (m/s)");
   ExpectRefused({"plan", "--ball", "0,1.56,", "--target", "1"},
                 "bbq plan: --ball '0,1.56,' is invalid; allowed: X,Z or X,Z,VX,VZ (m, m/s)");
-  ExpectRefused({"plan", "--ball", "0,1.56", "--target", "1,0,0"},
-                "bbq plan: --target '1,0,0' is invalid; allowed: X or X,Z (m)");
+  ExpectRefused({"plan", "--ball", "0,1.56", "--target", "1,0,0,0"},
+                "bbq plan: --target '1,0,0,0' is invalid; allowed: X, X,Z or X,Z,Y (m)");
+  ExpectRefused({"plan", "--ball", "0,1.56", "--target", "1,0,inf"},
+                "bbq plan: --target: Y = 'inf' is invalid; allowed: a finite number (m)");
+  ExpectRefused({"plan", "--ball", "0,1.56", "--ball-y", "0.01,0,0", "--target", "1"},
+                "bbq plan: --ball-y '0.01,0,0' is invalid; allowed: Y or Y,VY (m, m/s)");
+  ExpectRefused({"plan", "--ball", "0,1.56", "--ball-y", "0.01,x", "--target", "1"},
+                "bbq plan: --ball-y: VY = 'x' is invalid; allowed: a finite number (m/s)");
+  // A ball beyond the trunk top: planned as infeasible with the reason (exit 1).
+  const Result side = RunBbq({"plan", "--ball", "0,1.56", "--ball-y", "-0.061", "--target", "1"});
+  EXPECT_EQ(side.exit_code, 1) << side.err;
+  EXPECT_NE(side.out.find("the ball is 6.1 cm to the side; the trunk top reaches 5.0 cm"),
+            std::string::npos)
+      << side.out;
   ExpectRefused(
       {"sim", "--ball", "1e400,1.56", "--target", "1", "--out", (Scratch() / "sim2").string()},
       "bbq sim: --ball: X = '1e400' is invalid; allowed: a finite number (m)");
