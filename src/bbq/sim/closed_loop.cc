@@ -19,6 +19,9 @@ JumpRequest RequestOf(const EpisodeSpec& spec) {
   r.ball_vz = spec.ball_v_xz.y();
   r.target_x = spec.target_xz.x();
   r.target_z = spec.target_xz.y();
+  r.ball_y = spec.ball_y;
+  r.ball_vy = spec.ball_vy;
+  r.target_y = spec.target_y;
   return r;
 }
 
@@ -147,6 +150,8 @@ nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, st
     told_config.sim.release_time = motion.told.time;
     told.ball_xz = Eigen::Vector2d(motion.told.p_W.x(), motion.told.p_W.z());
     told.ball_v_xz = Eigen::Vector2d(motion.told.v_W.x(), motion.told.v_W.z());
+    told.ball_y = motion.told.p_W.y();
+    told.ball_vy = motion.told.v_W.y();
   }
   EpisodeController controller(told_config, told);
   EpisodeOutcome o;  // the ball's and the robot's judgement, then the plan's below

@@ -116,8 +116,8 @@ void SavedStarts::Clear() {
 BallRelease CaseRelease(const Config& config, const EpisodeSpec& spec) {
   BallRelease release;
   release.time = config.sim.release_time;
-  release.p_W = Eigen::Vector3d(spec.ball_xz.x(), 0.0, spec.ball_xz.y());
-  release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), 0.0, spec.ball_v_xz.y());
+  release.p_W = Eigen::Vector3d(spec.ball_xz.x(), spec.ball_y, spec.ball_xz.y());
+  release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), spec.ball_vy, spec.ball_v_xz.y());
   return release;
 }
 
@@ -280,6 +280,7 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
   j["release_state"] = {{"position", {release.p_W.x(), release.p_W.y(), release.p_W.z()}},
                         {"velocity", {release.v_W.x(), release.v_W.y(), release.v_W.z()}}};
   j["target"] = {spec.target_xz.x(), spec.target_xz.y()};
+  j["target_y"] = spec.target_y;
   auto state_json = [](const BallRelease& b) {
     return json{{"t", b.time},
                 {"p", {b.p_W.x(), b.p_W.y(), b.p_W.z()}},
@@ -304,7 +305,9 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
     j["landing"] = {land->p.x(), land->p.z()};
     j["landing_y"] = land->p.y();
     j["t_landing"] = land->t - release.time;
-    j["landing_error_m"] = std::hypot(land->p.x() - spec.target_xz.x(), land->p.y());
+    // The horizontal distance to the target, along x and across (y).
+    j["landing_error_m"] =
+        std::hypot(land->p.x() - spec.target_xz.x(), land->p.y() - spec.target_y);
   } else {
     j["landing"] = nullptr;
     j["landing_y"] = nullptr;
