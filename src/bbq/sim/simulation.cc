@@ -31,6 +31,65 @@ int Id(const mjModel* m, mjtObj type, const std::string& name) {
 constexpr const char* kWarningNames[mjNWARNING] = {
     "INERTIA", "CONTACTFULL", "CNSTRFULL", "VGEOMFULL", "BADQPOS", "BADQVEL", "BADQACC", "BADCTRL"};
 
+// Air (config section `air`; the model of model/ball_flight.h) by MuJoCo 2.2.2's own fluid
+// model: no force is written by hand. MuJoCo applies fluid forces to every body with mass when
+// opt.density or opt.viscosity is > 0, by one of two models (read in MuJoCo's source of July
+// 2022, commit 3d77eb1 between 2.2.1 and 2.2.2: src/engine/engine_core_smooth.c, mj_passive,
+// mj_inertiaBoxFluidModel, mj_ellipsoidFluidModel, mj_viscousForces; engine_passive.c later;
+// tests/sim/air_test.cc checks the result with the 2.2.2 library we link):
+//   - the legacy inertia-box model, for a body none of whose geoms has geom_fluid[0] > 0: a
+//     quadratic drag ½ ρ A_i |v_i| v_i on the faces of the body's equivalent inertia box, plus
+//     Stokes viscosity;
+//   - the ellipsoid model (MJCF fluidshape="ellipsoid"), per geom with geom_fluid[0] > 0, the
+//     geom's equivalent ellipsoid (a sphere: semi-axes r, r, r). geom_fluid (mjNFLUID = 12) =
+//     [interaction 0/1, blunt drag C_b, slender drag C_s, angular drag C_a, Kutta lift C_K,
+//     Magnus lift C_M, added mass ×3, added inertia ×3]. Its linear force (geom frame):
+//       F = −(3π μ D + ρ |v| (A_proj C_b + C_s (A_max − A_proj))) v        (drag)
+//           + C_M ρ V (ω × v) + C_K ρ cos α A_proj ((n × v) × v)           (lift)
+//           + ρ (m_a ⊙ v) × ω                                              (added mass)
+//     with D = ⅔ (a + b + c) the equivalent sphere's diameter, V the volume, A_max = π d_max
+//     d_mid, A_proj the ellipsoid's area projected along v and n its non-unit normal.
+// For a sphere of radius r: A_proj = π sqrt(r⁸|v|² / (r⁴|v|²)) = π r² = A_max, so the slender
+// term vanishes; n = r⁴ v ∥ v, so the Kutta lift vanishes; D = 2r. Hence
+//   F = −(6π μ r + ρ C_b π r² |v|) v,
+// and the quadratic drag of drag coefficient C_d, F = −½ ρ C_d π r² |v| v, is C_b = C_d / 2.
+// The Stokes part 6π μ r v is MuJoCo's, unconditional for an ellipsoid geom (0.3 % of the
+// drag at 3 m/s, 1 % at 1 m/s for the tennis ball; BallFlight leaves it out). The ball flies
+// without spin (released still, the ball–trunk pair is frictionless, condim 1), so the spin
+// terms never act; their coefficients are 0 anyway (C_a, C_M; BallFlight has no Magnus lift).
+// Added mass m_a = V/2 per axis and no added inertia: the potential-flow values of a sphere
+// (MuJoCo's compiler gets the same: κ = 2/3, V κ / (2 − κ) = V/2); with ω = 0 they give no
+// force (2.2.2 leaves out the added-mass acceleration term, and so buoyancy, 0.3 % of g).
+// The robot: with air every robot body would get the inertia-box drag, which the planner and
+// the MPC do not model. So each body's first geom switches it to the ellipsoid model with every
+// coefficient 0 (its other geoms, interaction 0, are skipped): what remains is MuJoCo's
+// unconditional Stokes term 3π μ D v of that geom, for the trunk (D = 0.30 m) 1.5e-4 N at
+// 3 m/s, under 1e-6 of the robot's weight (tests/sim/air_test.cc measures it).
+void ApplyAir(mjModel* m, const AirParams& air, int ball_body, int ball_geom) {
+  m->opt.density = air.density;
+  m->opt.viscosity = air.viscosity;
+  for (int b = 1; b < m->nbody; ++b) {
+    if (m->body_mass[b] < mjMINVAL) continue;  // MuJoCo applies no fluid force to it
+    if (m->body_geomnum[b] == 0)
+      throw std::runtime_error(std::string("air: body ") + mj_id2name(m, mjOBJ_BODY, b) +
+                               " has mass but no geom: MuJoCo would give it inertia-box drag");
+    for (int j = 0; j < m->body_geomnum[b]; ++j) {
+      double* f = m->geom_fluid + mjNFLUID * (m->body_geomadr[b] + j);
+      for (int k = 0; k < mjNFLUID; ++k) f[k] = 0.0;
+    }
+    double* f = m->geom_fluid + mjNFLUID * m->body_geomadr[b];
+    f[0] = 1.0;  // the ellipsoid model for this body
+    if (b != ball_body) continue;
+    if (m->body_geomnum[b] != 1 || m->body_geomadr[b] != ball_geom ||
+        m->geom_type[ball_geom] != mjGEOM_SPHERE)
+      throw std::runtime_error("air: the ball body must have its one sphere geom");
+    const double r = m->geom_size[3 * ball_geom];
+    const double volume = 4.0 / 3.0 * M_PI * r * r * r;
+    f[1] = 0.5 * air.drag_coefficient;                // blunt drag C_b = C_d / 2 (above)
+    for (int k = 6; k < 9; ++k) f[k] = 0.5 * volume;  // added mass V/2
+  }
+}
+
 }  // namespace
 
 void InstallMujocoHandlers() {
@@ -334,6 +393,7 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
     I.imu_noise_scale = t.imu_noise_scale;
     mj_setConst(m, impl_->h.d);
   }
+  if (config_.air.enabled) ApplyAir(m, config_.air, I.ball_body, I.ball_geom);
 
   Reset(BallRelease{});
 }
