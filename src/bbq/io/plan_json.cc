@@ -24,7 +24,12 @@ PlannerSetup MakePlannerSetup(const Config& c) {
   s.ball = c.ball;
   s.collision = c.collision;
   s.world = c.world;
+  s.air = c.air;
   return s;
+}
+
+BallFlight BallFlightOf(const Config& c) {
+  return BallFlightOf(MakePlannerSetup(c));
 }
 
 nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
@@ -55,6 +60,15 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
       {"landing_error_m", std::isfinite(p.landing_error) ? nlohmann::ordered_json(p.landing_error)
                                                          : nlohmann::ordered_json(nullptr)},
       {"early_contact", p.early_contact}};
+  if (!p.drag_residuals.empty()) {  // air only: a vacuum plan's JSON is unchanged
+    j["drag"] = {{"iterations", p.drag_iterations},
+                 {"residuals_m", Array(Eigen::Map<const Eigen::VectorXd>(p.drag_residuals.data(),
+                                                                         p.drag_residuals.size()))},
+                 {"landing_error_m", std::isfinite(p.drag_landing_error)
+                                         ? nlohmann::ordered_json(p.drag_landing_error)
+                                         : nlohmann::ordered_json(nullptr)},
+                 {"target_shift_m", p.drag_target_shift}};
+  }
   j["model"] = {{"restitution", p.restitution},
                 {"tangential_keep", p.tangential_keep},
                 {"ball_radius", p.ball_radius},
@@ -108,6 +122,13 @@ std::string PlanSummary(const Plan& p, const JumpRequest& r) {
                 "predicted landing x = %.4f m (error %.2e m), max violation %.1e\n",
                 p.predicted_landing[0], p.landing_error, p.max_violation);
   o << buf;
+  if (!p.drag_residuals.empty()) {
+    std::snprintf(buf, sizeof buf,
+                  "drag: landing error %.2e m after %d re-plan%s, target shifted %.4f m\n",
+                  p.drag_landing_error, p.drag_iterations, p.drag_iterations == 1 ? "" : "s",
+                  p.drag_target_shift);
+    o << buf;
+  }
   return o.str();
 }
 

@@ -50,6 +50,12 @@ struct PlannerParams {
   double fast_bound_push = 1e-3;      // -, cold start: distance to the bounds, × max(1, |bound|)
   double fast_warm_bound_push = 1e-6; // -, warm start: same, and the floor of the multipliers
   double fast_acceptable_tol = 1e-6;  // -, scaled KKT error accepted when the line search stalls
+  // Air (config air.enabled; model/ball_flight.h): the NLP's ball is ballistic; JumpPlanner
+  // compensates the drag by an outer correction around it (planner.h). Off (false): the
+  // planner assumes vacuum whatever the air (the uncompensated figure of issue #11 §4).
+  bool drag_compensation = true;
+  double drag_tolerance = 0.005;  // m, the drag flight's landing error a plan must reach
+  int drag_iterations = 6;        // -, most warm re-plans of the correction per request
 
   template <class V>
   void visit(V& v) {
@@ -88,6 +94,9 @@ struct PlannerParams {
     v("fast_bound_push", fast_bound_push, 1e-12, 0.5, "-");
     v("fast_warm_bound_push", fast_warm_bound_push, 1e-12, 0.5, "-");
     v("fast_acceptable_tol", fast_acceptable_tol, 1e-14, 1e-2, "-");
+    v("drag_compensation", drag_compensation);
+    v("drag_tolerance", drag_tolerance, 1e-6, 1.0, "m");
+    v("drag_iterations", drag_iterations, 1, 50, "-");
   }
 };
 

@@ -52,6 +52,16 @@ struct Plan {
   double landing_error = 0.0;   // m, forward simulation vs target
   bool early_contact = false;   // ball touched the trunk before t_hit
 
+  // Air (air.enabled; JumpPlanner's drag correction, planner.h). Empty / 0 in vacuum. With the
+  // correction the check above is against the drag flight (VerifyPlanInAir): landing_error,
+  // predicted_landing, ball_hit_position, ball_velocity_after_hit are the drag flight's.
+  int drag_iterations = 0;             // warm re-plans the correction made
+  std::vector<double> drag_residuals;  // m, drag flight's landing error after each NLP solve
+  // m, the drag flight's landing error of this plan (the last residual); without compensation
+  // (planner.drag_compensation false) what the drag does to the vacuum plan (for the record).
+  double drag_landing_error = 0.0;
+  double drag_target_shift = 0.0;  // m, NLP target x − true target x (warm starts reuse it)
+
   // The raw decision vector and multipliers (JumpProblem layout), for warm starts.
   std::vector<double> solution, multipliers, bound_multipliers_lo, bound_multipliers_hi;
 };

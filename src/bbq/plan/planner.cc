@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "bbq/model/cpu_clock.h"
 #include "bbq/model/landing.h"
@@ -126,8 +128,16 @@ std::string ValidateRequest(const JumpRequest& r, const PlannerSetup& s) {
   return "";
 }
 
+BallFlight BallFlightOf(const PlannerSetup& s) {
+  if (!s.air.enabled) return BallFlight{s.world.gravity, 0.0};
+  return BallFlight::FromAir(s.world.gravity, s.air.density, s.air.drag_coefficient, s.ball.radius,
+                             s.ball.mass);
+}
+
 JumpPlanner::JumpPlanner(const PlannerSetup& setup)
     : setup_(setup),
+      flight_(BallFlightOf(setup)),
+      compensate_(setup.air.enabled && setup.planner.drag_compensation),
       problem_(MakeProblemData(setup)),
       ipopt_(setup.planner),
       fast_(problem_, setup.planner),
@@ -183,13 +193,16 @@ bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) const {
 
 Plan JumpPlanner::Solve(const JumpRequest& request) {
   StartBudget();
-  return SolveCold(request);
+  if (compensate_) return SolveInAir(request, nullptr);
+  Plan p = SolveCold(request);
+  if (setup_.air.enabled) RecordDragLanding(request, &p);
+  return p;
 }
 
-Plan JumpPlanner::SolveCold(const JumpRequest& request) {
+Plan JumpPlanner::SolveCold(const JumpRequest& request, bool precheck) {
   Plan plan;
   plan.solver = use_fast_ ? "fast" : "ipopt";
-  if (!Precheck(request, &plan)) return plan;
+  if (precheck && !Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
   if (!use_fast_) return ColdAttempts(false);
   const Plan fast = ColdAttempts(true);
@@ -249,9 +262,17 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
       previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
     return Solve(request);
   StartBudget();
+  if (compensate_) return SolveInAir(request, &previous);
+  Plan p = SolveWarmInBudget(request, previous);
+  if (setup_.air.enabled) RecordDragLanding(request, &p);
+  return p;
+}
+
+Plan JumpPlanner::SolveWarmInBudget(const JumpRequest& request, const Plan& previous,
+                                    bool precheck) {
   Plan plan;
   plan.solver = use_fast_ ? "fast" : "ipopt";
-  if (!Precheck(request, &plan)) return plan;
+  if (precheck && !Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
   NlpStart start;
   start.w = previous.solution.data();
@@ -264,12 +285,108 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
     if (p.status == PlanStatus::kSolved) return p;
   }
   if (CpuLeftMs() <= 0.0) return OutOfBudget(Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_));
-  Plan p = SolveCold(request);
+  Plan p = SolveCold(request, precheck);
   p.solve_ms += r.wall_ms;
   p.cpu_ms += r.cpu_ms;
   p.attempts += 1;
   if (p.status == PlanStatus::kFailed && CpuLeftMs() <= 0.0) p = OutOfBudget(p);  // all attempts
   return p;
+}
+
+JumpRequest JumpPlanner::VirtualRequest(const JumpRequest& request, double t_hit,
+                                        double shift) const {
+  Eigen::Vector3d p(request.ball_x, 0.0, request.ball_z), v(request.ball_vx, 0.0, request.ball_vz);
+  PropagateBall(flight_, t_hit, &p, &v);                            // the drag flight to t_h
+  PropagateBall(BallFlight{flight_.gravity, 0.0}, -t_hit, &p, &v);  // back on its tangent parabola
+  JumpRequest r = request;
+  r.ball_x = p.x(), r.ball_z = p.z();
+  r.ball_vx = v.x(), r.ball_vz = v.z();
+  r.target_x = request.target_x + shift;
+  return r;
+}
+
+void JumpPlanner::RecordDragLanding(const JumpRequest& request, Plan* plan) const {
+  if (plan->solution.empty()) return;
+  Plan checked = *plan;
+  VerifyPlanInAir(problem_, setup_.robot, flight_, request, setup_.planner.drag_tolerance,
+                  &checked);
+  plan->drag_landing_error = checked.landing_error;
+  plan->drag_residuals = {checked.landing_error};
+}
+
+Plan JumpPlanner::SolveInAir(const JumpRequest& request, const Plan* previous) {
+  Plan plan;
+  plan.solver = use_fast_ ? "fast" : "ipopt";
+  if (!Precheck(request, &plan)) return plan;
+  const PlannerParams& pp = setup_.planner;
+  double shift = 0.0, solve_ms = 0.0;
+  int attempts = 0;
+  Plan cur;
+  if (previous) {  // warm: the previous plan's correction as the start of this one
+    shift = previous->drag_target_shift;
+    cur = SolveWarmInBudget(VirtualRequest(request, previous->t_hit, shift), *previous, false);
+  } else {
+    cur = SolveCold(request, false);  // step 0: the vacuum plan of the true request
+  }
+  std::vector<double> residuals;
+  // Finishes `p` with the correction's record (the whole request's CPU: solves and checks).
+  auto done = [&](Plan p, int iterations) {
+    p.solve_ms = solve_ms;
+    p.cpu_ms = ThreadCpuMs() - budget_start_cpu_ms_;
+    p.attempts = attempts;
+    p.drag_iterations = iterations;
+    p.drag_residuals = residuals;
+    p.drag_landing_error =
+        residuals.empty() ? std::numeric_limits<double>::infinity() : residuals.back();
+    p.drag_target_shift = shift;
+    return p;
+  };
+  for (int it = 0;; ++it) {
+    solve_ms += cur.solve_ms;
+    attempts += cur.attempts;
+    if (cur.status != PlanStatus::kSolved) {
+      if (it > 0)
+        cur.message = "drag correction, re-plan " + std::to_string(it) + ": " + cur.message;
+      return done(cur, it);
+    }
+    Plan checked = cur;
+    const bool ok =
+        VerifyPlanInAir(problem_, setup_.robot, flight_, request, pp.drag_tolerance, &checked);
+    residuals.push_back(checked.landing_error);
+    char buf[240];
+    if (checked.landing_error <= pp.drag_tolerance) {
+      if (ok) return done(checked, it);
+      checked.status = PlanStatus::kFailed;
+      std::snprintf(buf, sizeof buf,
+                    "independent check against the drag flight failed: violation %.3g%s "
+                    "(landing error %.3g m)",
+                    checked.max_violation,
+                    checked.early_contact ? ", ball touches the trunk before the hit"
+                                          : ", ball off the trunk or not approaching at the hit",
+                    checked.landing_error);
+      checked.message = buf;
+      return done(checked, it);
+    }
+    if (!std::isfinite(checked.landing_error)) {
+      checked.status = PlanStatus::kFailed;
+      checked.message = "drag correction: the ball does not land through air after the hit";
+      return done(checked, it);
+    }
+    if (it >= pp.drag_iterations || CpuLeftMs() <= 0.0) {
+      checked.status = PlanStatus::kFailed;
+      std::snprintf(buf, sizeof buf,
+                    "drag correction did not reach planner.drag_tolerance = %g m: landing error "
+                    "%.3g m after %d re-plan%s",
+                    pp.drag_tolerance, checked.landing_error, it, it == 1 ? "" : "s");
+      checked.message = buf;
+      if (CpuLeftMs() <= 0.0) checked = OutOfBudget(checked);
+      return done(checked, it);
+    }
+    // Step 2: move the NLP's target by the drag landing's miss, its ball onto the drag flight
+    // at this plan's hit time; step 3: re-plan warm.
+    shift -= checked.predicted_landing[0] - request.target_x;
+    cur = SolveWarmInBudget(VirtualRequest(request, cur.t_hit, shift), cur, false);
+  }
 }
 
 Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms,
@@ -348,6 +465,49 @@ double DistanceToTrunk(const double* q, double a, double b, double ox, double oz
   return std::hypot(ex, ez);
 }
 
+// The plan's inputs rolled out through the planar model from the initial state (not reading
+// the planned states): the N knot states.
+std::vector<Vector6d> RollOut(const JumpProblem& problem, const Plan& plan) {
+  const JumpProblemData& d = problem.data();
+  const int N = problem.knots();
+  std::vector<Vector6d> roll(N);
+  roll[0] = Eigen::Map<const Vector6d>(d.initial_state);
+  const double dt = (plan.t_takeoff - plan.t_jump) / (N - 1);
+  for (int k = 0; k + 1 < N; ++k)
+    PlanarStep(d.robot, roll[k].data(), plan.inputs[k].data(), dt, roll[k + 1].data());
+  return roll;
+}
+
+// Whether the ball touches the trunk before the hit: the trunk's motion sampled every 0.5 ms,
+// the ball's centre at t from ball_at(t) (called with increasing t). The trunk's centre (its
+// origin) is at −takeoff_com from the CoM.
+template <class BallAt>
+bool TouchesTrunkBeforeHit(const JumpProblem& problem, const RobotParams& robot, const Plan& plan,
+                           const std::vector<Vector6d>& roll, BallAt ball_at) {
+  const JumpProblemData& d = problem.data();
+  const int N = problem.knots();
+  const double g = d.ball.gravity;
+  const double dt = (plan.t_takeoff - plan.t_jump) / (N - 1);
+  const double a = 0.5 * robot.trunk_length, b = 0.5 * robot.trunk_height;
+  const double ox = -robot.takeoff_com_x, oz = -robot.takeoff_com_z;
+  constexpr double kSample = 5e-4, kGuard = 1e-3;  // s
+  for (double t = 0.0; t < plan.t_hit - kGuard; t += kSample) {
+    Vector6d q;
+    if (t <= plan.t_jump) {
+      q = roll[0];
+    } else if (t < plan.t_takeoff) {
+      const int k = std::min(N - 2, static_cast<int>((t - plan.t_jump) / dt));
+      PlanarStep(d.robot, roll[k].data(), plan.inputs[k].data(), t - plan.t[k], q.data());
+    } else {
+      PlanarFlight(roll[N - 1].data(), t - plan.t_takeoff, g, q.data());
+    }
+    double p[2];
+    ball_at(t, p);
+    if (DistanceToTrunk(q.data(), a, b, ox, oz, p[0], p[1]) < d.ball.radius) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan) {
@@ -357,12 +517,7 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
   const double g = d.ball.gravity;
   plan->max_violation = problem.MaxViolation(plan->solution.data());
 
-  // Roll the inputs out from the initial state (not reading the planned states).
-  std::vector<Vector6d> roll(N);
-  roll[0] = Eigen::Map<const Vector6d>(d.initial_state);
-  const double dt = (plan->t_takeoff - plan->t_jump) / (N - 1);
-  for (int k = 0; k + 1 < N; ++k)
-    PlanarStep(d.robot, roll[k].data(), plan->inputs[k].data(), dt, roll[k + 1].data());
+  const std::vector<Vector6d> roll = RollOut(problem, *plan);
   const double dur = plan->t_hit - plan->t_takeoff;
   Vector6d hit;
   PlanarFlight(roll[N - 1].data(), dur, g, hit.data());
@@ -390,29 +545,13 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
     plan->landing_error = std::numeric_limits<double>::infinity();
   }
 
-  // No ball–trunk contact before the hit: sample the trunk's motion every 0.5 ms. The trunk's
-  // centre (its origin) is at −takeoff_com from the CoM.
-  const double a = 0.5 * robot.trunk_length, b = 0.5 * robot.trunk_height;
-  const double ox = -robot.takeoff_com_x, oz = -robot.takeoff_com_z;
-  constexpr double kSample = 5e-4, kGuard = 1e-3;  // s
-  plan->early_contact = false;
-  for (double t = 0.0; t < plan->t_hit - kGuard; t += kSample) {
-    Vector6d q;
-    if (t <= plan->t_jump) {
-      q = roll[0];
-    } else if (t < plan->t_takeoff) {
-      const int k = std::min(N - 2, static_cast<int>((t - plan->t_jump) / dt));
-      PlanarStep(d.robot, roll[k].data(), plan->inputs[k].data(), t - plan->t[k], q.data());
-    } else {
-      PlanarFlight(roll[N - 1].data(), t - plan->t_takeoff, g, q.data());
-    }
-    double p[2], v[2];
-    BallisticState(p0, v0, g, t, p, v);
-    if (DistanceToTrunk(q.data(), a, b, ox, oz, p[0], p[1]) < d.ball.radius) {
-      plan->early_contact = true;
-      break;
-    }
-  }
+  // No ball–trunk contact before the hit.
+  plan->early_contact =
+      TouchesTrunkBeforeHit(problem, robot, *plan, roll, [&](double t, double* p) {
+        double v[2];
+        BallisticState(p0, v0, g, t, p, v);
+      });
+  const double a = 0.5 * robot.trunk_length, ox = -robot.takeoff_com_x;
   const bool on_trunk = std::abs(l - ox) <= a;
   BallRelease2d release;
   release.p[0] = req.ball_x, release.p[1] = req.ball_z;
@@ -424,6 +563,69 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
   return plan->max_violation <= d.params.constraint_tolerance &&
          plan->landing_error <= d.params.landing_tolerance && !plan->early_contact && on_trunk &&
          approach < 0.0;
+}
+
+bool VerifyPlanInAir(const JumpProblem& problem, const RobotParams& robot, const BallFlight& flight,
+                     const JumpRequest& request, double tolerance, Plan* plan) {
+  const JumpProblemData& d = problem.data();
+  const int N = problem.knots();
+  const double g = d.ball.gravity;
+  plan->max_violation = problem.MaxViolation(plan->solution.data());
+
+  const std::vector<Vector6d> roll = RollOut(problem, *plan);
+  Vector6d hit;
+  PlanarFlight(roll[N - 1].data(), plan->t_hit - plan->t_takeoff, g, hit.data());
+  plan->hit_state = hit;
+
+  // The true ball at the hit, flown with drag from its release; in the trunk frame there.
+  const Eigen::Vector3d p0(request.ball_x, 0.0, request.ball_z);
+  const Eigen::Vector3d v0(request.ball_vx, 0.0, request.ball_vz);
+  Eigen::Vector3d p = p0, v = v0;
+  PropagateBall(flight, plan->t_hit, &p, &v);
+  plan->ball_hit_position = {p.x(), p.z()};
+  const double c = std::cos(hit[2]), s = std::sin(hit[2]);
+  const double dx = p.x() - hit[0], dz = p.z() - hit[1];
+  const double l = c * dx - s * dz, h = s * dx + c * dz;
+  const double surface_error = std::abs(h - (d.ball.contact_height + d.ball.radius));
+  const double vb[2] = {v.x(), v.z()};
+  double v_out[2], approach;
+  CollideBall(d.ball, hit.data(), l, vb, v_out, &approach);
+  plan->ball_velocity_after_hit = {v_out[0], v_out[1]};
+
+  // The drag flight after the hit, down through z_land (10 s: far beyond any bump).
+  const double z_land = request.target_z + d.ball.radius;
+  v = Eigen::Vector3d(v_out[0], 0.0, v_out[1]);
+  double tau = 0.0;
+  if (BallDescendsThrough(flight, z_land, 10.0, &p, &v, &tau)) {
+    plan->predicted_landing = {p.x(), request.target_z};
+    plan->landing_error = std::hypot(p.x() - request.target_x, surface_error);
+    plan->lateral_landing_gain = -(1.0 + d.ball.restitution) * std::max(-approach, 0.0) * tau;
+  } else {
+    plan->predicted_landing = {std::nan(""), std::nan("")};
+    plan->landing_error = std::numeric_limits<double>::infinity();
+  }
+
+  // No ball–trunk contact before the hit, on the drag path (propagated sample to sample).
+  Eigen::Vector3d pt = p0, vt = v0;
+  double t_ball = 0.0;
+  plan->early_contact =
+      TouchesTrunkBeforeHit(problem, robot, *plan, roll, [&](double t, double* out) {
+        PropagateBall(flight, t - t_ball, &pt, &vt);
+        t_ball = t;
+        out[0] = pt.x(), out[1] = pt.z();
+      });
+  const double a = 0.5 * robot.trunk_length, ox = -robot.takeoff_com_x;
+  const bool on_trunk = std::abs(l - ox) <= a;
+  // ∂ landing / ∂ take-off of the NLP's ballistic ball (its virtual release).
+  const JumpRequest& nlp = problem.request();
+  BallRelease2d release;
+  release.p[0] = nlp.ball_x, release.p[1] = nlp.ball_z;
+  release.v[0] = nlp.ball_vx, release.v[1] = nlp.ball_vz;
+  plan->landing_gradient =
+      LandingGradient(d.ball, release, roll[N - 1].data(), plan->t_takeoff, plan->t_hit,
+                      d.params.flight_max, nlp.target_z + d.ball.radius);
+  return plan->max_violation <= d.params.constraint_tolerance && plan->landing_error <= tolerance &&
+         !plan->early_contact && on_trunk && approach < 0.0;
 }
 
 }  // namespace bbq

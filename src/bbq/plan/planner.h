@@ -1,11 +1,33 @@
 // JumpPlanner: the paper's planner. Builds the JumpProblem for a request, solves it (cold start
 // with a retry policy, or warm start from a previous plan), and reports a Plan as `solved`
 // only after the independent check of DESIGN.md §4 (VerifyPlan).
+//
+// Air (air.enabled and planner.drag_compensation; the ball flight of model/ball_flight.h with
+// k = ρ C_d π r² / (2 m)). The NLP keeps its ballistic ball; an outer correction around it
+// makes the plan right for the drag flight:
+//   0. plan the request as in vacuum (cold, or warm from a previous plan's correction);
+//   1. check the plan against the drag flight (VerifyPlanInAir): the true ball flown with drag
+//      from the release to the plan's t_h, the collision law on the plan's trunk there, the drag
+//      flight from the hit point with the ball's post-hit velocity down through target_z + r.
+//      Its landing error is the residual; done when it is <= planner.drag_tolerance;
+//   2. (a) before the hit: the NLP's ball becomes a virtual ballistic release whose parabola
+//      has the drag flight's position AND velocity at the plan's t_h (the true release
+//      propagated with drag to t_h, then back ballistically to t = 0), so near t_h the NLP
+//      sees the true ball; (b) after the hit: the NLP's target x moves by minus the drag
+//      landing's miss (the shift accumulates: target_nlp = target + shift);
+//   3. re-plan warm (the previous solution and multipliers) and go to 1; at most
+//      planner.drag_iterations re-plans.
+// All of it within the request's one CPU budget (planner.max_cpu_s). The plan reports the
+// re-plans (drag_iterations), the residual after each solve (drag_residuals) and the shift; a
+// plan that does not reach the tolerance is kFailed with why. Vacuum (air off): nothing of
+// this runs, the planner is bit for bit the ballistic one. Without compensation (air on,
+// drag_compensation false) the plan is the vacuum one and only records drag_landing_error.
 #pragma once
 
 #include <memory>
 #include <string>
 
+#include "bbq/model/ball_flight.h"
 #include "bbq/model/params.h"
 #include "bbq/plan/fast_solver.h"
 #include "bbq/plan/ipopt_solver.h"
@@ -20,7 +42,12 @@ struct PlannerSetup {
   BallParams ball;
   CollisionParams collision;
   WorldParams world;
+  AirParams air;  // off: vacuum (the paper's)
 };
+
+// The ball's true flight for `setup`: with air, BallFlight::FromAir(world.gravity, air.density,
+// air.drag_coefficient, ball.radius, ball.mass); vacuum (drag_k = 0) with air off.
+BallFlight BallFlightOf(const PlannerSetup& setup);
 
 // The problem data for a configuration (crouched initial state, feet, models).
 JumpProblemData MakeProblemData(const PlannerSetup& setup);
@@ -65,7 +92,18 @@ class JumpPlanner {
 
  private:
   Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms, bool fast);
-  Plan SolveCold(const JumpRequest& request);  // Solve() within the running budget
+  // Solve() within the running budget; `precheck` false for the drag correction's virtual
+  // requests (the true request was checked).
+  Plan SolveCold(const JumpRequest& request, bool precheck = true);
+  // SolveWarm() within the running budget.
+  Plan SolveWarmInBudget(const JumpRequest& request, const Plan& previous, bool precheck = true);
+  // The drag correction (header comment), from `previous`'s correction if given.
+  Plan SolveInAir(const JumpRequest& request, const Plan* previous);
+  // The NLP's request of the correction: the virtual ballistic release matching the drag flight
+  // at t_hit, and the target x shifted by `shift`.
+  JumpRequest VirtualRequest(const JumpRequest& request, double t_hit, double shift) const;
+  // The drag flight's landing error of a vacuum plan (air on, no compensation), for the record.
+  void RecordDragLanding(const JumpRequest& request, Plan* plan) const;
   Plan ColdAttempts(bool fast);  // the retry policy with one solver
   NlpResult RunSolver(bool fast, NlpStart start, bool warm);
   bool Precheck(const JumpRequest& request, Plan* plan) const;
@@ -75,6 +113,8 @@ class JumpPlanner {
   Plan OutOfBudget(Plan p) const;  // p, marked as stopped by the budget
 
   PlannerSetup setup_;
+  BallFlight flight_;  // the ball's true flight (BallFlightOf)
+  bool compensate_;    // air on and planner.drag_compensation
   JumpProblem problem_;
   IpoptSolver ipopt_;
   FastSolver fast_;
@@ -89,5 +129,15 @@ class JumpPlanner {
 // lands; samples the ball–trunk distance before the hit. Fills max_violation, landing_error,
 // early_contact of `plan` and returns whether the plan passes.
 bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan);
+// The same check against the drag flight (air; the correction's step 1): the ball flies from
+// `request` (the true release and target, not problem.request(), the NLP's virtual one) through
+// `flight` before the hit (its ball–trunk distance sampled on that path) and after it (landing
+// where it descends through target_z + r); the landing error (that miss and the ball's distance
+// from the trunk surface at t_h) must be <= `tolerance`. Fills max_violation (of the NLP),
+// landing_error, predicted_landing, ball_hit_position, ball_velocity_after_hit, early_contact,
+// hit_state, lateral_landing_gain (with the drag flight's time) and landing_gradient (of the
+// NLP's ballistic model: the drag changes it by a few per cent).
+bool VerifyPlanInAir(const JumpProblem& problem, const RobotParams& robot, const BallFlight& flight,
+                     const JumpRequest& request, double tolerance, Plan* plan);
 
 }  // namespace bbq
