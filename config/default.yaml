@@ -73,6 +73,15 @@ planner:
   fast_bound_push: 0.001                    # -, [1e-12, 0.5]
   fast_warm_bound_push: 1e-06               # -, [1e-12, 0.5]
   fast_acceptable_tol: 1e-06                # -, [1e-14, 0.01]
+  # With air (section air): the NLP's ball stays ballistic and an outer correction makes the
+  # plan right for the drag flight (src/bbq/plan/planner.h): the NLP's ball becomes a virtual
+  # ballistic release on the drag flight at the hit, its target moves by the drag landing's
+  # miss, and it re-plans warm until the drag flight lands within drag_tolerance, at most
+  # drag_iterations re-plans, all inside max_cpu_s. false: plan as in vacuum whatever the air
+  # (the "not compensated" case); air off: none of it runs.
+  drag_compensation: true
+  drag_tolerance: 0.005                     # m, [1e-06, 1]
+  drag_iterations: 6                        # -, [1, 50]
 control:
   stand:
     stand_height: 0.35                      # m, [0.1, 0.5]
@@ -228,3 +237,19 @@ randomize:
   # perfect releaser of today; the controllers are told the request).
   release_position_sigma_m: 0               # m, [0, 0.1]
   release_velocity_sigma_mps: 0             # m/s, [0, 1]
+# Air (issue #11 §4; src/bbq/model/ball_flight.h). Off: vacuum, the paper's model, and the
+# simulation's MuJoCo model is exactly as without this section. On: the simulation sets MuJoCo's
+# opt.density and opt.viscosity and gives the ball MuJoCo 2.2.2's ellipsoid fluid model with the
+# blunt-drag coefficient drag_coefficient / 2 (for a sphere that is the quadratic drag
+# F = -1/2 rho C_d pi r^2 |v| v, plus MuJoCo's Stokes term 6 pi mu r v; the derivation is in
+# src/bbq/sim/simulation.cc, ApplyAir); the robot's bodies get no drag, lift or added mass. The
+# planner (planner.drag_compensation) and the ball estimator predict the ball with the same
+# quadratic drag, k = rho C_d pi r^2 / (2 m) (ball.mass, ball.radius).
+air:
+  enabled: false
+  # Dry air at 20 C and sea level: its density and dynamic viscosity.
+  density: 1.204                            # kg/m^3, [0, 10]
+  viscosity: 1.81e-05                       # Pa s, [0, 1]
+  # A new tennis ball: 0.55 (Mehta & Pallis 2001, "Sports ball aerodynamics"); measured back
+  # from the simulated motion in tests/sim/air_test.cc.
+  drag_coefficient: 0.55                    # -, [0, 5]
