@@ -12,11 +12,11 @@
 // never comes near it). Its drag coefficient is measured from the simulated motion two ways:
 // (1) a least-squares fit of the deceleration: per control tick, a = Δv/Δt + g ẑ = −k |v̄| v̄
 // (v̄ the tick's mean velocity), C_d = 2 m k / (ρ π r²); (2) the C_d whose
-// PropagateBall(BallFlight::FromAir(...)) trajectory is closest to the simulated one (RMS
-// position error, C_d on a 0.005 grid). The trajectory of the configured C_d must then agree
-// with MuJoCo's within 3 mm; MuJoCo's semi-implicit Euler at 0.5 ms alone is ~1.4 mm off the
-// exact flight after 0.55 s (½ g h t), so the comparison is also made on the difference air −
-// vacuum, where that integration error cancels.
+// PropagateBall(BallFlight::FromAir(...)) gives the drag's effect (air minus vacuum) closest to
+// the simulated one (RMS, C_d on a 0.005 grid). The trajectory of the configured C_d must then
+// agree with MuJoCo's within 3 mm; MuJoCo's semi-implicit Euler at 0.5 ms alone is ~1.3 mm off
+// the exact flight after 0.55 s (½ g h t), so the comparison is also made on the difference
+// air − vacuum, where that integration error cancels.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -101,12 +101,24 @@ void CompareWithModel(const BallFlight& f, const std::vector<Sample>& s, double*
   *rms = std::sqrt(sum / (s.size() - 1));
 }
 
-// C_d by the closest PropagateBall trajectory (header comment, (2)).
-double BestMatchingDragCoefficient(const Config& c, const std::vector<Sample>& s) {
+// C_d by the closest PropagateBall trajectory (header comment, (2)), on the drag's effect:
+// simulated air minus simulated vacuum against modelled drag minus modelled vacuum, so that
+// MuJoCo's integration error (common to both runs) cancels.
+double BestMatchingDragCoefficient(const Config& c, const std::vector<Sample>& air,
+                                   const std::vector<Sample>& vacuum) {
+  const BallFlight none{c.world.gravity, 0.0};
   double best = 0.0, best_rms = 1e9;
   for (double cd = 0.30; cd <= 0.80 + 1e-9; cd += 0.005) {
-    double rms, max;
-    CompareWithModel(Air(c, cd), s, &rms, &max);
+    const BallFlight f = Air(c, cd);
+    Eigen::Vector3d p = air[0].p, v = air[0].v, pv = air[0].p, vv = air[0].v;
+    double sum = 0.0;
+    for (size_t i = 1; i < air.size(); ++i) {
+      const double dt = air[i].t - air[i - 1].t;
+      PropagateBall(f, dt, &p, &v);
+      PropagateBall(none, dt, &pv, &vv);
+      sum += ((air[i].p - vacuum[i].p) - (p - pv)).squaredNorm();
+    }
+    const double rms = std::sqrt(sum / (air.size() - 1));
     if (rms < best_rms) best_rms = rms, best = cd;
   }
   return best;
@@ -133,8 +145,10 @@ TEST(Air, SimulatedDragCoefficientIsATennisBalls) {
   for (const Throw& th : kThrows) {
     SCOPED_TRACE(th.name);
     const std::vector<Sample> s = SimulatedFlight(c, th.p0, th.v0, th.duration);
+    const std::vector<Sample> s0 = SimulatedFlight(AirConfig(false), th.p0, th.v0, th.duration);
+    ASSERT_EQ(s.size(), s0.size());
     const double fitted = FittedDragCoefficient(c, s);
-    const double matched = BestMatchingDragCoefficient(c, s);
+    const double matched = BestMatchingDragCoefficient(c, s, s0);
     std::printf("%s: C_d fitted from the deceleration %.4f, best-matching trajectory %.3f\n",
                 th.name, fitted, matched);
     EXPECT_NEAR(fitted, kTennisBallDragCoefficient, 0.10 * kTennisBallDragCoefficient);
