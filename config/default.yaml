@@ -228,3 +228,40 @@ randomize:
   # perfect releaser of today; the controllers are told the request).
   release_position_sigma_m: 0               # m, [0, 0.1]
   release_velocity_sigma_mps: 0             # m/s, [0, 1]
+
+# The ball estimator (src/bbq/estimate/ball_estimator.h: release detection, then an EKF on the
+# ball's position and velocity with gravity and drag), used when ball.sensor is not `perfect`.
+estimator:
+  # Process noise: white acceleration of PSD accel_noise^2 per axis, for what the drag model
+  # leaves out (C_d, spin, wind). 0: the flight model is taken as exact.
+  accel_noise: 0.05                         # m/s^1.5, [0, 100]
+  # Outlier gate on the innovation's squared Mahalanobis distance (chi^2, 3 dof: 11.34 loses
+  # 1 % of good detections, 16.27 loses 0.1 %).
+  gate_chi2: 16.27                          # -, [1, 1000]
+  # Latency compensation: detections captured up to this long before the newest are kept, so a
+  # late one is inserted at its capture time and the filter re-run; older ones are dropped.
+  history: 0.3                              # s, [0, 10]
+  # Release detection: the detections of the last detect_window are fitted by "held (quadratic,
+  # acceleration prior held_accel_sigma), then free from tau (gravity + drag, a velocity jump of
+  # prior release_dv_sigma)" for each tau on a release_time_step grid; pre_window of held
+  # detections before tau enter the fit. The release is declared once min_free_samples follow
+  # tau, the fit passes its chi^2 test at fit_chi2_p, its free-flight acceleration is consistent
+  # with gravity (gate_chi2) and its vertical part is below -held_accel_max by detect_sigma of
+  # its sigma.
+  detect_window: 0.4                        # s, [0.02, 10]
+  pre_window: 0.1                           # s, [0, 10]
+  min_free_samples: 3                       # -, [2, 1000]
+  held_accel_max: 3                         # m/s^2, [0, 9]
+  held_accel_sigma: 3                       # m/s^2, [0.01, 100]
+  release_dv_sigma: 0.1                     # m/s, [0.0001, 100]
+  detect_sigma: 3                           # -, [0, 100]
+  fit_chi2_p: 0.999                         # -, [0.5, 0.999999]
+  release_time_step: 0.001                  # s, [1e-05, 0.1]
+  # The crossing prediction (the hit point) is trusted when the sigma of the crossing point in
+  # the plane of the height (largest axis, timing error included) is at most this.
+  trust_sigma: 0.01                         # m, [1e-05, 10]
+  # Consecutive gated detections after which the free flight is taken as broken (the ball was
+  # hit or caught): the filter stops and the detection starts again. 0: never.
+  lose_after: 10                            # -, [0, 100000]
+  # PredictCrossing looks at most this far ahead.
+  max_horizon: 5                            # s, [0.01, 100]

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "bbq/control/params.h"
+#include "bbq/estimate/params.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/randomize.h"
 #include "bbq/io/sensor_params.h"
@@ -39,6 +40,7 @@ struct Config {
   RandomizeParams randomize;  // io/randomize.h: randomised episodes (off by default)
   AirParams air;              // model/params.h: drag on the ball (off: vacuum)
   SensorParams sensors;       // io/sensor_params.h: the ball sensors of ball.sensor
+  EstimatorParams estimator;  // estimate/params.h: the ball estimator (ball.sensor != perfect)
 
   template <class V>
   void visit(V& v) {
@@ -52,6 +54,7 @@ struct Config {
     v.section("randomize", randomize);
     v.section("air", air);
     v.section("sensors", sensors);
+    v.section("estimator", estimator);
   }
 };
 

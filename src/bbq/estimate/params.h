@@ -1,0 +1,62 @@
+// Ball estimator parameters (estimate/ball_estimator.h; config section `estimator`). Pure
+// struct, SI units; the ranges and units are in visit().
+#pragma once
+
+namespace bbq {
+
+struct EstimatorParams {
+  // Process noise of the free flight: white acceleration of spectral density accel_noise²
+  // (m²/s³) on each axis, for what the drag model leaves out (C_d, spin, wind). 0: the model is
+  // exact (the filter then trusts it fully).
+  double accel_noise = 0.05;  // m/s^1.5 (√ of the PSD; 0.05: 5 cm/s of velocity drift in 1 s)
+  // Outlier gate: a measurement whose innovation has a squared Mahalanobis distance above this
+  // is rejected (χ² with 3 dof: 11.34 = 1 %, 16.27 = 0.1 % of good measurements lost).
+  double gate_chi2 = 16.27;  // -
+  // Latency compensation: measurements captured up to `history` before the newest one are
+  // kept, so a late one (older capture time than the filter's) is inserted and the filter
+  // re-run from there; an older one is dropped (dropped_late()).
+  double history = 0.3;  // s
+  // Release detection (see ball_estimator.h): the ball is held (a releaser: still; a hand:
+  // moving, |acceleration| of a few m/s²) and then free. Measurements of the last
+  // detect_window are fitted by "held, then free from τ"; the release is declared when the
+  // fitted free-flight acceleration is consistent with gravity (gate_chi2) and its vertical
+  // part below −held_accel_max by detect_sigma of its own σ.
+  double detect_window = 0.4;       // s, measurements kept for the detection
+  double pre_window = 0.1;          // s, held measurements before τ used by the fit
+  int min_free_samples = 3;         // -, measurements after τ needed before a detection
+  double held_accel_max = 3.0;      // m/s², largest vertical deceleration of a hand holding it
+  double held_accel_sigma = 3.0;    // m/s², prior σ of the held ball's acceleration (per axis)
+  double release_dv_sigma = 0.1;    // m/s, prior σ of a velocity jump at the release (per axis)
+  double detect_sigma = 3.0;        // -, separation of the free-flight fit from a held ball
+  double fit_chi2_p = 0.999;        // -, the window fit must pass its χ² test at this level
+  double release_time_step = 1e-3;  // s, resolution of the release time search
+  // The crossing prediction is trusted when the σ of its position (the largest axis of its
+  // horizontal block) is at most trust_sigma.
+  double trust_sigma = 0.01;  // m
+  // After this many consecutive gated measurements the free flight is taken as broken (the
+  // ball was hit, caught or bounced): the filter stops and the detection starts again.
+  // 0: never.
+  int lose_after = 10;       // -
+  double max_horizon = 5.0;  // s, PredictCrossing looks at most this far ahead
+
+  template <class V>
+  void visit(V& v) {
+    v("accel_noise", accel_noise, 0.0, 100.0, "m/s^1.5");
+    v("gate_chi2", gate_chi2, 1.0, 1000.0, "-");
+    v("history", history, 0.0, 10.0, "s");
+    v("detect_window", detect_window, 0.02, 10.0, "s");
+    v("pre_window", pre_window, 0.0, 10.0, "s");
+    v("min_free_samples", min_free_samples, 2, 1000, "-");
+    v("held_accel_max", held_accel_max, 0.0, 9.0, "m/s^2");
+    v("held_accel_sigma", held_accel_sigma, 0.01, 100.0, "m/s^2");
+    v("release_dv_sigma", release_dv_sigma, 1e-4, 100.0, "m/s");
+    v("detect_sigma", detect_sigma, 0.0, 100.0, "-");
+    v("fit_chi2_p", fit_chi2_p, 0.5, 0.999999, "-");
+    v("release_time_step", release_time_step, 1e-5, 0.1, "s");
+    v("trust_sigma", trust_sigma, 1e-5, 10.0, "m");
+    v("lose_after", lose_after, 0, 100000, "-");
+    v("max_horizon", max_horizon, 0.01, 100.0, "s");
+  }
+};
+
+}  // namespace bbq
