@@ -8,20 +8,21 @@
 //     moving, accelerations of a few m/s², never free fall) and then let go at an unknown τ.
 //     The detections of the last detect_window are fitted, for each candidate τ, by
 //       t < τ:  p(t) = p_τ + v_τ s + ½ a_h s²                (held; s = t − τ, a_h ~ N(0, σ_h²))
-//       t ≥ τ:  p(t) = p_τ + (v_τ + Δv) s + ½ a_f s² + drag  (Δv ~ N(0, σ_Δv²): the let-go)
+//       t ≥ τ:  p(t) = p_τ + (v_τ + Δv) s + ½ a_f s²         (Δv ~ N(0, σ_Δv²): the let-go)
 //     (continuous position; weighted least squares with each detection's cov_W). The τ of the
 //     smallest χ² wins (a grid of release_time_step); the release is declared when that fit
-//     passes its χ² test, a_f is consistent with gravity (Mahalanobis² <= gate_chi2) and
+//     passes its χ² test, a_f is consistent with gravity and drag (g + a_d(v) at the window's
+//     mean velocity; Mahalanobis² <= gate_chi2) and
 //     a_f,z < −held_accel_max by detect_sigma of its σ. A ball first seen already flying (a
 //     toss) has no held part: τ is then its first detection. Outliers in the window are
 //     removed (the largest residual, at most two) when the fit fails its χ² test.
 //  2. Free flight (has_estimate() true): an EKF on x = (p, v) ∈ R⁶ with
 //       ṗ = v,  v̇ = g + a_d(v) + w,  w white, PSD accel_noise² per axis
-//     (model/ball_flight.h). Its prior at τ is the fit's held part alone (position, velocity
-//     and the let-go's σ_Δv; diffuse for a toss), so no detection counts twice; then every
-//     detection after τ is applied at its capture time. The mean is propagated by
-//     PropagateBall, the covariance by the transition Φ = ∂x(t+dt)/∂x(t) (the variational
-//     equation integrated along the RK4 steps) and Q = ∫ Φ G q Gᵀ Φᵀ. A detection whose
+//     (model/ball_flight.h). Its prior at τ is the window fit's state
+//     with a weak covariance (10 m, 10 m/s), so no detection counts twice and an error of τ
+//     cannot bias it; then every detection after τ is applied at its capture time. The mean is
+//     propagated by PropagateBall, the covariance by the transition Φ = ∂x(t+dt)/∂x(t) (the
+//     variational equation integrated along the RK4 steps) and Q = ∫ Φ G q Gᵀ Φᵀ. A detection whose
 //     innovation's Mahalanobis² exceeds gate_chi2 is rejected (rejected()); lose_after
 //     consecutive rejections stop the filter and restart the detection (the ball was hit).
 //
@@ -92,7 +93,7 @@ class BallEstimator {
   bool Trusted(double z) const;
 
   int accepted() const;  // detections applied by the filter
-  int rejected() const;  // detections gated out by the filter (or flagged by the detection)
+  int rejected() const;  // detections gated out by the filter (after the release)
   int dropped_late() const { return dropped_late_; }  // older than `history`: not used
   double latest_time() const;  // s, the capture time of the filter's latest state
   const EstimatorParams& params() const { return params_; }
@@ -101,36 +102,34 @@ class BallEstimator {
  private:
   struct Node {  // one detection in the filter's history, with the state after it
     BallMeasurement m;
-    BallState6 x;
-    BallCov6 P;
+    BallState6 x = BallState6::Zero();
+    BallCov6 P = BallCov6::Identity();
     bool accepted = false;
-  };
-  struct Held {  // one detection during the release detection
-    BallMeasurement m;
-    bool outlier = false;
+    bool forced_reject = false;  // an outlier of the release detection's fit
   };
 
   void AddHeld(const BallMeasurement& m);
   bool TryDetect();
   void AddFiltered(const BallMeasurement& m);
-  // Applies m to (t, x, P) in place (propagate, gate, update); returns accepted.
-  bool Step(const BallMeasurement& m, double* t, BallState6* x, BallCov6* P) const;
+  // Applies m to the state (t, x, P) in place (propagate, gate, update); returns accepted.
+  bool Step(const BallMeasurement& m, bool forced_reject, double* t, BallState6* x,
+            BallCov6* P) const;
   void Refilter(size_t from);
   void StopFilter();
 
   EstimatorParams params_;
   BallFlight flight_;
-  bool released_ = false, filtering_ = false;
+  bool released_ = false, filtering_ = false, any_ = false;
   double release_time_ = 0.0;
-  Eigen::Vector3d newest_p_ = Eigen::Vector3d::Zero();
-  bool any_ = false;
-  std::vector<Held> held_;  // detection window, sorted by t_capture
-  double anchor_t_ = 0.0;   // the filter's state before history_.front()
+  double newest_t_ = 0.0;                               // s, newest capture time seen
+  Eigen::Vector3d newest_p_ = Eigen::Vector3d::Zero();  // m, its position
+  std::vector<BallMeasurement> held_;                   // detection window, sorted by t_capture
+  std::vector<Eigen::Matrix3d> held_W_;                 // their cov_W⁻¹
+  double anchor_t_ = 0.0;  // the filter's state before history_.front()
   BallState6 anchor_x_ = BallState6::Zero();
   BallCov6 anchor_P_ = BallCov6::Identity();
   std::deque<Node> history_;                 // sorted by t_capture
   int accepted_old_ = 0, rejected_old_ = 0;  // of the nodes already evicted from history_
-  int rejected_held_ = 0;
   int dropped_late_ = 0;
   int consecutive_rejects_ = 0;
 };

@@ -27,7 +27,7 @@ struct EstimatorParams {
   double held_accel_max = 3.0;      // m/s², largest vertical deceleration of a hand holding it
   double held_accel_sigma = 3.0;    // m/s², prior σ of the held ball's acceleration (per axis)
   double release_dv_sigma = 0.1;    // m/s, prior σ of a velocity jump at the release (per axis)
-  double detect_sigma = 3.0;        // -, separation of the free-flight fit from a held ball
+  double detect_sigma = 3.5;        // -, separation of the free-flight fit from a held ball
   double fit_chi2_p = 0.999;        // -, the window fit must pass its χ² test at this level
   double release_time_step = 1e-3;  // s, resolution of the release time search
   // The crossing prediction is trusted when the σ of its position (the largest axis of its
