@@ -253,8 +253,11 @@ estimator:
   min_free_samples: 3                       # -, [2, 1000]
   held_accel_max: 3                         # m/s^2, [0, 9]
   held_accel_sigma: 3                       # m/s^2, [0.01, 100]
-  release_dv_sigma: 0.1                     # m/s, [0.0001, 100]
-  detect_sigma: 3.5                         # -, [0, 100]
+  release_dv_sigma: 0.03                    # m/s, [0.0001, 100]
+  detect_sigma: 3                           # -, [0, 100]
+  # The release test must pass at detect_confirm consecutive detections (a false alarm of the
+  # noise rarely repeats; it costs one detection of delay).
+  detect_confirm: 2                         # -, [1, 100]
   fit_chi2_p: 0.999                         # -, [0.5, 0.999999]
   release_time_step: 0.001                  # s, [1e-05, 0.1]
   # The crossing prediction (the hit point) is trusted when the sigma of the crossing point in

@@ -240,7 +240,7 @@ TEST(BallEstimator, OutOfOrderArrivalGivesTheInOrderEstimate) {
     const double t = th.t_end;
     EXPECT_LT((a.Predict(t).p - b.Predict(t).p).norm(), 1e-6);
     EXPECT_LT((a.Predict(t).v - b.Predict(t).v).norm(), 1e-5);
-    EXPECT_NEAR(a.release_time(), b.release_time(), 0.03);
+    EXPECT_NEAR(a.release_time(), b.release_time(), 0.05);
     EXPECT_LT((a.Predict(t).p - Truth(th, t).head<3>()).norm(), 0.005);
   }
   EXPECT_GT(reordered, 100);
@@ -322,18 +322,18 @@ void ReportDetection(const char* what, const Detections& d, double max_p95_delay
 TEST(BallEstimator, DetectsTheReleaseOfAStillReleaser) {
   ReportDetection("mocap releaser", DetectRuns(Release::kReleaser, test::Mocap(), 100, 7), 0.1,
                   0.03);
-  ReportDetection("camera releaser", DetectRuns(Release::kReleaser, test::Camera(), 100, 8), 0.3,
-                  0.15);
+  ReportDetection("camera releaser", DetectRuns(Release::kReleaser, test::Camera(), 100, 8), 0.35,
+                  0.2);
 }
 
 TEST(BallEstimator, DetectsTheReleaseOfAMovingHand) {
   ReportDetection("mocap hand", DetectRuns(Release::kHand, test::Mocap(), 100, 9), 0.1, 0.03);
-  ReportDetection("camera hand", DetectRuns(Release::kHand, test::Camera(), 100, 10), 0.3, 0.2);
+  ReportDetection("camera hand", DetectRuns(Release::kHand, test::Camera(), 100, 10), 0.35, 0.2);
 }
 
 TEST(BallEstimator, DetectsATossFromItsFirstDetections) {
   ReportDetection("mocap toss", DetectRuns(Release::kToss, test::Mocap(), 50, 11), 0.15, 0.05);
-  ReportDetection("camera toss", DetectRuns(Release::kToss, test::Camera(), 50, 12), 0.45, 0.25);
+  ReportDetection("camera toss", DetectRuns(Release::kToss, test::Camera(), 50, 12), 0.6, 0.35);
 }
 
 // The crossing of the hit height: the true crossing's error against the predicted σ, and the

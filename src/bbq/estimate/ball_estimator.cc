@@ -238,6 +238,9 @@ void BallEstimator::AddHeld(const BallMeasurement& m) {
 bool BallEstimator::TryDetect() {
   const int n = static_cast<int>(held_.size());
   const int min_free = params_.min_free_samples;
+  // detect_streak_ counts consecutive passes; every failed return below resets it.
+  const int streak = detect_streak_;
+  detect_streak_ = 0;
   if (n < min_free) return false;
   FitInput in{&held_,
               &held_W_,
@@ -289,6 +292,9 @@ bool BallEstimator::TryDetect() {
   }
   const WindowFit fit = FitAt(in, tau, tau - params_.pre_window);
   if (!passes(fit, tau)) return false;
+  detect_streak_ = streak + 1;
+  if (detect_streak_ < params_.detect_confirm) return false;
+  detect_streak_ = 0;
 
   // The filter's prior at τ: the window fit's state at τ with a weak covariance (10 m,
   // 10 m/s), so that no detection counts twice and an error of τ cannot bias it: the held

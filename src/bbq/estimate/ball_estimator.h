@@ -132,6 +132,7 @@ class BallEstimator {
   int accepted_old_ = 0, rejected_old_ = 0;  // of the nodes already evicted from history_
   int dropped_late_ = 0;
   int consecutive_rejects_ = 0;
+  int detect_streak_ = 0;  // consecutive detections that passed the release test
 };
 
 }  // namespace bbq

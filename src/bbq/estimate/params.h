@@ -21,13 +21,16 @@ struct EstimatorParams {
   // detect_window are fitted by "held, then free from τ"; the release is declared when the
   // fitted free-flight acceleration is consistent with gravity (gate_chi2) and its vertical
   // part below −held_accel_max by detect_sigma of its own σ.
-  double detect_window = 0.4;       // s, measurements kept for the detection
-  double pre_window = 0.1;          // s, held measurements before τ used by the fit
-  int min_free_samples = 3;         // -, measurements after τ needed before a detection
-  double held_accel_max = 3.0;      // m/s², largest vertical deceleration of a hand holding it
-  double held_accel_sigma = 3.0;    // m/s², prior σ of the held ball's acceleration (per axis)
-  double release_dv_sigma = 0.1;    // m/s, prior σ of a velocity jump at the release (per axis)
-  double detect_sigma = 3.5;        // -, separation of the free-flight fit from a held ball
+  double detect_window = 0.4;      // s, measurements kept for the detection
+  double pre_window = 0.1;         // s, held measurements before τ used by the fit
+  int min_free_samples = 3;        // -, measurements after τ needed before a detection
+  double held_accel_max = 3.0;     // m/s², largest vertical deceleration of a hand holding it
+  double held_accel_sigma = 3.0;   // m/s², prior σ of the held ball's acceleration (per axis)
+  double release_dv_sigma = 0.03;  // m/s, prior σ of a velocity jump at the release (per axis)
+  double detect_sigma = 3.0;       // -, separation of the free-flight fit from a held ball
+  // The release test must pass at detect_confirm consecutive detections (a false alarm of the noise
+  // rarely repeats; one more detection of delay).
+  int detect_confirm = 2;           // -
   double fit_chi2_p = 0.999;        // -, the window fit must pass its χ² test at this level
   double release_time_step = 1e-3;  // s, resolution of the release time search
   // The crossing prediction is trusted when the σ of its position (the largest axis of its
@@ -51,6 +54,7 @@ struct EstimatorParams {
     v("held_accel_sigma", held_accel_sigma, 0.01, 100.0, "m/s^2");
     v("release_dv_sigma", release_dv_sigma, 1e-4, 100.0, "m/s");
     v("detect_sigma", detect_sigma, 0.0, 100.0, "-");
+    v("detect_confirm", detect_confirm, 1, 100, "-");
     v("fit_chi2_p", fit_chi2_p, 0.5, 0.999999, "-");
     v("release_time_step", release_time_step, 1e-5, 0.1, "s");
     v("trust_sigma", trust_sigma, 1e-5, 10.0, "m");
