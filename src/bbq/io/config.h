@@ -18,6 +18,7 @@
 #include <string>
 
 #include "bbq/control/params.h"
+#include "bbq/estimate/params.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/randomize.h"
 #include "bbq/io/release_params.h"
@@ -41,6 +42,7 @@ struct Config {
   AirParams air;              // model/params.h: drag on the ball (off: vacuum)
   SensorParams sensors;       // io/sensor_params.h: the ball sensors of ball.sensor
   ReleaseParams releases;     // io/release_params.h: the ball releases of ball.release
+  EstimatorParams estimator;  // estimate/params.h: the ball estimator (ball.sensor != perfect)
 
   template <class V>
   void visit(V& v) {
@@ -55,6 +57,7 @@ struct Config {
     v.section("air", air);
     v.section("sensors", sensors);
     v.section("releases", releases);
+    v.section("estimator", estimator);
   }
 };
 
