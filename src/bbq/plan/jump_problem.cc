@@ -44,7 +44,8 @@ void BlockHessian(const F& f, const double* in, const double* lambda, double* he
 
 }  // namespace
 
-JumpProblem::JumpProblem(const JumpProblemData& data) : data_(data), N_(data.params.knots) {
+JumpProblem::JumpProblem(const JumpProblemData& data)
+    : data_(data), t_jump_(data.params.t_jump), N_(data.params.knots) {
   n_ = (N_ - 1) * (kNx + kNu) + kNx + kNg;
   reach_row_ = 10 * (N_ - 1);
   event_row_ = reach_row_ + kReachRows * (N_ - 1);
@@ -110,9 +111,24 @@ JumpProblem::JumpProblem(const JumpProblemData& data) : data_(data), N_(data.par
     for (int j = 0; j < kNu; ++j) hess_cost_.push_back(index(U(k) + j, U(k) + j));
 }
 
+void JumpProblem::SetRequest(const JumpRequest& request) {
+  request_ = request;
+  t_jump_ = std::isnan(request.t_jump) ? data_.params.t_jump : request.t_jump;
+}
+
+double JumpProblem::stance_lo() const {
+  const double lo = data_.params.stance_min - request_.stance_done;
+  return request_.stance_done > 0.0 ? std::max(lo, kStanceLeftMin) : lo;
+}
+
+double JumpProblem::stance_hi() const {
+  const double hi = data_.params.stance_max - request_.stance_done;
+  return request_.stance_done > 0.0 ? std::max(hi, kStanceLeftMin) : hi;
+}
+
 template <class T>
 void JumpProblem::DynamicsBlock(const T* in, T* out) const {
-  const T dt = (in[kNx + kNu] - data_.params.t_jump) * (1.0 / (N_ - 1));
+  const T dt = (in[kNx + kNu] - t_jump_) * (1.0 / (N_ - 1));
   PlanarStep<T, T>(data_.robot, in, in + kNx, dt, out);
 }
 
@@ -181,7 +197,7 @@ void JumpProblem::DynamicsHessian(const double* in, const double* lam, double* h
   //   f_p = p + δt v + ½ δt² a(X, U),  f_v = v + δt a(X, U)   (p, v, a per axis x, z, θ).
   const PlanarModel& m = data_.robot;
   constexpr int kT = kNx + kNu, kU = kNx;
-  const double c = 1.0 / (N_ - 1), dt = (in[kT] - data_.params.t_jump) * c;
+  const double c = 1.0 / (N_ - 1), dt = (in[kT] - t_jump_) * c;
   const double* u = in + kU;
   const double inv_m = 1.0 / m.mass, inv_i = 1.0 / m.inertia;
   const double rfx = m.foot_front_x - in[0], rfz = m.foot_front_z - in[1];
@@ -317,10 +333,11 @@ void JumpProblem::Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi)
   w_hi[xt + 4] = p.takeoff_vz_max;
   w_lo[xt + 5] = -p.takeoff_pitch_rate_max;
   w_hi[xt + 5] = p.takeoff_pitch_rate_max;
-  w_lo[G(kTt)] = p.t_jump + p.stance_min;
-  w_hi[G(kTt)] = p.t_jump + p.stance_max;
-  w_lo[G(kTh)] = p.t_jump + p.stance_min + p.flight_min;
-  w_hi[G(kTh)] = p.t_jump + p.stance_max + p.flight_max;
+  const double s_lo = stance_lo(), s_hi = stance_hi();
+  w_lo[G(kTt)] = t_jump_ + s_lo;
+  w_hi[G(kTt)] = t_jump_ + s_hi;
+  w_lo[G(kTh)] = t_jump_ + s_lo + p.flight_min;
+  w_hi[G(kTh)] = t_jump_ + s_hi + p.flight_max;
   w_lo[G(kLh)] = -p.hit_l_max;
   w_hi[G(kLh)] = p.hit_l_max;
   w_lo[G(kThetaH)] = -p.hit_pitch_max;
@@ -452,8 +469,11 @@ void JumpProblem::PaperGuess(double* w) const {
     std::copy(data_.initial_state, data_.initial_state + kNx, w + X(k));
     if (k + 1 < N_) w[U(k) + 1] = w[U(k) + 3] = kPaperForce;
   }
-  w[G(kTt)] = 0.2;
-  w[G(kTh)] = 0.4;
+  // From the configured t_j: t_t = 0.2 s, t_h = 0.4 s; shifted with the request's t_j, the
+  // take-off kept within the stance left.
+  const double shift = t_jump_ - data_.params.t_jump;
+  w[G(kTt)] = std::clamp(0.2 + shift, t_jump_ + stance_lo(), t_jump_ + stance_hi());
+  w[G(kTh)] = 0.4 + shift + (w[G(kTt)] - (0.2 + shift));
   w[G(kLh)] = 0.0;
   w[G(kThetaH)] = 0.0;
   w[G(kTauE)] = 0.5;
@@ -466,9 +486,9 @@ void JumpProblem::GeometricGuess(double* w) const {
   const PlannerParams& p = data_.params;
   const double g = data_.ball.gravity;
   const double* x0 = data_.initial_state;
-  const double stance = std::clamp(0.2, p.stance_min, p.stance_max);
+  const double stance = std::clamp(0.2, stance_lo(), stance_hi());
   const double vz = std::clamp(1.5, p.takeoff_vz_min, p.takeoff_vz_max);
-  const double t_t = p.t_jump + stance;
+  const double t_t = t_jump_ + stance;
   const double z_t = x0[1] + 0.5 * vz * stance;
   const double reach = data_.ball.contact_height + data_.ball.radius;
   double t_h = t_t + std::max(p.flight_min, 0.1);

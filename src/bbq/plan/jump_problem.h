@@ -32,6 +32,7 @@
 // |l_h|, |θ_h|, t_t − t_j, τ_e as in PlannerParams.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "bbq/model/ball.h"
@@ -40,11 +41,20 @@
 
 namespace bbq {
 
-// One planning request: the ball's state at release (t = 0) and the desired landing point.
+// One planning request: the ball's state at the request's time origin (t = 0: the release, or
+// the time of the estimate a re-plan starts from) and the desired landing point. Every time of
+// the plan (t_j, t_t, t_h, the knots) is on this request's clock.
 struct JumpRequest {
   double ball_x = 0.0, ball_z = 1.56;    // m
   double ball_vx = 0.0, ball_vz = 0.0;   // m/s
   double target_x = 1.0, target_z = 0.0; // m (the ball centre lands at target_z + r)
+  // Re-planning. t_jump: the jump start t_j (s after the origin); NaN: planner.t_jump (the
+  // configured planning budget after the release). stance_done: the part of the stance (s,
+  // >= 0) already pushed before t_j, when a re-plan starts mid-stance from the measured state:
+  // the stance bounds hold for the whole stance, t_t − t_j ∈ [max(stance_min − stance_done,
+  // kStanceLeftMin), stance_max − stance_done].
+  double t_jump = std::numeric_limits<double>::quiet_NaN();
+  double stance_done = 0.0;
 };
 
 struct JumpProblemData {
@@ -70,7 +80,10 @@ class JumpProblem {
 
   explicit JumpProblem(const JumpProblemData& data);
 
-  void SetRequest(const JumpRequest& request) { request_ = request; }
+  // Shortest remaining stance a mid-stance re-plan may plan (s): t_t − t_j's floor.
+  static constexpr double kStanceLeftMin = 0.01;
+
+  void SetRequest(const JumpRequest& request);
   // The robot's state at the jump start and its stance feet (W), e.g. as measured at the
   // ball's release; replaces the configured crouched pose for the following solves.
   void SetStart(const double* x0, double foot_front_x, double foot_rear_x) {
@@ -115,7 +128,12 @@ class JumpProblem {
   // Maximum violation of bounds and constraints at w (the independent check uses it).
   double MaxViolation(const double* w) const;
 
-  double TimeStep(const double* w) const { return (w[G(kTt)] - data_.params.t_jump) / (N_ - 1); }
+  // The jump start t_j of the current request (s, its clock): request().t_jump or planner.t_jump.
+  double t_jump() const { return t_jump_; }
+  // Bounds of t_t − t_j (s) for the current request (the stance left to plan).
+  double stance_lo() const;
+  double stance_hi() const;
+  double TimeStep(const double* w) const { return (w[G(kTt)] - t_jump_) / (N_ - 1); }
 
  private:
   // Block evaluators; their local variable lists are fixed by the layout above.
@@ -136,6 +154,7 @@ class JumpProblem {
 
   JumpProblemData data_;
   JumpRequest request_;
+  double t_jump_ = 0.0;  // s, t_j of request_ (see t_jump())
   int N_, n_, m_, event_row_, reach_row_;
   std::vector<int> jac_rows_, jac_cols_;
   std::vector<int> hess_rows_, hess_cols_;

@@ -90,6 +90,18 @@ std::string ValidateRequest(const JumpRequest& r) {
       return buf;
     }
   }
+  if (!std::isnan(r.t_jump) && !(r.t_jump >= 0.0 && r.t_jump <= 5.0)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "t_jump = %.6g s is outside [0, 5] s", r.t_jump);
+    return buf;
+  }
+  if (!(r.stance_done >= 0.0 && r.stance_done <= 5.0)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "stance_done = %.6g s is outside [0, 5] s", r.stance_done);
+    return buf;
+  }
+  if (r.stance_done > 0.0 && std::isnan(r.t_jump))
+    return "stance_done > 0 needs an explicit t_jump (a mid-stance re-plan)";
   if (r.target_z < 0.0) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "target_z = %.6g m is below the ground", r.target_z);
@@ -165,13 +177,14 @@ Plan JumpPlanner::OutOfBudget(Plan p) const {
   return p;
 }
 
-bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) const {
+bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) {
   const std::string bad = ValidateRequest(request, setup_);
   if (!bad.empty()) {
     plan->status = PlanStatus::kFailed;
     plan->message = "invalid request: " + bad;
     return false;
   }
+  problem_.SetRequest(request);  // its timing (t_j, the stance left) sets the bounds checked
   const std::string why = InfeasibilityReason(problem_, request);
   if (!why.empty()) {
     plan->status = PlanStatus::kInfeasible;
@@ -214,7 +227,8 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
       problem_.GeometricGuess(guess_.data());
     else
       problem_.PaperGuess(guess_.data());
-    if (a == 2) guess_[problem_.G(JumpProblem::kTh)] = 0.5;  // a later hit
+    if (a == 2)  // a later hit (0.5 s after the release with the configured t_j)
+      guess_[problem_.G(JumpProblem::kTh)] = 0.5 + (problem_.t_jump() - setup_.planner.t_jump);
     NlpStart start;
     start.w = guess_.data();
     last = RunSolver(fast, start, false);
@@ -244,7 +258,7 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
   return p;
 }
 
-Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
+Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous, double shift) {
   if (previous.solution.size() != static_cast<size_t>(problem_.num_variables()) ||
       previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
     return Solve(request);
@@ -255,6 +269,10 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
   problem_.SetRequest(request);
   NlpStart start;
   start.w = previous.solution.data();
+  if (shift != 0.0 || problem_.t_jump() != previous.t_jump) {
+    RetimedSolution(problem_, previous, shift, &guess_);
+    start.w = guess_.data();
+  }
   start.lambda = previous.multipliers.data();
   start.z_lo = previous.bound_multipliers_lo.data();
   start.z_hi = previous.bound_multipliers_hi.data();
@@ -270,6 +288,41 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous) {
   p.attempts += 1;
   if (p.status == PlanStatus::kFailed && CpuLeftMs() <= 0.0) p = OutOfBudget(p);  // all attempts
   return p;
+}
+
+void RetimedSolution(const JumpProblem& problem, const Plan& previous, double shift,
+                     std::vector<double>* w_out) {
+  const int N = problem.knots();
+  if (previous.solution.size() != static_cast<size_t>(problem.num_variables()) ||
+      previous.t.size() != static_cast<size_t>(N) ||
+      previous.inputs.size() + 1 != previous.t.size())
+    throw std::invalid_argument("RetimedSolution: the previous plan has no solution of this size");
+  std::vector<double>& w = *w_out;
+  w = previous.solution;
+  using G = JumpProblem::Global;
+  const double t_j = problem.t_jump();
+  const double t_t =
+      std::clamp(previous.t_takeoff - shift, t_j + problem.stance_lo(), t_j + problem.stance_hi());
+  w[problem.G(G::kTt)] = t_t;
+  w[problem.G(G::kTh)] = previous.t_hit - shift;
+  // The old stance on the new clock: knot k at previous.t[k] − shift.
+  const double old_j = previous.t.front() - shift,
+               old_dt = (previous.t.back() - previous.t.front()) / (N - 1);
+  const double dt = (t_t - t_j) / (N - 1);
+  for (int k = 0; k < N; ++k) {
+    const double tau = t_j + k * dt;
+    const double s = old_dt > 0.0 ? std::clamp((tau - old_j) / old_dt, 0.0, N - 1.0) : 0.0;
+    const int i = std::min(static_cast<int>(s), N - 2);
+    const double f = s - i;
+    const Vector6d x = (1.0 - f) * previous.states[i] + f * previous.states[i + 1];
+    std::copy(x.data(), x.data() + JumpProblem::kNx, w.data() + problem.X(k));
+    if (k + 1 < N) {
+      const Eigen::Vector4d& u = previous.inputs[i];
+      std::copy(u.data(), u.data() + JumpProblem::kNu, w.data() + problem.U(k));
+    }
+  }
+  std::copy(problem.data().initial_state, problem.data().initial_state + JumpProblem::kNx,
+            w.data() + problem.X(0));
 }
 
 Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms,
@@ -304,7 +357,7 @@ Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, doub
   const double* w = r.w.data();
   const int N = problem_.knots();
   const double dt = problem_.TimeStep(w);
-  p.t_jump = d.params.t_jump;
+  p.t_jump = problem_.t_jump();
   p.t_takeoff = w[problem_.G(JumpProblem::kTt)];
   p.t_hit = w[problem_.G(JumpProblem::kTh)];
   p.l_hit = w[problem_.G(JumpProblem::kLh)];

@@ -53,7 +53,10 @@ class JumpPlanner {
   // Warm start from a previous plan's solution (e.g. a neighbouring request) with the
   // configured solver; falls back to the cold attempts if the warm attempt fails, all within
   // the one budget of the request.
-  Plan SolveWarm(const JumpRequest& request, const Plan& previous);
+  // Re-planning: `shift` (s) is the request's time origin on the previous plan's clock (the
+  // previous plan's time t is t − shift for this request). With a shift, or a t_j other than
+  // the previous plan's, the warm start is the previous plan retimed (RetimedSolution).
+  Plan SolveWarm(const JumpRequest& request, const Plan& previous, double shift = 0.0);
 
   // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead of the
   // configured crouch: the plan is then in the world frame of the measurement.
@@ -68,7 +71,7 @@ class JumpPlanner {
   Plan SolveCold(const JumpRequest& request);  // Solve() within the running budget
   Plan ColdAttempts(bool fast);  // the retry policy with one solver
   NlpResult RunSolver(bool fast, NlpStart start, bool warm);
-  bool Precheck(const JumpRequest& request, Plan* plan) const;
+  bool Precheck(const JumpRequest& request, Plan* plan);  // sets the request (its timing)
   // The request's CPU budget: started by Solve/SolveWarm, read by every attempt.
   void StartBudget();
   double CpuLeftMs() const;
@@ -83,6 +86,15 @@ class JumpPlanner {
   double budget_start_cpu_ms_ = 0.0;
   std::string last_solver_message_;  // of the latest attempt, for OutOfBudget
 };
+
+// The warm start of a re-plan: `previous` (a plan of `problem`'s size) on the clock of
+// `problem`'s current request, whose origin is `shift` s after the previous plan's. Take-off
+// and hit times shifted (t_t clamped into the stance left), the stance resampled on the new
+// knots from problem.t_jump() to t_t (states linearly interpolated along the old knots, held
+// before the old t_j; inputs of the old interval the new knot falls in), X_0 the problem's start;
+// l_h, θ_h, τ_e kept. Throws std::invalid_argument for a plan of another size.
+void RetimedSolution(const JumpProblem& problem, const Plan& previous, double shift,
+                     std::vector<double>* w);
 
 // The independent check: rolls the plan's inputs out through the planar model from the
 // initial state, flies to the hit, applies the collision law, and measures where the ball
