@@ -133,6 +133,11 @@ control:
     takeoff_window: 0.03                    # s, [0, 1]
     min_flight_time: 0.05                   # s, [0, 2]
     command_latency: -1                     # s, [-1, 0.1]
+  replan:
+    enabled: true
+    period: 0                               # s, [0, 1]
+    budget: 0.003                           # s, [0, 1]
+    min_stance_left: 0.03                   # s, [0, 1]
 sim:
   scene: "models/scene.xml"
   timestep: 0.0005                          # s, [1e-05, 0.01]

@@ -11,6 +11,7 @@
 #include <new>
 #include <string>
 
+#include "bbq/control/base_state.h"
 #include "bbq/control/mpc_jump.h"
 #include "bbq/control/phase_machine.h"
 #include "bbq/control/plan_feedforward.h"
@@ -46,7 +47,10 @@ TEST(ControlNoAlloc, CounterSeesAllocations) {
 
 // Runs an episode of synthetic states; returns the allocations counted in Compute, the number
 // of distinct phases reached and the sum of the torque norms (the controllers did act).
-long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::string* why) {
+// With `replan`, a re-plan in ready and one mid-stance (Replan outside Compute; their switch
+// inside it, counted); *adopted receives how many were adopted.
+long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::string* why,
+             bool replan = false, int* adopted = nullptr) {
   ControlParams c;
   c.stand.rise_time = 0.2;
   c.stand.hold_time = 0.05;
@@ -59,8 +63,12 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   PlannerSetup setup = testing::UnlimitedPlannerSetup();
   setup.planner.t_jump = 0.6;
   JumpPlanner planner{setup};
+  c.replan.budget = 0.005;  // s, the fixed re-plan latency
   PhaseMachine m(c, RobotParams{}, WorldParams{}, jump,
-                 [&](const JumpRequest& r) { return planner.Solve(r); });
+                 [&](const JumpRequest& r) { return planner.Solve(r); },
+                 [&](const JumpRequest& r, const Plan& previous, double shift) {
+                   return planner.SolveWarm(r, previous, shift);
+                 });
   const double t_release = 0.6;
   JumpRequest request;  // the showcase's target, the ball released from higher up
   request.ball_z = 6.0;
@@ -73,6 +81,22 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
     const double t = 1e-3 * k;
     if (k == 600) m.ReleaseBall(t_release, request);
     s.t = t;
+    if (replan && (k == 1170 || k == 1300) && m.CanReplan()) {
+      // The same ball seen at t (request's clock from t), the jump start kept / mid-stance.
+      const double dt = t - t_release, g = WorldParams{}.gravity;
+      JumpRequest r = request;
+      r.ball_z -= 0.5 * g * dt * dt;
+      r.ball_vz = -g * dt;
+      r.target_x = 1.02;
+      if (m.phase() == EpisodePhase::kJump) {
+        r.t_jump = 0.0;
+        r.stance_done = t - m.events().jump_time;
+        planner.SetStart(MeasuredPlanarState(s), m.plan().foot_front.x(), m.plan().foot_rear.x());
+      } else {
+        r.t_jump = t_release + m.plan().t_jump - t;
+      }
+      m.Replan(t, t, r);
+    }
     const double t_rel = t - t_release;
     const bool airborne =
         m.events().jumped && t_rel > m.plan().t_takeoff - 0.005 && t_rel < m.plan().t_hit + 0.2;
@@ -88,6 +112,7 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   }
   *phases_seen = __builtin_popcount(seen);
   *why = m.events().no_jump_reason;
+  if (adopted) *adopted = m.events().replans_adopted;
   return allocations;
 }
 
@@ -108,6 +133,16 @@ TEST(ControlNoAlloc, WholeEpisodeWithTheMpc) {
   std::string why;
   EXPECT_EQ(Episode(jump, &phases, &torque, &why), 0);
   EXPECT_GT(torque, 0.0);
+  EXPECT_EQ(phases, 9) << why;
+}
+
+TEST(ControlNoAlloc, WholeEpisodeWithTheMpcAndReplans) {
+  MpcJump jump(JumpMpcParams{}, RobotParams{}, WorldParams{});
+  int phases = 0, adopted = 0;
+  double torque = 0.0;
+  std::string why;
+  EXPECT_EQ(Episode(jump, &phases, &torque, &why, true, &adopted), 0);
+  EXPECT_GE(adopted, 1);  // the switch ran inside Compute
   EXPECT_EQ(phases, 9) << why;
 }
 

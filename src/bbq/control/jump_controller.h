@@ -23,6 +23,15 @@ class JumpController {
   // take-off is detected. t (s) is the time since the ball's release: the plan's clock, so
   // the plan's t_jump <= t and t is about state.t − release time.
   virtual JointCommand Compute(const RobotState& state, const Plan& plan, double t) = 0;
+
+  // Re-planning (PhaseMachine::Replan). PrepareNext: a plan to switch to later, its times
+  // from t_origin (s, RobotState clock); outside the control ticks (may allocate; may throw
+  // std::invalid_argument, then the re-plan is not adopted). AdoptNext: the switch to it, at
+  // a control tick before that tick's Compute, which then receives the new plan and the new
+  // clock (no heap allocation). The defaults suit a controller that reads the plan it is
+  // given at every Compute.
+  virtual void PrepareNext(const Plan& /*plan*/, double /*t_origin*/) {}
+  virtual void AdoptNext() {}
 };
 
 }  // namespace bbq

@@ -1,6 +1,7 @@
 #include "bbq/control/mpc_jump.h"
 
 #include <stdexcept>
+#include <utility>
 
 namespace bbq {
 
@@ -13,6 +14,21 @@ void MpcJump::Prepare(const Plan& plan, double t_release) {
   reference_.Validate();
   t_release_ = t_release;
   prepared_ = true;
+}
+
+void MpcJump::PrepareNext(const Plan& plan, double t_origin) {
+  next_reference_ = JumpReferenceFromPlan(plan, t_origin, gravity_);
+  next_reference_.Validate();
+  next_t_release_ = t_origin;
+  next_prepared_ = true;
+}
+
+void MpcJump::AdoptNext() {
+  if (!next_prepared_) throw std::logic_error("MpcJump::AdoptNext before PrepareNext");
+  std::swap(reference_, next_reference_);
+  t_release_ = next_t_release_;
+  prepared_ = true;
+  next_prepared_ = false;
 }
 
 JointCommand MpcJump::Compute(const RobotState& state, const Plan&, double t) {

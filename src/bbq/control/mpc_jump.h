@@ -23,6 +23,12 @@ class MpcJump final : public JumpController {
   void Start(const RobotState&, const Plan&, double) override {}
   // Requires Prepare (throws std::logic_error otherwise).
   JointCommand Compute(const RobotState& state, const Plan& plan, double t) override;
+  // Re-planning: the next reference built now (JumpReferenceFromPlan on t_origin's clock),
+  // swapped in by AdoptNext (the buffers trade places: no allocation). The QP's warm start
+  // and the latency history carry over: the MPC continues from the measured state towards
+  // the new reference.
+  void PrepareNext(const Plan& plan, double t_origin) override;
+  void AdoptNext() override;
 
   const JumpMpc& mpc() const { return mpc_; }
   const JumpReference& reference() const { return reference_; }
@@ -30,9 +36,9 @@ class MpcJump final : public JumpController {
  private:
   JumpMpc mpc_;
   double gravity_;
-  JumpReference reference_;
-  double t_release_ = 0.0;
-  bool prepared_ = false;
+  JumpReference reference_, next_reference_;
+  double t_release_ = 0.0, next_t_release_ = 0.0;
+  bool prepared_ = false, next_prepared_ = false;
 };
 
 }  // namespace bbq

@@ -152,12 +152,37 @@ struct PhaseParams {
   }
 };
 
+// Re-planning (control/phase_machine.h PhaseMachine::Replan; the estimated ball's loop,
+// sim/closed_loop.h). Only with a ball sensor other than "perfect": the perfect ball is
+// planned once at the release, as in the paper.
+struct ReplanParams {
+  // false: one plan at the first trusted estimate (no re-plan).
+  bool enabled = true;
+  // s, least time between two re-plans (0: at every new estimate the planner is free for).
+  double period = 0.0;
+  // s, a re-plan acts this long after it starts at the least (ReplanLatency): the floor of
+  // its measured CPU time ("measured"), its whole latency ("fixed").
+  double budget = 0.003;
+  // s: a stance re-plan must act at least this long (plus the command latency) before the
+  // take-off of both the current and the new plan, or it is late (refused).
+  double min_stance_left = 0.03;
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled);
+    v("period", period, 0.0, 1.0, "s");
+    v("budget", budget, 0.0, 1.0, "s");
+    v("min_stance_left", min_stance_left, 0.0, 1.0, "s");
+  }
+};
+
 struct ControlParams {
   StandParams stand;
   JumpMpcParams jump_mpc;
   FlightParams flight;
   LandParams land;
   PhaseParams phases;
+  ReplanParams replan;
 
   template <class V>
   void visit(V& v) {
@@ -166,6 +191,7 @@ struct ControlParams {
     v.section("flight", flight);
     v.section("land", land);
     v.section("phases", phases);
+    v.section("replan", replan);
   }
 };
 

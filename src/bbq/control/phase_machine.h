@@ -39,14 +39,35 @@
 // the planner's [x, z, θ, ẋ, ż, θ̇] of the whole-robot CoM with the locked pitch rate
 // L_y / I_yy: what the ballistic flight keeps (the CoM's motion, the angular momentum).
 //
+// Re-planning (the estimated ball; control.replan). After the first plan, Replan(t_now,
+// t_origin, request) while in ready or jump runs the injected re-planner (warm, from the current
+// plan) at once; its plan acts from t_now + ReplanLatency (the same honesty as the first plan)
+// and only if it is solved and in time:
+//   ready (before the jump): ready by its own jump start (the request keeps the current plan's
+//     t_j unless it must move), else "late";
+//   jump (mid-stance, from the measured state): ready at least command_latency +
+//     replan.min_stance_left before the take-off of the current plan and of the new one.
+// A failed, late or rejected re-plan keeps the current plan. One re-plan at a time: while one
+// is pending (computed, not yet acting: the planner is busy) Replan refuses (kBusy, not logged).
+// The switch happens at the first tick at or after its ready time, before the tick's phase
+// changes and controllers (JumpController::AdoptNext: the MPC takes the new reference); a
+// pending re-plan still waiting when its phase ends (take-off) is dropped. Every re-plan that
+// ran is logged in EpisodeEvents::replans.
+//
+// Plan clock. The current plan's times are from its origin (plan_origin(), RobotState
+// clock): the release for a plan of ReleaseBall, the estimate's time for PlanBall and a
+// re-plan. Every t_rel above is state.t − plan_origin().
+//
 // Compute allocates nothing on the heap (beyond what the injected jump controller does);
-// ReleaseBall does (the planner, the plan, the messages).
+// ReleaseBall, PlanBall and Replan do (the planner, the plan, the messages, the log).
 #pragma once
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "bbq/control/flight.h"
 #include "bbq/control/jump_controller.h"
@@ -83,6 +104,28 @@ struct PhaseTransition {
   EpisodePhase from = EpisodePhase::kStand, to = EpisodePhase::kStand;
 };
 
+enum class ReplanOutcome { kPending, kAdopted, kFailed, kLate, kRejected, kDropped };
+// "pending", "adopted", "failed", "late", "rejected", "dropped".
+const char* ToString(ReplanOutcome outcome);
+
+// One re-plan that ran (PhaseMachine::Replan). Times on the RobotState clock.
+struct ReplanRecord {
+  double t = 0.0;           // s, when it ran
+  double t_origin = 0.0;    // s, its request's time origin (the estimate's time)
+  double ready_time = 0.0;  // s, t + ReplanLatency: when it could act
+  bool in_stance = false;   // ran during the jump (from the measured state)
+  double solve_ms = 0.0, cpu_ms = 0.0;
+  PlanStatus status = PlanStatus::kFailed;
+  std::string message;  // the plan's, or why it was not adopted
+  ReplanOutcome outcome = ReplanOutcome::kPending;
+  // New − current plan (s on the RobotState clock; the take-off state, W); zero if not solved.
+  double d_t_jump = 0.0, d_t_takeoff = 0.0;
+  Vector6d d_takeoff_state = Vector6d::Zero();
+  // N·m: |Δτ| (all 12 joints) from the tick before the switch to the switch tick (stance only;
+  // NaN if not adopted in the stance).
+  double switch_torque_step = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct EpisodeEvents {
   static constexpr int kMaxTransitions = 16;
 
@@ -95,7 +138,10 @@ struct EpisodeEvents {
   PlanStatus plan_status = PlanStatus::kFailed;
   std::string plan_message;
   double plan_solve_ms = 0.0, plan_cpu_ms = 0.0;  // as measured by the planner
-  double plan_ready_after = 0.0;                  // s after release: PlanningLatency()
+  // s after the plan's origin (the release for ReleaseBall): PlanningLatency() (PlanBall: plus
+  // the time from the origin to when it ran).
+  double plan_ready_after = 0.0;
+  bool first_plan_late = false;  // plan_ready_after > its t_jump
   bool jump_allowed = false;
   std::string no_jump_reason;  // empty iff jump_allowed
   // What happened.
@@ -118,28 +164,63 @@ struct EpisodeEvents {
   // Phase changes in order (the first kMaxTransitions; there are at most 9 in an episode).
   std::array<PhaseTransition, kMaxTransitions> transitions{};
   int num_transitions = 0;
+  // Re-planning: the origin of the first plan (s; release_time for ReleaseBall), every
+  // re-plan in order, and the largest |Δτ| between consecutive jump ticks without a switch
+  // (N·m: what the MPC changes from tick to tick, to compare switch_torque_step with).
+  double first_plan_origin = 0.0;
+  double first_plan_time = 0.0;  // s, when the first plan ran
+  std::vector<ReplanRecord> replans;
+  int replans_adopted = 0;
+  double max_stance_torque_step = 0.0;
 };
 
 // The planner as the owner runs it: a request in, a plan out (status says whether it worked;
 // the callable should not throw, but an exception is caught and recorded as a failed plan).
 using PlannerFn = std::function<Plan(const JumpRequest&)>;
+// The re-planner: a request on its own clock, warm-started from the current plan `previous`
+// whose origin is `shift` s before the request's (JumpPlanner::SolveWarm).
+using ReplannerFn =
+    std::function<Plan(const JumpRequest& request, const Plan& previous, double shift)>;
 
 // The planning-latency model (PhaseParams::planning_latency): s after the release at which
 // `plan` is available. "measured": max(plan.cpu_ms, planning_budget); "fixed":
 // planning_latency_fixed.
 double PlanningLatency(const PhaseParams& params, const Plan& plan);
+// The same for a re-plan (s after it started): "measured": max(plan.cpu_ms, replan.budget);
+// "fixed": replan.budget.
+double ReplanLatency(const ControlParams& params, const Plan& plan);
 
 class PhaseMachine {
  public:
   // `jump` must outlive the machine. Throws std::invalid_argument for a bad planning_latency or
   // an unreachable stand/land height.
   PhaseMachine(const ControlParams& params, const RobotParams& robot, const WorldParams& world,
-               JumpController& jump, PlannerFn planner);
+               JumpController& jump, PlannerFn planner, ReplannerFn replanner = nullptr);
 
   // The ball was (or will be) released at t_release (s, RobotState clock) with `request` in
   // the planner's frame. Runs the planner now and decides whether the jump may go ahead; the
   // phases follow in simulated time. Throws std::logic_error on a second call.
   void ReleaseBall(double t_release, const JumpRequest& request);
+  // The estimated ball's first plan: run at t_now (s) from the estimate at t_origin (<= t_now;
+  // the request's clock), the ball's release estimated at t_release. The plan acts from
+  // t_now + PlanningLatency, i.e. plan_ready_after = t_now − t_origin + PlanningLatency on
+  // the plan's clock; the robot must be crouched at t_now. ReleaseBall(t, r) is
+  // PlanBall(t, t, t, r). Throws std::logic_error on a second call (either).
+  void PlanBall(double t_release, double t_now, double t_origin, const JumpRequest& request);
+  // No jump for this ball (the loop refused it before any plan, e.g. never trusted in time):
+  // the crouch is held, events().no_jump_reason = reason. Throws std::logic_error once planned.
+  void RefuseBall(double t_now, const std::string& reason);
+
+  enum class ReplanResult { kRan, kBusy, kNotNow };
+  // A re-plan at t_now (s) of `request` (its clock from t_origin, s; its t_jump, stance_done
+  // and the planner's start set by the caller). kNotNow: no jump allowed or not in ready/jump
+  // (nothing ran); kBusy: a re-plan is pending (nothing ran); kRan: logged in
+  // events().replans (its outcome pending until it acts). Throws std::logic_error without a
+  // re-planner.
+  ReplanResult Replan(double t_now, double t_origin, const JumpRequest& request);
+  // Whether Replan would run now (not kBusy / kNotNow).
+  bool CanReplan() const;
+  double plan_origin() const { return origin_; }
 
   // One control tick. No heap allocation.
   JointCommand Compute(const RobotState& state);
@@ -148,6 +229,7 @@ class PhaseMachine {
   std::string_view Phase() const { return ToString(phase_); }
   const EpisodeEvents& events() const { return events_; }
   // The plan of the release (status kFailed with an empty message before it).
+  // The current plan (the latest adopted; status kFailed with an empty message before it).
   const Plan& plan() const { return plan_; }
   const StandController& stand() const { return stand_; }
   const FlightController& flight() const { return flight_; }
@@ -173,15 +255,31 @@ class PhaseMachine {
   void RecordTakeoffState(const RobotState& state, double t_rel);
   // Phase changes due at this tick (several may cascade within one tick).
   void Advance(const RobotState& state);
+  // The pending re-plan at this tick: adopted if due and still in time, dropped if its phase
+  // ended. Returns true if it was adopted in the stance (the switch tick).
+  bool AdoptPending(double t);
+  // The jump controller's tick, with the torque steps recorded.
+  JointCommand JumpCompute(const RobotState& state);
 
   ControlParams params_;
   double latency_;  // s, the loop latency the controllers compensate (command_latency, >= 0)
   JumpController& jump_;
   PlannerFn planner_;
+  ReplannerFn replanner_;
   StandController stand_;
   FlightController flight_;
   LandController land_;
   Plan plan_;
+  double origin_ = 0.0;  // s, RobotState clock: t = 0 of plan_
+  // The pending re-plan (computed, acting from pending_ready_).
+  bool pending_ = false;
+  Plan pending_plan_;
+  double pending_origin_ = 0.0, pending_ready_ = 0.0;
+  bool pending_in_stance_ = false;
+  size_t pending_index_ = 0;  // in events_.replans
+  bool switched_ = false;     // this tick adopted a re-plan in the stance
+  JointCommand last_jump_command_;
+  bool have_last_jump_command_ = false;
   EpisodeEvents events_;
   EpisodePhase phase_ = EpisodePhase::kStand;
   bool stand_begun_ = false;
