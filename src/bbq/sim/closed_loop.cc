@@ -1,11 +1,13 @@
 #include "bbq/sim/closed_loop.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "bbq/control/base_state.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
+#include "bbq/plan/prechecks.h"
 #include "bbq/sim/failure_cause.h"
 
 namespace bbq {
@@ -42,33 +44,142 @@ nlohmann::json RandomizedJson(const std::optional<EpisodeTruth>& truth) {
   return j;
 }
 
-EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& spec)
+EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& spec,
+                                     const BallLoopOptions& options)
     : config_(WithKnownLatency(config)),
+      options_(options),
       request_(RequestOf(spec)),
       release_time_(config_.sim.release_time),
       legs_(config_.robot),
       planner_(MakePlannerSetup(config_)),
       jump_(config_.control.jump_mpc, config_.robot, config_.world,
             config_.control.phases.command_latency),
-      machine_(config_.control, config_.robot, config_.world, jump_,
-               [this](const JumpRequest& r) { return planner_.Solve(r); }) {}
+      machine_(
+          config_.control, config_.robot, config_.world, jump_,
+          [this](const JumpRequest& r) { return planner_.Solve(r); },
+          [this](const JumpRequest& r, const Plan& previous, double shift) {
+            return planner_.SolveWarm(r, previous, shift);
+          }) {
+  loop_ = config_.ball.sensor != "perfect" || options_.loop_on_perfect_ball;
+  if (!loop_) return;
+  flight_.gravity = config_.world.gravity;
+  if (config_.air.enabled)
+    flight_ =
+        BallFlight::FromAir(config_.world.gravity, config_.air.density,
+                            config_.air.drag_coefficient, config_.ball.radius, config_.ball.mass);
+  // The estimator's implementation (wt-est) is not merged yet: the sensors' loop needs it.
+  if (config_.ball.sensor != "perfect")
+    throw UsageError("ball.sensor = " + config_.ball.sensor +
+                     ": the ball estimator is not available in this build");
+  // The trust height: the middle of the ball-centre heights of any hit from the crouch.
+  const HitEnvelope env = ComputeHitEnvelope(planner_.problem());
+  z_hit_ = 0.5 * (env.z_lo + env.z_hi);
+  const PlannerParams& pp = config_.planner;
+  refuse_lead_ = pp.t_jump + pp.stance_min + pp.flight_min;
+}
+
+void EpisodeController::MeasureFeet(const RobotState& state) {
+  const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
+  double foot_x[kNumLegs];
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Eigen::Vector3d p_B = legs_.FootPosition(leg, state.q.segment<3>(3 * leg));
+    foot_x[leg] = (state.p_WB + R_WB * p_B).x();
+  }
+  foot_front_x_ = 0.5 * (foot_x[kFR] + foot_x[kFL]);
+  foot_rear_x_ = 0.5 * (foot_x[kRR] + foot_x[kRL]);
+}
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
+  if (loop_) {
+    if (!released_) {
+      double t_e;
+      Eigen::Vector3d p, v;
+      if (KnownBall(state, &t_e, &p, &v)) FirstPlan(state, t_e, p, v);
+    } else if (config_.control.replan.enabled) {
+      MaybeReplan(state);
+    }
+    return machine_.Compute(state);
+  }
   if (!released_ && state.t + 1e-9 >= release_time_) {
     // The measured start: the whole-robot CoM's planar state and the stance feet in W.
     start_state_ = MeasuredPlanarState(state);
-    const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
-    double foot_x[kNumLegs];
-    for (int leg = 0; leg < kNumLegs; ++leg) {
-      const Eigen::Vector3d p_B = legs_.FootPosition(leg, state.q.segment<3>(3 * leg));
-      foot_x[leg] = (state.p_WB + R_WB * p_B).x();
-    }
-    planner_.SetStart(start_state_, 0.5 * (foot_x[kFR] + foot_x[kFL]),
-                      0.5 * (foot_x[kRR] + foot_x[kRL]));
+    MeasureFeet(state);
+    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_);
     machine_.ReleaseBall(release_time_, request_);
     released_ = true;
   }
   return machine_.Compute(state);
+}
+
+bool EpisodeController::KnownBall(const RobotState& state, double* t, Eigen::Vector3d* p,
+                                  Eigen::Vector3d* v) {
+  {  // the perfect ball: the release state, propagated
+    if (state.t + 1e-9 < release_time_) return false;
+    *t = state.t;
+    *p = Eigen::Vector3d(request_.ball_x, 0.0, request_.ball_z);
+    *v = Eigen::Vector3d(request_.ball_vx, 0.0, request_.ball_vz);
+    PropagateBall(flight_, state.t - release_time_, p, v);
+    if (!std::isfinite(t_first_trusted_)) {
+      t_first_trusted_ = state.t;
+      sigma_hit_ = 0.0;
+    }
+    return true;
+  }
+  return false;
+}
+
+JumpRequest EpisodeController::RequestAt(const Eigen::Vector3d& p, const Eigen::Vector3d& v) const {
+  JumpRequest r = request_;  // the target
+  r.ball_x = p.x();
+  r.ball_z = p.z();
+  r.ball_vx = v.x();
+  r.ball_vz = v.z();
+  return r;
+}
+
+void EpisodeController::FirstPlan(const RobotState& state, double t_e, const Eigen::Vector3d& p,
+                                  const Eigen::Vector3d& v) {
+  start_state_ = MeasuredPlanarState(state);
+  MeasureFeet(state);
+  planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_);
+  JumpRequest r = RequestAt(p, v);
+  r.ball_x += options_.first_request_error[0];
+  r.ball_z += options_.first_request_error[1];
+  r.ball_vx += options_.first_request_error[2];
+  r.ball_vz += options_.first_request_error[3];
+  // The jump start: the planning budget after this tick (t_e is at or before it).
+  r.t_jump = (state.t - t_e) + config_.planner.t_jump;
+  machine_.PlanBall(release_time_, state.t, t_e, r);
+  released_ = true;
+  last_estimate_t_ = t_e;
+  last_replan_t_ = state.t;
+}
+
+void EpisodeController::MaybeReplan(const RobotState& state) {
+  if (!machine_.CanReplan()) return;
+  const ReplanParams& rp = config_.control.replan;
+  if (state.t - last_replan_t_ < rp.period - 1e-9) return;
+  double t_e;
+  Eigen::Vector3d p, v;
+  if (!KnownBall(state, &t_e, &p, &v) || t_e <= last_estimate_t_) return;
+  const Plan& plan = machine_.plan();
+  const double origin = machine_.plan_origin();
+  JumpRequest r = RequestAt(p, v);
+  if (machine_.phase() == EpisodePhase::kReady) {
+    const double t_j = origin + plan.t_jump;  // s, the jump start already decided
+    if (state.t + rp.budget > t_j) return;    // it could not act before the jump
+    r.t_jump = t_j - t_e;
+    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_);
+  } else {  // the stance: from the measured state now
+    const double lead = config_.control.phases.command_latency + rp.min_stance_left;
+    if (state.t + rp.budget > origin + plan.t_takeoff - lead) return;
+    r.t_jump = state.t - t_e;
+    r.stance_done = std::max(state.t - machine_.events().jump_time, 0.0);
+    planner_.SetStart(MeasuredPlanarState(state), foot_front_x_, foot_rear_x_);
+  }
+  last_estimate_t_ = t_e;
+  last_replan_t_ = state.t;
+  machine_.Replan(state.t, t_e, r);
 }
 
 std::any EpisodeController::SavePreRelease() const {
@@ -84,6 +195,8 @@ void EpisodeController::RestorePreRelease(const std::any& state) {
 nlohmann::ordered_json EpisodeController::Summary() const {
   const EpisodeEvents& e = machine_.events();
   const Plan& p = machine_.plan();
+  // The plan's times after the release (its origin is the release for the perfect ball).
+  const double shift = machine_.plan_origin() - release_time_;
   nlohmann::ordered_json j;
   j["plan"] = e.planned ? PlanToJson(p) : nlohmann::ordered_json(nullptr);
   j["plan_status"] = e.planned ? ToString(e.plan_status) : "none";
@@ -93,9 +206,9 @@ nlohmann::ordered_json EpisodeController::Summary() const {
   j["no_jump_reason"] = e.no_jump_reason;
   j["start_state"] = Array6(start_state_);
   const bool have_plan = e.planned && !p.solution.empty();
-  j["planned_t_jump"] = have_plan ? nlohmann::ordered_json(p.t_jump) : nullptr;
-  j["planned_t_takeoff"] = have_plan ? nlohmann::ordered_json(p.t_takeoff) : nullptr;
-  j["planned_t_hit"] = have_plan ? nlohmann::ordered_json(p.t_hit) : nullptr;
+  j["planned_t_jump"] = have_plan ? nlohmann::ordered_json(p.t_jump + shift) : nullptr;
+  j["planned_t_takeoff"] = have_plan ? nlohmann::ordered_json(p.t_takeoff + shift) : nullptr;
+  j["planned_t_hit"] = have_plan ? nlohmann::ordered_json(p.t_hit + shift) : nullptr;
   j["planned_takeoff_state"] =
       have_plan ? Array6(p.takeoff_state) : nlohmann::ordered_json(nullptr);
   j["jumped"] = e.jumped;
@@ -116,7 +229,7 @@ nlohmann::ordered_json EpisodeController::Summary() const {
                           // The stance ends when the flight torques act: the switch plus
                           // the loop latency the controller compensates.
                           {"time_s", e.takeoff_time + config_.control.phases.command_latency -
-                                         release_time_ - p.t_takeoff},
+                                         release_time_ - (p.t_takeoff + shift)},
                           {"state", Array6(d)}};
   } else {
     j["takeoff_error"] = nullptr;
@@ -127,18 +240,53 @@ nlohmann::ordered_json EpisodeController::Summary() const {
   for (int i = 0; i < e.num_transitions; ++i)
     phases.push_back({{"t", e.transitions[i].t}, {"to", ToString(e.transitions[i].to)}});
   j["phases"] = phases;
+  if (loop_) {
+    nlohmann::ordered_json replans = nlohmann::ordered_json::array();
+    for (const ReplanRecord& r : e.replans) {
+      nlohmann::ordered_json o;
+      o["t"] = r.t - release_time_;
+      o["t_origin"] = r.t_origin - release_time_;
+      o["ready"] = r.ready_time - release_time_;
+      o["in_stance"] = r.in_stance;
+      o["solve_ms"] = r.solve_ms;
+      o["cpu_ms"] = r.cpu_ms;
+      o["status"] = ToString(r.status);
+      o["outcome"] = ToString(r.outcome);
+      o["message"] = r.message;
+      o["d_t_jump"] = r.d_t_jump;
+      o["d_t_takeoff"] = r.d_t_takeoff;
+      o["d_takeoff_state"] = Array6(r.d_takeoff_state);
+      o["switch_torque_step"] = std::isfinite(r.switch_torque_step)
+                                    ? nlohmann::ordered_json(r.switch_torque_step)
+                                    : nlohmann::ordered_json(nullptr);
+      replans.push_back(o);
+    }
+    j["replans"] = replans;
+    j["replan_count"] = e.replans.size();
+    j["replans_adopted"] = e.replans_adopted;
+    j["max_stance_torque_step"] = e.max_stance_torque_step;
+    j["first_plan_t"] =
+        e.planned ? nlohmann::ordered_json(e.first_plan_time - release_time_) : nullptr;
+    j["estimate"] = {
+        {"t_first_trusted", std::isfinite(t_first_trusted_)
+                                ? nlohmann::ordered_json(t_first_trusted_ - release_time_)
+                                : nullptr},
+        {"sigma_hit", std::isfinite(sigma_hit_) ? nlohmann::ordered_json(sigma_hit_) : nullptr},
+        {"z_hit", z_hit_}};
+    if (!released_ && j["no_jump_reason"] == "") j["no_jump_reason"] = "the ball was never released";
+  }
   return j;
 }
 
 nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, std::ostream* log,
-                                    const EpisodeHooks& hooks, Plan* plan_out,
-                                    SavedStarts* starts) {
+                                    const EpisodeHooks& hooks, Plan* plan_out, SavedStarts* starts,
+                                    const BallLoopOptions& options) {
   // The same check as `bbq plan` (one check for every entry point): numbers in range, and no
   // ball released inside or under the robot.
   if (const std::string bad = ValidateRequest(RequestOf(spec), MakePlannerSetup(sim.config()));
       !bad.empty())
     throw UsageError("invalid request: " + bad);
-  EpisodeController controller(sim.config(), spec);
+  EpisodeController controller(sim.config(), spec, options);
   EpisodeOutcome o;  // the ball's and the robot's judgement, then the plan's below
   nlohmann::json summary = RunEpisode(sim, controller, spec, log, hooks, starts, &o);
   const nlohmann::ordered_json extra = controller.Summary();
@@ -146,11 +294,10 @@ nlohmann::json RunClosedLoopEpisode(Simulation& sim, const EpisodeSpec& spec, st
     summary[it.key()] = nlohmann::json(it.value());
   // Judged again with the plan (RunEpisode judged the ball and the robot without one).
   const EpisodeEvents& e = controller.machine().events();
-  const Plan& plan = controller.plan();
   o.plan_usable = e.plan_status == PlanStatus::kSolved && e.jump_allowed;
   // Late: solved and well formed, but ready after t_j or the robot not in its crouch at the
   // release (the phase machine's checks, in its order: a late plan is reported as late).
-  const bool late = e.plan_ready_after > plan.t_jump || !e.crouched_at_release;
+  const bool late = e.first_plan_late || !e.crouched_at_release;
   if (e.plan_status == PlanStatus::kSolved && !e.jump_allowed && late) {
     o.plan_usable = true;
     o.plan_late = true;
