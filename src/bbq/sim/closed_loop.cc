@@ -70,10 +70,7 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
     flight_ =
         BallFlight::FromAir(config_.world.gravity, config_.air.density,
                             config_.air.drag_coefficient, config_.ball.radius, config_.ball.mass);
-  // The estimator's implementation (wt-est) is not merged yet: the sensors' loop needs it.
-  if (config_.ball.sensor != "perfect")
-    throw UsageError("ball.sensor = " + config_.ball.sensor +
-                     ": the ball estimator is not available in this build");
+  if (config_.ball.sensor != "perfect") estimator_.emplace(config_.estimator, flight_);
   // The trust height: the middle of the ball-centre heights of any hit from the crouch.
   const HitEnvelope env = ComputeHitEnvelope(planner_.problem());
   z_hit_ = 0.5 * (env.z_lo + env.z_hi);
@@ -94,10 +91,26 @@ void EpisodeController::MeasureFeet(const RobotState& state) {
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
   if (loop_) {
+    if (estimator_)
+      for (int i = 0; i < state.num_ball; ++i) estimator_->Add(state.ball[i]);
     if (!released_) {
       double t_e;
       Eigen::Vector3d p, v;
-      if (KnownBall(state, &t_e, &p, &v)) FirstPlan(state, t_e, p, v);
+      if (KnownBall(state, &t_e, &p, &v)) {
+        FirstPlan(state, t_e, p, v);
+      } else if (estimator_ && estimator_->has_estimate()) {
+        const BallCrossing c = estimator_->PredictCrossing(z_hit_);
+        if (!c.valid || c.t < state.t + refuse_lead_) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "ball not trusted in time: at %.3f s its hit-point sigma is %.4f m "
+                        "(trust at %.4f m), its crossing of z = %.3f m %s",
+                        state.t, c.sigma_xy, config_.estimator.trust_sigma, z_hit_,
+                        c.valid ? "too soon for a jump" : "not predicted");
+          machine_.RefuseBall(state.t, buf);
+          released_ = true;
+        }
+      }
     } else if (config_.control.replan.enabled) {
       MaybeReplan(state);
     }
@@ -116,11 +129,11 @@ JointCommand EpisodeController::Compute(const RobotState& state) {
 
 bool EpisodeController::KnownBall(const RobotState& state, double* t, Eigen::Vector3d* p,
                                   Eigen::Vector3d* v) {
-  {  // the perfect ball: the release state, propagated
+  if (!estimator_) {  // the perfect ball: the release state, propagated
     if (state.t + 1e-9 < release_time_) return false;
     *t = state.t;
-    *p = Eigen::Vector3d(request_.ball_x, 0.0, request_.ball_z);
-    *v = Eigen::Vector3d(request_.ball_vx, 0.0, request_.ball_vz);
+    *p = Eigen::Vector3d(request_.ball_x, request_.ball_y, request_.ball_z);
+    *v = Eigen::Vector3d(request_.ball_vx, request_.ball_vy, request_.ball_vz);
     PropagateBall(flight_, state.t - release_time_, p, v);
     if (!std::isfinite(t_first_trusted_)) {
       t_first_trusted_ = state.t;
@@ -128,7 +141,18 @@ bool EpisodeController::KnownBall(const RobotState& state, double* t, Eigen::Vec
     }
     return true;
   }
-  return false;
+  const BallEstimator& e = *estimator_;
+  if (!e.released() || !e.has_estimate()) return false;
+  if (!std::isfinite(t_first_trusted_)) {
+    if (!e.Trusted(z_hit_)) return false;
+    t_first_trusted_ = state.t;
+    sigma_hit_ = e.PredictCrossing(z_hit_).sigma_xy;
+  }
+  *t = e.latest_time();
+  const BallEstimate b = e.Predict(*t);
+  *p = b.p;
+  *v = b.v;
+  return true;
 }
 
 JumpRequest EpisodeController::RequestAt(const Eigen::Vector3d& p, const Eigen::Vector3d& v) const {
@@ -137,6 +161,8 @@ JumpRequest EpisodeController::RequestAt(const Eigen::Vector3d& p, const Eigen::
   r.ball_z = p.z();
   r.ball_vx = v.x();
   r.ball_vz = v.z();
+  r.ball_y = p.y();
+  r.ball_vy = v.y();
   return r;
 }
 
@@ -152,7 +178,8 @@ void EpisodeController::FirstPlan(const RobotState& state, double t_e, const Eig
   r.ball_vz += options_.first_request_error[3];
   // The jump start: the planning budget after this tick (t_e is at or before it).
   r.t_jump = (state.t - t_e) + config_.planner.t_jump;
-  machine_.PlanBall(release_time_, state.t, t_e, r);
+  const double t_release = estimator_ ? estimator_->release_time() : release_time_;
+  machine_.PlanBall(t_release, state.t, t_e, r);
   released_ = true;
   last_estimate_t_ = t_e;
   last_replan_t_ = state.t;
@@ -275,8 +302,12 @@ nlohmann::ordered_json EpisodeController::Summary() const {
                                 ? nlohmann::ordered_json(t_first_trusted_ - release_time_)
                                 : nullptr},
         {"sigma_hit", std::isfinite(sigma_hit_) ? nlohmann::ordered_json(sigma_hit_) : nullptr},
-        {"z_hit", z_hit_}};
-    if (!released_ && j["no_jump_reason"] == "") j["no_jump_reason"] = "the ball was never released";
+        {"z_hit", z_hit_},
+        {"accepted", estimator_ ? estimator_->accepted() : 0},
+        {"rejected", estimator_ ? estimator_->rejected() : 0}};
+    if (!released_ && j["no_jump_reason"] == "")
+      j["no_jump_reason"] = estimator_ ? "the ball was never trusted (no release seen)"
+                                       : "the ball was never released";
   }
   return j;
 }

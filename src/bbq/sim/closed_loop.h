@@ -26,9 +26,6 @@
 // envelope's top sooner than planner.t_jump + stance_min + flight_min) is refused
 // (PhaseMachine::RefuseBall, with the reason); one the planner refuses holds with its reason.
 // With ball.sensor = perfect the episode is today's (one plan at the release, told the ball).
-// NOT YET WIRED: the BallEstimator's implementation (wt-est) is not in this branch, so
-// ball.sensor != perfect throws UsageError; the loop runs on the perfect ball through
-// BallLoopOptions::loop_on_perfect_ball (the same first plan, re-plans and refusals).
 //
 // No MuJoCo here beyond the Controller interface of sim/controller.h.
 #pragma once
@@ -40,7 +37,7 @@
 
 #include "bbq/control/mpc_jump.h"
 #include "bbq/control/phase_machine.h"
-#include "bbq/model/ball_flight.h"
+#include "bbq/estimate/ball_estimator.h"
 #include "bbq/io/config.h"
 #include "bbq/io/randomize.h"
 #include "bbq/model/leg_kinematics.h"
@@ -107,6 +104,7 @@ class EpisodeController final : public Controller {
   // The estimated ball's loop.
   bool loop_ = false;
   BallFlight flight_;
+  std::optional<BallEstimator> estimator_;
   double z_hit_ = 0.0;        // m, the trust height
   double refuse_lead_ = 0.0;  // s, least time from now to the hit envelope's top for a plan
   double last_estimate_t_ = -1e300, last_replan_t_ = -1e300;  // s
