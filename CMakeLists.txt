@@ -41,6 +41,8 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 if(BBQ_BUILD_SIM)
   find_package(mujoco REQUIRED)
+  # sim/camera_render: the ball found in the rendered camera image (ball.sensor: camera_render).
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 endif()
 
 # Each folder of src/bbq is one library; files are picked up by glob so a new .cc needs no edit here.
@@ -67,6 +69,8 @@ target_compile_definitions(bbq_io PUBLIC BBQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set(BBQ_LIBS bbq_io bbq_control bbq_plan bbq_qp bbq_estimate bbq_model Threads::Threads)
 if(BBQ_BUILD_SIM)
   bbq_library(bbq_sim sim bbq_io bbq_control mujoco::mujoco)
+  target_include_directories(bbq_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(bbq_sim PRIVATE ${OpenCV_LIBS})
   target_compile_definitions(bbq_sim INTERFACE BBQ_HAVE_SIM=1)
   list(PREPEND BBQ_LIBS bbq_sim)
 endif()

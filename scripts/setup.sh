@@ -3,6 +3,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config git
       libeigen3-dev coinor-libipopt-dev libmujoco-dev libqhull-dev libosmesa6-dev
+      libopencv-dev    # sim/camera_render (ball.sensor: camera_render): core, imgproc
       libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
       ffmpeg gnuplot-nox
       slurm-wlm munge  # the single-node Slurm of tests/slurm (ctest -L slurm)

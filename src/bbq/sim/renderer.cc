@@ -10,16 +10,11 @@
 
 #include "bbq/io/errors.h"
 #include "bbq/sim/mujoco_handles.h"
+#include "bbq/sim/offscreen_gl.h"
 
 namespace bbq {
 namespace {
 
-// The few OSMesa entry points we need (GL/osmesa.h), resolved with dlsym.
-using OSMesaContext = void*;
-using CreateContextExtFn = OSMesaContext (*)(unsigned format, int depth, int stencil, int accum,
-                                             OSMesaContext share);
-using MakeCurrentFn = unsigned char (*)(OSMesaContext, void* buffer, unsigned type, int w, int h);
-using DestroyContextFn = void (*)(OSMesaContext);
 constexpr unsigned kGlRgba = 0x1908;          // GL_RGBA = OSMESA_RGBA
 constexpr unsigned kGlUnsignedByte = 0x1401;  // GL_UNSIGNED_BYTE
 
@@ -42,16 +37,54 @@ std::unique_ptr<Process> StartFfmpeg(const AtomicOutput& out, const AtomicOutput
 
 }  // namespace
 
+OffscreenGl::OffscreenGl(const mjModel* m) {
+  // RTLD_GLOBAL: MuJoCo's GL loader looks OSMesa up among the loaded libraries.
+  for (const char* name : {"libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"}) {
+    lib_ = dlopen(name, RTLD_NOW | RTLD_GLOBAL);
+    if (lib_) break;
+  }
+  if (!lib_) throw std::runtime_error("cannot load libOSMesa (install libosmesa6)");
+  // The few OSMesa entry points we need (GL/osmesa.h), resolved with dlsym.
+  using CreateContextExtFn =
+      void* (*)(unsigned format, int depth, int stencil, int accum, void* share);
+  auto create = reinterpret_cast<CreateContextExtFn>(dlsym(lib_, "OSMesaCreateContextExt"));
+  make_current_ = reinterpret_cast<MakeCurrentFn>(dlsym(lib_, "OSMesaMakeCurrent"));
+  destroy_ = reinterpret_cast<DestroyContextFn>(dlsym(lib_, "OSMesaDestroyContext"));
+  if (!create || !make_current_ || !destroy_) throw std::runtime_error("libOSMesa lacks symbols");
+  ctx_ = create(kGlRgba, 24, 8, 0, nullptr);
+  if (!ctx_) throw std::runtime_error("OSMesaCreateContextExt failed");
+  // The window buffer only needs to exist; MuJoCo renders to its own offscreen framebuffer.
+  buffer_w_ = m->vis.global.offwidth;
+  buffer_h_ = m->vis.global.offheight;
+  buffer_.resize(static_cast<size_t>(buffer_w_) * buffer_h_ * 4);
+  MakeCurrent();
+  mjr_defaultContext(&con_);
+  mjr_makeContext(m, &con_, mjFONTSCALE_100);
+  made_ = true;
+  mjr_setBuffer(mjFB_OFFSCREEN, &con_);
+  if (con_.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("no offscreen GL buffer");
+}
+
+OffscreenGl::~OffscreenGl() {
+  if (made_) {
+    if (make_current_) make_current_(ctx_, buffer_.data(), kGlUnsignedByte, buffer_w_, buffer_h_);
+    mjr_freeContext(&con_);
+  }
+  if (ctx_ && destroy_) destroy_(ctx_);
+  // The library stays loaded: MuJoCo keeps function pointers into it.
+}
+
+void OffscreenGl::MakeCurrent() {
+  if (!make_current_(ctx_, buffer_.data(), kGlUnsignedByte, buffer_w_, buffer_h_))
+    throw std::runtime_error("OSMesaMakeCurrent failed");
+}
+
 struct Renderer::Impl {
-  void* lib = nullptr;
-  DestroyContextFn destroy = nullptr;
-  OSMesaContext ctx = nullptr;
-  std::vector<unsigned char> buffer;  // OSMesa's window buffer (RGBA)
+  std::unique_ptr<OffscreenGl> gl;
   int width = 0, height = 0;
   mjvScene scn;
   mjvCamera cam;
   mjvOption opt;
-  mjrContext con;
   bool made = false;
 };
 
@@ -63,49 +96,23 @@ Renderer::Renderer(const Simulation& sim, int width, int height) : impl_(std::ma
                              " exceeds the scene's offscreen buffer " +
                              std::to_string(m->vis.global.offwidth) + "x" +
                              std::to_string(m->vis.global.offheight));
-  // RTLD_GLOBAL: MuJoCo's GL loader looks OSMesa up among the loaded libraries.
-  for (const char* name : {"libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"}) {
-    I.lib = dlopen(name, RTLD_NOW | RTLD_GLOBAL);
-    if (I.lib) break;
-  }
-  if (!I.lib) throw std::runtime_error("cannot load libOSMesa (install libosmesa6)");
-  auto create = reinterpret_cast<CreateContextExtFn>(dlsym(I.lib, "OSMesaCreateContextExt"));
-  auto make_current = reinterpret_cast<MakeCurrentFn>(dlsym(I.lib, "OSMesaMakeCurrent"));
-  I.destroy = reinterpret_cast<DestroyContextFn>(dlsym(I.lib, "OSMesaDestroyContext"));
-  if (!create || !make_current || !I.destroy) throw std::runtime_error("libOSMesa lacks symbols");
-  I.ctx = create(kGlRgba, 24, 8, 0, nullptr);
-  if (!I.ctx) throw std::runtime_error("OSMesaCreateContextExt failed");
-  // The window buffer only needs to exist; MuJoCo renders to its own offscreen framebuffer.
-  I.buffer.resize(static_cast<size_t>(m->vis.global.offwidth) * m->vis.global.offheight * 4);
-  if (!make_current(I.ctx, I.buffer.data(), kGlUnsignedByte, m->vis.global.offwidth,
-                    m->vis.global.offheight))
-    throw std::runtime_error("OSMesaMakeCurrent failed");
+  I.gl = std::make_unique<OffscreenGl>(m);
   I.width = width;
   I.height = height;
   mjv_defaultScene(&I.scn);
   mjv_defaultCamera(&I.cam);
   mjv_defaultOption(&I.opt);
-  mjr_defaultContext(&I.con);
   mjv_makeScene(m, &I.scn, 2000);
+  I.made = true;
   // Software GL: shadows and reflections cost most of a frame (~250 ms -> see
   // `bbq sim --video` printout); the side view does not need them.
   I.scn.flags[mjRND_SHADOW] = 0;
   I.scn.flags[mjRND_REFLECTION] = 0;
-
-  mjr_makeContext(m, &I.con, mjFONTSCALE_100);
-  mjr_setBuffer(mjFB_OFFSCREEN, &I.con);
-  if (I.con.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("no offscreen GL buffer");
-  I.made = true;
 }
 
 Renderer::~Renderer() {
   Impl& I = *impl_;
-  if (I.made) {
-    mjr_freeContext(&I.con);
-    mjv_freeScene(&I.scn);
-  }
-  if (I.ctx && I.destroy) I.destroy(I.ctx);
-  // The library stays loaded: MuJoCo keeps function pointers into it.
+  if (I.made) mjv_freeScene(&I.scn);
 }
 
 Image Renderer::Render(const Simulation& sim, const CameraView& view) {
@@ -119,13 +126,14 @@ Image Renderer::Render(const Simulation& sim, const CameraView& view) {
   I.cam.azimuth = view.azimuth;
   I.cam.elevation = view.elevation;
   mjv_updateScene(h.m, h.d, &I.opt, nullptr, &I.cam, mjCAT_ALL, &I.scn);
+  I.gl->MakeCurrent();
   const mjrRect rect{0, 0, I.width, I.height};
-  mjr_render(rect, &I.scn, &I.con);
+  mjr_render(rect, &I.scn, I.gl->context());
   Image img;
   img.width = I.width;
   img.height = I.height;
   std::vector<unsigned char> raw(static_cast<size_t>(I.width) * I.height * 3);
-  mjr_readPixels(raw.data(), nullptr, rect, &I.con);
+  mjr_readPixels(raw.data(), nullptr, rect, I.gl->context());
   // GL rows are bottom to top.
   img.rgb.resize(raw.size());
   const size_t row = static_cast<size_t>(I.width) * 3;
