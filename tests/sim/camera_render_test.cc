@@ -135,6 +135,26 @@ TEST(CameraRender, NoDetectionOutsideTheFieldOfViewOrTooSmall) {
   EXPECT_FALSE(cam.Detect(sim).has_value());
 }
 
+// Hidden by the robot's body: a camera at the trunk's rear looking forward along the trunk top
+// sees a ball above the trunk's front, not one just in front of the trunk at its mid-height
+// (the line of sight crosses the trunk box, half-height 0.056 m).
+TEST(CameraRender, NoDetectionBehindTheRobotsBody) {
+  const Config config = LoadConfigOrDefault("");
+  CameraParams rear = config.sensors.camera;
+  rear.pos_B = {-0.40, 0.0, 0.06};
+  rear.pitch = M_PI / 2;  // the optical axis along B's +x
+  Simulation sim(config);
+  HoldBallAt(sim, Eigen::Vector3d(5, 5, 1));
+  CameraRender cam(sim, rear, config.ball.radius);
+  const Eigen::Isometry3d T_WB = cam.CameraPose(sim) * CameraPoseInTrunk(rear).inverse();
+  HoldBallAt(sim, T_WB * Eigen::Vector3d(0.7, 0.0, 0.25));
+  const std::optional<CameraDetection> seen = cam.Detect(sim);
+  ASSERT_TRUE(seen.has_value());
+  EXPECT_LT((seen->p_W - T_WB * Eigen::Vector3d(0.7, 0.0, 0.25)).norm(), 0.01);
+  HoldBallAt(sim, T_WB * Eigen::Vector3d(0.7, 0.0, 0.0));
+  EXPECT_FALSE(cam.Detect(sim).has_value());
+}
+
 // With the depth noise of the stereo model, the detected centre moves along its ray by
 // ε · depth_sigma_1m · Z² (to first order), the lateral pixel is unchanged.
 TEST(CameraRender, DepthNoiseScalesWithRangeSquared) {
