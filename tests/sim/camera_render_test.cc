@@ -181,23 +181,26 @@ TEST(CameraRender, CostPerFrame) {
   HoldBallAt(sim, Eigen::Vector3d(0.3, 0.0, 1.8));
   CameraRender cam(sim, config.sensors.camera, config.ball.radius);
   const Simulation::Handles& h = sim.handles();
-  std::vector<double> frame_ms, step_ms;
+  std::vector<double> frame_ms, thread_ms, step_ms;
   int found = 0;
   for (int k = 0; k < 200; ++k) {
-    const double t0 = ThreadCpuMs();
+    const double t0 = ThreadCpuMs(), p0 = 1e3 * ProcessCpuSeconds();
     found += cam.Detect(sim).has_value();
-    const double t1 = ThreadCpuMs();
+    const double t1 = ThreadCpuMs(), p1 = 1e3 * ProcessCpuSeconds();
     mj_step(h.m, h.d);
     const double t2 = ThreadCpuMs();
-    frame_ms.push_back(t1 - t0);
+    frame_ms.push_back(p1 - p0);
+    thread_ms.push_back(t1 - t0);
     step_ms.push_back(t2 - t1);
   }
   EXPECT_GT(found, 150);  // the ball falls from 1.8 m, seen all the way (0.1 s of steps)
+  // Process CPU: Mesa's llvmpipe draws on worker threads, which a thread clock would miss.
   std::printf(
-      "camera_render %dx%d: %.3f ms median, %.3f ms p99 CPU per frame; mj_step %.4f ms "
-      "median (ratio %.0f)\n",
+      "camera_render %dx%d: %.3f ms median, %.3f ms p99 process CPU per frame (this thread "
+      "%.3f ms median); mj_step %.4f ms median: a frame costs %.0f steps\n",
       cam.width(), cam.height(), Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.99),
-      Percentile(step_ms, 0.5), Percentile(frame_ms, 0.5) / Percentile(step_ms, 0.5));
+      Percentile(thread_ms, 0.5), Percentile(step_ms, 0.5),
+      Percentile(frame_ms, 0.5) / Percentile(step_ms, 0.5));
 }
 
 }  // namespace
