@@ -47,9 +47,13 @@ struct CameraRender::Impl {
 
 CameraRender::CameraRender(const Simulation& sim, const CameraParams& camera, double ball_radius,
                            const CameraRenderOptions& options)
+    : CameraRender(sim.handles(), camera, ball_radius, options) {}
+
+CameraRender::CameraRender(const Simulation::Handles& state, const CameraParams& camera,
+                           double ball_radius, const CameraRenderOptions& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
-  const mjModel* m = sim.handles().m;
+  const mjModel* m = state.m;
   if (camera.width > m->vis.global.offwidth || camera.height > m->vis.global.offheight)
     throw std::runtime_error("camera image " + std::to_string(camera.width) + "x" +
                              std::to_string(camera.height) +

@@ -81,6 +81,9 @@ class CameraRender {
   // ball_radius: m, the radius the detector assumes (the config's, nominal).
   CameraRender(const Simulation& sim, const CameraParams& camera, double ball_radius,
                const CameraRenderOptions& options = {});
+  // The same for a model (state.m; state.d is not read).
+  CameraRender(const Simulation::Handles& state, const CameraParams& camera, double ball_radius,
+               const CameraRenderOptions& options = {});
   ~CameraRender();
   CameraRender(const CameraRender&) = delete;
   CameraRender& operator=(const CameraRender&) = delete;
