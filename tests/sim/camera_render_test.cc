@@ -13,6 +13,7 @@
 
 #include "bbq/io/config.h"
 #include "bbq/model/cpu_clock.h"
+#include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/mujoco_handles.h"
 
 namespace bbq {
@@ -43,20 +44,13 @@ double Percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
 }
 
-TEST(CameraRender, CameraFrameFollowsTheConvention) {
-  // Level trunk, pitch 0: the optical axis is B's +z, the image's x is B's −y, its y B's +x.
-  CameraParams c;
-  c.pitch = 0.0;
-  const Eigen::Isometry3d T = CameraPoseInTrunk(c);
-  EXPECT_TRUE(T.linear().col(2).isApprox(Eigen::Vector3d::UnitZ()));
-  EXPECT_TRUE(T.linear().col(0).isApprox(-Eigen::Vector3d::UnitY()));
-  EXPECT_TRUE(T.linear().col(1).isApprox(Eigen::Vector3d::UnitX()));
-  // A positive pitch tilts the axis towards +x.
-  c.pitch = 0.35;
-  const Eigen::Vector3d axis = CameraPoseInTrunk(c).linear().col(2);
-  EXPECT_NEAR(axis.x(), std::sin(0.35), 1e-12);
-  EXPECT_NEAR(axis.z(), std::cos(0.35), 1e-12);
-  EXPECT_TRUE(CameraPoseInTrunk(c).translation().isApprox(Eigen::Vector3d(0.28, 0.0, 0.06)));
+// The render's camera is the Simulation's (sim/ball_sensor.h's CameraPoseW on the true trunk).
+TEST(CameraRender, CameraPoseIsTheSimulations) {
+  const Config config = LoadConfigOrDefault("");
+  Simulation sim(config);
+  HoldBallAt(sim, Eigen::Vector3d(0.3, 0.0, 1.8));
+  CameraRender cam(sim, config.sensors.camera, config.ball.radius);
+  EXPECT_TRUE(cam.CameraPose(sim).isApprox(sim.CameraPoseW(), 1e-12));
 }
 
 // Points over the image (a 3 × 3 grid of pixels inside the field of view) at ranges 0.3–2.5 m:
@@ -146,7 +140,9 @@ TEST(CameraRender, NoDetectionBehindTheRobotsBody) {
   Simulation sim(config);
   HoldBallAt(sim, Eigen::Vector3d(5, 5, 1));
   CameraRender cam(sim, rear, config.ball.radius);
-  const Eigen::Isometry3d T_WB = cam.CameraPose(sim) * CameraPoseInTrunk(rear).inverse();
+  const Eigen::Isometry3d T_WB =
+      cam.CameraPose(sim) *
+      CameraPoseW(rear, Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity()).inverse();
   HoldBallAt(sim, T_WB * Eigen::Vector3d(0.7, 0.0, 0.25));
   const std::optional<CameraDetection> seen = cam.Detect(sim);
   ASSERT_TRUE(seen.has_value());

@@ -8,31 +8,19 @@
 #include <stdexcept>
 #include <string>
 
+#include "bbq/io/randomize.h"
+#include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/offscreen_gl.h"
 
 namespace bbq {
 
-Eigen::Isometry3d CameraPoseInTrunk(const CameraParams& camera) {
-  // R_up: C's x -> B's −y, C's y -> B's +x, C's z -> B's +z (columns: C's axes in B).
-  Eigen::Matrix3d r_up;
-  r_up << 0, 1, 0,  //
-      -1, 0, 0,     //
-      0, 0, 1;
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::AngleAxisd(camera.pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() * r_up;
-  t.translation() = Eigen::Vector3d(camera.pos_B[0], camera.pos_B[1], camera.pos_B[2]);
-  return t;
-}
-
 struct CameraRender::Impl {
   CameraParams camera;
   CameraRenderOptions options;
   double ball_radius = 0.0;
-  int trunk_body = -1;
   int w = 0, h = 0;
   double f = 0.0, cx = 0.0, cy = 0.0;  // px
-  Eigen::Isometry3d T_BC;
   std::unique_ptr<OffscreenGl> gl;
   mjvScene scn;
   mjvCamera cam;
@@ -61,14 +49,11 @@ CameraRender::CameraRender(const Simulation::Handles& state, const CameraParams&
   I.camera = camera;
   I.options = options;
   I.ball_radius = ball_radius;
-  I.trunk_body = mj_name2id(m, mjOBJ_BODY, "trunk");
-  if (I.trunk_body < 0) throw std::runtime_error("the model has no body 'trunk'");
   I.w = camera.width;
   I.h = camera.height;
   I.f = 0.5 * I.w / std::tan(0.5 * camera.hfov_deg * M_PI / 180.0);
   I.cx = 0.5 * (I.w - 1);
   I.cy = 0.5 * (I.h - 1);
-  I.T_BC = CameraPoseInTrunk(camera);
   I.gl = std::make_unique<OffscreenGl>(m);
   mjv_defaultScene(&I.scn);
   mjv_defaultCamera(&I.cam);
@@ -91,14 +76,10 @@ CameraRender::~CameraRender() {
 }
 
 Eigen::Isometry3d CameraRender::CameraPose(const Simulation& sim) const {
-  const Impl& I = *impl_;
-  const mjData* d = sim.handles().d;
-  Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    T_WB.translation()[r] = d->xpos[3 * I.trunk_body + r];
-    for (int c = 0; c < 3; ++c) T_WB.linear()(r, c) = d->xmat[9 * I.trunk_body + 3 * r + c];
-  }
-  return T_WB * I.T_BC;
+  const mjData* d = sim.handles().d;  // the trunk's free joint first (as the Simulation's)
+  const Eigen::Vector3d p_WB(d->qpos[0], d->qpos[1], d->qpos[2]);
+  const Eigen::Quaterniond q_WB(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]);
+  return CameraPoseW(impl_->camera, p_WB, q_WB);
 }
 
 std::optional<CameraDetection> CameraRender::Detect(const Simulation& sim, double depth_noise) {
@@ -215,14 +196,38 @@ std::optional<CameraDetection> CameraRender::Detect(const Simulation::Handles& h
   }
   // 5. the centre, gated by the stated field of view and range.
   det.p_C = D * ray_c;
-  const double z = det.p_C.z();
-  const double tan_h = std::tan(0.5 * I.camera.hfov_deg * M_PI / 180.0);
-  const double tan_v = std::tan(0.5 * I.camera.vfov_deg * M_PI / 180.0);
-  if (z < I.camera.min_range || std::abs(det.p_C.x()) > tan_h * z ||
-      std::abs(det.p_C.y()) > tan_v * z)
-    return std::nullopt;
+  if (det.p_C.z() < I.camera.min_range || !CameraSees(I.camera, det.p_C)) return std::nullopt;
   det.p_W = T_WC * det.p_C;
   return det;
+}
+
+Simulation::CameraDetector RenderedCameraDetector(const Config& config) {
+  struct State {
+    CameraParams camera;
+    double ball_radius = 0.0;
+    uint64_t seed = 0;
+    std::unique_ptr<CameraRender> render;  // made at the first frame
+  };
+  auto st = std::make_shared<State>();
+  st->camera = config.sensors.camera;
+  st->ball_radius = config.ball.radius;
+  st->seed = static_cast<uint64_t>(config.sim.seed);
+  return [st](const Simulation::CameraFrame& f) -> std::optional<BallMeasurement> {
+    if (!f.visible) return std::nullopt;
+    if (!st->render)
+      st->render = std::make_unique<CameraRender>(*f.state, st->camera, st->ball_radius);
+    const uint64_t k = static_cast<uint64_t>(f.frame);
+    const double u1 = 1.0 - EpisodeUniform(st->seed, "camera_render.depth", 2 * k);  // (0, 1]
+    const double u2 = EpisodeUniform(st->seed, "camera_render.depth", 2 * k + 1);
+    const double eps = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+    const std::optional<CameraDetection> det = st->render->Detect(*f.state, f.T_WC, eps);
+    if (!det) return std::nullopt;
+    BallMeasurement m;
+    m.t_capture = f.t_capture;
+    m.p_W = det->p_W;
+    m.cov_W = CameraCovarianceW(st->camera, f.T_WC, det->p_W);
+    return m;
+  };
 }
 
 int CameraRender::width() const {

@@ -5,12 +5,14 @@
 // image: its misses are its own (outside the image, hidden by a robot body, too few pixels).
 //
 // Camera. Frame C as in sensor_params.h (OpenCV's: z optical axis, x right, y down), pose
-// T_WC = T_WB(now) · (pos_B, R_BC = Ry(pitch) · R_up). A pinhole with square pixels:
+// T_WC = T_WB(now) · (pos_B, R_BC = Ry(pitch) · R_up) (sim/ball_sensor.h's CameraPoseW). A
+// pinhole with square pixels:
 //   f = (width / 2) / tan(hfov / 2) px, principal point c = ((width − 1) / 2, (height − 1) / 2)
 //   (pixel centres at integers), pixel (u, v) = c + f (x / z, y / z);
 // the image is width × height pixels (its vertical field of view is 2 atan(height / 2 / f),
 // which may differ from vfov_deg), and a detection counts only inside both stated fields of
-// view (|x / z| ≤ tan(hfov / 2), |y / z| ≤ tan(vfov / 2)) and at z ≥ min_range, as the model's.
+// view (CameraSees: |x / z| ≤ tan(hfov / 2), |y / z| ≤ tan(vfov / 2)) and at z ≥ min_range, as
+// the model's.
 // MuJoCo's GL camera (looking along its −z, y up) is placed at the same pose each frame:
 // forward = C's z, up = C's −y; near and far planes are the model's (vis.map.znear, zfar times
 // stat.extent).
@@ -71,8 +73,19 @@ struct CameraRenderOptions {
   double inner_fraction = 0.7;     // -, depth read within this fraction of the radius
 };
 
-// T_BC: the frame C in the trunk frame B for the camera's config (sensor_params.h).
-Eigen::Isometry3d CameraPoseInTrunk(const CameraParams& camera);
+// ball.sensor = camera_render: the Simulation's camera detector (Simulation::SetCameraDetector;
+// a Simulation with that sensor installs one itself). Each frame (Simulation::CameraFrame) of a
+// visible ball (not before ReleaseMotion::visible_from: a ball still in the tosser's hand is not
+// seen) is rendered at the frame's camera pose and state by a CameraRender made at the first
+// frame (so nothing loads GL before; std::runtime_error then if OSMesa cannot be loaded) for
+// the frame's model and config.sensors.camera, the ball radius config.ball.radius (nominal);
+// the frame's depth noise ε is a standard normal from EpisodeUniform(config.sim.seed,
+// "camera_render.depth", 2k and 2k + 1) for frame k (Box-Muller), a pure function of (seed,
+// frame). A detection is p_W with the camera model's covariance at its detected position
+// (CameraCovarianceW, sim/ball_sensor.h); no random misses or outliers are added: its misses
+// are the image's (outside it, hidden, too few pixels), and the model's rate and latency stay
+// (the Simulation times and stamps the frames).
+Simulation::CameraDetector RenderedCameraDetector(const Config& config);
 
 class CameraRender {
  public:
@@ -88,7 +101,7 @@ class CameraRender {
   CameraRender(const CameraRender&) = delete;
   CameraRender& operator=(const CameraRender&) = delete;
 
-  // C's pose in W now (from the trunk's pose in sim's mjData).
+  // C's pose in W now (the trunk's pose in sim's mjData: qpos, as Simulation::CameraPoseW).
   Eigen::Isometry3d CameraPose(const Simulation& sim) const;
   // Renders a state (a model and an mjData with its kinematics computed, e.g. the
   // Simulation's CameraFrame) from the camera at T_WC and detects the ball. depth_noise: the

@@ -13,6 +13,7 @@
 
 #include "bbq/io/digest.h"
 #include "bbq/model/cpu_clock.h"
+#include "bbq/sim/camera_render.h"
 #include "bbq/sim/mujoco_handles.h"
 
 namespace bbq {
@@ -358,6 +359,7 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   if (config_.ball.sensor != "perfect") {
     I.sensor.emplace(config_, config_.ball.sensor);
     I.render_sensor = config_.ball.sensor == "camera_render";
+    if (I.render_sensor) I.detector = RenderedCameraDetector(config_);  // sim/camera_render.h
     I.camera_model = config_.ball.sensor == "camera";
     I.cam = mj_makeData(m);
   }
