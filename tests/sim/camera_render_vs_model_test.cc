@@ -9,16 +9,17 @@
 // Frames while the ball is still held are left out (the same still image frame after frame
 // would count one deterministic render error many times).
 //
-// Measured (10 throws, seeds 1..10, Release build, 2026-12-16): 239 frames in view after the
-// release; the render found 235, the model 228 (1 outlier). Per-axis σ in C, render | model:
-//   Z 0.2–0.8 m (n 65 | 62):  x 0.63 | 0.88, y 0.81 | 0.65, z 1.51 | 1.48 mm
-//   Z 0.8–1.1 m (n 71 | 69):  x 1.13 | 1.26, y 1.88 | 1.30, z 4.05 | 4.15 mm
-//   Z 1.1–2.0 m (n 97 | 92):  x 1.46 | 1.99, y 2.76 | 1.76, z 6.69 | 6.78 mm
-// i.e. ratios 0.72–0.90 in x (the render's pixel quantisation at 160 px, below the model's
-// 0.5 px at 640 px), 1.25–1.57 in y (the depth error moves the render's point along its line of
-// sight, and these balls are seen up to ~25° off the axis in y, so part of the depth σ shows in
-// y; the model's axes are independent), 0.98–1.02 in z; every mean within 3 standard errors
-// (render: + 0.3 mm) of 0, the largest |mean| 1.35 mm in z at 1.1–2.0 m (SE 0.68 mm).
+// Measured (10 throws, seeds 1..10, Release build, 2026-12-16, camera at its default pose
+// 0.1 m, 0.15 rad): 284 frames in view after the release; the render found 280, the model 270
+// (1 outlier). Per-axis σ in C, render | model:
+//   Z 0.2–0.8 m (n 73 | 72):   x 0.58 | 0.89, y 0.86 | 0.68, z 1.59 | 1.56 mm
+//   Z 0.8–1.1 m (n 72 | 68):   x 1.17 | 1.25, y 1.17 | 1.27, z 3.65 | 4.04 mm
+//   Z 1.1–2.0 m (n 133 | 126): x 1.70 | 2.02, y 1.63 | 1.84, z 7.65 | 7.76 mm
+// i.e. ratios 0.65–0.94 in x (the render's pixel quantisation at 160 px, below the model's
+// 0.5 px at 640 px), 0.89–1.26 in y (the render's depth error moves its point along the line of
+// sight, part of it shows in y off the axis; the model's axes are independent), 0.90–1.02 in z.
+// Means: the model's within 3 standard errors of 0; the render's too but for y at 1.1–2.0 m,
+// −0.45 mm (3.2 SE; 0.03 px: its deterministic sub-pixel error, which the + 0.3 mm allows).
 // Checks: per bin and axis, σ_render / σ_model within [1/2, 2]; every mean within 3 standard
 // errors of 0 (render: + 0.3 mm, its deterministic sub-pixel error); the render finds ≥ 97 %
 // of the frames whose ball is in the field of view (its misses are its own: the image's

@@ -140,8 +140,8 @@ class Simulation {
   // camera_render's hook: with ball.sensor = camera_render, each camera frame's detection is
   // detector(frame) instead of the camera model's; the constructor installs
   // RenderedCameraDetector(config) (sim/camera_render.h), a test may wrap or replace it (an
-  // empty detector: a std::logic_error at the first frame). The frame's `state` are the model and a scratch
-  // mjData holding the true state at t_capture with its kinematics and cameras computed
+  // empty detector: a std::logic_error at the first frame). The frame's `state` are the model
+  // and a scratch mjData holding the true state at t_capture with its kinematics and cameras computed
   // (mj_kinematics, mj_camlight): what an offscreen render of that instant needs; `ball_W` is
   // the truth (for statistics only). The Simulation stamps t_capture and t_arrival. Not called
   // for a frame before ReleaseMotion::visible_from (a toss in the thrower's hand).
