@@ -481,10 +481,14 @@ TEST(BallSensor, TheDefaultCameraSeesTheBallOverMostOfItsFall) {
       } both;
       both.a = &ctl;
       both.r = &rec;
+      // The fall to the hit: to the first contact with the robot, or (a ball the estimated
+      // loop refuses, so the robot holds its crouch) to the height of a typical hit, 0.6 m.
       double t_hit = -1;
       while (sim.time() < c.sim.release_time + 1.0) {
         const TickInfo info = sim.Tick(both);
-        if (info.ball_robot_contact && t_hit < 0) t_hit = sim.time();
+        if ((info.ball_robot_contact || (sim.BallReleased() && sim.Ball().p_W.z() < 0.6)) &&
+            t_hit < 0)
+          t_hit = sim.time();
         if (t_hit > 0) break;
       }
       ASSERT_GT(t_hit, 0) << x << " " << z;
