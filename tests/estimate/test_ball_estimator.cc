@@ -13,6 +13,17 @@
 #include "bbq/io/config.h"
 #include "synthetic_ball.h"
 
+// The statistical campaigns (100-200 synthetic throws each, 0.6-6 s in Release) run ~130x
+// slower in the Debug+sanitizer build (Eigen unoptimised) and over ctest's 600 s limit there;
+// they check statistics, which the Release suite does in full, so the sanitizer build skips
+// them (its memory checks still run on the small tests of this file).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define BBQ_SKIP_CAMPAIGN_IF_SANITIZED() \
+  GTEST_SKIP() << "statistical campaign: run in the Release build (too slow under sanitizers)"
+#else
+#define BBQ_SKIP_CAMPAIGN_IF_SANITIZED() (void)0
+#endif
+
 namespace bbq {
 namespace {
 
@@ -151,6 +162,7 @@ void ExpectConsistent(const Stats& s, const char* what) {
 }
 
 TEST(BallEstimator, MocapReleaserConsistentAndUnbiased) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   Campaign c;
   c.params.accel_noise = 0.0;  // the truth is the model
   const Stats s = RunCampaign(c, 1);
@@ -159,6 +171,7 @@ TEST(BallEstimator, MocapReleaserConsistentAndUnbiased) {
 }
 
 TEST(BallEstimator, CameraHandConsistentAndUnbiasedWithMissesAndOutliers) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   Campaign c;
   c.kind = Release::kHand;
   c.sensor = test::Camera();
@@ -182,6 +195,7 @@ TEST(BallEstimator, CameraHandConsistentAndUnbiasedWithMissesAndOutliers) {
 }
 
 TEST(BallEstimator, DefaultProcessNoiseIsConservative) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   Campaign c;  // default accel_noise on an exact model: NEES below its upper bound
   const Stats s = RunCampaign(c, 3);
   std::printf("[figures] mocap releaser, default accel_noise: mean NEES %.2f\n", s.Nees());
@@ -190,6 +204,7 @@ TEST(BallEstimator, DefaultProcessNoiseIsConservative) {
 }
 
 TEST(BallEstimator, OutliersGatedMissesAndDropoutBurstTolerated) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   Campaign c;
   c.params.accel_noise = 0.0;
   c.sensor.miss = 0.05;
@@ -228,6 +243,7 @@ TEST(BallEstimator, OutliersGatedMissesAndDropoutBurstTolerated) {
 }
 
 TEST(BallEstimator, OutOfOrderArrivalGivesTheInOrderEstimate) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   const EstimatorParams params;
   SensorProfile jittery = test::Mocap();
   jittery.jitter = 0.03;  // delivery 5–35 ms: frames arrive out of capture order
@@ -332,6 +348,7 @@ void ReportDetection(const char* what, const Detections& d, double max_p95_delay
 }
 
 TEST(BallEstimator, DetectsTheReleaseOfAStillReleaser) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   ReportDetection("mocap releaser", DetectRuns(Release::kReleaser, test::Mocap(), 100, 7), 0.1,
                   0.03);
   ReportDetection("camera releaser", DetectRuns(Release::kReleaser, test::Camera(), 100, 8), 0.35,
@@ -339,6 +356,7 @@ TEST(BallEstimator, DetectsTheReleaseOfAStillReleaser) {
 }
 
 TEST(BallEstimator, DetectsTheReleaseOfAMovingHand) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   ReportDetection("mocap hand", DetectRuns(Release::kHand, test::Mocap(), 100, 9), 0.1, 0.03);
   ReportDetection("camera hand", DetectRuns(Release::kHand, test::Camera(), 100, 10), 0.35, 0.2);
 }
@@ -412,10 +430,12 @@ void CrossingCampaign(const SensorProfile& sensor, Release kind, uint64_t stream
 }
 
 TEST(BallEstimator, CrossingCovarianceConsistentMocap) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   CrossingCampaign(test::Mocap(), Release::kReleaser, 13, "mocap releaser");
 }
 
 TEST(BallEstimator, CrossingCovarianceConsistentCamera) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   CrossingCampaign(test::Camera(), Release::kHand, 14, "camera hand");
 }
 
