@@ -19,6 +19,17 @@ inline PlannerParams UnlimitedPlannerParams() {
   return p;
 }
 
+// The paper's showcase: the ball at (0, 1.56) m at rest, the target x = 1 m on the ground
+// (JumpRequest's defaults, spelled out so a change of the defaults does not move the tests).
+inline JumpRequest Showcase() {
+  JumpRequest r;
+  r.ball_x = 0.0;
+  r.ball_z = 1.56;
+  r.target_x = 1.0;
+  r.target_z = 0.0;
+  return r;
+}
+
 inline PlannerSetup UnlimitedPlannerSetup() {
   PlannerSetup s;
   s.planner = UnlimitedPlannerParams();

@@ -44,13 +44,7 @@ ControlParams FastParams() {
   return c;
 }
 
-JumpRequest Showcase() {
-  JumpRequest r;  // the paper's showcase: ball at (0, 1.56) at rest, target x = 1
-  r.ball_x = 0.0;
-  r.ball_z = 1.56;
-  r.target_x = 1.0;
-  return r;
-}
+using testing::Showcase;  // tests/test_setup.h
 
 // Owns the real planner, the jump controller and the machine.
 struct Rig {

@@ -34,13 +34,7 @@ ControlParams Params() {
   return c;
 }
 
-JumpRequest Showcase() {
-  JumpRequest r;
-  r.ball_x = 0.0;
-  r.ball_z = 1.56;
-  r.target_x = 1.0;
-  return r;
-}
+using testing::Showcase;  // tests/test_setup.h
 
 // `r`'s ball (vacuum) `dt` s later: the request of an estimate then.
 JumpRequest Later(JumpRequest r, double dt) {

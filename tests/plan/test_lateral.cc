@@ -13,13 +13,7 @@
 namespace bbq {
 namespace {
 
-JumpRequest Showcase() {
-  JumpRequest r;
-  r.ball_x = 0.0;
-  r.ball_z = 1.56;
-  r.target_x = 1.0;
-  return r;
-}
+using testing::Showcase;  // tests/test_setup.h
 
 TEST(Lateral, ThePlanarPlanIsTheSameAndTheHitRollMakesTheShift) {
   JumpPlanner planner{testing::UnlimitedPlannerSetup()};

@@ -10,15 +10,7 @@
 namespace bbq {
 namespace {
 
-// What a solve computes, not the production time budget (a sanitised solve costs about it).
-JumpRequest Showcase() {
-  JumpRequest r;
-  r.ball_x = 0.0;
-  r.ball_z = 1.56;
-  r.target_x = 1.0;
-  r.target_z = 0.0;
-  return r;
-}
+using testing::Showcase;  // tests/test_setup.h
 
 TEST(Planner, SolvesThePaperShowcaseAndPassesTheIndependentCheck) {
   JumpPlanner planner{testing::UnlimitedPlannerSetup()};

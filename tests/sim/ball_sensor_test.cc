@@ -12,6 +12,7 @@
 
 #include "bbq/control/stand.h"
 #include "bbq/io/config.h"
+#include "bbq/io/plan_json.h"
 #include "bbq/sim/ball_release.h"
 #include "bbq/sim/closed_loop.h"
 #include "bbq/sim/episode.h"
@@ -373,7 +374,7 @@ TEST(BallRelease, TossWithDragIsSolvedThroughTheCasePoint) {
     const ReleaseMotion m = MakeReleaseMotion(c, cr);
     Eigen::Vector3d p = m.release.p_W, v = m.release.v_W;
     double t = 0;
-    ASSERT_TRUE(BallDescendsThrough(ConfigBallFlight(c), cr.p_W.z(), 5.0, &p, &v, &t));
+    ASSERT_TRUE(BallDescendsThrough(BallFlightOf(c), cr.p_W.z(), 5.0, &p, &v, &t));
     EXPECT_LT((p - cr.p_W).head<2>().norm(), c.releases.toss.case_y + 1e-6);
     EXPECT_NEAR(m.release.time + t, m.told.time, 1e-6);
     EXPECT_GE(m.told.time, c.releases.toss.arrival_window[0] - 1e-9);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bbq/io/plan_json.h"  // BallFlightOf
 #include "bbq/io/randomize.h"
 
 namespace bbq {
@@ -111,7 +112,7 @@ ReleaseMotion Toss(const Config& c, const BallRelease& cr) {
   // `to` after T (finite-difference Jacobian of the end point in the throw velocity).
   Eigen::Vector3d v0((to.x() - from.x()) / T, (to.y() - from.y()) / T,
                      std::sqrt(2.0 * g * (h - from.z())));
-  const BallFlight flight = ConfigBallFlight(c);
+  const BallFlight flight = BallFlightOf(c);  // the toss is solved for the config's flight
   auto end = [&](const Eigen::Vector3d& v) {
     Eigen::Vector3d pp = from, vv = v;
     PropagateBall(flight, T, &pp, &vv, 1e-3);
@@ -161,12 +162,6 @@ Eigen::Vector3d ReleaseMotion::HeldVelocity(double t) const {
   for (int k = 0; k < 3; ++k)
     v[k] += sway_amplitude[k] * sway_omega * std::cos(sway_omega * t + sway_phase[k]);
   return v;
-}
-
-BallFlight ConfigBallFlight(const Config& c) {
-  if (!c.air.enabled) return BallFlight{c.world.gravity, 0.0};
-  return BallFlight::FromAir(c.world.gravity, c.air.density, c.air.drag_coefficient, c.ball.radius,
-                             c.ball.mass);
 }
 
 ReleaseMotion MakeReleaseMotion(const Config& config, const BallRelease& case_release) {

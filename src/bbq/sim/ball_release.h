@@ -58,8 +58,4 @@ struct ReleaseMotion {
 // a toss that cannot pass the case point).
 ReleaseMotion MakeReleaseMotion(const Config& config, const BallRelease& case_release);
 
-// The ball flight the toss is solved for: BallFlight::FromAir of the config (its ball and air)
-// with air.enabled, else vacuum.
-BallFlight ConfigBallFlight(const Config& config);
-
 }  // namespace bbq

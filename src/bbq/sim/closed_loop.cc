@@ -65,11 +65,7 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
           }) {
   loop_ = config_.ball.sensor != "perfect" || options_.loop_on_perfect_ball;
   if (!loop_) return;
-  flight_.gravity = config_.world.gravity;
-  if (config_.air.enabled)
-    flight_ =
-        BallFlight::FromAir(config_.world.gravity, config_.air.density,
-                            config_.air.drag_coefficient, config_.ball.radius, config_.ball.mass);
+  flight_ = BallFlightOf(config_);  // the planner's own (io/plan_json.h)
   if (config_.ball.sensor != "perfect") estimator_.emplace(config_.estimator, flight_);
   // The trust height: the middle of the ball-centre heights of any hit from the crouch.
   const HitEnvelope env = ComputeHitEnvelope(planner_.problem());
@@ -91,15 +87,20 @@ void EpisodeController::MeasureFeet(const RobotState& state) {
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
   if (loop_) {
-    if (estimator_)
+    if (estimator_ && state.num_ball > 0) {
       for (int i = 0; i < state.num_ball; ++i) estimator_->Add(state.ball[i]);
+      // The estimate changes only with a detection: its crossing of the trust height once
+      // per detection tick, not at every tick (an RK4 flight to the crossing with its
+      // covariance).
+      crossing_ = estimator_->has_estimate() ? estimator_->PredictCrossing(z_hit_) : BallCrossing{};
+    }
     if (!released_) {
       double t_e;
       Eigen::Vector3d p, v;
       if (KnownBall(state, &t_e, &p, &v)) {
         FirstPlan(state, t_e, p, v);
       } else if (estimator_ && estimator_->has_estimate()) {
-        const BallCrossing c = estimator_->PredictCrossing(z_hit_);
+        const BallCrossing& c = crossing_;
         if (!c.valid || c.t < state.t + refuse_lead_) {
           char buf[200];
           std::snprintf(buf, sizeof buf,
@@ -144,9 +145,10 @@ bool EpisodeController::KnownBall(const RobotState& state, double* t, Eigen::Vec
   const BallEstimator& e = *estimator_;
   if (!e.released() || !e.has_estimate()) return false;
   if (!std::isfinite(t_first_trusted_)) {
-    if (!e.Trusted(z_hit_)) return false;
+    // BallEstimator::Trusted(z_hit_), on this tick's crossing_.
+    if (!crossing_.valid || crossing_.sigma_xy > config_.estimator.trust_sigma) return false;
     t_first_trusted_ = state.t;
-    sigma_hit_ = e.PredictCrossing(z_hit_).sigma_xy;
+    sigma_hit_ = crossing_.sigma_xy;
   }
   *t = e.latest_time();
   const BallEstimate b = e.Predict(*t);
@@ -189,6 +191,8 @@ void EpisodeController::MaybeReplan(const RobotState& state) {
   if (!machine_.CanReplan()) return;
   const ReplanParams& rp = config_.control.replan;
   if (state.t - last_replan_t_ < rp.period - 1e-9) return;
+  // No new detection since the last request: nothing to predict.
+  if (estimator_ && estimator_->latest_time() <= last_estimate_t_) return;
   double t_e;
   Eigen::Vector3d p, v;
   if (!KnownBall(state, &t_e, &p, &v) || t_e <= last_estimate_t_) return;

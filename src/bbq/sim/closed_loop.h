@@ -106,6 +106,7 @@ class EpisodeController final : public Controller {
   BallFlight flight_;
   std::optional<BallEstimator> estimator_;
   double z_hit_ = 0.0;        // m, the trust height
+  BallCrossing crossing_;     // the estimate's crossing of z_hit_, as of the last detection
   double refuse_lead_ = 0.0;  // s, least time from now to the hit envelope's top for a plan
   double last_estimate_t_ = -1e300, last_replan_t_ = -1e300;  // s
   double t_first_trusted_ = std::nan(""), sigma_hit_ = std::nan("");
