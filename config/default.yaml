@@ -76,6 +76,13 @@ planner:
   # infeasible, refused before the jump with the reason.
   lateral_margin: 0.025                     # m, [0, 1]
   max_hit_roll: 0.1                         # rad, [0, 0.5]
+  # Keeping the ball clear of the landed robot (README "Keeping the ball clear of the robot"):
+  # the rest x predicted from the take-off, x_t + vx (2 vz / g + landing_slide_time)
+  # + landing_slide_gain vx |vx| (fitted on 40 closed-loop grid episodes at 8 ms).
+  keep_clear: true
+  clearance_margin: 0.045                   # m, [0, 1]
+  landing_slide_time: 0.089                 # s, [0, 2]
+  landing_slide_gain: 0.051                 # s^2/m, [0, 2]
   cost_scale: 0.0001                        # -, [1e-12, 1000]
   max_iterations: 200                       # -, [1, 100000]
   max_cpu_s: 0.5                            # s, [0.001, 600]

@@ -164,6 +164,7 @@ struct SolverRun {
 SolverRun RunSolver(const std::string& solver, Config config, const std::vector<JumpRequest>& grid,
                     bool warm, std::ostream& cases_out) {
   config.planner.solver = solver;
+  config.planner.keep_clear = false;  // the paper's NLP; the keep-clear rule is KeepClearRun's
   JumpPlanner planner(MakePlannerSetup(config));
   SolverRun run;
   run.solver = solver;
@@ -209,6 +210,53 @@ SolverRun RunSolver(const std::string& solver, Config config, const std::vector<
     wp.Done();
   }
   return run;
+}
+
+// The keep-clear rule (planner.keep_clear, README "Keeping the ball clear of the robot") over
+// the grid: every case planned cold with it on, counted by what the rule did. Its time is that
+// of the whole Solve (the paper's NLP, then the re-solves) for the cases it changed.
+struct KeepClearRun {
+  std::string solver;
+  size_t cases = 0, clear = 0, ahead = 0, behind = 0, refused = 0, other = 0;
+  std::vector<double> changed_ms;
+};
+
+KeepClearRun RunKeepClear(const std::string& solver, Config config,
+                          const std::vector<JumpRequest>& grid) {
+  config.planner.solver = solver;
+  config.planner.keep_clear = true;
+  JumpPlanner planner(MakePlannerSetup(config));
+  KeepClearRun run;
+  run.solver = solver;
+  run.cases = grid.size();
+  Progress progress("bench planner (" + solver + ", keep clear)", grid.size());
+  for (const JumpRequest& r : grid) {
+    const Plan p = planner.Solve(r);
+    const bool refused = p.status == PlanStatus::kInfeasible && p.clearance_refused;
+    if (refused) {
+      ++run.refused;
+    } else if (p.status != PlanStatus::kSolved) {
+      ++run.other;
+    } else if (p.clearance == "ahead") {
+      ++run.ahead;
+    } else if (p.clearance == "behind") {
+      ++run.behind;
+    } else {
+      ++run.clear;
+    }
+    if (refused || (p.status == PlanStatus::kSolved && p.clearance != "none"))
+      run.changed_ms.push_back(p.solve_ms);
+    progress.Step();
+  }
+  progress.Done();
+  return run;
+}
+
+nlohmann::ordered_json KeepClearJson(const KeepClearRun& r) {
+  return {{"solver", r.solver},       {"cases", r.cases},
+          {"clear", r.clear},         {"replanned_ahead", r.ahead},
+          {"replanned_behind", r.behind}, {"refused", r.refused},
+          {"not_solved_otherwise", r.other}, {"changed_solve_ms", ToJson(Summarise(r.changed_ms))}};
 }
 
 nlohmann::ordered_json RunJson(const SolverRun& r, bool warm) {
@@ -383,6 +431,7 @@ int RunBenchPlanner(const BenchOptions& o) {
   for (const std::string& s : solvers)
     runs.push_back(RunSolver(s, config, grid, o.warm, cases_out));
   cases_file.Commit();
+  const KeepClearRun keep_clear = RunKeepClear(solvers[0], config, grid);
 
   nlohmann::ordered_json summary;
   if (runs.size() == 1) {
@@ -399,6 +448,7 @@ int RunBenchPlanner(const BenchOptions& o) {
       summary["speedup_warm"] = wf > 0 ? Summarise(runs[1].warm_ms).median / wf : 0.0;
     }
   }
+  summary["keep_clear"] = KeepClearJson(keep_clear);
   summary["grid"] = o.grid;
   summary["machine"] = {{"cpu", CpuName()}, {"cores", std::thread::hardware_concurrency()}};
   WriteFileAtomic(std::filesystem::path(o.out) / "summary.json", summary.dump(2) + "\n");
@@ -440,6 +490,14 @@ int RunBenchPlanner(const BenchOptions& o) {
   if (runs.size() == 2)
     std::printf("speedup (IPOPT median / fast median, cold): %.1fx elapsed, %.1fx thread CPU\n",
                 summary["speedup"].get<double>(), summary["speedup_cpu"].get<double>());
+  const Stats kc = Summarise(keep_clear.changed_ms);
+  std::printf(
+      "keep clear (%s, planner.keep_clear on; the rows above are the paper's NLP without it):\n"
+      "  %zu plans clear of the landed robot, %zu re-planned ahead of the ball's descent, %zu "
+      "behind it, %zu refused (no jump keeps clear), %zu not solved otherwise; the changed "
+      "cases took median %.3f ms, p99 %.3f ms\n",
+      keep_clear.solver.c_str(), keep_clear.clear, keep_clear.ahead, keep_clear.behind,
+      keep_clear.refused, keep_clear.other, kc.median, kc.p99);
   std::printf(
       "(times are elapsed ms per solved case unless marked CPU)\nwrote %s/summary.json, "
       "cases.jsonl, solve_time_hist.png\n",

@@ -15,8 +15,16 @@
 namespace bbq {
 namespace {
 
-PlannerSetup AirSetup(bool compensate = true) {
+// The drag correction of the paper's NLP: the keep-clear rule (test_keep_clear.cc) off, as it
+// refuses one of the grid box's corners below (ball (0.5, 1.6), target (0.6, 0)).
+PlannerSetup VacuumSetup() {
   PlannerSetup s = testing::UnlimitedPlannerSetup();
+  s.planner.keep_clear = false;
+  return s;
+}
+
+PlannerSetup AirSetup(bool compensate = true) {
+  PlannerSetup s = VacuumSetup();
   s.air.enabled = true;
   s.planner.drag_compensation = compensate;
   return s;
@@ -102,7 +110,7 @@ TEST(PlannerDrag, ConvergesInAFewReplansOnTheGridBox) {
 
 TEST(PlannerDrag, VacuumPlanMissesInAirAndTheCheckSaysSo) {
   const PlannerSetup air = AirSetup();
-  JumpPlanner vacuum{testing::UnlimitedPlannerSetup()};
+  JumpPlanner vacuum{VacuumSetup()};
   const JumpRequest r = Request(0.0, 1.56, 1.0, 0.0);
   Plan p = vacuum.Solve(r);
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
@@ -121,10 +129,10 @@ TEST(PlannerDrag, VacuumPlanMissesInAirAndTheCheckSaysSo) {
 }
 
 TEST(PlannerDrag, AirOffPlansExactlyAsToday) {
-  PlannerSetup off = testing::UnlimitedPlannerSetup();
+  PlannerSetup off = VacuumSetup();
   off.air.density = 3.0, off.air.drag_coefficient = 1.0;  // ignored while air is off
   off.planner.drag_tolerance = 0.05, off.planner.drag_iterations = 1;
-  JumpPlanner a{testing::UnlimitedPlannerSetup()}, b{off};
+  JumpPlanner a{VacuumSetup()}, b{off};
   for (const JumpRequest& r : kGridRequests) {
     const Plan pa = a.Solve(r), pb = b.Solve(r);
     ASSERT_EQ(pa.status, pb.status);
@@ -140,7 +148,7 @@ TEST(PlannerDrag, AirOffPlansExactlyAsToday) {
 }
 
 TEST(PlannerDrag, UncompensatedPlanIsTheVacuumPlanAndRecordsTheMiss) {
-  JumpPlanner vacuum{testing::UnlimitedPlannerSetup()}, uncompensated{AirSetup(false)};
+  JumpPlanner vacuum{VacuumSetup()}, uncompensated{AirSetup(false)};
   for (const JumpRequest& r : kGridRequests) {
     const Plan pv = vacuum.Solve(r), pu = uncompensated.Solve(r);
     ASSERT_EQ(pu.status, PlanStatus::kSolved) << pu.message;

@@ -39,6 +39,7 @@ PlannerSetup WithSolver(const char* solver) {
   // These tests compare optima, not speed: a CPU-time limit that a Debug+sanitizer build can
   // hit would turn a slow fast-solver attempt into an IPOPT fallback.
   s.planner.max_cpu_s = testing::kNoTimeLimit;
+  s.planner.keep_clear = false;  // the paper's NLP (the keep-clear rule: test_keep_clear.cc)
   return s;
 }
 

@@ -168,5 +168,29 @@ TEST(ClosedLoopRaisedTarget, LandingIsJudgedAfterTheHit) {
   EXPECT_TRUE(s["success"].get<bool>());
 }
 
+// Issue #12: a ball sent almost straight up (grid case ball (1/3, 1.556) m, target (0.611,
+// 0.222) m, 8 ms) comes down where the robot stands after its landing. The paper's plan lets it
+// fall back onto the trunk (second contact, a failure); with the keep-clear rule the planner
+// keeps the landed robot behind the ball's descent and the episode succeeds.
+TEST(ClosedLoopKeepClear, BallSentStraightUpMissesTheLandedRobot) {
+  for (const bool keep_clear : {false, true}) {
+    SCOPED_TRACE(keep_clear ? "keep_clear on" : "keep_clear off");
+    Config config = testing::EpisodeTestConfig();
+    config.sim.latency_ms = 8.0;
+    config.planner.keep_clear = keep_clear;
+    Simulation sim(config);
+    EpisodeSpec spec;
+    spec.ball_xz = {1.0 / 3.0, 1.5 + 0.5 / 9.0};
+    spec.target_xz = {0.5 + 1.0 / 9.0, 0.5 * 4.0 / 9.0};
+    const nlohmann::json s = RunClosedLoopEpisode(sim, spec, nullptr, {});
+    ASSERT_TRUE(s["hit"].get<bool>());
+    ASSERT_TRUE(s["plan"].is_object());
+    EXPECT_EQ(s["plan"]["clearance"]["side"], keep_clear ? "behind" : "none");
+    EXPECT_EQ(s["second_contact"].get<bool>(), !keep_clear);
+    EXPECT_EQ(s["success"].get<bool>(), keep_clear) << s["failure_cause"];
+    if (keep_clear) EXPECT_LE(s["landing_error_m"].get<double>(), 0.1);
+  }
+}
+
 }  // namespace
 }  // namespace bbq

@@ -25,6 +25,7 @@ PlannerSetup MakePlannerSetup(const Config& c) {
   s.collision = c.collision;
   s.world = c.world;
   s.air = c.air;
+  s.rest_top_height = c.control.land.rest_height + c.robot.foot_radius + c.robot.contact_height;
   return s;
 }
 
@@ -59,6 +60,12 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["level_landing_y"] = p.level_landing_y;
   j["lateral_shift"] = p.lateral_shift;
   j["hit_roll"] = p.hit_roll;
+  if (p.clearance_applies)  // the ball comes down below the robot's top: where, and the side kept
+    j["clearance"] = {{"side", p.clearance},
+                      {"rest_x", p.rest_x},
+                      {"descent_x", p.descent_x},
+                      {"kept_m", p.clearance_kept},
+                      {"refused", p.clearance_refused}};
   j["check"] = {
       {"max_violation", p.max_violation},
       {"landing_error_m", std::isfinite(p.landing_error) ? nlohmann::ordered_json(p.landing_error)
@@ -137,6 +144,17 @@ std::string PlanSummary(const Plan& p, const JumpRequest& r) {
                   "shift %.3f m by a hit roll of %.4f rad (%.2f m/rad)\n",
                   p.ball_hit_y, p.level_landing_y, p.lateral_shift, p.hit_roll,
                   p.lateral_landing_gain);
+    o << buf;
+  }
+  if (p.clearance_applies) {
+    const char* side = p.clearance_refused          ? "no side keeps clear"
+                       : p.clearance != "none"      ? p.clearance.c_str()
+                       : p.clearance_kept >= -1e-6 ? "clear without a side"
+                                                    : "crosses the trunk: planner.keep_clear off";
+    std::snprintf(buf, sizeof buf,
+                  "clearance: the ball descends through the robot's top at x = %.3f m, the robot "
+                  "rests at x = %.3f m (%s; %.3f m kept beyond r + margin)\n",
+                  p.descent_x, p.rest_x, side, p.clearance_kept);
     o << buf;
   }
   if (!p.drag_residuals.empty()) {

@@ -17,6 +17,7 @@ constexpr int kDynVars = JumpProblem::kNx + JumpProblem::kNu + 1;  // X_k, U_k, 
 constexpr int kEventVars = JumpProblem::kNx + JumpProblem::kNg;    // X_{N−1}, globals
 constexpr int kReachVars = 6;
 constexpr int kReachRows = 4;
+constexpr double kDiscMin = 1e-6;  // (m/s)², floor of the clearance row's discriminant
 
 // Dense derivatives of a small block out = f(in) through Jets (model/jet.h).
 template <int NV, int NR, class F>
@@ -168,6 +169,44 @@ void JumpProblem::EventBlock(const T* in, T* out) const {
   out[6] = approach;
   out[7] = q[4] * dur - 0.5 * g * dur * dur;
   out[8] = dur;
+
+  // Clearance rows (header): the rest CoM x against the ball's descent through z_c.
+  using std::sqrt;
+  const PlannerParams& pp = data_.params;
+  const T vx_abs = Value(q[3]) < 0.0 ? -q[3] : q[3];
+  const T x_rest = q[0] + q[3] * (q[4] * (2.0 / g) + pp.landing_slide_time) +
+                   pp.landing_slide_gain * q[3] * vx_abs;
+  const double z_c = data_.rest_top + b.radius;
+  T disc = v_out[1] * v_out[1] + 2.0 * g * (p_ball[1] - z_c);
+  if (Value(disc) < kDiscMin) disc = T(kDiscMin);  // never reaches z_c: held at the apex
+  const T tau_c = (v_out[1] + sqrt(disc)) * (1.0 / g);
+  out[9] = x_rest - (p_ball[0] + v_out[0] * tau_c);
+  out[10] = x_rest - request_.target_x;
+}
+
+const char* ToString(Clearance c) {
+  switch (c) {
+    case Clearance::kNone: return "none";
+    case Clearance::kAhead: return "ahead";
+    case Clearance::kBehind: return "behind";
+  }
+  return "?";
+}
+
+JumpProblem::ClearanceCheck JumpProblem::CheckClearance(const double* w) const {
+  double local[kEventVars], out[kEventRows];
+  GatherEvent(w, local);
+  EventBlock(local, out);
+  const double r = data_.ball.radius, m = data_.params.clearance_margin;
+  ClearanceCheck c;
+  c.applies = request_.target_z < data_.rest_top + m;  // lands below z_c + margin
+  c.rest_x = out[kClearanceRow + 1] + request_.target_x;
+  c.descent_x = c.rest_x - out[kClearanceRow];
+  const double lo = std::min(out[kClearanceRow], out[kClearanceRow + 1]);
+  const double hi = std::max(out[kClearanceRow], out[kClearanceRow + 1]);
+  c.ahead = lo - (data_.trunk_rear + r + m);
+  c.behind = -hi - (data_.trunk_front + r + m);
+  return c;
 }
 
 template <class T>
@@ -371,6 +410,23 @@ void JumpProblem::Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi)
   g_hi[e + 7] = kInf;
   g_lo[e + 8] = p.flight_min;
   g_hi[e + 8] = p.flight_max;
+  const double r = data_.ball.radius, margin = p.clearance_margin;
+  for (int i = kClearanceRow; i < kEventRows; ++i) {
+    switch (clearance_) {
+      case Clearance::kNone:
+        g_lo[e + i] = -kClearanceLoose;
+        g_hi[e + i] = kInf;
+        break;
+      case Clearance::kAhead:
+        g_lo[e + i] = data_.trunk_rear + r + margin;
+        g_hi[e + i] = kInf;
+        break;
+      case Clearance::kBehind:
+        g_lo[e + i] = -kInf;
+        g_hi[e + i] = -(data_.trunk_front + r + margin);
+        break;
+    }
+  }
 }
 
 double JumpProblem::Cost(const double* w) const {

@@ -20,7 +20,8 @@
 //                               s² − κ² ω² l₁² l₂² (1 − c²) ≤ 0, with s = ℓ ℓ̇ = −(foot − hip)·ṗ_hip
 //                               and c = cos(knee) = (ℓ² − l₁² − l₂²)/(2 l₁ l₂), since
 //                               ℓ ℓ̇ = −l₁ l₂ sin(knee) q̇_knee and |q̇_knee| ≤ κ ω_calf,max
-//   event (9 rows):  ball centre at t_h = CoM + R(θ_h)[l_h, h + r]           (2)
+//   event (9 rows, then 2 clearance rows):
+//                    ball centre at t_h = CoM + R(θ_h)[l_h, h + r]           (2)
 //                    θ_h = θ_t + θ̇_t (t_h − t_t)                               (1)
 //                    ball centre at z_land = target_z + r after τ_e          (1)
 //                    ball x at that time = target_x                          (1)
@@ -28,6 +29,19 @@
 //                    approaching at the hit: (v⁻ − v_p)·n ≤ −v_approach       (1)
 //                    hit no lower than take-off: ż_t Δ − ½gΔ² ≥ 0             (1)
 //                    flight time Δ = t_h − t_t ∈ [flight_min, flight_max]    (1)
+//   clearance (2 rows): the ball's descent against the robot at rest after its landing,
+//                    x_r − x_c and x_r − target_x, with
+//                    x_r = x_t + ẋ_t (2 ż_t / g + a) + b ẋ_t |ẋ_t|   (the rest CoM x;
+//                      a, b = planner.landing_slide_time, landing_slide_gain)
+//                    x_c = p_x + v⁺_x τ_c, τ_c = (v⁺_z + √(v⁺_z² + 2g (p_z − z_c))) / g: the
+//                      ball's x where its centre descends through z_c = rest_top + r (the
+//                      trunk top of the rest pose; the ball comes down ~0.8 s after the hit,
+//                      when the landing's squat has ended). The ball's path from there to the
+//                      target is monotonic in x, so both ends on one side of the trunk keep it
+//                      clear. Only when the ball lands below z_c + margin (CheckClearance).
+//                    Bounds by SetClearance: kAhead both ≥ rear + r + margin (the trunk's
+//                    rear end past the ball), kBehind both ≤ −(front + r + margin), kNone
+//                    loose (≥ −kClearanceLoose, never active).
 // Bounds: X_0 = initial (crouched) state; take-off bounds on X_{N−1}; force bounds on U;
 // |l_h|, |θ_h|, t_t − t_j, τ_e as in PlannerParams.
 #pragma once
@@ -76,12 +90,21 @@ struct JumpProblemData {
   double calf_speed_limit = 15.89;                  // rad/s, ω
   double initial_state[6] = {0, 0.3, 0, 0, 0, 0};
   double trunk_half_width = 0.075;  // m, half the trunk top's width (the lateral rule)
+  // For the clearance rows: the trunk box's ends ahead of and behind the CoM (x, m) and the
+  // trunk top's height in the landing's rest pose (m).
+  double trunk_front = 0.322, trunk_rear = 0.325, rest_top = 0.3325;
 };
+
+// Which side of the ball's descent the robot rests on after its landing (the clearance rows).
+enum class Clearance { kNone, kAhead, kBehind };
+const char* ToString(Clearance c);
 
 class JumpProblem {
  public:
   static constexpr int kNx = 6, kNu = 4, kNg = 5;  // state, input, global variables
-  static constexpr int kEventRows = 9;
+  static constexpr int kEventRows = 11;
+  static constexpr int kClearanceRow = 9;     // first clearance row within the event rows
+  static constexpr double kClearanceLoose = 100.0;  // m, the rows' lower bound with kNone
   enum Global { kTt = 0, kTh = 1, kLh = 2, kThetaH = 3, kTauE = 4 };
 
   explicit JumpProblem(const JumpProblemData& data);
@@ -99,6 +122,21 @@ class JumpProblem {
   }
   const JumpRequest& request() const { return request_; }
   const JumpProblemData& data() const { return data_; }
+
+  // The clearance rows' bounds for the following solves (kNone: inactive).
+  void SetClearance(Clearance side) { clearance_ = side; }
+  Clearance clearance() const { return clearance_; }
+  // The ball's descent against the robot at rest, at a solution w.
+  struct ClearanceCheck {
+    bool applies = false;  // the ball descends below the robot's top before its landing height
+    double rest_x = 0.0;     // m, x_r: the rest CoM x
+    double descent_x = 0.0;  // m, x_c
+    // m, how far the trunk's rear end is past the ball's path (ahead) and how far its front
+    // end stays short of it (behind), both less r + margin: a side keeps clear when ≥ 0.
+    double ahead = 0.0, behind = 0.0;
+    bool clear() const { return !applies || ahead >= 0.0 || behind >= 0.0; }
+  };
+  ClearanceCheck CheckClearance(const double* w) const;
 
   int knots() const { return N_; }
   int num_variables() const { return n_; }
@@ -160,6 +198,7 @@ class JumpProblem {
 
   JumpProblemData data_;
   JumpRequest request_;
+  Clearance clearance_ = Clearance::kNone;
   double t_jump_ = 0.0;  // s, t_j of request_ (see t_jump())
   int N_, n_, m_, event_row_, reach_row_;
   std::vector<int> jac_rows_, jac_cols_;

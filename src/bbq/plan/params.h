@@ -40,6 +40,21 @@ struct PlannerParams {
   // that sends the ball to target_y, |φ_h| <= max_hit_roll; else the request is infeasible.
   double lateral_margin = 0.025;  // m, kept between the ball's centre and the trunk's side
   double max_hit_roll = 0.1;      // rad, |φ_h|
+  // Keeping clear (README "Keeping the ball clear of the robot"): a ball sent almost straight
+  // up must not fall back onto the landed robot. The rest CoM x after the landing is predicted
+  // from the take-off state as x_t + ẋ_t (2 ż_t / g + landing_slide_time)
+  // + landing_slide_gain ẋ_t |ẋ_t| (a ballistic flight back to the take-off height, then the
+  // landing controller's slide; the two constants fitted on 40 closed-loop grid episodes at
+  // 8 ms: residual rms 5 mm, max 16 mm). When the ball's descent would cross the robot's trunk
+  // there, the plan is re-solved with the robot kept ahead of it or behind it by
+  // clearance_margin, or refused with that reason.
+  bool keep_clear = true;
+  // The margin covers the ball's real post-hit path (~6 cm off the plan's at the trunk's end):
+  // 0.03-0.06 m scanned on the grid's 1101 cases where the descent would cross the trunk,
+  // 0.045 m the most successes (README).
+  double clearance_margin = 0.045;  // m, between the ball's surface and the trunk's end
+  double landing_slide_time = 0.089;  // s
+  double landing_slide_gain = 0.051;  // s^2/m
   double cost_scale = 1e-4;       // -, weight of Σ uᵀu
   // Solver limits (every solve is bounded) and retries.
   int max_iterations = 200;
@@ -88,6 +103,10 @@ struct PlannerParams {
     v("approach_speed_min", approach_speed_min, 0.0, 10.0, "m/s");
     v("lateral_margin", lateral_margin, 0.0, 1.0, "m");
     v("max_hit_roll", max_hit_roll, 0.0, 0.5, "rad");
+    v("keep_clear", keep_clear);
+    v("clearance_margin", clearance_margin, 0.0, 1.0, "m");
+    v("landing_slide_time", landing_slide_time, 0.0, 2.0, "s");
+    v("landing_slide_gain", landing_slide_gain, 0.0, 2.0, "s^2/m");
     v("cost_scale", cost_scale, 1e-12, 1e3, "-");
     v("max_iterations", max_iterations, 1, 100000, "-");
     v("max_cpu_s", max_cpu_s, 1e-3, 600.0, "s");

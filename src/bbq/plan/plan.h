@@ -49,6 +49,16 @@ struct Plan {
   double hit_roll = 0.0;         // rad, φ_h (0 when no shift is wanted)
   Eigen::Vector2d foot_front = Eigen::Vector2d::Zero(), foot_rear = Eigen::Vector2d::Zero();
 
+  // Keeping clear (JumpProblem's clearance rows, planner.h): the side of the ball's descent the
+  // plan keeps the landed robot on ("none": no side was needed), whether the descent comes
+  // below the robot's top at all, the predicted rest CoM x, the ball's x where it descends
+  // through the robot's top, and the distance kept beyond r + planner.clearance_margin (m, the
+  // larger of the two sides; ≥ 0 is clear); clearance_refused: kInfeasible because no plan
+  // keeps clear (planner.keep_clear).
+  std::string clearance = "none";
+  bool clearance_applies = false, clearance_refused = false;
+  double rest_x = 0.0, descent_x = 0.0, clearance_kept = 0.0;
+
   // The model used (enough to re-check the plan independently).
   double restitution = 0.0, tangential_keep = 1.0, ball_radius = 0.0, contact_height = 0.0;
   double gravity = 0.0, friction = 0.0, mass = 0.0, inertia = 0.0;

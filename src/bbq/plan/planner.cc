@@ -27,6 +27,13 @@ const char* ToString(PlanStatus s) {
 
 namespace {
 
+// The side a plan kept (Plan::clearance, ToString(Clearance)), for its warm re-plans.
+Clearance ClearanceFrom(const std::string& side) {
+  if (side == ToString(Clearance::kAhead)) return Clearance::kAhead;
+  if (side == ToString(Clearance::kBehind)) return Clearance::kBehind;
+  return Clearance::kNone;
+}
+
 // Pairs of bounds that ranges alone cannot check. Throws std::invalid_argument.
 void CheckBoundPairs(const PlannerParams& p) {
   const struct {
@@ -74,6 +81,9 @@ JumpProblemData MakeProblemData(const PlannerSetup& s) {
   d.calf_length = s.robot.calf_length;
   d.calf_speed_limit = s.robot.calf_speed_limit;
   d.trunk_half_width = 0.5 * s.robot.trunk_width;
+  d.trunk_front = 0.5 * s.robot.trunk_length - s.robot.takeoff_com_x;
+  d.trunk_rear = 0.5 * s.robot.trunk_length + s.robot.takeoff_com_x;
+  d.rest_top = s.rest_top_height;
   const double x0[6] = {0.0, s.planner.init_height, 0.0, 0.0, 0.0, 0.0};
   std::copy(x0, x0 + 6, d.initial_state);
   return d;
@@ -222,15 +232,62 @@ Plan JumpPlanner::SolveCold(const JumpRequest& request, bool precheck) {
   plan.solver = use_fast_ ? "fast" : "ipopt";
   if (precheck && !Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
-  if (!use_fast_) return ColdAttempts(false);
+  problem_.SetClearance(Clearance::kNone);
+  if (!use_fast_) return KeepClear(ColdAttempts(false));
   const Plan fast = ColdAttempts(true);
   // Solved, infeasible by the fast solver's certificates, or the budget spent: no fallback.
-  if (fast.status != PlanStatus::kFailed || CpuLeftMs() <= 0.0) return fast;
+  if (fast.status != PlanStatus::kFailed || CpuLeftMs() <= 0.0) return KeepClear(fast);
   Plan p = ColdAttempts(false);  // IPOPT, the reference, as the fallback
   p.solve_ms += fast.solve_ms;
   p.cpu_ms += fast.cpu_ms;
   p.attempts += fast.attempts;
   if (p.status == PlanStatus::kFailed && CpuLeftMs() <= 0.0) p = OutOfBudget(p);  // all attempts
+  return KeepClear(p);
+}
+
+Plan JumpPlanner::KeepClear(Plan p) {
+  if (!setup_.planner.keep_clear || p.status != PlanStatus::kSolved || !p.clearance_applies)
+    return p;
+  const JumpProblem::ClearanceCheck c = problem_.CheckClearance(p.solution.data());
+  if (c.clear()) return p;
+  // The nearer side first (the larger of two negative distances), then the other; each a warm
+  // re-solve from p with the side's bounds on the clearance rows.
+  const Clearance first = c.ahead >= c.behind ? Clearance::kAhead : Clearance::kBehind;
+  const Clearance second = first == Clearance::kAhead ? Clearance::kBehind : Clearance::kAhead;
+  double solve_ms = p.solve_ms, cpu_ms = p.cpu_ms;
+  int attempts = p.attempts, sides_tried = 0;
+  for (const Clearance side : {first, second}) {
+    if (CpuLeftMs() <= 0.0) break;
+    ++sides_tried;
+    problem_.SetClearance(side);
+    NlpStart start;
+    start.w = p.solution.data();
+    start.lambda = p.multipliers.data();
+    start.z_lo = p.bound_multipliers_lo.data();
+    start.z_hi = p.bound_multipliers_hi.data();
+    const NlpResult r = RunSolver(use_fast_, start, true);
+    solve_ms += r.wall_ms;
+    cpu_ms += r.cpu_ms;
+    ++attempts;
+    if (r.status != NlpResult::Status::kConverged) continue;
+    Plan q = Finish(r, attempts, solve_ms, cpu_ms, use_fast_);
+    if (q.status == PlanStatus::kSolved && q.clearance_kept >= -1e-6) return q;
+    if (q.status == PlanStatus::kInfeasible) return q;  // refused by the lateral rule
+  }
+  problem_.SetClearance(Clearance::kNone);
+  p.solve_ms = solve_ms;
+  p.cpu_ms = cpu_ms;
+  p.attempts = attempts;
+  if (sides_tried < 2) return OutOfBudget(p);  // a side left untried: not a refusal
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "no jump can do this: the ball would fall back onto the landed robot (its "
+                "descent at x = %.3f m, the robot resting at x = %.3f m) and no plan keeps the "
+                "robot ahead of it or behind it by planner.clearance_margin = %g m",
+                c.descent_x, c.rest_x, setup_.planner.clearance_margin);
+  p.status = PlanStatus::kInfeasible;
+  p.clearance_refused = true;
+  p.message = buf;
   return p;
 }
 
@@ -294,6 +351,7 @@ Plan JumpPlanner::SolveWarmInBudget(const JumpRequest& request, const Plan& prev
   plan.solver = use_fast_ ? "fast" : "ipopt";
   if (precheck && !Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
+  problem_.SetClearance(ClearanceFrom(previous.clearance));
   NlpStart start;
   start.w = previous.solution.data();
   if (shift != 0.0 || problem_.t_jump() != previous.t_jump) {
@@ -306,7 +364,7 @@ Plan JumpPlanner::SolveWarmInBudget(const JumpRequest& request, const Plan& prev
   const NlpResult r = RunSolver(use_fast_, start, true);
   if (r.status == NlpResult::Status::kConverged) {
     Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_);
-    if (p.status != PlanStatus::kFailed) return p;  // solved, or refused by the lateral rule
+    if (p.status != PlanStatus::kFailed) return KeepClear(p);  // or refused by the lateral rule
   }
   if (CpuLeftMs() <= 0.0) return OutOfBudget(Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_));
   Plan p = SolveCold(request, precheck);
@@ -499,6 +557,12 @@ Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, doub
     if (k + 1 < N) p.inputs[k] = Eigen::Map<const Eigen::Vector4d>(w + problem_.U(k));
   }
   p.takeoff_state = p.states[N - 1];
+  const JumpProblem::ClearanceCheck clear = problem_.CheckClearance(w);
+  p.clearance = ToString(problem_.clearance());
+  p.clearance_applies = clear.applies;
+  p.rest_x = clear.rest_x;
+  p.descent_x = clear.descent_x;
+  p.clearance_kept = std::max(clear.ahead, clear.behind);
   if (r.status != NlpResult::Status::kConverged) {
     p.status = PlanStatus::kFailed;
     p.message = "solver did not converge: " + r.message;

@@ -22,6 +22,15 @@
 // plan that does not reach the tolerance is kFailed with why. Vacuum (air off): nothing of
 // this runs, the planner is bit for bit the ballistic one. Without compensation (air on,
 // drag_compensation false) the plan is the vacuum one and only records drag_landing_error.
+//
+// Keeping clear (planner.keep_clear; JumpProblem's clearance rows): a ball sent almost
+// straight up comes down where the robot stands after its landing. Every solved plan is
+// checked: if the ball's descent, below the robot's top, crosses the trunk of the robot at its
+// predicted rest x (within r + planner.clearance_margin), the plan is re-solved warm with the
+// robot kept on the nearer side of the descent (its trunk's rear end past the ball: "ahead",
+// or its front end short of it: "behind"), then the other side; if neither solves, the
+// request is kInfeasible with that reason (Plan::clearance_refused). A warm re-plan keeps its
+// previous plan's side. The check uses the NLP's own (ballistic) ball after the hit.
 #pragma once
 
 #include <memory>
@@ -43,6 +52,9 @@ struct PlannerSetup {
   CollisionParams collision;
   WorldParams world;
   AirParams air;  // off: vacuum (the paper's)
+  // m, the trunk top's height in the landing's rest pose (keeping clear): control.land.rest_height
+  // + robot.foot_radius + robot.contact_height (io MakePlannerSetup).
+  double rest_top_height = 0.3325;
 };
 
 // The ball's true flight for `setup`: with air, BallFlight::FromAir(world.gravity, air.density,
@@ -110,6 +122,10 @@ class JumpPlanner {
   // The drag flight's landing error of a vacuum plan (air on, no compensation), for the record.
   void RecordDragLanding(const JumpRequest& request, Plan* plan) const;
   Plan ColdAttempts(bool fast);  // the retry policy with one solver
+  // Keeping clear (header): a solved plan whose ball would fall back onto the landed robot,
+  // re-solved warm with the robot on the nearer side of the ball's descent, then the other;
+  // kInfeasible with the reason if neither solves. Any other plan unchanged.
+  Plan KeepClear(Plan p);
   NlpResult RunSolver(bool fast, NlpStart start, bool warm);
   bool Precheck(const JumpRequest& request, Plan* plan);  // sets the request (its timing)
   // The request's CPU budget: started by Solve/SolveWarm, read by every attempt.
