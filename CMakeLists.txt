@@ -27,6 +27,9 @@ if(BBQ_WERROR)
 endif()
 if(BBQ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Line tables only (after the build type's -g, so it wins): the sanitizers' reports keep
+  # file:line, and the build and links of ~120 units carry far less debug information.
+  add_compile_options(-g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -116,6 +119,12 @@ target_link_libraries(bbq PRIVATE bbq_cli)
 # picks a suite.
 enable_testing()
 include(GoogleTest)
+# Build time (CI builds everything twice on 2 cores): the tests share one precompiled header of
+# the heavy headers they all parse, and in Release their own code is compiled at -O1 (the
+# libraries they test keep -O3; the optimiser on test bodies cost more than half the build).
+set(BBQ_TEST_PCH <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <Eigen/Cholesky> <cmath>
+    <string> <vector> <sstream> <fstream> <filesystem> <algorithm> <random>)
+set(bbq_pch_target "")
 foreach(area model estimate plan qp control io sim cli report)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/*.cc)
   if(test_srcs AND (BBQ_BUILD_SIM OR NOT area MATCHES "^(sim|cli|report)$"))
@@ -126,6 +135,15 @@ foreach(area model estimate plan qp control io sim cli report)
     endif()
     target_compile_definitions(test_${area} PRIVATE BBQ_BIN_DIR="$<TARGET_FILE_DIR:bbq>")
     add_dependencies(test_${area} bbq)  # tests that start the binary
+    if(bbq_pch_target)
+      target_precompile_headers(test_${area} REUSE_FROM ${bbq_pch_target})
+    else()
+      target_precompile_headers(test_${area} PRIVATE ${BBQ_TEST_PCH})
+      set(bbq_pch_target test_${area})
+    endif()
+    if(CMAKE_BUILD_TYPE STREQUAL "Release")
+      target_compile_options(test_${area} PRIVATE -O1)
+    endif()
     if(area STREQUAL "sim" OR area STREQUAL "report")
       set(label ${area})
     else()
@@ -154,7 +172,7 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/io/test_cli.cc PROPERTIES
 
 # Micro-benchmarks (Google Benchmark); the headline figures come from `bbq bench ...`.
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
-if(bench_srcs)
+if(bench_srcs AND NOT BBQ_SANITIZE)  # timings of a sanitised build mean nothing
   add_executable(bbq_microbench ${bench_srcs})
   target_link_libraries(bbq_microbench PRIVATE ${BBQ_LIBS} benchmark::benchmark_main)
 endif()

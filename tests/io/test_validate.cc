@@ -101,7 +101,8 @@ TEST(Validate, ChoicesListTheAllowedWords) {
 }
 
 TEST(Validate, RefusalIsOneShortLineWhateverTheValue) {
-  const std::string hostile = std::string(5000, '9') + "\n;rm -rf x\r\x01";
+  std::string hostile(5000, '9');
+  hostile += "\n;rm -rf x\r\x01";  // appended, not `+`: GCC 12's -Warray-bounds false positive
   const std::string e = RealRefusal(hostile, 0, 1);
   EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   EXPECT_EQ(e.find('\r'), std::string::npos) << e;
