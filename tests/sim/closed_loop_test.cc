@@ -188,7 +188,9 @@ TEST(ClosedLoopKeepClear, BallSentStraightUpMissesTheLandedRobot) {
     EXPECT_EQ(s["plan"]["clearance"]["side"], keep_clear ? "behind" : "none");
     EXPECT_EQ(s["second_contact"].get<bool>(), !keep_clear);
     EXPECT_EQ(s["success"].get<bool>(), keep_clear) << s["failure_cause"];
-    if (keep_clear) EXPECT_LE(s["landing_error_m"].get<double>(), 0.1);
+    if (keep_clear) {
+      EXPECT_LE(s["landing_error_m"].get<double>(), 0.1);
+    }
   }
 }
 
