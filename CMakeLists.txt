@@ -27,9 +27,12 @@ if(BBQ_WERROR)
 endif()
 if(BBQ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  # Line tables only (after the build type's -g, so it wins): the sanitizers' reports keep
-  # file:line, and the build and links of ~120 units carry far less debug information.
-  add_compile_options(-g1)
+  # After the build type's flags, so these win. -O1: the sanitizers' own advice for usable
+  # speed (the sanitised ctest took 978 s at -O0 and 207 s at -O1 on 2 cores; the build 438 s
+  # and 580 s). -g1: line tables only, the reports keep file:line. GCC 12 at -O1 with ASan
+  # warns falsely of maybe-uninitialized members inside libstdc++ (std::regex's std::function
+  # states), so that warning is off in this build only; Release keeps it.
+  add_compile_options(-O1 -g1 -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -144,12 +147,20 @@ foreach(area model estimate plan qp control io sim cli report)
     if(CMAKE_BUILD_TYPE STREQUAL "Release")
       target_compile_options(test_${area} PRIVATE -O1)
     endif()
+    # COST: ctest -j starts the costlier tests first, so the long report and closed-loop
+    # tests do not run alone at the end of a fresh clone's run (which has no timing history).
     if(area STREQUAL "sim" OR area STREQUAL "report")
       set(label ${area})
+      set(cost 10)
     else()
       set(label unit)
+      set(cost 1)
     endif()
-    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})
+    if(area STREQUAL "report")
+      set(cost 100)
+    endif()
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 600 LABELS ${label} COST ${cost})
   endif()
 endforeach()
 
