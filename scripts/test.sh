@@ -15,7 +15,7 @@ stage "build (Debug, ASan+UBSan)"
 bash scripts/build.sh Debug-san
 # Every test runs in both builds: tests plan without the production CPU-time budget and the
 # closed-loop episodes use a fixed planning latency (tests/sim/episode_test_config.h), so a
-# sanitised solve (~0.5 s instead of ~2 ms) changes nothing they check.
+# sanitised solve (-O1, still far slower than the ~2 ms of Release) changes nothing they check.
 stage "ctest (Debug, ASan+UBSan)"
 (cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
    LSAN_OPTIONS=suppressions="$PWD/../tests/lsan.supp" ctest --output-on-failure -j 2)
