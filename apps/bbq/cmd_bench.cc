@@ -237,14 +237,14 @@ KeepClearRun RunKeepClear(const std::string& solver, Config config,
       ++run.refused;
     } else if (p.status != PlanStatus::kSolved) {
       ++run.other;
-    } else if (p.clearance == "ahead") {
+    } else if (p.clearance == Clearance::kAhead) {
       ++run.ahead;
-    } else if (p.clearance == "behind") {
+    } else if (p.clearance == Clearance::kBehind) {
       ++run.behind;
     } else {
       ++run.clear;
     }
-    if (refused || (p.status == PlanStatus::kSolved && p.clearance != "none"))
+    if (refused || (p.status == PlanStatus::kSolved && p.clearance != Clearance::kNone))
       run.changed_ms.push_back(p.solve_ms);
     progress.Step();
   }

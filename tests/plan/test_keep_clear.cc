@@ -45,7 +45,8 @@ TEST(KeepClear, PaperPlanOfAConflictCrossesTheTrunk) {
     const Plan p = planner.Solve(r);
     ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
     EXPECT_TRUE(p.clearance_applies);
-    EXPECT_EQ(p.clearance, "none");
+    EXPECT_EQ(p.clearance, Clearance::kNone);
+    // Crosses the trunk (< 0), with room to spare: measured −0.043 m and −0.32 m.
     EXPECT_LT(p.clearance_kept, -0.02) << "descent " << p.descent_x << ", rest " << p.rest_x;
     EXPECT_FALSE(p.clearance_refused);
   }
@@ -56,7 +57,7 @@ TEST(KeepClear, ConflictIsReplannedBehindTheDescentAndStillLandsOnTarget) {
   JumpPlanner planner{s};
   const Plan p = planner.Solve(kBehind);
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
-  EXPECT_EQ(p.clearance, "behind");
+  EXPECT_EQ(p.clearance, Clearance::kBehind);
   EXPECT_GE(p.clearance_kept, -1e-6);
   EXPECT_LE(p.landing_error, 1e-3);
   EXPECT_LE(p.max_violation, 1e-6);
@@ -81,7 +82,7 @@ TEST(KeepClear, ClearPlanIsThePaperPlanBitForBit) {
   JumpPlanner on{KeepClearSetup(true)}, off{KeepClearSetup(false)};
   const Plan a = on.Solve(kClear), b = off.Solve(kClear);
   ASSERT_EQ(a.status, PlanStatus::kSolved) << a.message;
-  EXPECT_EQ(a.clearance, "none");
+  EXPECT_EQ(a.clearance, Clearance::kNone);
   EXPECT_GE(a.clearance_kept, 0.0);
   EXPECT_EQ(a.solution, b.solution);
   EXPECT_EQ(a.attempts, b.attempts);
@@ -90,12 +91,12 @@ TEST(KeepClear, ClearPlanIsThePaperPlanBitForBit) {
 TEST(KeepClear, WarmReplanKeepsItsSide) {
   JumpPlanner planner{KeepClearSetup(true)};
   const Plan p = planner.Solve(kBehind);
-  ASSERT_EQ(p.clearance, "behind");
+  ASSERT_EQ(p.clearance, Clearance::kBehind);
   JumpRequest moved = kBehind;
   moved.ball_x += 0.005;  // a re-plan on a slightly different ball estimate
   const Plan w = planner.SolveWarm(moved, p);
   ASSERT_EQ(w.status, PlanStatus::kSolved) << w.message;
-  EXPECT_EQ(w.clearance, "behind");
+  EXPECT_EQ(w.clearance, Clearance::kBehind);
   EXPECT_GE(w.clearance_kept, -1e-6);
 }
 

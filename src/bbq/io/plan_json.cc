@@ -61,7 +61,7 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["lateral_shift"] = p.lateral_shift;
   j["hit_roll"] = p.hit_roll;
   if (p.clearance_applies)  // the ball comes down below the robot's top: where, and the side kept
-    j["clearance"] = {{"side", p.clearance},
+    j["clearance"] = {{"side", ToString(p.clearance)},
                       {"rest_x", p.rest_x},
                       {"descent_x", p.descent_x},
                       {"kept_m", p.clearance_kept},
@@ -148,7 +148,7 @@ std::string PlanSummary(const Plan& p, const JumpRequest& r) {
   }
   if (p.clearance_applies) {
     const char* side = p.clearance_refused          ? "no side keeps clear"
-                       : p.clearance != "none"      ? p.clearance.c_str()
+                       : p.clearance != Clearance::kNone ? ToString(p.clearance)
                        : p.clearance_kept >= -1e-6 ? "clear without a side"
                                                     : "crosses the trunk: planner.keep_clear off";
     std::snprintf(buf, sizeof buf,

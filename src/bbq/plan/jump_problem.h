@@ -52,6 +52,7 @@
 #include "bbq/model/ball.h"
 #include "bbq/model/planar.h"
 #include "bbq/plan/params.h"
+#include "bbq/plan/plan.h"
 
 namespace bbq {
 
@@ -94,10 +95,6 @@ struct JumpProblemData {
   // trunk top's height in the landing's rest pose (m).
   double trunk_front = 0.322, trunk_rear = 0.325, rest_top = 0.3325;
 };
-
-// Which side of the ball's descent the robot rests on after its landing (the clearance rows).
-enum class Clearance { kNone, kAhead, kBehind };
-const char* ToString(Clearance c);
 
 class JumpProblem {
  public:

@@ -13,6 +13,11 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 enum class PlanStatus { kSolved, kInfeasible, kFailed };
 const char* ToString(PlanStatus s);
 
+// Which side of the ball's descent the robot rests on after its landing (JumpProblem's
+// clearance rows; "none", "ahead", "behind").
+enum class Clearance { kNone, kAhead, kBehind };
+const char* ToString(Clearance c);
+
 struct Plan {
   PlanStatus status = PlanStatus::kFailed;
   std::string message;        // why, when not solved
@@ -50,12 +55,12 @@ struct Plan {
   Eigen::Vector2d foot_front = Eigen::Vector2d::Zero(), foot_rear = Eigen::Vector2d::Zero();
 
   // Keeping clear (JumpProblem's clearance rows, planner.h): the side of the ball's descent the
-  // plan keeps the landed robot on ("none": no side was needed), whether the descent comes
+  // plan keeps the landed robot on (kNone: no side was needed), whether the descent comes
   // below the robot's top at all, the predicted rest CoM x, the ball's x where it descends
   // through the robot's top, and the distance kept beyond r + planner.clearance_margin (m, the
   // larger of the two sides; ≥ 0 is clear); clearance_refused: kInfeasible because no plan
   // keeps clear (planner.keep_clear).
-  std::string clearance = "none";
+  Clearance clearance = Clearance::kNone;
   bool clearance_applies = false, clearance_refused = false;
   double rest_x = 0.0, descent_x = 0.0, clearance_kept = 0.0;
 

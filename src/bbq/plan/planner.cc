@@ -27,13 +27,6 @@ const char* ToString(PlanStatus s) {
 
 namespace {
 
-// The side a plan kept (Plan::clearance, ToString(Clearance)), for its warm re-plans.
-Clearance ClearanceFrom(const std::string& side) {
-  if (side == ToString(Clearance::kAhead)) return Clearance::kAhead;
-  if (side == ToString(Clearance::kBehind)) return Clearance::kBehind;
-  return Clearance::kNone;
-}
-
 // Pairs of bounds that ranges alone cannot check. Throws std::invalid_argument.
 void CheckBoundPairs(const PlannerParams& p) {
   const struct {
@@ -351,7 +344,7 @@ Plan JumpPlanner::SolveWarmInBudget(const JumpRequest& request, const Plan& prev
   plan.solver = use_fast_ ? "fast" : "ipopt";
   if (precheck && !Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
-  problem_.SetClearance(ClearanceFrom(previous.clearance));
+  problem_.SetClearance(previous.clearance);
   NlpStart start;
   start.w = previous.solution.data();
   if (shift != 0.0 || problem_.t_jump() != previous.t_jump) {
@@ -558,7 +551,7 @@ Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, doub
   }
   p.takeoff_state = p.states[N - 1];
   const JumpProblem::ClearanceCheck clear = problem_.CheckClearance(w);
-  p.clearance = ToString(problem_.clearance());
+  p.clearance = problem_.clearance();
   p.clearance_applies = clear.applies;
   p.rest_x = clear.rest_x;
   p.descent_x = clear.descent_x;
