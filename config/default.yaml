@@ -147,6 +147,12 @@ control:
     landing_rear_x: -0.2407                 # m, [-1, 1]
     landing_half_width: 0.1378              # m, [0, 1]
     swing_time: 0.1                         # s, [0, 2]
+    # Attitude servo until the hit (control/flight.h): every hip (roll) and thigh (pitch) turns
+    # by the integrated attitude error, the trunk turns back (angular momentum is conserved in
+    # flight). [roll, pitch]; a gain of 0: that axis off.
+    attitude_servo_gain: [30, 50]           # 1/s, [0, 1000]
+    attitude_servo_lag: 0.02                # s, [0, 0.5]
+    attitude_servo_max: [0.05, 0.15]        # rad, [0, 0.5]
   land:
     damp_time: 0.15                         # s, [0, 5]
     damp_kp: [30, 30, 30]                   # N m/rad, [0, 1000]

@@ -30,7 +30,7 @@ TEST(Flight, FreezeGivesZeroTorqueAtTheCapturedPoseAndRestoresAwayFromIt) {
   FlightParams p;
   FlightController flight(p, RobotParams{});
   const RobotState takeoff = TakeoffState();
-  flight.Begin(takeoff, 1.2);
+  flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});  // no attitude servo
   RobotState s = takeoff;
   s.t = 1.05;
   s.q_WB = Turn(takeoff.q_WB, Eigen::Vector3d(0.0, 0.5, 0.0), 0.05);  // the trunk turns
@@ -55,7 +55,7 @@ TEST(Flight, WithLatencyTheFreezeHoldsTheJointsPredictedForWhenItsTorquesArrive)
   FlightController flight(p, RobotParams{}, latency);
   RobotState takeoff = TakeoffState();
   for (int k = 0; k < kNumJoints; ++k) takeoff.dq[k] = 4.0 * std::cos(0.5 + k);  // still extending
-  flight.Begin(takeoff, 1.2);
+  flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});  // no attitude servo
   const Vector12d expected = takeoff.q + latency * takeoff.dq;
   EXPECT_LE((flight.frozen_joints() - expected).norm(), 1e-12);
   RobotState s = takeoff;
@@ -72,7 +72,7 @@ TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
   const RobotState takeoff = TakeoffState();
-  flight.Begin(takeoff, 1.2);
+  flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});  // no attitude servo
   const Eigen::Matrix3d R_WB0 = takeoff.q_WB.toRotationMatrix();
   // H: vertical z, heading of the trunk.
   EXPECT_NEAR((flight.R_WH() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ()).norm(), 0.0,
@@ -103,7 +103,7 @@ TEST(Flight, ImpedanceTorqueDrivesADisplacedFootBackAndVanishesAtTheTarget) {
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
   const RobotState takeoff = TakeoffState();
-  flight.Begin(takeoff, 1.2);
+  flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});  // no attitude servo
   RobotState s = takeoff;
   s.t = 1.2;
   flight.Compute(s);
@@ -146,7 +146,7 @@ TEST(Flight, ImpedanceDampsFootVelocityRelativeToTheTarget) {
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
   RobotState s = TakeoffState();
-  flight.Begin(s, 1.0);
+  flight.Begin(s, 1.0, FlightAim{/*t_hit=*/s.t});  // no attitude servo
   s.t = 1.0 + p.swing_time + 0.05;
   flight.Compute(s);
   // Put each foot exactly at its target so only the damping acts; move the joints.
@@ -172,7 +172,7 @@ TEST(Flight, TargetVelocityMatchesFiniteDifferencesOfTheTarget) {
   p.swing_time = 0.2;
   FlightController flight(p, RobotParams{});
   RobotState s = TakeoffState();
-  flight.Begin(s, 1.0);
+  flight.Begin(s, 1.0, FlightAim{/*t_hit=*/s.t});  // no attitude servo
   s.t = 1.0;
   flight.Compute(s);  // latch the swing start
   // Mid-swing, the trunk turning about all three body axes.
@@ -193,6 +193,60 @@ TEST(Flight, TargetVelocityMatchesFiniteDifferencesOfTheTarget) {
     EXPECT_NEAR((v_des - fd).norm(), 0.0, 1e-7) << "leg " << i;
     EXPECT_GT(v_des.norm(), 0.05);  // the check is not vacuous
   }
+}
+
+// The attitude servo (flight.h): δ̇_φ = k_φ (φ + λ ω_x − φ_h) on every hip and
+// δ̇_θ = k_θ (θ + λ ω_y − θ_ref(t + λ)) on every thigh until the hit, clamped, then held. A trunk
+// turned beyond the plan's turns the legs the same way (the trunk then turns back:
+// tests/sim/lateral_test.cc and the Table I figures in the README show it in MuJoCo).
+TEST(Flight, AttitudeServoTurnsHipsAndThighsByTheIntegratedErrorUntilTheHit) {
+  FlightParams p;
+  const double latency = 0.008;  // s
+  const FlightAim aim{/*t_hit=*/1.1, /*roll=*/0.004, /*pitch=*/0.2, /*pitch_rate=*/1.5};
+  FlightController flight(p, RobotParams{}, latency);
+  RobotState takeoff = TakeoffState();  // t = 1.0, dq = 0: q0 = q
+  const double roll = 0.01, pitch = 0.12;  // both above the aim (θ_ref ≈ 0.09 rad)
+  takeoff.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+  flight.Begin(takeoff, aim.t_hit + p.impedance_delay, aim);
+  RobotState s = takeoff;
+  s.w_B = Eigen::Vector3d(-0.05, 0.8, 0.0);
+  const double lead = latency + p.attitude_servo_lag;
+  Eigen::Vector2d expected = Eigen::Vector2d::Zero();
+  for (int tick = 1; tick <= 5; ++tick) {
+    s.t = takeoff.t + 0.002 * tick;
+    const Vector12d tau = flight.Compute(s).tau;
+    const double pitch_ref = aim.pitch - aim.pitch_rate * (aim.t_hit - s.t - lead);
+    expected[0] += p.attitude_servo_gain[0] * 0.002 * (roll + lead * -0.05 - aim.roll);
+    expected[1] += p.attitude_servo_gain[1] * 0.002 * (pitch + lead * 0.8 - pitch_ref);
+    EXPECT_NEAR((flight.servo_offset() - expected).norm(), 0.0, 1e-12);
+    for (int k = 0; k < kNumJoints; ++k) {
+      const int j = k % 3;
+      EXPECT_NEAR(tau[k], j < 2 ? p.freeze_kp[j] * expected[j] : 0.0, 1e-9) << "joint " << k;
+    }
+  }
+  EXPECT_GT(expected[0], 0.0);  // φ above φ_h turns the hips towards +x
+  EXPECT_GT(expected[1], 0.0);  // θ above its reference turns the thighs towards +y
+
+  s.t = 1.09;  // a long tick saturates δ
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()));
+  s.w_B.setZero();
+  flight.Compute(s);
+  EXPECT_DOUBLE_EQ(flight.servo_offset()[0], p.attitude_servo_max[0]);
+  EXPECT_DOUBLE_EQ(flight.servo_offset()[1], -p.attitude_servo_max[1]);  // θ = 0 below its ref.
+  const Eigen::Vector2d held = flight.servo_offset();
+  s.t = 1.105;  // after the hit δ is held, whatever the attitude
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX()));
+  flight.Compute(s);
+  EXPECT_EQ(flight.servo_offset(), held);
+
+  p.attitude_servo_gain = {0.0, 0.0};  // off
+  FlightController off(p, RobotParams{}, latency);
+  off.Begin(takeoff, aim.t_hit + p.impedance_delay, aim);
+  s.t = 1.05;
+  off.Compute(s);
+  EXPECT_EQ(off.servo_offset(), Eigen::Vector2d::Zero());
 }
 
 TEST(Flight, ComputeBeforeBeginThrows) {

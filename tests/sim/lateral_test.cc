@@ -23,8 +23,10 @@ struct LateralCase {
 };
 
 // The episode of the showcase ball (0, 1.56) m to the target (1, 0) m with the lateral part.
-nlohmann::json Episode(double ball_y, double target_y, double latency_ms, Plan* plan) {
+nlohmann::json Episode(double ball_y, double target_y, double latency_ms, Plan* plan,
+                       bool roll_servo = true) {
   Config config = testing::EpisodeTestConfig();
+  if (!roll_servo) config.control.flight.attitude_servo_gain[0] = 0.0;
   config.sim.latency_ms = latency_ms;
   Simulation sim(config);
   EpisodeSpec spec;
@@ -57,7 +59,7 @@ TEST_P(LateralEpisode, LandsWithinFiveCentimetresInXAndY) {
   const double dy = s["landing_y"].get<double>() - c.target_y;
   EXPECT_NEAR(s["landing_error_m"].get<double>(), std::hypot(dx, dy), 1e-12);
   // The same ball and target in the sagittal plane: the planar episode's own lateral error
-  // (a trunk roll of a few mrad at the hit, 2.3 cm at 8 ms) is not this part's; what the roll
+  // (PlanarEpisodeLandsInItsPlane: below 1 cm) is not this part's; what the roll
   // compensation must do is move the landing by target_y from there, whatever ball_y is
   // (without it the landing moves by ball_y: 3 cm, or stays: 5 cm short of target_y).
   const nlohmann::json planar = Episode(0.0, 0.0, c.latency_ms, nullptr);
@@ -88,6 +90,20 @@ INSTANTIATE_TEST_SUITE_P(
                     c.param.latency_ms);
       return std::string(name);
     });
+
+// The planar episode lands in its plane: the flight's attitude servo (control/flight.h) brings
+// the trunk to the plan's roll (0) by the hit. Without it the trunk met the ball at -2.9 mrad and the
+// ball landed 2.3 cm to the side at 8 ms (0.9 cm at 0 ms); with it 0.9 and 0.2 cm (measured).
+TEST(LateralEpisode, PlanarEpisodeLandsInItsPlane) {
+  for (const double latency_ms : {0.0, 8.0}) {
+    const nlohmann::json s = Episode(0.0, 0.0, latency_ms, nullptr);
+    ASSERT_TRUE(s["landing_y"].is_number()) << latency_ms << " ms";
+    EXPECT_LE(std::abs(s["landing_y"].get<double>()), 0.012) << latency_ms << " ms";
+    EXPECT_TRUE(s["success"].get<bool>()) << s["failure_cause"];
+  }
+  const nlohmann::json off = Episode(0.0, 0.0, 8.0, nullptr, /*roll_servo=*/false);
+  EXPECT_GE(off["landing_y"].get<double>(), 0.018) << "the servo off: the trunk's roll remains";
+}
 
 TEST(LateralEpisode, ABallBesideTheTrunkIsRefusedBeforeTheJump) {
   const nlohmann::json s = Episode(0.061, 0.0, 8.0, nullptr);

@@ -1,5 +1,6 @@
 #include "bbq/control/flight.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "bbq/control/base_state.h"
@@ -20,10 +21,14 @@ Eigen::Vector3d FlightController::FootInH(int leg, const RobotState& state) cons
   return R_WH_.transpose() * (state.q_WB.toRotationMatrix() * p_B);
 }
 
-void FlightController::Begin(const RobotState& takeoff, double t_impedance) {
+void FlightController::Begin(const RobotState& takeoff, double t_impedance,
+                             const FlightAim& aim) {
   begun_ = true;
   impedance_ = false;
   t_impedance_ = t_impedance;
+  aim_ = aim;
+  delta_.setZero();
+  t_servo_ = takeoff.t;
   q0_ = takeoff.q + latency_ * takeoff.dq;  // the joints when the freeze torques arrive
   const double yaw = EulerZyx(takeoff.q_WB.toRotationMatrix())[2];
   R_WH_ = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -57,9 +62,22 @@ JointCommand FlightController::Compute(const RobotState& state) {
   if (!begun_) throw std::logic_error("FlightController::Compute before Begin");
   JointCommand cmd;
   if (state.t < t_impedance_) {
+    if (state.t < aim_.t_hit) {  // the attitude servo (flight.h); a tick back in time adds nothing
+      const double dt = std::clamp(state.t - t_servo_, 0.0, 0.05);
+      const double lead = latency_ + p_.attitude_servo_lag;  // λ
+      const Eigen::Vector3d euler = EulerZyx(state.q_WB.toRotationMatrix());
+      const double pitch_ref = aim_.pitch - aim_.pitch_rate * (aim_.t_hit - state.t - lead);
+      const Eigen::Vector2d error(euler[0] + lead * state.w_B[0] - aim_.roll,
+                                  euler[1] + lead * state.w_B[1] - pitch_ref);
+      for (int a = 0; a < 2; ++a)
+        delta_[a] = std::clamp(delta_[a] + p_.attitude_servo_gain[a] * dt * error[a],
+                               -p_.attitude_servo_max[a], p_.attitude_servo_max[a]);
+      t_servo_ = state.t;
+    }
     for (int k = 0; k < kNumJoints; ++k) {
       const int j = k % 3;
-      cmd.tau[k] = p_.freeze_kp[j] * (q0_[k] - state.q[k]) - p_.freeze_kd[j] * state.dq[k];
+      const double q0 = q0_[k] + (j < 2 ? delta_[j] : 0.0);  // hip: δ_φ, thigh: δ_θ
+      cmd.tau[k] = p_.freeze_kp[j] * (q0 - state.q[k]) - p_.freeze_kd[j] * state.dq[k];
     }
     return cmd;
   }

@@ -12,9 +12,24 @@
 //      so "feet under the trunk" means the same thing for a pitched trunk.
 //
 // Phase 1, "freeze" (t < t_impedance, the owner passes t_hit + delay):
-//   τ = K_q (q0 − q) − D_q dq,      q0 = q + L dq at take-off: the joints when the freeze
-// torques arrive (L = command_latency, the loop latency).
+//   τ = K_q (q0 + δ − q) − D_q dq,      q0 = q + L dq at take-off: the joints when the freeze
+// torques arrive (L = command_latency, the loop latency); δ the attitude servo's offset, δ_φ on
+// every hip joint and δ_θ on every thigh joint.
 // No gravity term: in flight the whole robot falls freely, gravity does not load the joints.
+//
+// Attitude servo (δ, until the planned hit). The trunk's roll and pitch at the hit set the
+// direction the ball leaves in (on Table I ≈ 8 cm of landing y per mrad of roll, ≈ 5 mm of
+// landing x per mrad of pitch, measured), and neither the stance nor the take-off leaves them
+// as planned: the crouch stands at −1.9 mrad of roll (the robot's mass is not symmetric), and
+// the legs, still swinging and unloading at take-off, kick the trunk when the freeze stops them
+// (+4 mrad of pitch at the hit on Table I). In flight the angular momentum about the CoM is
+// conserved: turning all four hips by δ_φ (joint axes +x in B) turns the trunk the other way
+// about x, φ̇ = −c_φ δ̇_φ (c_φ the legs' share of the roll inertia), and all four thighs by δ_θ
+// (axes +y) about y. So an integral law on each attitude error drives it to the plan's:
+//   δ̇_φ = k_φ (φ + λ ω_x − φ_h),   δ̇_θ = k_θ (θ + λ ω_y − θ_ref(t + λ)),   |δ| ≤ δ_max,
+// with θ_ref(t) = θ_h − θ̇_t (t_h − t) the plan's flight pitch (its take-off pitch rate θ̇_t), the
+// attitude read ahead by λ = L + τ_s, the loop latency and the joint servo's lag, against the
+// phase lag of both (k, τ_s, δ_max: FlightParams attitude_servo_*). After the hit δ is held.
 //
 // Phase 2, "impedance" (t ≥ t_impedance): per leg i
 //   τ_i = J_iᵀ [K_p (p_i^des_B − p_i_B) + K_d (v_i^des_B − v_i_B)]
@@ -44,6 +59,14 @@
 
 namespace bbq {
 
+// What the attitude servo aims at: the plan's trunk at the hit (times on RobotState's clock).
+struct FlightAim {
+  double t_hit = 0.0;       // s; ≤ the take-off's time: no servo
+  double roll = 0.0;        // rad, φ_h (Plan::hit_roll)
+  double pitch = 0.0;       // rad, θ_h (Plan::pitch_hit)
+  double pitch_rate = 0.0;  // rad/s, θ̇_t: the plan's flight pitch rate (Plan::takeoff_state[5])
+};
+
 class FlightController {
  public:
   // command_latency (s, ≥ 0): the loop latency; the freeze holds the joints predicted for when
@@ -53,7 +76,8 @@ class FlightController {
 
   // Latches the take-off: joints to hold, heading ψ0, feet heights in H. From `t_impedance`
   // (s, same clock as RobotState::t) on, the impedance law runs.
-  void Begin(const RobotState& takeoff, double t_impedance);
+  // The attitude servo runs until aim.t_hit.
+  void Begin(const RobotState& takeoff, double t_impedance, const FlightAim& aim);
   // Requires Begin (throws std::logic_error otherwise). No heap allocation.
   JointCommand Compute(const RobotState& state);
   // "freeze" before t_impedance, "impedance" after (of the last Compute).
@@ -68,6 +92,8 @@ class FlightController {
   const Vector12d& frozen_joints() const { return q0_; }
   const Eigen::Matrix3d& R_WH() const { return R_WH_; }
   double t_impedance() const { return t_impedance_; }
+  // δ = (δ_φ, δ_θ): the attitude servo's offset of every frozen hip and thigh joint (rad).
+  const Eigen::Vector2d& servo_offset() const { return delta_; }
 
  private:
   // Foot `leg` relative to the base origin, in H.
@@ -80,6 +106,9 @@ class FlightController {
   bool impedance_ = false;  // the first impedance tick has latched r_start_H_
   double t_impedance_ = 0.0;
   Vector12d q0_ = Vector12d::Zero();
+  FlightAim aim_;
+  Eigen::Vector2d delta_ = Eigen::Vector2d::Zero();  // δ_φ, δ_θ (rad)
+  double t_servo_ = 0.0;                             // s, the servo's last update
   Eigen::Matrix3d R_WH_ = Eigen::Matrix3d::Identity();
   std::array<Eigen::Vector3d, kNumLegs> p0_H_{};
   std::array<Eigen::Vector3d, kNumLegs> r_start_H_{};

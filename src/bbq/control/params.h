@@ -63,6 +63,14 @@ struct FlightParams {
   double landing_rear_x = -0.2407;     // m, rear feet
   double landing_half_width = 0.1378;  // m, |y| of every foot
   double swing_time = 0.1;  // s, blend from the feet at the switch to the targets (0: a step)
+  // The attitude servo of the freeze (flight.h), [roll (hips), pitch (thighs)]; a gain of 0
+  // turns that axis off. On Table I at 0 and 8 ms the roll at the hit is within 1.1 mrad of the
+  // plan's and the pitch's error −0.6 to +3.5 mrad (without: roll −2.9 to +0.1, pitch −0.7 to
+  // +5.7). Roll 60 overshot at 16 ms; pitch 100 (±1.6 mrad) sent the ball 1-3 cm short: the
+  // planner's hit leaves a small bias of its own that the kick happened to offset.
+  std::array<double, 2> attitude_servo_gain = {30.0, 50.0};  // 1/s
+  double attitude_servo_lag = 0.02;                          // s, τ_s: the joint servo's lag
+  std::array<double, 2> attitude_servo_max = {0.05, 0.15};   // rad, |δ_φ|, |δ_θ|
 
   template <class V>
   void visit(V& v) {
@@ -75,6 +83,9 @@ struct FlightParams {
     v("landing_rear_x", landing_rear_x, -1.0, 1.0, "m");
     v("landing_half_width", landing_half_width, 0.0, 1.0, "m");
     v("swing_time", swing_time, 0.0, 2.0, "s");
+    v("attitude_servo_gain", attitude_servo_gain, 0.0, 1000.0, "1/s");
+    v("attitude_servo_lag", attitude_servo_lag, 0.0, 0.5, "s");
+    v("attitude_servo_max", attitude_servo_max, 0.0, 0.5, "rad");
   }
 };
 

@@ -337,7 +337,9 @@ void PhaseMachine::Advance(const RobotState& state) {
         e.airborne_time = t;
       }
       RecordTakeoffState(state, t_rel);
-      flight_.Begin(state, origin_ + plan_.t_hit + params_.flight.impedance_delay);
+      const FlightAim aim{origin_ + plan_.t_hit, plan_.hit_roll, plan_.pitch_hit,
+                          plan_.takeoff_state[5]};
+      flight_.Begin(state, origin_ + plan_.t_hit + params_.flight.impedance_delay, aim);
       return;  // a foot still touching at this tick is not a landing
     }
   }
