@@ -439,6 +439,30 @@ TEST(BallEstimator, CrossingCovarianceConsistentCamera) {
   CrossingCampaign(test::Camera(), Release::kHand, 14, "camera hand");
 }
 
+// Following the estimate tick by tick (1 ms) from the last detection gives Predict's answer:
+// the same flight and noise, in other integration steps (the log follows it so).
+TEST(BallEstimator, PredictFromFollowsPredict) {
+  auto rng = Rng(2, 16);
+  const Throw th = test::RandomThrow(Release::kReleaser, rng);
+  const std::vector<Detection> dets = test::Detect(th, test::Mocap(), rng);
+  BallEstimator est(EstimatorParams{}, th.flight);
+  for (const Detection& d : dets)
+    if (d.m.t_capture < th.t_end - 0.5) est.Add(d.m);
+  ASSERT_TRUE(est.has_estimate());
+  const double t0 = est.latest_time();
+  BallEstimate e = est.PredictFrom(est.Predict(t0), t0);
+  EXPECT_EQ((e.p - est.Predict(t0).p).norm(), 0.0);  // no time: no change
+  for (int k = 1; k <= 300; ++k) e = est.PredictFrom(e, t0 + 1e-3 * k);
+  const BallEstimate direct = est.Predict(t0 + 0.3);
+  EXPECT_DOUBLE_EQ(e.t, direct.t);
+  EXPECT_LT((e.p - direct.p).norm(), 1e-9);
+  EXPECT_LT((e.v - direct.v).norm(), 1e-9);
+  // The process noise's quadrature is per step (trapezoidal): 1 ms steps against 2 ms ones
+  // differ by ~1e-4 of P.
+  EXPECT_LT((e.P - direct.P).norm(), 1e-3 * direct.P.norm());
+  EXPECT_GT(direct.P(0, 0), est.Predict(t0).P(0, 0));  // it did grow over the 0.3 s
+}
+
 TEST(BallEstimator, NoEstimateBeforeTheRelease) {
   auto rng = Rng(3, 15);
   const Throw th = test::RandomThrow(Release::kHand, rng);

@@ -409,14 +409,25 @@ BallEstimate BallEstimator::Predict(double t) const {
     e.P = BallCov6::Identity() * 1e6;
     return e;
   }
-  const double t0 = latest_time();
-  BallState6 x = history_.empty() ? anchor_x_ : history_.back().x;
-  const BallCov6 P0 = history_.empty() ? anchor_P_ : history_.back().P;
+  BallEstimate latest;
+  latest.t = latest_time();
+  const BallState6& x = history_.empty() ? anchor_x_ : history_.back().x;
+  latest.p = x.head<3>();
+  latest.v = x.tail<3>();
+  latest.P = history_.empty() ? anchor_P_ : history_.back().P;
+  return PredictFrom(latest, t);
+}
+
+BallEstimate BallEstimator::PredictFrom(const BallEstimate& from, double t) const {
+  BallState6 x;
+  x << from.p, from.v;
   BallCov6 Phi, Q;
-  PropagateBallCov(flight_, t - t0, &x, &Phi, params_.accel_noise, &Q);
+  PropagateBallCov(flight_, t - from.t, &x, &Phi, params_.accel_noise, &Q);
+  BallEstimate e;
+  e.t = t;
   e.p = x.head<3>();
   e.v = x.tail<3>();
-  e.P = Symmetric(Phi * P0 * Phi.transpose() + Q);
+  e.P = Symmetric(Phi * from.P * Phi.transpose() + Q);
   return e;
 }
 

@@ -86,6 +86,11 @@ class BallEstimator {
   // drag model), covariance propagated with the process noise forward. Without an estimate:
   // p = the newest detection (0 if none), v = 0, P = 1e6 I.
   BallEstimate Predict(double t) const;
+  // `from` (an estimate of this filter, e.g. a Predict) propagated on to t: the same flight
+  // and process noise as Predict, from from.t instead of the filter's latest state (equal but
+  // for the integration's steps while no detection came in between). For a caller that
+  // follows the estimate tick by tick: one tick's propagation, not all since the detection.
+  BallEstimate PredictFrom(const BallEstimate& from, double t) const;
   // The next downward crossing of height z (m) after the filter's latest time (within
   // max_horizon), with the covariance there.
   BallCrossing PredictCrossing(double z) const;
