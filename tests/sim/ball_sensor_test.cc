@@ -262,7 +262,7 @@ TEST(BallSensor, ABallBehindTheTrunkIsNotDetected) {
   }
 }
 
-TEST(BallSensor, PerfectSensingLogHasNoMeasurementColumns) {
+TEST(BallSensor, PerfectSensingLogHasNoMeasurementOrEstimateColumns) {
   for (const char* kind : {"perfect", "mocap"}) {
     Config c = testing::EpisodeTestConfig();
     c.ball.sensor = kind;
@@ -275,6 +275,8 @@ TEST(BallSensor, PerfectSensingLogHasNoMeasurementColumns) {
     const bool has =
         header.find(",meas_count,meas_t_capture,meas_x,meas_y,meas_z") != std::string::npos;
     EXPECT_EQ(has, std::string(kind) != "perfect") << header;
+    const bool has_estimate = header.find(",est_valid,est_trusted,est_x,") != std::string::npos;
+    EXPECT_EQ(has_estimate, std::string(kind) != "perfect") << header;
     EXPECT_EQ(j["ball_sensor"], kind);
     EXPECT_EQ(j["release_truth"]["t"].get<double>(), c.sim.release_time);
   }

@@ -1,7 +1,8 @@
 // The whole episode end to end in MuJoCo, on Table I cases of the paper (ball at rest at
 // z = 1.56 m) at 0 and 8 ms loop latency: plan, jump MPC, flight, landing. The landing point
 // is read back from the log, independently of the summary, and must be within the issue's
-// 5 cm of the target. This guards the closed loop in CI.
+// 5 cm of the target. This guards the closed loop in CI. On the estimated ball the log's
+// estimate is checked against the true ball.
 #include "bbq/sim/closed_loop.h"
 
 #include <gtest/gtest.h>
@@ -192,6 +193,76 @@ TEST(ClosedLoopKeepClear, BallSentStraightUpMissesTheLandedRobot) {
       EXPECT_LE(s["landing_error_m"].get<double>(), 0.1);
     }
   }
+}
+
+// The estimated ball (ball.sensor = mocap, the releaser, drag: mocap_releaser_air.yaml) on a
+// Table I case at 8 ms: the log carries the controller's estimate (sim/episode.h's est_
+// columns), consistent with the true ball from the first trusted tick to the hit.
+TEST(ClosedLoopEstimatedBall, LogsAnEstimateWithinItsSigma) {
+  Config config = testing::EpisodeTestConfig();
+  config.ball.sensor = "mocap";
+  config.air.enabled = true;
+  config.sim.latency_ms = 8.0;
+  Simulation sim(config);
+  EpisodeSpec spec;
+  spec.ball_xz = {0.0, 1.56};
+  spec.target_xz = {1.0, 0.0};
+  std::ostringstream log_text;
+  Plan plan;
+  const nlohmann::json s = RunClosedLoopEpisode(sim, spec, &log_text, {}, &plan);
+  ASSERT_TRUE(s["hit"].get<bool>()) << s["no_jump_reason"];
+  ASSERT_TRUE(s["estimate"]["t_first_trusted"].is_number());
+
+  const Log log = ParseLog(log_text.str());
+  const std::string header = log_text.str().substr(0, log_text.str().find('\n'));
+  EXPECT_NE(header.find(",meas_z,est_valid,est_trusted,est_x,est_y,est_z,est_vx,est_vy,est_vz,"
+                        "est_sx,est_sy,est_sz,est_svx,est_svy,est_svz"),
+            std::string::npos)
+      << header;
+  const int ct = log.Col("t"), cvalid = log.Col("est_valid"), ctrusted = log.Col("est_trusted"),
+            ccontact = log.Col("ball_robot_contact"), cx = log.Col("est_x"),
+            csx = log.Col("est_sx"), cbx = log.Col("ball_x");
+  ASSERT_GE(std::min({ct, cvalid, ctrusted, ccontact, cx, csx, cbx}), 0);
+  const double t_release = s["release_truth"]["t"].get<double>();
+  const double t_trust = t_release + s["estimate"]["t_first_trusted"].get<double>();
+  int after_trust = 0, within[3] = {0, 0, 0};
+  double worst = 0.0, sigma_trust = std::nan(""), sigma_hit = std::nan("");
+  bool trusted = false;
+  for (const auto& r : log.rows) {
+    const double t = std::stod(r[ct]);
+    if (r[ccontact] == "1" && t > t_release) break;  // the hit: the free flight ends
+    if (t <= t_release) {
+      EXPECT_EQ(r[cvalid], "0") << "an estimate before the release at " << t;
+    }
+    if (r[cvalid] != "1") continue;
+    for (int k = 0; k < 6; ++k) EXPECT_GT(std::stod(r[csx + k]), 0.0) << t;
+    // The row of the tick that first trusted it (the row's t is its tick's end).
+    if (!trusted && r[ctrusted] == "1") {
+      EXPECT_NEAR(t - config.sim.control_dt, t_trust, 1e-6);
+      trusted = true;
+      sigma_trust = std::stod(r[csx + 2]);
+    }
+    if (!trusted) continue;
+    ++after_trust;
+    double e2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double e = std::stod(r[cx + a]) - std::stod(r[cbx + a]);
+      within[a] += std::abs(e) <= 3.0 * std::stod(r[csx + a]) ? 1 : 0;
+      e2 += e * e;
+    }
+    worst = std::max(worst, std::sqrt(e2));
+    sigma_hit = std::stod(r[csx + 2]);
+  }
+  ASSERT_TRUE(trusted);
+  ASSERT_GE(after_trust, 200);  // ~0.4 s of flight from the trust to the hit at 1 kHz
+  std::printf(
+      "estimate from the trust to the hit: %d ticks, within 3 sigma x %.1f %% y %.1f %% z "
+      "%.1f %%, worst error %.2f mm; sigma_z %.2f mm at the trust, %.2f mm at the hit\n",
+      after_trust, 100.0 * within[0] / after_trust, 100.0 * within[1] / after_trust,
+      100.0 * within[2] / after_trust, 1e3 * worst, 1e3 * sigma_trust, 1e3 * sigma_hit);
+  for (int a = 0; a < 3; ++a) EXPECT_GE(within[a], 0.95 * after_trust) << "axis " << a;
+  EXPECT_LE(worst, 0.005);  // m (measured 1.7 mm)
+  EXPECT_LT(sigma_hit, sigma_trust);
 }
 
 }  // namespace

@@ -89,6 +89,7 @@ JointCommand EpisodeController::Compute(const RobotState& state) {
   if (loop_) {
     if (estimator_ && state.num_ball > 0) {
       for (int i = 0; i < state.num_ball; ++i) estimator_->Add(state.ball[i]);
+      logged_.reset();  // the log's estimate: predicted afresh
       // The estimate changes only with a detection: its crossing of the trust height once
       // per detection tick, not at every tick (an RK4 flight to the crossing with its
       // covariance).
@@ -224,6 +225,13 @@ std::any EpisodeController::SavePreRelease() const {
 void EpisodeController::RestorePreRelease(const std::any& state) {
   if (released_) throw std::logic_error("EpisodeController::RestorePreRelease after the release");
   machine_.RestorePreRelease(std::any_cast<const PhaseMachine::PreRelease&>(state));
+}
+
+std::optional<LoggedBallEstimate> EpisodeController::BallEstimateAt(double t) {
+  if (!estimator_ || !estimator_->has_estimate()) return std::nullopt;
+  logged_ =
+      logged_ && t >= logged_->t ? estimator_->PredictFrom(*logged_, t) : estimator_->Predict(t);
+  return LoggedBallEstimate{*logged_, std::isfinite(t_first_trusted_)};
 }
 
 nlohmann::ordered_json EpisodeController::Summary() const {

@@ -69,6 +69,11 @@ class EpisodeController final : public Controller {
   // before the release). RestorePreRelease throws std::bad_any_cast for another type.
   std::any SavePreRelease() const override;
   void RestorePreRelease(const std::any& state) override;
+  // The estimator's free flight predicted to t once it has one: BallEstimator::Predict after
+  // a detection, then PredictFrom the last answer (a tick's flight, not all of it since the
+  // detection: the camera loses the ball after the hit and the filter coasts for seconds);
+  // trusted from the tick of the first plan on. Empty with ball.sensor = perfect.
+  std::optional<LoggedBallEstimate> BallEstimateAt(double t) override;
 
   const PhaseMachine& machine() const { return machine_; }
   const Plan& plan() const { return machine_.plan(); }
@@ -110,6 +115,7 @@ class EpisodeController final : public Controller {
   double refuse_lead_ = 0.0;  // s, least time from now to the hit envelope's top for a plan
   double last_estimate_t_ = -1e300, last_replan_t_ = -1e300;  // s
   double t_first_trusted_ = std::nan(""), sigma_hit_ = std::nan("");
+  std::optional<BallEstimate> logged_;  // BallEstimateAt's last answer (none since a detection)
 };
 
 // The summary's `randomized` object: {name: value} of every value of the truth

@@ -7,12 +7,20 @@
 
 #include <any>
 #include <concepts>
+#include <optional>
 #include <string_view>
 #include <utility>
 
 #include "bbq/control/robot_state.h"
+#include "bbq/estimate/ball_estimator.h"
 
 namespace bbq {
+
+// What the log shows of a controller's ball estimate (the log's est_ columns, sim/episode.h).
+struct LoggedBallEstimate {
+  BallEstimate ball;     // the free flight's state predicted to the time asked, with P
+  bool trusted = false;  // the controller plans on it (from the tick it first trusted the ball)
+};
 
 class Controller {
  public:
@@ -25,6 +33,11 @@ class Controller {
   // before the release.
   virtual std::any SavePreRelease() const { return {}; }
   virtual void RestorePreRelease(const std::any& /*state*/) {}
+  // The controller's estimate of the ball at time t (s, the simulation clock), for the log:
+  // empty without one (a controller told the ball, or no free-flight estimate yet or any
+  // more). Called only when a log is written, after Compute, at each tick's end (t does not
+  // go back between detections: the controller may follow its estimate from the last call).
+  virtual std::optional<LoggedBallEstimate> BallEstimateAt(double /*t*/) { return {}; }
 };
 
 // Any type with the two members above.

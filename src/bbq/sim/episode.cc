@@ -1,6 +1,5 @@
 #include "bbq/sim/episode.h"
 
-
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -39,7 +38,9 @@ void WriteHeader(std::ostream& os, bool ball_sensor) {
     for (const char* ax : {"x", "y", "z"}) os << ",grf_" << kLegNames[i] << "_" << ax;
   for (int i = 0; i < kNumLegs; ++i) os << ",contact_" << kLegNames[i];
   os << ",ball_trunk_contact,ball_robot_contact";
-  if (ball_sensor) os << ",meas_count,meas_t_capture,meas_x,meas_y,meas_z";
+  if (ball_sensor)
+    os << ",meas_count,meas_t_capture,meas_x,meas_y,meas_z,est_valid,est_trusted,est_x,est_y,"
+          "est_z,est_vx,est_vy,est_vz,est_sx,est_sy,est_sz,est_svx,est_svy,est_svz";
   os << "\n";
 }
 
@@ -236,6 +237,16 @@ nlohmann::json RunEpisode(Simulation& sim, Controller& controller, const Episode
           for (int a = 0; a < 3; ++a) row.Num(m.p_W[a]);
         } else {
           for (int a = 0; a < 4; ++a) row.Text("");
+        }
+        if (const std::optional<LoggedBallEstimate> e = controller.BallEstimateAt(t)) {
+          row.Text("1");
+          row.Text(e->trusted ? "1" : "0");
+          for (int a = 0; a < 3; ++a) row.Num(e->ball.p[a]);
+          for (int a = 0; a < 3; ++a) row.Num(e->ball.v[a]);
+          for (int a = 0; a < 6; ++a) row.Num(std::sqrt(e->ball.P(a, a)));
+        } else {
+          row.Text("0");
+          for (int a = 0; a < 13; ++a) row.Text("");
         }
       }
       row.End();

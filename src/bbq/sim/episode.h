@@ -16,9 +16,13 @@
 // {t, p: [x, y, z], v: [x, y, z]} (the true release: the ball let go, or thrown; W, s on the
 // simulation clock) and, for a toss, `toss` {apex_z, case_point: {t, p, v}}.
 // With a ball sensor the log's rows end in meas_count, meas_t_capture, meas_x, meas_y, meas_z:
-// the detections delivered in the tick and the last of them (empty cells when none); with
-// ball.sensor = perfect the log is as before (no such columns). Saved starts are only used
-// with ball.sensor = perfect and ball.release = releaser (Simulation::Save).
+// the detections delivered in the tick and the last of them (empty cells when none), then
+// est_valid, est_trusted, est_x, est_y, est_z, est_vx, est_vy, est_vz, est_sx, est_sy, est_sz,
+// est_svx, est_svy, est_svz: the controller's ball estimate (Controller::BallEstimateAt)
+// predicted to the row's t, W, m and m/s, the s columns σ = √ of the covariance's diagonal
+// (est_valid 0 and empty cells when it has none; est_trusted 1 once the controller plans on
+// it); with ball.sensor = perfect the log is as before (no such columns). Saved starts are
+// only used with ball.sensor = perfect and ball.release = releaser (Simulation::Save).
 #pragma once
 
 #include <Eigen/Core>
