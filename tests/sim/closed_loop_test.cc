@@ -10,11 +10,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "bbq/io/config.h"
+#include "bbq/io/episode_plots.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -197,8 +200,9 @@ TEST(ClosedLoopKeepClear, BallSentStraightUpMissesTheLandedRobot) {
 
 // The estimated ball (ball.sensor = mocap, the releaser, drag: mocap_releaser_air.yaml) on a
 // Table I case at 8 ms: the log carries the controller's estimate (sim/episode.h's est_
-// columns), consistent with the true ball from the first trusted tick to the hit.
-TEST(ClosedLoopEstimatedBall, LogsAnEstimateWithinItsSigma) {
+// columns), consistent with the true ball from the first trusted tick to the hit, and the
+// episode's plots include estimate.png.
+TEST(ClosedLoopEstimatedBall, LogsAnEstimateWithinItsSigmaAndPlotsIt) {
   Config config = testing::EpisodeTestConfig();
   config.ball.sensor = "mocap";
   config.air.enabled = true;
@@ -263,6 +267,18 @@ TEST(ClosedLoopEstimatedBall, LogsAnEstimateWithinItsSigma) {
   for (int a = 0; a < 3; ++a) EXPECT_GE(within[a], 0.95 * after_trust) << "axis " << a;
   EXPECT_LE(worst, 0.005);  // m (measured 1.7 mm)
   EXPECT_LT(sigma_hit, sigma_trust);
+
+  // The plots of the episode's log, the estimate's among them.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "bbq_test_closed_loop_estimate";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "log.csv") << log_text.str();
+  RenderEpisodePlots(dir.string(), &plan, config.sim.release_time);
+  std::ifstream png(dir / "estimate.png", std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  EXPECT_EQ(std::string(magic, 8), std::string("\x89PNG\r\n\x1a\n", 8));
 }
 
 }  // namespace

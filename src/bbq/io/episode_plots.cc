@@ -29,12 +29,36 @@ const std::vector<std::string>& PlotColumns() {
   return names;
 }
 
+// The log columns the estimate plot reads: those of a log with a ball sensor (sim/episode.h),
+// in this order (EstimateColumn).
+const std::vector<std::string>& EstimateColumns() {
+  static const std::vector<std::string> names = {
+      "ball_x",         "ball_y", "ball_z", "ball_vz", "ball_robot_contact",
+      "meas_t_capture", "meas_x", "meas_y", "meas_z",  "est_valid",
+      "est_trusted",    "est_x",  "est_y",  "est_z",   "est_sx",
+      "est_sy",         "est_sz"};
+  return names;
+}
+enum EstimateColumn {
+  kBallX = 0,  // ball_x, ball_y, ball_z: the truth
+  kBallVz = 3,
+  kRobotContact = 4,
+  kMeasT = 5,
+  kMeasX = 6,  // meas_x, meas_y, meas_z
+  kEstValid = 9,
+  kEstTrusted = 10,
+  kEstX = 11,   // est_x, est_y, est_z
+  kEstSx = 14,  // est_sx, est_sy, est_sz
+};
+
 constexpr size_t kMaxRows = 3000;
 
 struct LogColumns {
   std::vector<std::vector<double>> rows;  // PlotColumns() per row
   std::vector<int> phase;                 // phase id per row (changes matter, not values)
   std::vector<bool> hit;                  // ball_trunk_contact per row
+  // EstimateColumns() per row if the log has est_valid (empty cells NaN), else empty.
+  std::vector<std::vector<double>> estimate;
 };
 
 std::vector<std::string_view> Split(std::string_view line) {
@@ -48,6 +72,11 @@ std::vector<std::string_view> Split(std::string_view line) {
   }
 }
 
+// A cell's number; NaN for an empty cell (a missing value of the log).
+double Cell(std::string_view f) {
+  return f.empty() ? std::nan("") : std::strtod(std::string(f).c_str(), nullptr);
+}
+
 LogColumns ReadLogColumns(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::string line;
@@ -58,22 +87,31 @@ LogColumns ReadLogColumns(const std::filesystem::path& path) {
       if (header[i] == name) return static_cast<int>(i);
     return -1;
   };
-  std::vector<int> idx;
-  for (const std::string& c : PlotColumns()) {
-    idx.push_back(index(c));
-    if (idx.back() < 0) throw std::runtime_error(path.string() + ": no column " + c);
-  }
+  auto indices = [&](const std::vector<std::string>& names) {
+    std::vector<int> idx;
+    for (const std::string& c : names) {
+      idx.push_back(index(c));
+      if (idx.back() < 0) throw std::runtime_error(path.string() + ": no column " + c);
+    }
+    return idx;
+  };
+  const std::vector<int> idx = indices(PlotColumns());
+  const std::vector<int> est_idx =
+      index("est_valid") >= 0 ? indices(EstimateColumns()) : std::vector<int>();
+  auto cells = [](const std::vector<std::string_view>& f, const std::vector<int>& at) {
+    std::vector<double> row(at.size(), std::nan(""));
+    for (size_t k = 0; k < at.size(); ++k)
+      if (at[k] < static_cast<int>(f.size())) row[k] = Cell(f[at[k]]);
+    return row;
+  };
   const int phase_col = index("phase"), hit_col = index("ball_trunk_contact");
   LogColumns out;
   std::vector<std::string> phases;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     const std::vector<std::string_view> f = Split(line);
-    std::vector<double> row(idx.size(), std::nan(""));
-    for (size_t k = 0; k < idx.size(); ++k)
-      if (idx[k] < static_cast<int>(f.size()))
-        row[k] = std::strtod(std::string(f[idx[k]]).c_str(), nullptr);
-    out.rows.push_back(std::move(row));
+    out.rows.push_back(cells(f, idx));
+    if (!est_idx.empty()) out.estimate.push_back(cells(f, est_idx));
     int ph = 0;
     if (phase_col >= 0 && phase_col < static_cast<int>(f.size())) {
       const auto it = std::find(phases.begin(), phases.end(), f[phase_col]);
@@ -132,6 +170,86 @@ std::string EventLines(const Plan* plan, double t0) {
          ", graph 0.97 offset 0.3,0 font ',9'\n";
   }
   return s;
+}
+
+// DIR/estimate.png from the log's estimate columns (RenderEpisodePlots), rows t = log.rows[i][0].
+// The plotted span: from the first row with an estimate to the ball's first impact, the first
+// row that touches the robot or whose ball_vz rises (in free flight gravity and drag only
+// lower it: the floor), or the log's end. Errors in mm, estimate minus the truth of the row;
+// a detection's error is against the truth at its capture time (linear between the rows).
+void RenderEstimatePlot(const std::string& dir, const LogColumns& log) {
+  constexpr double kImpactDvz = 0.01;  // m/s, a rise of ball_vz from one row to the next
+  const std::vector<std::vector<double>>& e = log.estimate;
+  auto t_of = [&](size_t i) { return log.rows[i][0]; };
+  size_t first = 0;
+  while (first < e.size() && e[first][kEstValid] != 1.0) ++first;
+  size_t end = first;  // one past the last row plotted
+  bool hit = false;
+  while (end < e.size()) {
+    hit = e[end][kRobotContact] == 1.0;
+    if (hit || (end > first && e[end][kBallVz] > e[end - 1][kBallVz] + kImpactDvz)) break;
+    ++end;
+  }
+  // Per row with an estimate: t, its error (ex, ey, ez) and 2σ (bx, by, bz), mm.
+  PlotData est{"estimate_log", {"t", "ex", "ey", "ez", "bx", "by", "bz"}, {}, true};
+  double t_trusted = std::nan("");
+  for (size_t i = first; i < end; ++i) {
+    if (e[i][kEstValid] != 1.0) continue;
+    std::vector<double> row = {t_of(i)};
+    for (int a = 0; a < 3; ++a) row.push_back(1e3 * (e[i][kEstX + a] - e[i][kBallX + a]));
+    for (int a = 0; a < 3; ++a) row.push_back(2e3 * e[i][kEstSx + a]);
+    est.rows.push_back(std::move(row));
+    if (!std::isfinite(t_trusted) && e[i][kEstTrusted] == 1.0) t_trusted = t_of(i);
+  }
+  PlotData meas{"estimate_meas", {"t", "mx", "my", "mz"}, {}, true};  // capture time, error
+  for (size_t i = first; i < end && !est.rows.empty(); ++i) {
+    const double tc = e[i][kMeasT];
+    if (!std::isfinite(tc) || tc < est.rows.front()[0]) continue;
+    size_t j = i;  // the truth's rows j - 1, j around the capture time
+    while (j > 0 && t_of(j - 1) > tc) --j;
+    if (j == 0) continue;
+    const double f = (tc - t_of(j - 1)) / std::max(t_of(j) - t_of(j - 1), 1e-12);
+    std::vector<double> row = {tc};
+    for (int a = 0; a < 3; ++a) {
+      const double truth = e[j - 1][kBallX + a] + f * (e[j][kBallX + a] - e[j - 1][kBallX + a]);
+      row.push_back(1e3 * (e[i][kMeasX + a] - truth));
+    }
+    meas.rows.push_back(std::move(row));
+  }
+
+  std::string s =
+      "set terminal pngcairo size 1000,900 font ',11'\nset output 'estimate.png'\n"
+      "set datafile separator ','\nset datafile columnheaders\nset grid\n";
+  if (est.rows.empty()) {
+    s += "unset border\nunset tics\nset xrange [0:1]\nset yrange [0:1]\n"
+         "set label 'no ball estimate before the first impact of the ball' at 0.5,0.5 center\n"
+         "plot 2 notitle\n";
+    RenderPlot(dir, "estimate", s, {});
+    return;
+  }
+  const double t0 = est.rows.front()[0], t1 = std::max(est.rows.back()[0], t0 + 1e-3);
+  s += "set xrange [" + Fmt("%.4f", t0) + ":" + Fmt("%.4f", t1) + "]\n";
+  if (std::isfinite(t_trusted)) {
+    const std::string x = Fmt("%.4f", t_trusted);
+    s += "set arrow from " + x + ", graph 0 to " + x + ", graph 1 nohead dt 2 lc rgb '#555555'\n";
+    s += "set label 'trusted' at " + x + ", graph 0.93 offset 0.3,0 font ',9'\n";
+  }
+  const std::string title = std::string("Ball estimate minus the true ball with its ±2σ band, ") +
+                            "and the detections minus the truth" + (hit ? ", to the hit" : "");
+  s += "set multiplot layout 3,1 title '" + title + "'\nset key top right font ',9'\n";
+  for (const std::string ax : {"x", "y", "z"}) {
+    if (ax == "z") s += "set xlabel 'simulation time [s]'\n";
+    s += "set ylabel '" + ax + " error [mm]'\n";
+    s += "plot 'estimate_log.dat' using 't':(-column('b" + ax + "')):'b" + ax +
+         "' with filledcurves fc rgb '#1f77b4' fs transparent solid 0.2 noborder title '±2σ'";
+    s += ", '' using 't':'e" + ax + "' with lines lw 2 lc rgb '#1f77b4' title 'estimate'";
+    if (!meas.rows.empty())
+      s += ", 'estimate_meas.dat' using 't':'m" + ax +
+           "' with points pt 7 ps 0.4 lc rgb '#d62728' title 'detection'";
+    s += "\nunset key\n";  // on the first panel only
+  }
+  s += "unset multiplot\n";
+  RenderPlot(dir, "estimate", s, {est, meas});
 }
 
 }  // namespace
@@ -222,6 +340,7 @@ void RenderEpisodePlots(const std::string& dir, const Plan* plan, double release
   }
   g += "unset multiplot\n";
   RenderPlot(dir, "grf", g, {});
+  if (!cols.estimate.empty()) RenderEstimatePlot(dir, cols);
 }
 
 }  // namespace bbq

@@ -54,9 +54,11 @@ void RefuseFolders(const std::vector<fs::path>& outputs) {
 
 const std::vector<std::string>& EpisodeFileNames() {
   static const std::vector<std::string> names = {
-      "log.csv",   "summary.json", "trajectory.png",    "trajectory.gp",
-      "grf.png",   "grf.gp",       "plan_traj.dat",     "plot_log.dat",
-      "video.mp4", "strip.png",    "trajectory.gp.log", "grf.gp.log"};
+      "log.csv",        "summary.json", "trajectory.png",    "trajectory.gp",
+      "grf.png",        "grf.gp",       "plan_traj.dat",     "plot_log.dat",
+      "video.mp4",      "strip.png",    "trajectory.gp.log", "grf.gp.log",
+      "estimate.png",   "estimate.gp",  "estimate_log.dat",  "estimate_meas.dat",
+      "estimate.gp.log"};
   return names;
 }
 
