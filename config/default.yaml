@@ -150,7 +150,7 @@ control:
     # Attitude servo until the hit (control/flight.h): every hip (roll) and thigh (pitch) turns
     # by the integrated attitude error, the trunk turns back (angular momentum is conserved in
     # flight). [roll, pitch]; a gain of 0: that axis off.
-    attitude_servo_gain: [30, 50]           # 1/s, [0, 1000]
+    attitude_servo_gain: [30, 100]          # 1/s, [0, 1000]
     attitude_servo_lag: 0.02                # s, [0, 0.5]
     attitude_servo_max: [0.05, 0.15]        # rad, [0, 0.5]
   land:

@@ -64,11 +64,13 @@ struct FlightParams {
   double landing_half_width = 0.1378;  // m, |y| of every foot
   double swing_time = 0.1;  // s, blend from the feet at the switch to the targets (0: a step)
   // The attitude servo of the freeze (flight.h), [roll (hips), pitch (thighs)]; a gain of 0
-  // turns that axis off. On Table I at 0 and 8 ms the roll at the hit is within 1.1 mrad of the
-  // plan's and the pitch's error −0.6 to +3.5 mrad (without: roll −2.9 to +0.1, pitch −0.7 to
-  // +5.7). Roll 60 overshot at 16 ms; pitch 100 (±1.6 mrad) sent the ball 1-3 cm short: the
-  // planner's hit leaves a small bias of its own that the kick happened to offset.
-  std::array<double, 2> attitude_servo_gain = {30.0, 50.0};  // 1/s
+  // turns that axis off. Measured without it: on Table I at 0 and 8 ms the roll at the hit
+  // −2.9 to +0.1 mrad from the plan's, the pitch −0.7 to +5.7 mrad; with it the roll within
+  // 1.1 mrad. Pitch 50 vs 100: Table I median 0.8 vs 1.3 cm (100 leaves the pitch within
+  // ±1.6 mrad and lands 1-3 cm short: a bias of the hit of its own that the kick offset), at
+  // 16 ms median 5.4 vs 4.3 cm, Monte Carlo (2000 cases, every randomised factor) 79.7 vs
+  // 81.8 %: 100, for the robot that is not the model. Roll 60 overshot at 16 ms.
+  std::array<double, 2> attitude_servo_gain = {30.0, 100.0};  // 1/s
   double attitude_servo_lag = 0.02;                          // s, τ_s: the joint servo's lag
   std::array<double, 2> attitude_servo_max = {0.05, 0.15};   // rad, |δ_φ|, |δ_θ|
 
