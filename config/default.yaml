@@ -176,6 +176,8 @@ control:
     period: 0                               # s, [0, 1]
     budget: 0.003                           # s, [0, 1]
     min_stance_left: 0.03                   # s, [0, 1]
+    # A failed warm re-plan also tries the cold attempts (true) or keeps the last good plan.
+    cold_fallback: false
 sim:
   scene: "models/scene.xml"
   timestep: 0.0005                          # s, [1e-05, 0.01]

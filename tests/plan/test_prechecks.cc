@@ -174,6 +174,26 @@ TEST(PlannerBudget, CountsEveryAttemptOfBothSolvers) {
   EXPECT_GE(p.solve_ms, 0.0);
 }
 
+// A re-plan without the cold fallback (control.replan.cold_fallback false): a failed warm
+// attempt is the answer, one attempt; with it, the cold attempts of both solvers follow.
+TEST(PlannerBudget, AWarmStartWithoutColdFallbackMakesOneAttempt) {
+  const JumpRequest r = Ball(0.0, 1.56, 0.0, 0.0, 1.0);
+  JumpPlanner solved{testing::UnlimitedPlannerSetup()};
+  const Plan base = solved.Solve(r);
+  ASSERT_EQ(base.status, PlanStatus::kSolved) << base.message;
+  PlannerSetup s = testing::UnlimitedPlannerSetup();
+  s.planner.max_iterations = 1;  // every attempt ends at its iteration limit
+  JumpPlanner planner{s};
+  const JumpRequest moved = Ball(0.05, 1.6, 0.0, 0.0, 1.2);
+  const Plan once = planner.SolveWarm(moved, base, 0.0, /*cold_fallback=*/false);
+  EXPECT_EQ(once.status, PlanStatus::kFailed);
+  EXPECT_EQ(once.attempts, 1);
+  EXPECT_EQ(once.message.rfind("warm start failed, no cold attempt", 0), 0u) << once.message;
+  const Plan all = planner.SolveWarm(moved, base);
+  EXPECT_EQ(all.status, PlanStatus::kFailed);
+  EXPECT_EQ(all.attempts, 1 + 2 * (1 + s.planner.retries));
+}
+
 TEST(Planner, FallbackIsSkippedAfterTheFastSolversInfeasibilityCertificates) {
   JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   // Just beyond the feasible region (3.30 m is solved): the prechecks cannot tell.

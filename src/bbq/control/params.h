@@ -179,6 +179,10 @@ struct ReplanParams {
   // s: a stance re-plan must act at least this long (plus the command latency) before the
   // take-off of both the current and the new plan, or it is late (refused).
   double min_stance_left = 0.03;
+  // A re-plan whose warm start fails tries the planner's cold attempts too (true), or keeps
+  // the last good plan at once (false: its time stays that of one warm solve; the cold
+  // attempts made the hand drops' p99 re-plan time 10.5 ms, median 0.6 ms).
+  bool cold_fallback = false;
 
   template <class V>
   void visit(V& v) {
@@ -186,6 +190,7 @@ struct ReplanParams {
     v("period", period, 0.0, 1.0, "s");
     v("budget", budget, 0.0, 1.0, "s");
     v("min_stance_left", min_stance_left, 0.0, 1.0, "s");
+    v("cold_fallback", cold_fallback);
   }
 };
 

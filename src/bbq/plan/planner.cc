@@ -327,11 +327,13 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
   return p;
 }
 
-Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous, double shift) {
+Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous, double shift,
+                             bool cold_fallback) {
   if (previous.solution.size() != static_cast<size_t>(problem_.num_variables()) ||
       previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
     return Solve(request);
   StartBudget();
+  cold_fallback_ = cold_fallback;
   if (compensate_) return SolveInAir(request, &previous, shift);
   Plan p = SolveWarmInBudget(request, previous, true, shift);
   if (setup_.air.enabled) RecordDragLanding(request, &p);
@@ -360,6 +362,12 @@ Plan JumpPlanner::SolveWarmInBudget(const JumpRequest& request, const Plan& prev
     if (p.status != PlanStatus::kFailed) return KeepClear(p);  // or refused by the lateral rule
   }
   if (CpuLeftMs() <= 0.0) return OutOfBudget(Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_));
+  if (!cold_fallback_) {
+    Plan failed = Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_);
+    failed.status = PlanStatus::kFailed;
+    failed.message = "warm start failed, no cold attempt asked for: " + failed.message;
+    return failed;
+  }
   Plan p = SolveCold(request, precheck);
   p.solve_ms += r.wall_ms;
   p.cpu_ms += r.cpu_ms;

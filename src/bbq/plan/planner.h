@@ -95,7 +95,10 @@ class JumpPlanner {
   // Re-planning: `shift` (s) is the request's time origin on the previous plan's clock (the
   // previous plan's time t is t − shift for this request). With a shift, or a t_j other than
   // the previous plan's, the warm start is the previous plan retimed (RetimedSolution).
-  Plan SolveWarm(const JumpRequest& request, const Plan& previous, double shift = 0.0);
+  // cold_fallback false: a failed warm attempt is the answer (kFailed), no cold attempts (a
+  // re-plan that keeps its last good plan instead: bounded time).
+  Plan SolveWarm(const JumpRequest& request, const Plan& previous, double shift = 0.0,
+                 bool cold_fallback = true);
 
   // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead of the
   // configured crouch: the plan is then in the world frame of the measurement.
@@ -142,6 +145,7 @@ class JumpPlanner {
   bool use_fast_;
   std::vector<double> guess_;
   double budget_start_cpu_ms_ = 0.0;
+  bool cold_fallback_ = true;  // SolveWarm's, for the request in progress
   std::string last_solver_message_;  // of the latest attempt, for OutOfBudget
 };
 

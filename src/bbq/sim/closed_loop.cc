@@ -61,7 +61,7 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
           config_.control, config_.robot, config_.world, jump_,
           [this](const JumpRequest& r) { return planner_.Solve(r); },
           [this](const JumpRequest& r, const Plan& previous, double shift) {
-            return planner_.SolveWarm(r, previous, shift);
+            return planner_.SolveWarm(r, previous, shift, config_.control.replan.cold_fallback);
           }) {
   loop_ = config_.ball.sensor != "perfect" || options_.loop_on_perfect_ball;
   if (!loop_) return;
