@@ -175,8 +175,9 @@ NlpResult JumpPlanner::RunSolver(bool fast, NlpStart start, bool warm) {
   return r;
 }
 
-void JumpPlanner::StartBudget() {
+void JumpPlanner::StartBudget(bool cold_fallback) {
   budget_start_cpu_ms_ = ThreadCpuMs();
+  cold_fallback_ = cold_fallback;
 }
 
 double JumpPlanner::CpuLeftMs() const {
@@ -332,8 +333,7 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous, do
   if (previous.solution.size() != static_cast<size_t>(problem_.num_variables()) ||
       previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
     return Solve(request);
-  StartBudget();
-  cold_fallback_ = cold_fallback;
+  StartBudget(cold_fallback);
   if (compensate_) return SolveInAir(request, &previous, shift);
   Plan p = SolveWarmInBudget(request, previous, true, shift);
   if (setup_.air.enabled) RecordDragLanding(request, &p);

@@ -131,8 +131,9 @@ class JumpPlanner {
   Plan KeepClear(Plan p);
   NlpResult RunSolver(bool fast, NlpStart start, bool warm);
   bool Precheck(const JumpRequest& request, Plan* plan);  // sets the request (its timing)
-  // The request's CPU budget: started by Solve/SolveWarm, read by every attempt.
-  void StartBudget();
+  // The request's CPU budget: started by Solve/SolveWarm, read by every attempt; with it
+  // whether a failed warm attempt of this request may fall back to the cold ones (SolveWarm).
+  void StartBudget(bool cold_fallback = true);
   double CpuLeftMs() const;
   Plan OutOfBudget(Plan p) const;  // p, marked as stopped by the budget
 
@@ -145,7 +146,7 @@ class JumpPlanner {
   bool use_fast_;
   std::vector<double> guess_;
   double budget_start_cpu_ms_ = 0.0;
-  bool cold_fallback_ = true;  // SolveWarm's, for the request in progress
+  bool cold_fallback_ = true;  // of the request in progress (StartBudget)
   std::string last_solver_message_;  // of the latest attempt, for OutOfBudget
 };
 
