@@ -150,8 +150,9 @@ int RunCompare(const CompareOptions& o) {
                 errors.empty() ? NAN : 100.0 * Quantile(errors, 0.9), upright);
     const std::string sep = i ? ", \\\n     " : "plot ";
     plot_points += sep + "'" + pts.name + ".dat' using ($1*100):($2*100) with points pt 7 ps 0.6 "
-                   "title '" + b.label + "'";
-    plot_cdf += sep + "'" + cdf.name + ".dat' using 1:2 with steps lw 2 title '" + b.label + "'";
+                   "title '" + b.label + "' noenhanced";  // a label's _ is not a subscript
+    plot_cdf += sep + "'" + cdf.name + ".dat' using 1:2 with steps lw 2 title '" + b.label +
+                "' noenhanced";
     points.push_back(std::move(pts));
     cdfs.push_back(std::move(cdf));
   }
