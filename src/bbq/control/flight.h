@@ -18,14 +18,15 @@
 // No gravity term: in flight the whole robot falls freely, gravity does not load the joints.
 //
 // Attitude servo (δ, until the planned hit). The trunk's roll and pitch at the hit set the
-// direction the ball leaves in (on Table I ≈ 8 cm of landing y per mrad of roll, ≈ 5 mm of
-// landing x per mrad of pitch, measured), and neither the stance nor the take-off leaves them
-// as planned: the crouch stands at −1.9 mrad of roll (the robot's mass is not symmetric), and
-// the legs, still swinging and unloading at take-off, kick the trunk when the freeze stops them
-// (+4 mrad of pitch at the hit on Table I). In flight the angular momentum about the CoM is
-// conserved: turning all four hips by δ_φ (joint axes +x in B) turns the trunk the other way
-// about x, φ̇ = −c_φ δ̇_φ (c_φ the legs' share of the roll inertia), and all four thighs by δ_θ
-// (axes +y) about y. So an integral law on each attitude error drives it to the plan's:
+// direction the ball leaves in (on Table I ≈ 8 cm of landing y per mrad of roll, and 5-20 mm,
+// typically 8, of landing x per mrad of pitch, measured between the servo off and on), and
+// neither the stance nor the take-off leaves them as planned: the crouch stands at −1.9 mrad
+// of roll (the robot's mass is not symmetric), and the legs, still swinging and unloading at
+// take-off, kick the trunk when the freeze stops them (+4 mrad of pitch at the hit on Table I).
+// In flight the angular momentum about the CoM is conserved: turning all four hips by δ_φ
+// (joint axes +x in B) turns the trunk the other way about x, φ̇ = −c_φ δ̇_φ (c_φ the legs'
+// share of the roll inertia), and all four thighs by δ_θ (axes +y) about y. So an integral law
+// on each attitude error drives it to the plan's:
 //   δ̇_φ = k_φ (φ + λ ω_x − φ_h),   δ̇_θ = k_θ (θ + λ ω_y − θ_ref(t + λ)),   |δ| ≤ δ_max,
 // with θ_ref(t) = θ_h − θ̇_t (t_h − t) the plan's flight pitch (its take-off pitch rate θ̇_t), the
 // attitude read ahead by λ = L + τ_s, the loop latency and the joint servo's lag, against the
