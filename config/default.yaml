@@ -76,6 +76,14 @@ planner:
   # infeasible, refused before the jump with the reason.
   lateral_margin: 0.025                     # m, [0, 1]
   max_hit_roll: 0.1                         # rad, [0, 0.5]
+  # The trunk's sideways motion (src/bbq/model/lateral_motion.h): in the stance the feet push
+  # sideways with a fixed share of the normal force and the CoM flies on, so that the trunk
+  # top's centre is under the ball at the hit; within these limits (any 0: no motion, the reach
+  # is the trunk top's alone).
+  lateral_force_ratio_max: 0.3              # -, [0, 2]
+  lateral_speed_max: 0.3                    # m/s, [0, 3]
+  lateral_shift_max: 0.06                   # m, [0, 0.3]
+  lateral_deadband: 0.03                    # m, [0, 0.3]
   # Keeping the ball clear of the landed robot (README "Keeping the ball clear of the robot"):
   # the rest x predicted from the take-off, x_t + vx (2 vz / g + landing_slide_time)
   # + landing_slide_gain vx |vx| (fitted on 40 closed-loop grid episodes at 8 ms).
@@ -124,6 +132,9 @@ control:
     friction: 0.6                           # -, [0.01, 5]
     force_max: 250                          # N, [1, 5000]
     q_angle: [20, 20, 5]                    # 1/rad^2, [0, 1000000]
+    # Added to the roll weight per metre the stance moves the CoM sideways (the plan's lateral
+    # motion: the abducting legs turn the trunk; src/bbq/control/jump_mpc_params.h).
+    lateral_roll_weight: 4000               # 1/(rad^2 m), [0, 1e+08]
     q_position: [50, 50, 100]               # 1/m^2, [0, 1000000]
     q_angular_velocity: [1, 1, 1]           # s^2/rad^2, [0, 1000000]
     q_velocity: [5, 5, 10]                  # s^2/m^2, [0, 1000000]
@@ -147,6 +158,7 @@ control:
     landing_rear_x: -0.2407                 # m, [-1, 1]
     landing_half_width: 0.1378              # m, [0, 1]
     swing_time: 0.1                         # s, [0, 2]
+    swing_follows_roll: true
     # Attitude servo until the hit (control/flight.h): every hip (roll) and thigh (pitch) turns
     # by the integrated attitude error, the trunk turns back (angular momentum is conserved in
     # flight). [roll, pitch]; a gain of 0: that axis off.

@@ -68,6 +68,7 @@ TEST(Flight, WithLatencyTheFreezeHoldsTheJointsPredictedForWhenItsTorquesArrive)
 
 TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
   FlightParams p;
+  p.swing_follows_roll = false;  // the frame H itself (the roll-following one: below)
   const RobotParams robot;
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
@@ -94,6 +95,35 @@ TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
   for (int i = 0; i < kNumLegs; ++i) {
     const Eigen::Vector3d target_W = s.q_WB.toRotationMatrix() * flight.FootTarget_B(i, s);
     EXPECT_NEAR((target_W - flight.R_WH() * flight.landing_offset_H(i)).norm(), 0.0, 1e-12);
+  }
+}
+
+// swing_follows_roll: the swing's frame is H turned by the trunk's roll about H's x axis, so a
+// rolled trunk's targets turn with it (its legs do not swing sideways against the roll) while
+// its pitch and yaw still leave them where H has them.
+TEST(Flight, WithTheRollFollowedTheTargetsTurnWithTheTrunksRollOnly) {
+  FlightParams p;
+  ASSERT_TRUE(p.swing_follows_roll);
+  const RobotParams robot;
+  FlightController flight(p, robot);
+  const RobotState takeoff = TakeoffState();
+  flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});
+  RobotState s = takeoff;
+  s.t = 1.2;
+  flight.Compute(s);
+  s.t = 1.2 + p.swing_time + 0.01;
+  const double roll = 0.2;
+  const double yaw = EulerZyx(flight.R_WH())[2];
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(yaw + 0.1, Eigen::Vector3d::UnitZ()) *
+                              Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()) *
+                              Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+  const Eigen::Matrix3d R_WL =
+      flight.R_WH() * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Eigen::Vector3d target_W = s.q_WB.toRotationMatrix() * flight.FootTarget_B(i, s);
+    EXPECT_NEAR((target_W - R_WL * flight.landing_offset_H(i)).norm(), 0.0, 1e-12) << i;
+    // Not H's: the check can fail (0.2 rad of roll moves a foot by ~5 cm).
+    EXPECT_GT((target_W - flight.R_WH() * flight.landing_offset_H(i)).norm(), 0.03) << i;
   }
 }
 
@@ -168,30 +198,34 @@ TEST(Flight, ImpedanceDampsFootVelocityRelativeToTheTarget) {
 }
 
 TEST(Flight, TargetVelocityMatchesFiniteDifferencesOfTheTarget) {
-  FlightParams p;
-  p.swing_time = 0.2;
-  FlightController flight(p, RobotParams{});
-  RobotState s = TakeoffState();
-  flight.Begin(s, 1.0, FlightAim{/*t_hit=*/s.t});  // no attitude servo
-  s.t = 1.0;
-  flight.Compute(s);  // latch the swing start
-  // Mid-swing, the trunk turning about all three body axes.
-  s.w_B = Eigen::Vector3d(0.4, -1.1, 0.7);
-  const double t_mid = 1.0 + 0.37 * p.swing_time;
-  auto at = [&](double tau) {
-    RobotState r = s;
-    r.t = t_mid + tau;
-    r.q_WB = Turn(s.q_WB, s.w_B, tau);
-    return r;
-  };
-  for (int i = 0; i < kNumLegs; ++i) {
-    Eigen::Vector3d v_des;
-    flight.FootTarget_B(i, at(0.0), &v_des);
-    const double h = 1e-6;
-    const Eigen::Vector3d fd =
-        (flight.FootTarget_B(i, at(h)) - flight.FootTarget_B(i, at(-h))) / (2.0 * h);
-    EXPECT_NEAR((v_des - fd).norm(), 0.0, 1e-7) << "leg " << i;
-    EXPECT_GT(v_des.norm(), 0.05);  // the check is not vacuous
+  for (const bool follow : {false, true}) {
+    SCOPED_TRACE(follow ? "swing follows the roll" : "swing in H");
+    FlightParams p;
+    p.swing_time = 0.2;
+    p.swing_follows_roll = follow;
+    FlightController flight(p, RobotParams{});
+    RobotState s = TakeoffState();
+    flight.Begin(s, 1.0, FlightAim{/*t_hit=*/s.t});  // no attitude servo
+    s.t = 1.0;
+    flight.Compute(s);  // latch the swing start
+    // Mid-swing, the trunk turning about all three body axes.
+    s.w_B = Eigen::Vector3d(0.4, -1.1, 0.7);
+    const double t_mid = 1.0 + 0.37 * p.swing_time;
+    auto at = [&](double tau) {
+      RobotState r = s;
+      r.t = t_mid + tau;
+      r.q_WB = Turn(s.q_WB, s.w_B, tau);
+      return r;
+    };
+    for (int i = 0; i < kNumLegs; ++i) {
+      Eigen::Vector3d v_des;
+      flight.FootTarget_B(i, at(0.0), &v_des);
+      const double h = 1e-6;
+      const Eigen::Vector3d fd =
+          (flight.FootTarget_B(i, at(h)) - flight.FootTarget_B(i, at(-h))) / (2.0 * h);
+      EXPECT_NEAR((v_des - fd).norm(), 0.0, 1e-7) << "leg " << i;
+      EXPECT_GT(v_des.norm(), 0.05);  // the check is not vacuous
+    }
   }
 }
 

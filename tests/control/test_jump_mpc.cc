@@ -290,7 +290,29 @@ TEST(JumpMpc, ReferenceFromPlanCarriesTheHitRoll) {
   for (const Srbm3d::State& x : flat.x) {
     EXPECT_EQ(x(Srbm3d::kTheta + 0), 0.0);
     EXPECT_EQ(x(Srbm3d::kOmega + 0), 0.0);
+    EXPECT_EQ(x(Srbm3d::kPos + 1), 0.0);
+    EXPECT_EQ(x(Srbm3d::kVel + 1), 0.0);
   }
+  EXPECT_EQ(flat.stance_lateral_shift, 0.0);
+  // A sideways motion (model/lateral_motion.h): y and ẏ at every knot are the motion's, from
+  // the plan's t_jump, with the plan's CoM height; the MPC's roll weight sees how far it moves.
+  plan.lateral_moves = true;
+  plan.t_jump = plan.t.front();
+  const Vector6d& x0 = plan.states.front();
+  const Vector6d& xt = plan.states.back();
+  plan.lateral = PlanLateralMotion(LateralLimits{}, 9.81, 0.002, 0.0, 0.0, x0(1), x0(4), xt(1),
+                                   xt(4), plan.t_takeoff - plan.t_jump,
+                                   plan.t_hit - plan.t_takeoff, 0.08);
+  ASSERT_GT(std::abs(plan.lateral.takeoff_y - 0.002), 0.005);
+  const JumpReference side = JumpReferenceFromPlan(plan, 1.0, 9.81);
+  for (size_t k = 0; k < side.x.size(); ++k) {
+    double y, vy;
+    plan.lateral.AtStance(plan.t[k] - plan.t_jump, plan.states[k](1), plan.states[k](4), &y, &vy);
+    EXPECT_EQ(side.x[k](Srbm3d::kPos + 1), y) << k;
+    EXPECT_EQ(side.x[k](Srbm3d::kVel + 1), vy) << k;
+  }
+  EXPECT_NEAR(side.x.back()(Srbm3d::kPos + 1), plan.lateral.takeoff_y, 1e-12);
+  EXPECT_NEAR(side.stance_lateral_shift, std::abs(plan.lateral.takeoff_y - 0.002), 1e-15);
 }
 
 // The MPC in closed loop with the SRBM it models (no simulator): the robot stands on its four

@@ -128,9 +128,9 @@ TEST(CliNumbers, BallAndTargetListsGoThroughTheLayer) {
   ExpectRefused({"plan", "--ball", "0,1.56", "--ball-y", "0.01,x", "--target", "1"},
                 "bbq plan: --ball-y: VY = 'x' is invalid; allowed: a finite number (m/s)");
   // A ball beyond the trunk top: planned as infeasible with the reason (exit 1).
-  const Result side = RunBbq({"plan", "--ball", "0,1.56", "--ball-y", "-0.061", "--target", "1"});
+  const Result side = RunBbq({"plan", "--ball", "0,1.56", "--ball-y", "-0.4", "--target", "1"});
   EXPECT_EQ(side.exit_code, 1) << side.err;
-  EXPECT_NE(side.out.find("the ball is 6.1 cm to the side; the trunk top reaches 5.0 cm"),
+  EXPECT_NE(side.out.find("the ball is 40.0 cm to the side; the trunk top reaches 24.1 cm"),
             std::string::npos)
       << side.out;
   ExpectRefused(

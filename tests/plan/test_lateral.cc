@@ -56,8 +56,10 @@ TEST(Lateral, ThePlanarPlanIsTheSameAndTheHitRollMakesTheShift) {
   EXPECT_GT(drift.level_landing_y, drift.ball_hit_y + 0.02 * 0.1);  // flies ≥ 0.1 s after the hit
 }
 
+// Without the sideways motion (a lateral limit 0) the reach is the trunk top's own.
 TEST(Lateral, ABallBeyondTheTrunkTopIsRefusedBeforeAnySolverWithTheReason) {
-  const PlannerSetup setup = testing::UnlimitedPlannerSetup();
+  PlannerSetup setup = testing::UnlimitedPlannerSetup();
+  setup.planner.lateral_speed_max = 0.0;
   JumpPlanner planner{setup};
   const double reach = LateralReach(planner.problem().data());
   EXPECT_NEAR(reach, 0.5 * setup.robot.trunk_width - setup.planner.lateral_margin, 1e-15);
@@ -66,9 +68,12 @@ TEST(Lateral, ABallBeyondTheTrunkTopIsRefusedBeforeAnySolverWithTheReason) {
   const Plan p = planner.Solve(r);
   EXPECT_EQ(p.status, PlanStatus::kInfeasible);
   EXPECT_EQ(p.attempts, 0) << "refused by the precheck, no solver ran";
-  EXPECT_NE(p.message.find("the ball is 6.1 cm to the side; the trunk top reaches 5.0 cm"),
+  EXPECT_NE(p.message.find("the ball is 6.1 cm to the side; the trunk top reaches 5.0 cm "
+                           "(trunk_width / 2 - planner.lateral_margin: the robot does not move "
+                           "sideways)"),
             std::string::npos)
       << p.message;
+  EXPECT_FALSE(planner.Solve(Showcase()).lateral_moves);
   // At the reach (as written, 5 cm) and just inside: planned.
   r.ball_y = -0.05;
   EXPECT_EQ(planner.Solve(r).status, PlanStatus::kSolved) << planner.Solve(r).message;
@@ -82,6 +87,67 @@ TEST(Lateral, ABallBeyondTheTrunkTopIsRefusedBeforeAnySolverWithTheReason) {
   EXPECT_NE(moving.message.find("to the side while it is at a height a hit can have"),
             std::string::npos)
       << moving.message;
+}
+
+// The sideways motion (model/lateral_motion.h): a ball beyond the trunk top is met by moving
+// the trunk under it; the motion respects its limits and the plan's friction; a ball beyond
+// what the motion can reach is refused by the precheck, one it falls short of by the plan.
+TEST(Lateral, ABallBesideTheRobotIsMetByMovingTheTrunkSideways) {
+  const PlannerSetup setup = testing::UnlimitedPlannerSetup();
+  const PlannerParams& pp = setup.planner;
+  JumpPlanner planner{setup};
+  JumpRequest r = Showcase();
+  r.ball_y = -0.09;  // 4 cm beyond the trunk top's own reach
+  const Plan p = planner.Solve(r);
+  ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
+  ASSERT_TRUE(p.lateral_moves);
+  const LateralMotion& m = p.lateral;
+  // Aimed at the ball less the deadband (the least motion), and made.
+  EXPECT_NEAR(m.wanted - m.aim, -pp.lateral_deadband, 1e-12);
+  EXPECT_FALSE(m.limited);
+  EXPECT_NEAR(m.hit_y, m.aim, 1e-12);
+  EXPECT_LE(std::abs(m.wanted - m.hit_y), LateralReach(planner.problem().data()));
+  EXPECT_LT(m.kappa, 0.0);  // pushed towards −y
+  // Within its limits: the push inside the friction cone left by the plan's forward force.
+  EXPECT_LE(std::abs(m.takeoff_vy), pp.lateral_speed_max + 1e-12);
+  EXPECT_LE(std::abs(m.takeoff_y), pp.lateral_shift_max + 1e-12);
+  for (const Eigen::Vector4d& u : p.inputs) {
+    for (int pair = 0; pair < 2; ++pair) {
+      if (u(2 * pair + 1) <= 1.0) continue;
+      EXPECT_LE(std::hypot(u(2 * pair), m.kappa * u(2 * pair + 1)),
+                setup.world.friction * u(2 * pair + 1) * (1 + 1e-12));
+    }
+  }
+  // The stance starts from the (crouched, still) start and ends at the take-off values.
+  double y, vy;
+  const Vector6d& x0 = p.states.front();
+  const Vector6d& xt = p.states.back();
+  m.AtStance(0.0, x0(1), x0(4), &y, &vy);
+  EXPECT_EQ(y, 0.0);
+  EXPECT_EQ(vy, 0.0);
+  m.AtStance(p.t_takeoff - p.t_jump, xt(1), xt(4), &y, &vy);
+  EXPECT_NEAR(y, m.takeoff_y, 1e-12);
+  EXPECT_NEAR(vy, m.takeoff_vy, 1e-12);
+  // A ball within the deadband: no motion.
+  r.ball_y = 0.5 * pp.lateral_deadband;
+  EXPECT_EQ(planner.Solve(r).lateral.kappa, 0.0);
+  // Far beyond: refused before any solver, with what limits the reach.
+  r.ball_y = 0.4;
+  const Plan far = planner.Solve(r);
+  EXPECT_EQ(far.status, PlanStatus::kInfeasible);
+  EXPECT_EQ(far.attempts, 0);
+  EXPECT_NE(far.message.find("the ball is 40.0 cm to the side; the trunk top reaches"),
+            std::string::npos)
+      << far.message;
+  EXPECT_NE(far.message.find("planner.lateral_shift_max"), std::string::npos) << far.message;
+  // Beyond what this jump's motion reaches (at most shift_max + speed_max t_f, the planar plan
+  // being the same) by 9 cm: inside the precheck's bound, solved by the NLP, refused by the rule.
+  r.ball_y = -0.09 - (pp.lateral_speed_max * (p.t_hit - p.t_takeoff) + pp.lateral_shift_max);
+  const Plan beyond = planner.Solve(r);
+  EXPECT_EQ(beyond.status, PlanStatus::kInfeasible) << beyond.message;
+  EXPECT_NE(beyond.message.find("to the side of the trunk top's centre at the hit"),
+            std::string::npos)
+      << beyond.message;
 }
 
 TEST(Lateral, AShiftBeyondTheHitRollBoundIsRefusedWithTheReason) {

@@ -24,9 +24,10 @@ struct LateralCase {
 
 // The episode of the showcase ball (0, 1.56) m to the target (1, 0) m with the lateral part.
 nlohmann::json Episode(double ball_y, double target_y, double latency_ms, Plan* plan,
-                       bool roll_servo = true) {
+                       bool roll_servo = true, bool sideways = true) {
   Config config = testing::EpisodeTestConfig();
   if (!roll_servo) config.control.flight.attitude_servo_gain[0] = 0.0;
+  if (!sideways) config.planner.lateral_speed_max = 0.0;
   config.sim.latency_ms = latency_ms;
   Simulation sim(config);
   EpisodeSpec spec;
@@ -105,16 +106,41 @@ TEST(LateralEpisode, PlanarEpisodeLandsInItsPlane) {
   EXPECT_GE(off["landing_y"].get<double>(), 0.018) << "the servo off: the trunk's roll remains";
 }
 
-TEST(LateralEpisode, ABallBesideTheTrunkIsRefusedBeforeTheJump) {
-  const nlohmann::json s = Episode(0.061, 0.0, 8.0, nullptr);
+TEST(LateralEpisode, ABallFarBesideTheRobotIsRefusedBeforeTheJump) {
+  const nlohmann::json s = Episode(0.4, 0.0, 8.0, nullptr);
   EXPECT_EQ(s["plan_status"], "infeasible");
   EXPECT_FALSE(s["jumped"].get<bool>());
   EXPECT_NE(s["no_jump_reason"].get<std::string>().find(
-                "the ball is 6.1 cm to the side; the trunk top reaches 5.0 cm"),
+                "cm to the side; the trunk top reaches"),
             std::string::npos)
       << s["no_jump_reason"];
+  EXPECT_NE(s["no_jump_reason"].get<std::string>().find("planner.lateral_shift_max"),
+            std::string::npos);
   EXPECT_EQ(s["failure_cause"], "plan_infeasible");
   EXPECT_TRUE(s["upright_at_end"].get<bool>());
+}
+
+// A ball 9 cm beside the robot (4 cm beyond the trunk top): the trunk moves sideways in the
+// stance (model/lateral_motion.h) and meets it; the robot lands upright and the ball within the
+// issue's 5 cm. Without the motion it is refused.
+TEST(LateralEpisode, ABallBeyondTheTrunkTopIsMetBySidewaysMotion) {
+  for (const double latency_ms : {0.0, 8.0}) {
+    Plan plan;
+    const nlohmann::json s = Episode(-0.09, 0.0, latency_ms, &plan);
+    ASSERT_EQ(s["plan_status"], "solved") << s["plan_message"];
+    ASSERT_TRUE(plan.lateral_moves);
+    EXPECT_LT(plan.lateral.takeoff_vy, -0.05) << "it moved";
+    EXPECT_TRUE(s["hit"].get<bool>()) << latency_ms << " ms";
+    EXPECT_FALSE(s["second_contact"].get<bool>());
+    EXPECT_TRUE(s["upright_at_end"].get<bool>()) << latency_ms << " ms";
+    EXPECT_LE(s["landing_error_m"].get<double>(), 0.05) << latency_ms << " ms";
+    std::printf("[ lateral  ] ball_y -0.09 m, %.0f ms: take-off y %+.3f m, vy %+.3f m/s, landing "
+                "error %.4f m\n",
+                latency_ms, plan.lateral.takeoff_y, plan.lateral.takeoff_vy,
+                s["landing_error_m"].get<double>());
+  }
+  const nlohmann::json still = Episode(-0.09, 0.0, 8.0, nullptr, true, /*sideways=*/false);
+  EXPECT_EQ(still["plan_status"], "infeasible") << "the trunk top alone does not reach it";
 }
 
 }  // namespace

@@ -41,4 +41,18 @@ Vector6d MeasuredPlanarState(const RobotState& state) {
   return x;
 }
 
+LateralStart MeasuredLateralStart(const RobotState& state, double y_feet) {
+  LateralStart s;
+  s.y_feet = y_feet;
+  if (!state.has_centroidal) {
+    s.y = state.p_WB.y();
+    s.vy = state.v_WB.y();
+    return s;
+  }
+  s.y = state.com_W.y();
+  s.vy = state.vcom_W.y();
+  s.base_offset = state.p_WB.y() - state.com_W.y();
+  return s;
+}
+
 }  // namespace bbq

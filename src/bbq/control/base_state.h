@@ -32,5 +32,9 @@ Vector6d PlanarState(const RobotState& state, const Eigen::Vector3d& c_B);
 // (state.has_centroidal false: a hand-made state, hardware without the model) it is the
 // trunk origin's PlanarState.
 Vector6d MeasuredPlanarState(const RobotState& state);
+// The sideways start of the lateral motion (model/lateral_motion.h) as measured: the same
+// CoM's y and ẏ (the trunk origin's without a centroidal estimate), the base origin's y less
+// the CoM's, and `y_feet` (m, W: the middle of the stance feet, the caller's measurement).
+LateralStart MeasuredLateralStart(const RobotState& state, double y_feet);
 
 }  // namespace bbq

@@ -16,9 +16,15 @@ FlightController::FlightController(const FlightParams& params, const RobotParams
                    : throw std::invalid_argument("FlightController: latency < 0")),
       kin_(robot) {}
 
+Eigen::Matrix3d FlightController::R_WL(const RobotState& state) const {
+  if (!p_.swing_follows_roll) return R_WH_;
+  const double roll = EulerZyx(R_WH_.transpose() * state.q_WB.toRotationMatrix())[0];
+  return R_WH_ * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+
 Eigen::Vector3d FlightController::FootInH(int leg, const RobotState& state) const {
   const Eigen::Vector3d p_B = kin_.FootPosition(leg, state.q.segment<3>(3 * leg));
-  return R_WH_.transpose() * (state.q_WB.toRotationMatrix() * p_B);
+  return R_WL(state).transpose() * (state.q_WB.toRotationMatrix() * p_B);
 }
 
 void FlightController::Begin(const RobotState& takeoff, double t_impedance,
@@ -52,9 +58,18 @@ Eigen::Vector3d FlightController::FootTarget_B(int leg, const RobotState& state,
     r_H = start_H + s * delta_H;
     dr_H = (ds / p_.swing_time) * delta_H;
   }
-  const Eigen::Matrix3d R_BH = state.q_WB.toRotationMatrix().transpose() * R_WH_;
-  const Eigen::Vector3d p_des_B = R_BH * r_H;
-  if (v_des_B) *v_des_B = -state.w_B.cross(p_des_B) + R_BH * dr_H;
+  const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
+  const Eigen::Matrix3d R_BL = R_WB.transpose() * R_WL(state);
+  const Eigen::Vector3d p_des_B = R_BL * r_H;
+  if (v_des_B) {
+    // d/dt R_BL = −[ω_B]× R_BL + R_BL [e_x]× φ̇ (the frame turns with the roll φ of R_HB).
+    Eigen::Vector3d w = state.w_B;
+    if (p_.swing_follows_roll) {
+      const Eigen::Vector3d euler = EulerZyx(R_WH_.transpose() * R_WB);
+      w -= EulerZyxRates(euler, state.w_B)[0] * R_BL.col(0);
+    }
+    *v_des_B = -w.cross(p_des_B) + R_BL * dr_H;
+  }
   return p_des_B;
 }
 

@@ -43,6 +43,11 @@
 //   height relative to the base origin in H at take-off (the paper: "as at take-off").
 // In B:  p_i^des_B = R_WBᵀ R_WH r_i^des_H, and since d(R_WBᵀ)/dt = −[ω_B]× R_WBᵀ,
 //   v_i^des_B = −ω_B × p_i^des_B + R_WBᵀ R_WH ṙ_i^des_H.
+// With swing_follows_roll (the default) H is turned, at every tick, by the trunk's roll about
+// its x axis (R_WL = R_WH R_x(φ), φ the roll of R_HB): the legs' sideways swing and the trunk's
+// roll exchange angular momentum, so a level frame asked the legs to swing further the more the
+// trunk rolled (after a sideways jump it landed rolled 0.3-0.5 rad); the pitch and yaw still
+// leave the targets where H has them. Then v_i^des_B also has R_BL (φ̇ e_x × r_i^des).
 // The paper's p is the CoM; we use the base origin. The two differ by a constant offset in B
 // (a few mm to cm), which only shifts the configured landing x, y, and it keeps the target
 // independent of a CoM estimate.
@@ -97,8 +102,10 @@ class FlightController {
   const Eigen::Vector2d& servo_offset() const { return delta_; }
 
  private:
-  // Foot `leg` relative to the base origin, in H.
+  // Foot `leg` relative to the base origin, in H (turned by the trunk's roll about H's x axis
+  // with swing_follows_roll: R_WL).
   Eigen::Vector3d FootInH(int leg, const RobotState& state) const;
+  Eigen::Matrix3d R_WL(const RobotState& state) const;
 
   FlightParams p_;
   double latency_;  // s

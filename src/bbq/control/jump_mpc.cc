@@ -80,6 +80,8 @@ JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double g
   }
   JumpReference ref;
   ref.t_takeoff = t_release + plan.t_takeoff;
+  if (plan.lateral_moves)
+    ref.stance_lateral_shift = std::abs(plan.lateral.takeoff_y - plan.lateral.y0);
   // The hit roll (plan.h hit_roll; 0 for a ball and target in the sagittal plane): the roll
   // reference rises as φ_h S(σ), S = 3σ² − 2σ³, σ = (t − t_0)/(t_t − t_0) over the stance, so
   // it leaves the crouch and reaches take-off at rest (roll rate 0: the roll at the hit is the
@@ -98,6 +100,9 @@ JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double g
     x(Srbm3d::kTheta + 1) = s(2);
     x(Srbm3d::kPos + 0) = s(0);
     x(Srbm3d::kPos + 2) = s(1);
+    if (plan.lateral_moves)  // the sideways motion (model/lateral_motion.h) from t_j
+      plan.lateral.AtStance(plan.t[k] - plan.t_jump, s(1), s(4), &x(Srbm3d::kPos + 1),
+                            &x(Srbm3d::kVel + 1));
     x(Srbm3d::kOmega + 1) = s(5);
     x(Srbm3d::kVel + 0) = s(3);
     x(Srbm3d::kVel + 2) = s(4);
@@ -320,6 +325,9 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
     weights_.terminal_directions.col(1) =
         std::sqrt(p_.landing_weight) * reference.lateral_landing_gradient;
   }
+  // The roll weight of a jump that moves the trunk sideways (jump_mpc_params.h).
+  weights_.Q(Srbm3d::kTheta) = p_.q_angle[0] + p_.lateral_roll_weight * reference.stance_lateral_shift;
+  weights_.Q_terminal(Srbm3d::kTheta) = p_.terminal_scale * weights_.Q(Srbm3d::kTheta);
   mpc_.Build(x0, h, weights_, p_.friction, p_.force_max);
   last_.qp = solver_.Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),
                            p_.warm_start);

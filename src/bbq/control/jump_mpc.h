@@ -79,6 +79,9 @@ struct JumpReference {
   Srbm3d::State landing_gradient = Srbm3d::State::Zero();
   // ∂ landing y / ∂ take-off state through the roll at the hit, φ_t + ω_x (t_h − t_t).
   Srbm3d::State lateral_landing_gradient = Srbm3d::State::Zero();
+  // m, |y_t − y_j|: how far the stance moves the CoM sideways (the plan's lateral motion), for
+  // the roll weight (JumpMpcParams::lateral_roll_weight).
+  double stance_lateral_shift = 0.0;
 
   // Throws std::invalid_argument if empty, sizes differ or t does not increase.
   void Validate() const;
@@ -90,7 +93,8 @@ struct JumpReference {
 
 // The planner's planar CoM trajectory [x, z, θ, ẋ, ż, θ̇] (plan/plan.h, sagittal plane y = 0,
 // zero roll and yaw) as a JumpReference: Θ = (0, θ, 0), p = (x, 0, z), ω = (0, θ̇, 0),
-// ṗ = (ẋ, 0, ż), g = gravity; with a plan.hit_roll φ_h ≠ 0 (a lateral shift of the landing)
+// ṗ = (ẋ, 0, ż), g = gravity (with plan.lateral_moves, y and ẏ are the plan's lateral motion,
+// model/lateral_motion.h; else 0); with a plan.hit_roll φ_h ≠ 0 (a lateral shift of the landing)
 // the roll Θ_x and its rate ω_x follow φ_h S(σ) over the stance (S: the smoothstep, at rest at
 // both ends; see the .cc), so the take-off, and thus the hit, has roll φ_h.
 // Plan times are from the ball's release; `t_release` (s) is the

@@ -14,6 +14,12 @@ struct JumpMpcParams {
   double force_max = 250.0;  // N, normal force bound per foot
   // Diagonal state weights Q (per unit² of the state), [x, y, z] components of each block.
   std::array<double, 3> q_angle = {20.0, 20.0, 5.0};           // 1/rad², roll pitch yaw
+  // Added to the roll weight per metre the stance moves the CoM sideways (JumpReference::
+  // stance_lateral_shift): the legs, abducting under a trunk that moves over fixed feet, turn it
+  // (a rate offset up to 0.44 rad/s). Measured at 8 ms with the ball 5-12 cm aside: with the
+  // roll weight alone the trunk left the ground 12-34 mrad past the plan's roll (1.8-2.7 cm of
+  // landing), with this 4-7 mrad (0.4-1.3 cm).
+  double lateral_roll_weight = 4000.0;  // 1/(rad² m)
   std::array<double, 3> q_position = {50.0, 50.0, 100.0};      // 1/m²
   std::array<double, 3> q_angular_velocity = {1.0, 1.0, 1.0};  // s²/rad²
   std::array<double, 3> q_velocity = {5.0, 5.0, 10.0};         // s²/m²
@@ -48,6 +54,7 @@ struct JumpMpcParams {
     v("friction", friction, 0.01, 5.0, "-");
     v("force_max", force_max, 1.0, 5000.0, "N");
     v("q_angle", q_angle, 0.0, 1e6, "1/rad^2");
+    v("lateral_roll_weight", lateral_roll_weight, 0.0, 1e8, "1/(rad^2 m)");
     v("q_position", q_position, 0.0, 1e6, "1/m^2");
     v("q_angular_velocity", q_angular_velocity, 0.0, 1e6, "s^2/rad^2");
     v("q_velocity", q_velocity, 0.0, 1e6, "s^2/m^2");

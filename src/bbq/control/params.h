@@ -63,6 +63,11 @@ struct FlightParams {
   double landing_rear_x = -0.2407;     // m, rear feet
   double landing_half_width = 0.1378;  // m, |y| of every foot
   double swing_time = 0.1;  // s, blend from the feet at the switch to the targets (0: a step)
+  // The swing's frame H turns with the trunk's roll (flight.h). Held level, the legs' swing
+  // sideways turns the trunk the other way (angular momentum), which moves the targets further:
+  // after a sideways jump with 6-9 cm of hip abduction at take-off the trunk landed rolled by
+  // 0.3-0.5 rad (measured).
+  bool swing_follows_roll = true;
   // The attitude servo of the freeze (flight.h), [roll (hips), pitch (thighs)]; a gain of 0
   // turns that axis off. Measured without it: on Table I at 0 and 8 ms the roll at the hit
   // −2.9 to +0.1 mrad from the plan's, the pitch −0.7 to +5.7 mrad; with it the roll within
@@ -85,6 +90,7 @@ struct FlightParams {
     v("landing_rear_x", landing_rear_x, -1.0, 1.0, "m");
     v("landing_half_width", landing_half_width, 0.0, 1.0, "m");
     v("swing_time", swing_time, 0.0, 2.0, "s");
+    v("swing_follows_roll", swing_follows_roll);
     v("attitude_servo_gain", attitude_servo_gain, 0.0, 1000.0, "1/s");
     v("attitude_servo_lag", attitude_servo_lag, 0.0, 0.5, "s");
     v("attitude_servo_max", attitude_servo_max, 0.0, 0.5, "rad");

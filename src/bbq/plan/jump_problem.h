@@ -52,6 +52,7 @@
 #include "bbq/model/ball.h"
 #include "bbq/model/planar.h"
 #include "bbq/plan/params.h"
+#include "bbq/model/lateral_motion.h"
 #include "bbq/plan/plan.h"
 
 namespace bbq {
@@ -91,6 +92,9 @@ struct JumpProblemData {
   double calf_speed_limit = 15.89;                  // rad/s, ω
   double initial_state[6] = {0, 0.3, 0, 0, 0, 0};
   double trunk_half_width = 0.075;  // m, half the trunk top's width (the lateral rule)
+  // The robot's sideways start (SetStart; not in the planar NLP): where the lateral motion
+  // (model/lateral_motion.h, Plan::lateral) starts from.
+  LateralStart lateral_start;
   // For the clearance rows: the trunk box's ends ahead of and behind the CoM (x, m) and the
   // trunk top's height in the landing's rest pose (m).
   double trunk_front = 0.322, trunk_rear = 0.325, rest_top = 0.3325;
@@ -111,11 +115,14 @@ class JumpProblem {
 
   void SetRequest(const JumpRequest& request);
   // The robot's state at the jump start and its stance feet (W), e.g. as measured at the
-  // ball's release; replaces the configured crouched pose for the following solves.
-  void SetStart(const double* x0, double foot_front_x, double foot_rear_x) {
+  // ball's release; replaces the configured crouched pose for the following solves. `lateral`:
+  // its sideways start (the lateral motion's; the NLP does not use it).
+  void SetStart(const double* x0, double foot_front_x, double foot_rear_x,
+                const LateralStart& lateral = {}) {
     for (int i = 0; i < kNx; ++i) data_.initial_state[i] = x0[i];
     data_.robot.foot_front_x = foot_front_x;
     data_.robot.foot_rear_x = foot_rear_x;
+    data_.lateral_start = lateral;
   }
   const JumpRequest& request() const { return request_; }
   const JumpProblemData& data() const { return data_; }

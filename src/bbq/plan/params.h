@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "bbq/model/lateral_motion.h"
+
 namespace bbq {
 
 struct PlannerParams {
@@ -40,6 +42,17 @@ struct PlannerParams {
   // that sends the ball to target_y, |φ_h| <= max_hit_roll; else the request is infeasible.
   double lateral_margin = 0.025;  // m, kept between the ball's centre and the trunk's side
   double max_hit_roll = 0.1;      // rad, |φ_h|
+  // The trunk's sideways motion (model/lateral_motion.h): in the stance the feet push sideways
+  // with a share of the normal force and the CoM flies on, so that the trunk top's centre is
+  // under the ball at the hit, within these limits (any of them 0: no motion, the trunk top
+  // stays where the robot stands).
+  double lateral_force_ratio_max = 0.3;  // -, |f_y| / Σ f_z (friction)
+  double lateral_speed_max = 0.3;        // m/s, |ẏ| at take-off
+  double lateral_shift_max = 0.06;       // m, |y − y_feet| at take-off (hip abduction)
+  double lateral_deadband = 0.03;        // m, the ball off the top's centre that needs no motion
+  LateralLimits lateral_limits() const {
+    return {lateral_force_ratio_max, lateral_speed_max, lateral_shift_max, lateral_deadband};
+  }
   // Keeping clear (README "Keeping the ball clear of the robot"): a ball sent almost straight
   // up must not fall back onto the landed robot. The rest CoM x after the landing is predicted
   // from the take-off state as x_t + ẋ_t (2 ż_t / g + landing_slide_time)
@@ -103,6 +116,10 @@ struct PlannerParams {
     v("approach_speed_min", approach_speed_min, 0.0, 10.0, "m/s");
     v("lateral_margin", lateral_margin, 0.0, 1.0, "m");
     v("max_hit_roll", max_hit_roll, 0.0, 0.5, "rad");
+    v("lateral_force_ratio_max", lateral_force_ratio_max, 0.0, 2.0, "-");
+    v("lateral_speed_max", lateral_speed_max, 0.0, 3.0, "m/s");
+    v("lateral_shift_max", lateral_shift_max, 0.0, 0.3, "m");
+    v("lateral_deadband", lateral_deadband, 0.0, 0.3, "m");
     v("keep_clear", keep_clear);
     v("clearance_margin", clearance_margin, 0.0, 1.0, "m");
     v("landing_slide_time", landing_slide_time, 0.0, 2.0, "s");

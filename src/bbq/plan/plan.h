@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "bbq/model/lateral_motion.h"
+
 namespace bbq {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -47,11 +49,18 @@ struct Plan {
   // width), leaves with k_t v_y sideways and, after a level hit (no roll), lands at
   // level_landing_y. The wanted lateral shift target_y − level_landing_y is made by the roll
   // φ_h = hit_roll = lateral_shift / lateral_landing_gain at the hit (the jump MPC's terminal
-  // target). The robot does not step sideways.
+  // target). The robot does not step: its trunk moves sideways in the stance and flies on
+  // (`lateral`, model/lateral_motion.h) to put the trunk top's centre under the ball at the hit.
   double ball_hit_y = 0.0;       // m, y_b + v_y t_h
   double level_landing_y = 0.0;  // m, ball_hit_y + k_t v_y τ (τ: the flight after the hit)
   double lateral_shift = 0.0;    // m, target_y − level_landing_y
   double hit_roll = 0.0;         // rad, φ_h (0 when no shift is wanted)
+  // The CoM's sideways motion from the start (JumpProblemData::lateral_start) at t_jump: its
+  // `wanted` y at the hit puts the trunk top's centre under the ball there, its hit_y is what
+  // the planner's lateral limits allow. lateral_moves false (a limit 0): no motion, the trunk
+  // top stays at y = 0 and the reach is the trunk top's alone (the MPC holds y = 0).
+  bool lateral_moves = false;
+  LateralMotion lateral;
   Eigen::Vector2d foot_front = Eigen::Vector2d::Zero(), foot_rear = Eigen::Vector2d::Zero();
 
   // Keeping clear (JumpProblem's clearance rows, planner.h): the side of the ball's descent the

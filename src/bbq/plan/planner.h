@@ -102,8 +102,10 @@ class JumpPlanner {
 
   // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead of the
   // configured crouch: the plan is then in the world frame of the measurement.
-  void SetStart(const Vector6d& x0, double foot_front_x, double foot_rear_x) {
-    problem_.SetStart(x0.data(), foot_front_x, foot_rear_x);
+  // `lateral`: its sideways start, where the plan's lateral motion starts from (Plan::lateral).
+  void SetStart(const Vector6d& x0, double foot_front_x, double foot_rear_x,
+                const LateralStart& lateral = {}) {
+    problem_.SetStart(x0.data(), foot_front_x, foot_rear_x, lateral);
   }
 
   const JumpProblem& problem() const { return problem_; }
@@ -164,6 +166,10 @@ void RetimedSolution(const JumpProblem& problem, const Plan& previous, double sh
 // lands; samples the ball–trunk distance before the hit. Fills max_violation, landing_error,
 // early_contact of `plan` and returns whether the plan passes.
 bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan);
+// The plan's sideways motion (Plan::lateral, model/lateral_motion.h) from d.lateral_start over
+// its stance to its hit, aiming the trunk top's centre at ball_hit_y (hit_roll, ball_hit_y and
+// the times must be set; VerifyPlan calls it).
+void PlanLateral(const JumpProblemData& d, Plan* plan);
 // The same check against the drag flight (air; the correction's step 1): the ball flies from
 // `request` (the true release and target, not problem.request(), the NLP's virtual one) through
 // `flight` before the hit (its ball–trunk distance sampled on that path) and after it (landing

@@ -231,26 +231,29 @@ std::string InfeasibilityReason(const JumpProblem& problem, const JumpRequest& r
           "only be at x in [%.2f, %.2f] m",
           hull.lo, hull.hi, std::min(xa, xb), std::max(xa, xb), env.x_lo, env.x_hi);
   }
-  // 2b. Lateral reach (the lateral rule): |y(t)| = |y0 + vy0 t| <= L at some remaining time.
+  // 2b. Lateral reach (the lateral rule): |y(t) − y_c| = |y0 + vy0 t − y_c| <= the reach at
+  // some remaining time, y_c where the reach is measured from (LateralReachCentre).
   {
     const Interval hull = times.Hull();
-    const double ya = req.ball_y + req.ball_vy * hull.lo, yb = req.ball_y + req.ball_vy * hull.hi;
+    const double yc = LateralReachCentre(d);
+    const double ya = req.ball_y + req.ball_vy * hull.lo - yc;
+    const double yb = req.ball_y + req.ball_vy * hull.hi - yc;
     const double closest = (ya <= 0.0 && yb >= 0.0) || (yb <= 0.0 && ya >= 0.0)
                                ? 0.0
                                : std::min(std::abs(ya), std::abs(yb));
-    const double reach = LateralReach(d);
+    const double reach = LateralReachMax(d);
     if (closest > reach + kLateralSlack) {
+      const std::string what = LateralReachWords(d);
       if (req.ball_vy == 0.0)
-        return Fmt(
-            "the ball is %.1f cm to the side; the trunk top reaches %.1f cm (trunk_width / 2 "
-            "- planner.lateral_margin: the robot does not step sideways)",
-            100.0 * std::abs(req.ball_y), 100.0 * reach);
+        return Fmt("the ball is %.1f cm to the side; the trunk top reaches %.1f cm (", 100.0 * closest,
+                   100.0 * reach) +
+               what + ")";
       return Fmt(
-          "the ball is %.1f-%.1f cm to the side while it is at a height a hit can have "
-          "(%.2f-%.2f s after release); the trunk top reaches %.1f cm (trunk_width / 2 - "
-          "planner.lateral_margin: the robot does not step sideways)",
-          100.0 * std::min(std::abs(ya), std::abs(yb)),
-          100.0 * std::max(std::abs(ya), std::abs(yb)), hull.lo, hull.hi, 100.0 * reach);
+                 "the ball is %.1f-%.1f cm to the side while it is at a height a hit can have "
+                 "(%.2f-%.2f s after release); the trunk top reaches %.1f cm (",
+                 100.0 * std::min(std::abs(ya), std::abs(yb)),
+                 100.0 * std::max(std::abs(ya), std::abs(yb)), hull.lo, hull.hi, 100.0 * reach) +
+             what + ")";
     }
   }
   // The ball at the hit, over the remaining times (their hull: a superset).
@@ -346,14 +349,42 @@ double LateralReach(const JumpProblemData& d) {
   return d.trunk_half_width - d.params.lateral_margin;
 }
 
+double LateralReachCentre(const JumpProblemData& d) {
+  return d.params.lateral_limits().enabled() ? d.lateral_start.y_feet : 0.0;
+}
+
+double LateralReachMax(const JumpProblemData& d) {
+  const PlannerParams& p = d.params;
+  if (!p.lateral_limits().enabled()) return LateralReach(d);
+  // |y_T − y_feet| <= shift_max, |ẏ_T| <= speed_max, t_f <= flight_max, and the top's centre
+  // off the CoM by the base offset and a hit roll's (r + h) sin φ_h.
+  return LateralReach(d) + p.lateral_shift_max + p.lateral_speed_max * p.flight_max +
+         std::abs(d.lateral_start.base_offset) +
+         (d.ball.radius + d.ball.contact_height) * std::sin(p.max_hit_roll);
+}
+
+std::string LateralReachWords(const JumpProblemData& d) {
+  const PlannerParams& p = d.params;
+  if (!p.lateral_limits().enabled())
+    return "trunk_width / 2 - planner.lateral_margin: the robot does not move sideways";
+  return Fmt(
+      "trunk_width / 2 - planner.lateral_margin = %.1f cm beyond where the trunk's sideways "
+      "motion takes it: at most planner.lateral_shift_max = %.1f cm from the feet at take-off "
+      "and planner.lateral_speed_max = %.2f m/s on, pushed with at most "
+      "planner.lateral_force_ratio_max = %.2f of the normal force",
+      100.0 * LateralReach(d), 100.0 * p.lateral_shift_max, p.lateral_speed_max,
+      p.lateral_force_ratio_max);
+}
+
 std::string LateralReason(const JumpProblemData& d, const JumpRequest& req, const Plan& plan) {
   const double reach = LateralReach(d);
-  if (std::abs(plan.ball_hit_y) > reach + kLateralSlack)
+  const double off = plan.lateral.wanted - plan.lateral.hit_y;  // the ball from the top's centre
+  if (std::abs(off) > reach + kLateralSlack)
     return Fmt(
-        "the ball is %.1f cm to the side at the hit (%.3f s after release); the trunk top "
-        "reaches %.1f cm (trunk_width / 2 - planner.lateral_margin: the robot does not step "
-        "sideways)",
-        100.0 * std::abs(plan.ball_hit_y), plan.t_hit, 100.0 * reach);
+               "the ball is %.1f cm to the side of the trunk top's centre at the hit (%.3f s "
+               "after release); the trunk top reaches %.1f cm (",
+               100.0 * std::abs(off), plan.t_hit, 100.0 * reach) +
+           LateralReachWords(d) + ")";
   if (std::abs(plan.hit_roll) > d.params.max_hit_roll) {
     char buf[400];
     std::snprintf(buf, sizeof buf,

@@ -39,17 +39,25 @@ HitEnvelope ComputeHitEnvelope(const JumpProblem& problem);
 std::string InfeasibilityReason(const JumpProblem& problem, const JumpRequest& request);
 
 // The lateral rule (README "Lateral offsets"). The planar NLP keeps the robot in its sagittal
-// plane y = 0 (it does not step sideways), so the ball must come down over the trunk top: its
-// centre at the hit within the reach L = trunk_half_width − planner.lateral_margin,
-// |y_b + v_y t_h| <= L; and the target's lateral shift from a level hit must be made by a trunk
-// roll at the hit within planner.max_hit_roll (Plan::hit_roll).
-// LateralReachReason: empty unless |y_b(t)| > L over the whole hit window the hit envelope
-// and the ball's height allow (a necessary condition, like InfeasibilityReason's; it calls it).
-// LateralReason: the rule on a plan's own hit (t_h, hit_roll; VerifyPlan filled them): empty if
-// it holds, else why not, e.g. "the ball is 6.1 cm to the side at the hit; the trunk top
-// reaches 5.0 cm (trunk_width / 2 − planner.lateral_margin)". JumpPlanner refuses such a plan
+// plane (it does not step sideways); the trunk moves sideways in the stance and flies on
+// (Plan::lateral, model/lateral_motion.h), so the ball must come down over the trunk top where
+// that motion can take it: its centre at the hit within L = trunk_half_width −
+// planner.lateral_margin of the top's centre; and the target's lateral shift from a level hit
+// must be made by a trunk roll at the hit within planner.max_hit_roll (Plan::hit_roll). With
+// a lateral limit 0 there is no motion and the top's centre stays at y = 0.
+// InfeasibilityReason's reach test: empty unless |y_b(t) − y_feet| > LateralReachMax over the
+// whole hit window the hit envelope and the ball's height allow (a necessary condition).
+// LateralReason: the rule on a plan's own hit (t_h, hit_roll, lateral; VerifyPlan filled them):
+// empty if it holds, else why not, e.g. "the ball is 6.1 cm to the side of the trunk top's
+// centre at the hit; the trunk top reaches 5.0 cm (...)". JumpPlanner refuses such a plan
 // as kInfeasible before any jump.
-double LateralReach(const JumpProblemData& data);  // m, L
+double LateralReach(const JumpProblemData& data);  // m, L (the trunk top's own)
+// The largest reach with the trunk's sideways motion (Plan::lateral; L without it), m, from
+// LateralReachCentre (the stance feet's middle y; 0 without the motion), and the words that
+// say what limits it.
+double LateralReachMax(const JumpProblemData& data);
+double LateralReachCentre(const JumpProblemData& data);
+std::string LateralReachWords(const JumpProblemData& data);
 std::string LateralReason(const JumpProblemData& data, const JumpRequest& request,
                           const Plan& plan);
 

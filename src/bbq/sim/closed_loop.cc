@@ -76,13 +76,15 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
 
 void EpisodeController::MeasureFeet(const RobotState& state) {
   const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
-  double foot_x[kNumLegs];
+  double foot_x[kNumLegs], foot_y = 0.0;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    const Eigen::Vector3d p_B = legs_.FootPosition(leg, state.q.segment<3>(3 * leg));
-    foot_x[leg] = (state.p_WB + R_WB * p_B).x();
+    const Eigen::Vector3d p_W = state.p_WB + R_WB * legs_.FootPosition(leg, state.q.segment<3>(3 * leg));
+    foot_x[leg] = p_W.x();
+    foot_y += p_W.y() / kNumLegs;
   }
   foot_front_x_ = 0.5 * (foot_x[kFR] + foot_x[kFL]);
   foot_rear_x_ = 0.5 * (foot_x[kRR] + foot_x[kRL]);
+  foot_y_ = foot_y;
 }
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
@@ -122,7 +124,8 @@ JointCommand EpisodeController::Compute(const RobotState& state) {
     // The measured start: the whole-robot CoM's planar state and the stance feet in W.
     start_state_ = MeasuredPlanarState(state);
     MeasureFeet(state);
-    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_);
+    lateral_start_ = MeasuredLateralStart(state, foot_y_);
+    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
     machine_.ReleaseBall(release_time_, request_);
     released_ = true;
   }
@@ -173,7 +176,8 @@ void EpisodeController::FirstPlan(const RobotState& state, double t_e, const Eig
                                   const Eigen::Vector3d& v) {
   start_state_ = MeasuredPlanarState(state);
   MeasureFeet(state);
-  planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_);
+  lateral_start_ = MeasuredLateralStart(state, foot_y_);
+  planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
   JumpRequest r = RequestAt(p, v);
   r.ball_x += options_.first_request_error[0];
   r.ball_z += options_.first_request_error[1];
@@ -204,13 +208,14 @@ void EpisodeController::MaybeReplan(const RobotState& state) {
     const double t_j = origin + plan.t_jump;  // s, the jump start already decided
     if (state.t + rp.budget > t_j) return;    // it could not act before the jump
     r.t_jump = t_j - t_e;
-    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_);
+    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
   } else {  // the stance: from the measured state now
     const double lead = config_.control.phases.command_latency + rp.min_stance_left;
     if (state.t + rp.budget > origin + plan.t_takeoff - lead) return;
     r.t_jump = state.t - t_e;
     r.stance_done = std::max(state.t - machine_.events().jump_time, 0.0);
-    planner_.SetStart(MeasuredPlanarState(state), foot_front_x_, foot_rear_x_);
+    planner_.SetStart(MeasuredPlanarState(state), foot_front_x_, foot_rear_x_,
+                      MeasuredLateralStart(state, foot_y_));
   }
   last_estimate_t_ = t_e;
   last_replan_t_ = state.t;
