@@ -378,25 +378,33 @@ estimator:
   # Latency compensation: detections captured up to this long before the newest are kept, so a
   # late one is inserted at its capture time and the filter re-run; older ones are dropped.
   history: 0.3                              # s, [0, 10]
-  # Release detection: the detections of the last detect_window are fitted by "held (quadratic,
-  # acceleration prior held_accel_sigma), then free from tau (gravity + drag, a velocity jump of
-  # prior release_dv_sigma)" for each tau on a release_time_step grid; pre_window of held
-  # detections before tau enter the fit. The release is declared once min_free_samples follow
-  # tau, the fit passes its chi^2 test at fit_chi2_p, its free-flight acceleration is consistent
-  # with gravity (gate_chi2) and its vertical part is below -held_accel_max by detect_sigma of
-  # its sigma.
+  # Release detection: the detections of the last detect_window are fitted, for each tau on a
+  # release_time_step grid (pre_window of held detections before tau in), under two hypotheses
+  # that share the hand's path before tau (a cubic: acceleration of prior held_accel_sigma, jerk
+  # of prior held_jerk_sigma): held all through (after tau a quadratic whose acceleration is
+  # never below -held_accel_max vertically, a velocity jump of prior held_dv_sigma only: the
+  # cubic's own error) and free fall from tau (the known gravity + drag, a velocity jump of
+  # prior release_dv_sigma). The release is declared once min_free_samples follow tau, the free
+  # fit passes its chi^2 test at fit_chi2_p and chi^2(held) - chi^2(free) >= detect_glr.
   detect_window: 0.4                        # s, [0.02, 10]
-  pre_window: 0.1                           # s, [0, 10]
-  min_free_samples: 3                       # -, [2, 1000]
+  pre_window: 0.3                           # s, [0, 10]
+  min_free_samples: 5                       # -, [2, 1000]
   held_accel_max: 3                         # m/s^2, [0, 9]
   held_accel_sigma: 3                       # m/s^2, [0.01, 100]
-  release_dv_sigma: 0.03                    # m/s, [0.0001, 100]
-  detect_sigma: 3                           # -, [0, 100]
+  # (a +-3 m/s^2 motion at 2 Hz has a jerk of 38 m/s^3)
+  held_jerk_sigma: 50                       # m/s^3, [0.01, 10000]
+  release_dv_sigma: 0.15                    # m/s, [0.0001, 100]
+  held_dv_sigma: 0.03                       # m/s, [0.0001, 100]
+  detect_glr: 25                            # -, [0, 1000000]
   # The release test must pass at detect_confirm consecutive detections (a false alarm of the
   # noise rarely repeats; it costs one detection of delay).
-  detect_confirm: 2                         # -, [1, 100]
+  detect_confirm: 1                         # -, [1, 100]
   fit_chi2_p: 0.999                         # -, [0.5, 0.999999]
   release_time_step: 0.001                  # s, [1e-05, 0.1]
+  # The filter's prior at tau: the held detections' fit (position, velocity at tau), its
+  # covariance inflated for the let-go's jump and an error of tau of this sigma; 0: a weak prior
+  # (only the detections after tau count).
+  release_time_sigma: 0.02                  # s, [0, 1]
   # The crossing prediction (the hit point) is trusted when the sigma of the crossing point in
   # the plane of the height (largest axis, timing error included) is at most this.
   trust_sigma: 0.01                         # m, [1e-05, 10]

@@ -58,9 +58,13 @@ struct Throw {
   double t_first = 0.0;  // s, first frame (a toss: after its release)
   double t_end = 1.0;    // s, last frame
   // Hand: per axis, three sinusoids of velocity amplitude hand_v and ω in [3, 10] rad/s
-  // (accelerations below 3 m/s²), ending at p0 with the hand's velocity v0 at t_release.
+  // (accelerations below 3 m/s²), ending at p0 with the hand's velocity v0 − dv at t_release:
+  // the let-go adds dv (the sim's hand: N(0, 0.15²) per axis). brisk_a: a vertical motion on
+  // top, acceleration brisk_a sin(brisk_w s + brisk_phase) (s = t − t_release).
   double hand_v = 0.1;  // m/s
   Eigen::Matrix<double, 3, 3> w, phase;
+  Eigen::Vector3d dv = Eigen::Vector3d::Zero();  // m/s
+  double brisk_a = 0.0, brisk_w = 1.0, brisk_phase = 0.0;  // m/s², rad/s, rad
 
   // The true position and velocity at t.
   void State(double t, Eigen::Vector3d* p, Eigen::Vector3d* v) const {
@@ -76,10 +80,16 @@ struct Throw {
       return;
     }
     // Hand: p(t) = p0 + Σ (A/ω)(cos(ω τ' + φ) − cos φ) ..., A = hand_v, τ' = t − t_release,
-    // velocity Σ −A sin(ω τ' + φ) (+ v0 − its value at 0 so v(t_release) = v0).
+    // velocity Σ −A sin(ω τ' + φ) (+ v0 − dv − its value at 0 so v(t_release) = v0 − dv);
+    // the brisk part −(B/ω²)(sin(ω τ' + φ) − sin φ − ω τ' cos φ) (zero with its slope at 0).
     const double s = t - t_release;
-    *p = p0 + v0 * s;
-    *v = v0;
+    *p = p0 + (v0 - dv) * s;
+    *v = v0 - dv;
+    if (brisk_a != 0.0) {
+      const double om = brisk_w, ph = brisk_phase, k = brisk_a / (om * om);
+      p->z() -= k * (std::sin(om * s + ph) - std::sin(ph) - om * s * std::cos(ph));
+      v->z() -= k * om * (std::cos(om * s + ph) - std::cos(ph));
+    }
     for (int a = 0; a < 3; ++a)
       for (int j = 0; j < 3; ++j) {
         const double om = w(a, j), ph = phase(a, j);
@@ -115,6 +125,7 @@ inline Throw RandomThrow(Release kind, std::mt19937_64& rng) {
     th.v0 = Eigen::Vector3d(-1.8 - 0.4 * u(rng), 0.1 * n(rng), 3.0 + 0.5 * u(rng));
     th.t_first = th.t_release + 0.05;
   }
+  if (kind == Release::kHand) th.dv = 0.15 * Eigen::Vector3d(n(rng), n(rng), n(rng));
   th.t_end = th.t_release + 0.7;
   return th;
 }

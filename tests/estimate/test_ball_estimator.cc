@@ -178,13 +178,12 @@ TEST(BallEstimator, CameraHandConsistentAndUnbiasedWithMissesAndOutliers) {
   c.params.accel_noise = 0.0;
   c.eval_after = 0.35;
   const Stats s = RunCampaign(c, 2);
-  // The camera's release detection takes 170 ms median, 312 ms p95 (ReleaseDetection tests):
-  // at 0.35 s at least 95 % of the throws are estimated (192 of 200 measured).
+  // The camera's release detection takes 162 ms median, 203 ms p95 (DetectsTheReleaseOfAMoving
+  // Hand): at 0.35 s at least 95 % of the throws are estimated (200 of 200 measured).
   EXPECT_GE(s.detected, c.seeds * 0.95);
-  // Known limit (issue #11 note): with the camera's 60 Hz and depth noise the release time is
-  // found up to 175 ms early (p95), so a few held detections enter the free flight's fit and
-  // the filter is slightly overconfident here: mean NEES 6.59 against the χ² 95 % bound 6.50.
-  // Until the detector is fixed the bound allows 5 % over (a real regression still fails).
+  // The release time is found within 33 ms (p95): mean NEES 6.23, within the χ² 95 % bounds
+  // (the detector before found it up to 175 ms early: 6.59, 1.5 % over; the bound allowed 5 %
+  // over, kept: a real regression still fails).
   const auto [lo, hi] = MeanChi2Bounds(s.n, 6);
   std::printf("[figures] camera hand, 0.35 s after release: %d/%d estimated, mean NEES %.2f "
               "(95 %% bounds %.2f-%.2f), worst bias %.2f standard errors\n",
@@ -335,10 +334,11 @@ void ReportDetection(const char* what, const Detections& d, double max_p95_delay
   double mean_err = 0.0;
   for (double e : d.tau_err) mean_err += e / d.tau_err.size();
   std::printf(
-      "[figures] release detection %s: delay median %.1f ms, p95 %.1f ms, max %.1f ms; "
+      "[figures] release detection %s: delay median %.1f ms, p95 %.1f ms, p99 %.1f ms, max "
+      "%.1f ms; "
       "release time error mean %+.1f ms, |error| p95 %.1f ms; false %d, missed %d\n",
       what, 1e3 * Quantile(d.delay, 0.5), 1e3 * Quantile(d.delay, 0.95),
-      1e3 * Quantile(d.delay, 1.0), 1e3 * mean_err, 1e3 * Quantile(abs_err, 0.95), d.false_alarms,
+      1e3 * Quantile(d.delay, 0.99), 1e3 * Quantile(d.delay, 1.0), 1e3 * mean_err, 1e3 * Quantile(abs_err, 0.95), d.false_alarms,
       d.missed);
   // A release declared before it happened: at most 2 % (hand motions that mimic free fall).
   EXPECT_LE(d.false_alarms, 0.02 * (d.delay.size() + d.missed)) << what;
@@ -351,19 +351,88 @@ TEST(BallEstimator, DetectsTheReleaseOfAStillReleaser) {
   BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   ReportDetection("mocap releaser", DetectRuns(Release::kReleaser, test::Mocap(), 100, 7), 0.1,
                   0.03);
-  ReportDetection("camera releaser", DetectRuns(Release::kReleaser, test::Camera(), 100, 8), 0.35,
-                  0.2);
+  // The GLR detector (measured: delay median 169 ms, p95 201 ms, max 219 ms; |τ error| p95
+  // 43 ms; the detector before it: 177 / 384 / 495 ms and 148 ms).
+  ReportDetection("camera releaser", DetectRuns(Release::kReleaser, test::Camera(), 100, 8), 0.25,
+                  0.08);
 }
 
 TEST(BallEstimator, DetectsTheReleaseOfAMovingHand) {
   BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
   ReportDetection("mocap hand", DetectRuns(Release::kHand, test::Mocap(), 100, 9), 0.1, 0.03);
-  ReportDetection("camera hand", DetectRuns(Release::kHand, test::Camera(), 100, 10), 0.35, 0.2);
+  // Measured: delay median 162 ms, p95 203 ms, max 212 ms; |τ error| p95 33 ms (the detector
+  // before: 177 / 322 / 501 ms and 159 ms). 30 ms of each delay is the camera's latency.
+  ReportDetection("camera hand", DetectRuns(Release::kHand, test::Camera(), 100, 10), 0.25, 0.08);
 }
 
 TEST(BallEstimator, DetectsATossFromItsFirstDetections) {
   ReportDetection("mocap toss", DetectRuns(Release::kToss, test::Mocap(), 50, 11), 0.15, 0.05);
   ReportDetection("camera toss", DetectRuns(Release::kToss, test::Camera(), 50, 12), 0.6, 0.35);
+}
+
+// A ball held for seconds is never taken as released: a still releaser, the synthetic hand
+// (three sinusoids per axis, |a| up to 3 m/s², 10-30 m/s³ of jerk) and a brisk vertical
+// motion of ±3 m/s² (held_accel_max) at 0.6-2 Hz; camera (60 Hz, its depth noise, 5 % missed,
+// 1 % outliers) and mocap. Returns the number of false releases; *max_glr: the largest release
+// statistic seen (last_glr(), χ²(held) − χ²(free)), to compare with detect_glr.
+int FalseReleases(Release kind, double brisk_a, const SensorProfile& sensor, int seeds,
+                  double hold, uint64_t stream, double* max_glr) {
+  const EstimatorParams params;
+  int false_alarms = 0;
+  *max_glr = -1e300;
+  for (int seed = 0; seed < seeds; ++seed) {
+    auto rng = Rng(seed, stream);
+    Throw th = test::RandomThrow(kind, rng);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    if (brisk_a != 0.0) {
+      th.hand_v = 0.0;  // the brisk motion alone: |a_z| <= brisk_a
+      th.brisk_a = brisk_a;
+      th.brisk_w = 2 * M_PI * (0.6 + 1.4 * u(rng));
+      th.brisk_phase = 2 * M_PI * u(rng);
+    }
+    th.t_release = hold + 1.0;  // never reached: the frames end at `hold`
+    th.t_end = hold;
+    const std::vector<Detection> dets = test::Detect(th, sensor, rng);
+    BallEstimator est(params, th.flight);
+    for (const Detection& d : dets) {
+      est.Add(d.m);
+      *max_glr = std::max(*max_glr, est.last_glr());
+      if (est.released()) {
+        ++false_alarms;
+        break;
+      }
+    }
+  }
+  return false_alarms;
+}
+
+TEST(BallEstimator, NoReleaseWhileHeld) {
+  BBQ_SKIP_CAMPAIGN_IF_SANITIZED();
+  struct Case {
+    const char* what;
+    Release kind;
+    double brisk_a;
+    SensorProfile sensor;
+    int seeds;
+  };
+  const Case cases[] = {
+      {"camera releaser", Release::kReleaser, 0.0, test::Camera(), 10},
+      {"camera hand", Release::kHand, 0.0, test::Camera(), 25},
+      {"camera brisk hand (±3 m/s² vertical)", Release::kHand, 3.0, test::Camera(), 25},
+      {"mocap hand", Release::kHand, 0.0, test::Mocap(), 3},
+      {"mocap brisk hand (±3 m/s² vertical)", Release::kHand, 3.0, test::Mocap(), 3},
+  };
+  uint64_t stream = 20;
+  for (const Case& c : cases) {
+    const double hold = 4.0;  // s held, per seed
+    double max_glr = 0.0;
+    const int n = FalseReleases(c.kind, c.brisk_a, c.sensor, c.seeds, hold, stream++, &max_glr);
+    std::printf("[figures] held %s: %d false releases in %d x %.0f s, largest GLR %.1f (threshold "
+                "%.0f)\n",
+                c.what, n, c.seeds, hold, max_glr, EstimatorParams{}.detect_glr);
+    EXPECT_EQ(n, 0) << c.what;
+    EXPECT_GT(max_glr, 0.0) << c.what;  // the statistic was computed (not −inf throughout)
+  }
 }
 
 // The crossing of the hit height: the true crossing's error against the predicted σ, and the

@@ -10,7 +10,7 @@ namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-constexpr int kTheta = 15;  // window fit: p, v, Δv, a_h, a_f (3 each)
+constexpr int kTheta = 18;  // window fits: p, v, Δv, a_h, a_τ, j (3 each)
 using Theta = Eigen::Matrix<double, kTheta, 1>;
 using ThetaCov = Eigen::Matrix<double, kTheta, kTheta>;
 
@@ -84,82 +84,125 @@ BallCov6 Symmetric(const BallCov6& P) {
   return 0.5 * (P + P.transpose());
 }
 
-// The held-then-free fit of the detection window at one τ (ball_estimator.h, phase 1).
+// The fits of the detection window at one τ (ball_estimator.h, phase 1). θ = (p_τ, v_τ, Δv,
+// a_h, a_τ, j), six 3-blocks, s = t − τ, one model for both hypotheses:
+//   s < 0:   p_τ + v_τ s + ½ a_h s² + ⅙ j s³          (the held path: a cubic)
+//   s >= 0:  p_τ + (v_τ + Δv) s + ½ a_τ s²            (after τ: a quadratic)
+// A hypothesis is the Gaussian priors on Δv, a_h, a_τ and j (mean, σ per axis; a σ of kFixed
+// pins the value) and linear equality pins cᵀθ = d: free fall has a_τ = g + a_d pinned and
+// Δv ~ N(0, σ_Δv²); the held ball Δv ~ N(0, held_dv_sigma²), a_τ ~ N(0, σ_h²) and
+// a_τ,z >= −held_accel_max (pinned at the bound where the fit is below it).
 struct WindowFit {
   bool ok = false;
-  double chi2 = 0.0;
+  double chi2 = 0.0;  // residuals' and priors' squared Mahalanobis sum
   int dof = 0, n_pre = 0, n_post = 0;
   Theta theta = Theta::Zero();
   ThetaCov cov = ThetaCov::Zero();
   std::vector<int> removed;  // indices of the samples dropped as outliers
 };
 
+constexpr double kFixed = 1e-6;  // σ of a pinned prior (m/s, m/s²): 1e12 of information
+constexpr double kWeak = 1e3;    // σ of a prior that only keeps the normal matrix regular
+
+struct Prior {
+  Vector3d mean = Vector3d::Zero(), sigma = Vector3d::Constant(kWeak);
+};
+struct Hypothesis {
+  Prior dv, a_h, a_tau, j;   // blocks 2, 3, 4, 5
+  int prior_rows = 12;       // informative prior rows (the χ² test's dof = 3 n + prior_rows − 18)
+  std::vector<std::pair<Theta, double>> pins;  // cᵀθ = d, exactly (weight 1/kFixed²)
+};
+
 struct FitInput {
   const std::vector<BallMeasurement>* samples;  // sorted by t_capture
   const std::vector<Matrix3d>* weights;         // their cov_W⁻¹
   Vector3d origin;                              // subtracted from every p_W (conditioning)
-  double pre_window, sigma_h, sigma_dv, gate;
+  double gate;
   int max_removed;
 };
 
-// Rows of the model for a sample at s = t − τ: p + v s (+ Δv s + ½ a_f s², s >= 0) or
-// (+ ½ a_h s², s < 0), as the scalar weights of the five 3-blocks of θ.
-Eigen::Matrix<double, 5, 1> Row(double s) {
-  Eigen::Matrix<double, 5, 1> a;
+// Rows of the model for a sample at s = t − τ, as the scalar weights of the six 3-blocks of θ.
+Eigen::Matrix<double, 6, 1> Row(double s) {
+  Eigen::Matrix<double, 6, 1> a;
   if (s < 0.0)
-    a << 1.0, s, 0.0, 0.5 * s * s, 0.0;
+    a << 1.0, s, 0.0, 0.5 * s * s, 0.0, s * s * s / 6.0;
   else
-    a << 1.0, s, s, 0.0, 0.5 * s * s;
+    a << 1.0, s, s, 0.0, 0.5 * s * s, 0.0;
   return a;
 }
 
-// The fit at τ of the samples captured from t_start on (and before τ if !post_allowed).
-WindowFit FitAt(const FitInput& in, double tau, double t_start, bool post_allowed = true) {
+Vector3d Residual(const FitInput& in, size_t i, double tau, const Theta& theta) {
+  const auto a = Row((*in.samples)[i].t_capture - tau);
+  Vector3d r = (*in.samples)[i].p_W - in.origin;
+  for (int j = 0; j < 6; ++j) r -= a(j) * theta.segment<3>(3 * j);
+  return r;
+}
+
+// The fit at τ under hypothesis h of the samples captured from t_start on (and before τ if
+// !post_allowed), without the samples of `exclude`; up to in.max_removed more are removed as
+// outliers (the largest standardised residual above the gate, refitting after each).
+WindowFit FitAt(const FitInput& in, const Hypothesis& h, double tau, double t_start,
+                bool post_allowed = true, const std::vector<int>& exclude = {}) {
   const std::vector<BallMeasurement>& z = *in.samples;
   const std::vector<Matrix3d>& W = *in.weights;
   WindowFit fit;
   std::vector<char> skip(z.size(), 0);
   for (size_t i = 0; i < z.size(); ++i)
     if (z[i].t_capture < t_start || (!post_allowed && z[i].t_capture >= tau)) skip[i] = 1;
+  for (int i : exclude) skip[i] = 1;
+  const Prior* priors[6] = {nullptr, nullptr, &h.dv, &h.a_h, &h.a_tau, &h.j};
   for (int pass = 0;; ++pass) {
     ThetaCov N = ThetaCov::Zero();
     Theta b = Theta::Zero();
-    double zz = 0.0;
     fit.n_pre = fit.n_post = 0;
     for (size_t i = 0; i < z.size(); ++i) {
       if (skip[i]) continue;
       const double s = z[i].t_capture - tau;
       (s < 0.0 ? fit.n_pre : fit.n_post)++;
       const auto a = Row(s);
-      const Vector3d y = z[i].p_W - in.origin, Wy = W[i] * y;
-      zz += y.dot(Wy);
-      for (int j = 0; j < 5; ++j) {
+      const Vector3d Wy = W[i] * (z[i].p_W - in.origin);
+      for (int j = 0; j < 6; ++j) {
         if (a(j) == 0.0) continue;
         b.segment<3>(3 * j) += a(j) * Wy;
-        for (int k = 0; k < 5; ++k)
+        for (int k = 0; k < 6; ++k)
           if (a(k) != 0.0) N.block<3, 3>(3 * j, 3 * k) += a(j) * a(k) * W[i];
       }
     }
-    // Priors: Δv ~ N(0, σ_Δv²), a_h ~ N(0, σ_h²); a weak one (1 km, 1 km/s) on p, v and a_f
-    // keeps N regular when a block has no data (its estimate is then meaningless: unused).
-    N.block<3, 3>(6, 6).diagonal().array() += 1.0 / (in.sigma_dv * in.sigma_dv);
-    N.block<3, 3>(9, 9).diagonal().array() += 1.0 / (in.sigma_h * in.sigma_h);
-    for (int j : {0, 1, 4}) N.block<3, 3>(3 * j, 3 * j).diagonal().array() += 1e-6;
+    // p and v: a weak prior (1 km, 1 km/s) keeps N regular; the others: the hypothesis'.
+    for (int j = 0; j < 6; ++j) {
+      const Vector3d mean = priors[j] ? priors[j]->mean : Vector3d::Zero();
+      const Vector3d sigma = priors[j] ? priors[j]->sigma : Vector3d::Constant(kWeak);
+      const Vector3d info = sigma.cwiseInverse().cwiseAbs2();
+      N.block<3, 3>(3 * j, 3 * j).diagonal() += info;
+      b.segment<3>(3 * j) += info.cwiseProduct(mean);
+    }
+    for (const auto& [c, d] : h.pins) {
+      N += c * c.transpose() / (kFixed * kFixed);
+      b += c * d / (kFixed * kFixed);
+    }
     const Eigen::LDLT<ThetaCov> ldlt(N);
     fit.theta = ldlt.solve(b);
     fit.cov = ldlt.solve(ThetaCov::Identity());
-    fit.chi2 = std::max(0.0, zz - b.dot(fit.theta));
-    fit.dof = 3 * (fit.n_pre + fit.n_post) - 9;  // 15 parameters, 6 prior rows
+    // χ² by its terms (not zᵀWz − bᵀθ, which a pinned prior's 1e12 would swamp).
+    fit.chi2 = 0.0;
+    for (size_t i = 0; i < z.size(); ++i) {
+      if (skip[i]) continue;
+      const Vector3d r = Residual(in, i, tau, fit.theta);
+      fit.chi2 += r.dot(W[i] * r);
+    }
+    for (int j = 2; j < 6; ++j) {
+      const Vector3d e = (fit.theta.segment<3>(3 * j) - priors[j]->mean)
+                             .cwiseQuotient(priors[j]->sigma);
+      fit.chi2 += e.squaredNorm();
+    }
+    fit.dof = 3 * (fit.n_pre + fit.n_post) + h.prior_rows - kTheta;
     fit.ok = true;
     if (pass >= in.max_removed) break;
-    // The largest standardised residual: an outlier if above the gate.
     int worst = -1;
     double worst_d2 = in.gate;
     for (size_t i = 0; i < z.size(); ++i) {
       if (skip[i]) continue;
-      const auto a = Row(z[i].t_capture - tau);
-      Vector3d r = z[i].p_W - in.origin;
-      for (int j = 0; j < 5; ++j) r -= a(j) * fit.theta.segment<3>(3 * j);
+      const Vector3d r = Residual(in, i, tau, fit.theta);
       const double d2 = r.dot(W[i] * r);
       if (d2 > worst_d2) worst_d2 = d2, worst = static_cast<int>(i);
     }
@@ -241,68 +284,112 @@ bool BallEstimator::TryDetect() {
   // detect_streak_ counts consecutive passes; every failed return below resets it.
   const int streak = detect_streak_;
   detect_streak_ = 0;
+  last_glr_ = -std::numeric_limits<double>::infinity();
   if (n < min_free) return false;
-  FitInput in{&held_,
-              &held_W_,
-              held_.front().p_W,
-              params_.pre_window,
-              params_.held_accel_sigma,
-              params_.release_dv_sigma,
-              params_.gate_chi2,
-              0};
-  // Coarse scan: τ at the sample times (at most ~25 of them), the smallest χ² per dof.
+  FitInput in{&held_, &held_W_, held_.front().p_W, params_.gate_chi2, 0};
+  const Vector3d g(0.0, 0.0, -flight_.gravity);
+  const double sh = params_.held_accel_sigma, sj = params_.held_jerk_sigma;
+  // Free fall from τ: Δv ~ N(0, σ_Δv²), a_h ~ N(0, σ_h²), j ~ N(0, σ_j²), a_τ = a_f pinned
+  // (g + a_d). Its χ² test has 3 n − 6 dof (18 parameters, 12 prior rows).
+  auto free_h = [&](const Vector3d& a_f) {
+    Hypothesis h;
+    h.dv.sigma.setConstant(params_.release_dv_sigma);
+    h.a_h.sigma.setConstant(sh);
+    h.a_tau.mean = a_f;
+    h.a_tau.sigma.setConstant(kFixed);
+    h.j.sigma.setConstant(sj);
+    return h;
+  };
+  // Held all through: the same cubic until τ, then a quadratic of a_τ ~ N(0, σ_h²) with
+  // a_τ,z >= −a_max (pinned at the bound where the fit is below it), and no velocity jump but
+  // the cubic's own extrapolation error at τ (Δv ~ N(0, held_dv_sigma²)).
+  auto held_fit = [&](double tau, double t_start, const std::vector<int>& exclude) {
+    Hypothesis h;
+    h.dv.sigma.setConstant(params_.held_dv_sigma);
+    h.a_h.sigma.setConstant(sh);
+    h.a_tau.sigma.setConstant(sh);
+    h.j.sigma.setConstant(sj);
+    WindowFit fit = FitAt(in, h, tau, t_start, true, exclude);
+    if (fit.theta(14) < -params_.held_accel_max) {
+      Theta c = Theta::Zero();
+      c(14) = 1.0;
+      h.pins.emplace_back(c, -params_.held_accel_max);
+      fit = FitAt(in, h, tau, t_start, true, exclude);
+    }
+    return fit;
+  };
+  const Hypothesis vacuum = free_h(g);
+  // Coarse scan: τ at the sample times (at most ~25 of them), the free fit's smallest χ² per
+  // dof (its excess over the median), outliers removed (else one in the window would push the
+  // best τ past it, by up to pre_window).
+  in.max_removed = 2;
   const int last = n - min_free;  // the last τ index with min_free samples from it
   const int stride = std::max(1, (last + 1 + 24) / 25);
   int best = -1;
   double best_score = 0.0;
+  std::vector<int> outliers;
   for (int k = 0; k <= last; k += stride) {
     const double t = held_[k].t_capture;
-    const WindowFit fit = FitAt(in, t, t - params_.pre_window);
+    const WindowFit fit = FitAt(in, vacuum, t, t - params_.pre_window);
     if (fit.dof <= 0) continue;
-    const double score = fit.chi2 - Chi2Quantile(0.5, fit.dof);  // excess over its median
-    if (best < 0 || score < best_score) best = k, best_score = score;
+    const double score = fit.chi2 - Chi2Quantile(0.5, fit.dof);
+    if (best < 0 || score < best_score) best = k, best_score = score, outliers = fit.removed;
   }
   if (best < 0) return false;
-  // The decision at that τ, outliers removed.
-  in.max_removed = 2;
-  auto passes = [&](const WindowFit& fit, double tau) {
-    if (fit.n_post < min_free || fit.dof <= 0) return false;
-    if (fit.chi2 > Chi2Quantile(params_.fit_chi2_p, fit.dof)) return false;
-    const Vector3d a_f = fit.theta.segment<3>(12);
-    const Matrix3d C = fit.cov.block<3, 3>(12, 12);
-    const Vector3d g(0.0, 0.0, -flight_.gravity);
-    const double s_mid = 0.5 * (held_.back().t_capture - tau);
-    const Vector3d v_mid = fit.theta.segment<3>(3) + fit.theta.segment<3>(6) + g * s_mid;
-    const Vector3d e = a_f - BallAcceleration(flight_, v_mid);
-    if (e.dot(C.ldlt().solve(e)) > params_.gate_chi2) return false;
-    return -params_.held_accel_max - a_f.z() >= params_.detect_sigma * std::sqrt(C(2, 2));
-  };
-  const double tau_c = held_[best].t_capture;
-  if (!passes(FitAt(in, tau_c, tau_c - params_.pre_window), tau_c)) return false;
   // Refine τ on the grid release_time_step within a coarse step either side, never before the
-  // first sample (a ball first seen flying: τ is its first detection). Every τ of the search
-  // fits the same samples (from lo − pre_window), so their χ² compare.
+  // first sample (a ball first seen flying: τ is its first detection), without the coarse
+  // best's outliers. Every τ of the search fits the same samples (from lo − pre_window), so
+  // their χ² compare.
+  in.max_removed = 0;
   const double lo = held_[std::max(0, best - stride)].t_capture;
   const double hi = held_[std::min(n - 1, best + stride)].t_capture;
   const double t_start = lo - params_.pre_window;
-  double tau = tau_c, tau_chi2 = FitAt(in, tau_c, t_start).chi2;
+  const double tau_c = held_[best].t_capture;
+  double tau = tau_c, tau_chi2 = FitAt(in, vacuum, tau_c, t_start, true, outliers).chi2;
   for (double t = lo; t <= hi + 1e-12; t += params_.release_time_step) {
-    const WindowFit fit = FitAt(in, t, t_start);
+    const WindowFit fit = FitAt(in, vacuum, t, t_start, true, outliers);
     if (fit.n_post >= min_free && fit.chi2 < tau_chi2) tau = t, tau_chi2 = fit.chi2;
   }
-  const WindowFit fit = FitAt(in, tau, tau - params_.pre_window);
-  if (!passes(fit, tau)) return false;
+  // The decision at that τ: the free fit with the drag at its mid-window velocity, outliers
+  // removed; the held fit of the same samples; their GLR.
+  in.max_removed = 2;
+  const double t0 = tau - params_.pre_window;
+  const WindowFit first = FitAt(in, vacuum, tau, t0);
+  const double s_mid = 0.5 * (held_.back().t_capture - tau);
+  const Vector3d v_mid = first.theta.segment<3>(3) + first.theta.segment<3>(6) + g * s_mid;
+  const WindowFit fit = FitAt(in, free_h(BallAcceleration(flight_, v_mid)), tau, t0);
+  if (fit.n_post < min_free || fit.dof <= 0) return false;
+  if (fit.chi2 > Chi2Quantile(params_.fit_chi2_p, fit.dof)) return false;
+  in.max_removed = 0;
+  const WindowFit held = held_fit(tau, t0, fit.removed);
+  last_glr_ = held.chi2 - fit.chi2;
+  if (last_glr_ < params_.detect_glr) return false;
   detect_streak_ = streak + 1;
   if (detect_streak_ < params_.detect_confirm) return false;
   detect_streak_ = 0;
 
-  // The filter's prior at τ: the window fit's state at τ with a weak covariance (10 m,
-  // 10 m/s), so that no detection counts twice and an error of τ cannot bias it: the held
-  // part's information is not used (its model, a quadratic, is only approximate for a hand,
-  // and a late τ would put free samples into it).
-  anchor_x_ << fit.theta.segment<3>(0) + in.origin,
-      fit.theta.segment<3>(3) + fit.theta.segment<3>(6);
-  anchor_P_ = BallCov6::Identity() * 100.0;
+  // The filter's prior at τ. release_time_sigma > 0 and >= 3 held detections in pre_window:
+  // the fit of those alone (held, a_h ~ N(0, σ_h²)): its p_τ and v_τ, covariance inflated by
+  // the let-go's jump (σ_Δv² on v) and an error δτ of τ (σ_τ): the ball's path and the hand's
+  // part by ½ (g + a_h) δτ² and (g + a_h) δτ vertically, a_h δτ horizontally (first order in
+  // δτ but the position's ½ g δτ², E δτ⁴ = 3 σ_τ⁴). The post-τ detections then enter the
+  // filter only: none counts twice. Else (a toss, or 0) the weak prior (10 m, 10 m/s) on the
+  // window fit's state.
+  const double st = params_.release_time_sigma;
+  const WindowFit pre = FitAt(in, free_h(g), tau, t0, false, fit.removed);
+  if (st > 0.0 && pre.n_pre >= 3) {
+    anchor_x_ << pre.theta.segment<3>(0) + in.origin, pre.theta.segment<3>(3);
+    anchor_P_ = pre.cov.topLeftCorner<6, 6>();
+    const double gz = flight_.gravity + sh;
+    Vector3d var_v = Vector3d::Constant(std::pow(params_.release_dv_sigma, 2) + sh * sh * st * st);
+    var_v.z() += gz * gz * st * st;
+    anchor_P_.bottomRightCorner<3, 3>().diagonal() += var_v;
+    anchor_P_(2, 2) += 3.0 * std::pow(0.5 * gz * st * st, 2);
+  } else {
+    anchor_x_ << fit.theta.segment<3>(0) + in.origin,
+        fit.theta.segment<3>(3) + fit.theta.segment<3>(6);
+    anchor_P_ = BallCov6::Identity() * 100.0;
+  }
   anchor_t_ = tau;
   released_ = true;
   release_time_ = tau;

@@ -6,21 +6,33 @@
 // Two phases.
 //  1. Release detection (released() false). The ball is held (by a releaser: still; by a hand:
 //     moving, accelerations of a few m/s², never free fall) and then let go at an unknown τ.
-//     The detections of the last detect_window are fitted, for each candidate τ, by
-//       t < τ:  p(t) = p_τ + v_τ s + ½ a_h s²                (held; s = t − τ, a_h ~ N(0, σ_h²))
-//       t ≥ τ:  p(t) = p_τ + (v_τ + Δv) s + ½ a_f s²         (Δv ~ N(0, σ_Δv²): the let-go)
-//     (continuous position; weighted least squares with each detection's cov_W). The τ of the
-//     smallest χ² wins (a grid of release_time_step); the release is declared when that fit
-//     passes its χ² test, a_f is consistent with gravity and drag (g + a_d(v) at the window's
-//     mean velocity; Mahalanobis² <= gate_chi2) and
-//     a_f,z < −held_accel_max by detect_sigma of its σ. A ball first seen already flying (a
-//     toss) has no held part: τ is then its first detection. Outliers in the window are
-//     removed (the largest residual, at most two) when the fit fails its χ² test.
+//     The detections of the last detect_window from τ − pre_window on are fitted, for each
+//     candidate τ, by one model (weighted least squares with each detection's cov_W; s = t − τ)
+//       t < τ:  p(t) = p_τ + v_τ s + ½ a_h s² + ⅙ j s³     (the hand's path: a cubic)
+//       t ≥ τ:  p(t) = p_τ + (v_τ + Δv) s + ½ a_τ s²
+//     under two hypotheses, a_h ~ N(0, σ_h²) and j ~ N(0, σ_j²) in both:
+//       free:  a_τ = g + a_d(v) pinned (the KNOWN flight: nothing to estimate but the state),
+//              Δv ~ N(0, release_dv_sigma²)                     (the let-go's velocity jump)
+//       held:  a_τ ~ N(0, σ_h²) with a_τ,z >= −held_accel_max    (a hand never falls)
+//              Δv ~ N(0, held_dv_sigma²)                         (no jump: the cubic's error)
+//     τ is the free fit's best (coarse scan at the sample times, then a release_time_step grid;
+//     outliers removed from the free fit, the largest residual, at most two; the held fit
+//     leaves out the same). The statistic is the generalised likelihood ratio Λ = χ²(held) − χ²(free) (each
+//     χ² with its priors' terms; the bound makes a ball falling at g − a_max beyond any hand
+//     path grow Λ ∝ (g − a_max)² Σ s⁴ / σ_z²). The release is declared when
+//     min_free_samples follow τ, the free fit passes its χ² test (3 n − 6 dof at fit_chi2_p)
+//     and Λ >= detect_glr (detect_confirm detections in a row). A ball first seen already
+//     flying (a toss) has no held part: τ is then its first detection.
+//     Filter prior (release_time_sigma > 0 and >= 3 detections before τ): the free
+//     hypothesis' fit of the detections BEFORE τ only (the hand's p_τ, v_τ and their
+//     covariance), v's covariance + σ_Δv² I (the jump) and both inflated for an error δτ of σ_τ
+//     (vertically (g + σ_h) δτ on v, ½ (g + σ_h) δτ² on p; σ_h δτ horizontally on v); the
+//     detections after τ then enter the filter only, so none counts twice. Else (a toss) the
+//     weak prior (10 m, 10 m/s) at the window fit's state.
 //  2. Free flight (has_estimate() true): an EKF on x = (p, v) ∈ R⁶ with
 //       ṗ = v,  v̇ = g + a_d(v) + w,  w white, PSD accel_noise² per axis
-//     (model/ball_flight.h). Its prior at τ is the window fit's state
-//     with a weak covariance (10 m, 10 m/s), so no detection counts twice and an error of τ
-//     cannot bias it; then every detection after τ is applied at its capture time. The mean is
+//     (model/ball_flight.h). Its prior at τ is that of phase 1; then every detection after τ is
+//     applied at its capture time. The mean is
 //     propagated by PropagateBall, the covariance by the transition Φ = ∂x(t+dt)/∂x(t) (the
 //     variational equation integrated along the RK4 steps) and Q = ∫ Φ G q Gᵀ Φᵀ. A detection whose
 //     innovation's Mahalanobis² exceeds gate_chi2 is rejected (rejected()); lose_after
@@ -33,6 +45,7 @@
 
 #include <Eigen/Core>
 #include <deque>
+#include <limits>
 #include <vector>
 
 #include "bbq/estimate/ball_measurement.h"
@@ -81,6 +94,10 @@ class BallEstimator {
   bool released() const { return released_; }            // a release was detected (ever)
   double release_time() const { return release_time_; }  // s, estimated τ (0 before)
   bool has_estimate() const { return filtering_; }       // the filter runs on the free flight
+  // The release test's statistic at the latest detection while held: χ²(held) − χ²(free) of
+  // the window at the best τ (−inf when no τ had enough samples or the free fit failed its χ²
+  // test). The release needs detect_glr.
+  double last_glr() const { return last_glr_; }
 
   // The free flight's state at t (any t, forward or back, from the filter's latest state;
   // drag model), covariance propagated with the process noise forward. Without an estimate:
@@ -137,7 +154,8 @@ class BallEstimator {
   int accepted_old_ = 0, rejected_old_ = 0;  // of the nodes already evicted from history_
   int dropped_late_ = 0;
   int consecutive_rejects_ = 0;
-  int detect_streak_ = 0;  // consecutive detections that passed the release test
+  int detect_streak_ = 0;
+  double last_glr_ = -std::numeric_limits<double>::infinity();  // consecutive detections that passed the release test
 };
 
 }  // namespace bbq
