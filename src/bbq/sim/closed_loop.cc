@@ -89,6 +89,10 @@ JointCommand EpisodeController::Compute(const RobotState& state) {
   if (loop_) {
     if (estimator_ && state.num_ball > 0) {
       for (int i = 0; i < state.num_ball; ++i) estimator_->Add(state.ball[i]);
+      if (estimator_->released() && !std::isfinite(t_released_)) {
+        t_released_ = state.t;
+        tau_released_ = estimator_->release_time();
+      }
       logged_.reset();  // the log's estimate: predicted afresh
       // The estimate changes only with a detection: its crossing of the trust height once
       // per detection tick, not at every tick (an RK4 flight to the crossing with its
@@ -314,6 +318,14 @@ nlohmann::ordered_json EpisodeController::Summary() const {
                                 ? nlohmann::ordered_json(t_first_trusted_ - release_time_)
                                 : nullptr},
         {"sigma_hit", std::isfinite(sigma_hit_) ? nlohmann::ordered_json(sigma_hit_) : nullptr},
+        // s after the true release: the tick the release was first declared (< 0: a false
+        // release) and the error of the release time found then.
+        {"t_released", std::isfinite(t_released_)
+                           ? nlohmann::ordered_json(t_released_ - release_time_)
+                           : nullptr},
+        {"release_time_error", std::isfinite(tau_released_)
+                                   ? nlohmann::ordered_json(tau_released_ - release_time_)
+                                   : nullptr},
         {"z_hit", z_hit_},
         {"accepted", estimator_ ? estimator_->accepted() : 0},
         {"rejected", estimator_ ? estimator_->rejected() : 0}};

@@ -115,6 +115,8 @@ class EpisodeController final : public Controller {
   double refuse_lead_ = 0.0;  // s, least time from now to the hit envelope's top for a plan
   double last_estimate_t_ = -1e300, last_replan_t_ = -1e300;  // s
   double t_first_trusted_ = std::nan(""), sigma_hit_ = std::nan("");
+  // s: when the estimator first declared a release (the tick), and the release time it found.
+  double t_released_ = std::nan(""), tau_released_ = std::nan("");
   std::optional<BallEstimate> logged_;  // BallEstimateAt's last answer (none since a detection)
 };
 
