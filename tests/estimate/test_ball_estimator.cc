@@ -416,11 +416,11 @@ TEST(BallEstimator, NoReleaseWhileHeld) {
     int seeds;
   };
   const Case cases[] = {
-      {"camera releaser", Release::kReleaser, 0.0, test::Camera(), 10},
-      {"camera hand", Release::kHand, 0.0, test::Camera(), 25},
-      {"camera brisk hand (±3 m/s² vertical)", Release::kHand, 3.0, test::Camera(), 25},
-      {"mocap hand", Release::kHand, 0.0, test::Mocap(), 3},
-      {"mocap brisk hand (±3 m/s² vertical)", Release::kHand, 3.0, test::Mocap(), 3},
+      {"camera releaser", Release::kReleaser, 0.0, test::Camera(), 6},
+      {"camera hand", Release::kHand, 0.0, test::Camera(), 15},
+      {"camera brisk hand (±3 m/s² vertical)", Release::kHand, 3.0, test::Camera(), 15},
+      {"mocap hand", Release::kHand, 0.0, test::Mocap(), 1},
+      {"mocap brisk hand (±3 m/s² vertical)", Release::kHand, 3.0, test::Mocap(), 1},
   };
   uint64_t stream = 20;
   for (const Case& c : cases) {

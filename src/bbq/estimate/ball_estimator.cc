@@ -97,7 +97,7 @@ struct WindowFit {
   double chi2 = 0.0;  // residuals' and priors' squared Mahalanobis sum
   int dof = 0, n_pre = 0, n_post = 0;
   Theta theta = Theta::Zero();
-  ThetaCov cov = ThetaCov::Zero();
+  ThetaCov cov = ThetaCov::Zero();  // of θ (FitInput::want_cov only)
   std::vector<int> removed;  // indices of the samples dropped as outliers
 };
 
@@ -119,6 +119,7 @@ struct FitInput {
   Vector3d origin;                              // subtracted from every p_W (conditioning)
   double gate;
   int max_removed;
+  bool want_cov = false;  // WindowFit::cov is computed (else left zero: 18 solves saved)
 };
 
 // Rows of the model for a sample at s = t − τ, as the scalar weights of the six 3-blocks of θ.
@@ -182,7 +183,7 @@ WindowFit FitAt(const FitInput& in, const Hypothesis& h, double tau, double t_st
     }
     const Eigen::LDLT<ThetaCov> ldlt(N);
     fit.theta = ldlt.solve(b);
-    fit.cov = ldlt.solve(ThetaCov::Identity());
+    if (in.want_cov) fit.cov = ldlt.solve(ThetaCov::Identity());
     // χ² by its terms (not zᵀWz − bᵀθ, which a pinned prior's 1e12 would swamp).
     fit.chi2 = 0.0;
     for (size_t i = 0; i < z.size(); ++i) {
@@ -376,6 +377,7 @@ bool BallEstimator::TryDetect() {
   // filter only: none counts twice. Else (a toss, or 0) the weak prior (10 m, 10 m/s) on the
   // window fit's state.
   const double st = params_.release_time_sigma;
+  in.want_cov = true;
   const WindowFit pre = FitAt(in, free_h(g), tau, t0, false, fit.removed);
   if (st > 0.0 && pre.n_pre >= 3) {
     anchor_x_ << pre.theta.segment<3>(0) + in.origin, pre.theta.segment<3>(3);
