@@ -370,7 +370,8 @@ bool BallEstimator::TryDetect() {
   detect_streak_ = 0;
 
   // The filter's prior at τ. release_time_sigma > 0 and >= 3 held detections in pre_window:
-  // the fit of those alone (held, a_h ~ N(0, σ_h²)): its p_τ and v_τ, covariance inflated by
+  // the fit of those alone (the hand's cubic, a_h ~ N(0, σ_h²), j ~ N(0, σ_j²)): its p_τ and
+  // v_τ, covariance inflated by
   // the let-go's jump (σ_Δv² on v) and an error δτ of τ (σ_τ): the ball's path and the hand's
   // part by ½ (g + a_h) δτ² and (g + a_h) δτ vertically, a_h δτ horizontally (first order in
   // δτ but the position's ½ g δτ², E δτ⁴ = 3 σ_τ⁴). The post-τ detections then enter the
