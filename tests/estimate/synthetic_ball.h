@@ -63,7 +63,7 @@ struct Throw {
   // top, acceleration brisk_a sin(brisk_w s + brisk_phase) (s = t − t_release).
   double hand_v = 0.1;  // m/s
   Eigen::Matrix<double, 3, 3> w, phase;
-  Eigen::Vector3d dv = Eigen::Vector3d::Zero();  // m/s
+  Eigen::Vector3d dv = Eigen::Vector3d::Zero();            // m/s
   double brisk_a = 0.0, brisk_w = 1.0, brisk_phase = 0.0;  // m/s², rad/s, rad
 
   // The true position and velocity at t.

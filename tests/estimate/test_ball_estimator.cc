@@ -185,9 +185,10 @@ TEST(BallEstimator, CameraHandConsistentAndUnbiasedWithMissesAndOutliers) {
   // (the detector before found it up to 175 ms early: 6.59, 1.5 % over; the bound allowed 5 %
   // over, kept: a real regression still fails).
   const auto [lo, hi] = MeanChi2Bounds(s.n, 6);
-  std::printf("[figures] camera hand, 0.35 s after release: %d/%d estimated, mean NEES %.2f "
-              "(95 %% bounds %.2f-%.2f), worst bias %.2f standard errors\n",
-              s.detected, c.seeds, s.Nees(), lo, hi, s.WorstBias());
+  std::printf(
+      "[figures] camera hand, 0.35 s after release: %d/%d estimated, mean NEES %.2f "
+      "(95 %% bounds %.2f-%.2f), worst bias %.2f standard errors\n",
+      s.detected, c.seeds, s.Nees(), lo, hi, s.WorstBias());
   EXPECT_GT(s.Nees(), lo);
   EXPECT_LT(s.Nees(), 1.05 * hi);
   EXPECT_LT(s.WorstBias(), 3.5);
@@ -338,8 +339,8 @@ void ReportDetection(const char* what, const Detections& d, double max_p95_delay
       "%.1f ms; "
       "release time error mean %+.1f ms, |error| p95 %.1f ms; false %d, missed %d\n",
       what, 1e3 * Quantile(d.delay, 0.5), 1e3 * Quantile(d.delay, 0.95),
-      1e3 * Quantile(d.delay, 0.99), 1e3 * Quantile(d.delay, 1.0), 1e3 * mean_err, 1e3 * Quantile(abs_err, 0.95), d.false_alarms,
-      d.missed);
+      1e3 * Quantile(d.delay, 0.99), 1e3 * Quantile(d.delay, 1.0), 1e3 * mean_err,
+      1e3 * Quantile(abs_err, 0.95), d.false_alarms, d.missed);
   // A release declared before it happened: at most 2 % (hand motions that mimic free fall).
   EXPECT_LE(d.false_alarms, 0.02 * (d.delay.size() + d.missed)) << what;
   EXPECT_EQ(d.missed, 0) << what;
@@ -375,8 +376,8 @@ TEST(BallEstimator, DetectsATossFromItsFirstDetections) {
 // motion of ±3 m/s² (held_accel_max) at 0.6-2 Hz; camera (60 Hz, its depth noise, 5 % missed,
 // 1 % outliers) and mocap. Returns the number of false releases; *max_glr: the largest release
 // statistic seen (last_glr(), χ²(held) − χ²(free)), to compare with detect_glr.
-int FalseReleases(Release kind, double brisk_a, const SensorProfile& sensor, int seeds,
-                  double hold, uint64_t stream, double* max_glr) {
+int FalseReleases(Release kind, double brisk_a, const SensorProfile& sensor, int seeds, double hold,
+                  uint64_t stream, double* max_glr) {
   const EstimatorParams params;
   int false_alarms = 0;
   *max_glr = -1e300;
@@ -427,9 +428,10 @@ TEST(BallEstimator, NoReleaseWhileHeld) {
     const double hold = 4.0;  // s held, per seed
     double max_glr = 0.0;
     const int n = FalseReleases(c.kind, c.brisk_a, c.sensor, c.seeds, hold, stream++, &max_glr);
-    std::printf("[figures] held %s: %d false releases in %d x %.0f s, largest GLR %.1f (threshold "
-                "%.0f)\n",
-                c.what, n, c.seeds, hold, max_glr, EstimatorParams{}.detect_glr);
+    std::printf(
+        "[figures] held %s: %d false releases in %d x %.0f s, largest GLR %.1f (threshold "
+        "%.0f)\n",
+        c.what, n, c.seeds, hold, max_glr, EstimatorParams{}.detect_glr);
     EXPECT_EQ(n, 0) << c.what;
     EXPECT_GT(max_glr, 0.0) << c.what;  // the statistic was computed (not −inf throughout)
   }

@@ -98,7 +98,7 @@ struct WindowFit {
   int dof = 0, n_pre = 0, n_post = 0;
   Theta theta = Theta::Zero();
   ThetaCov cov = ThetaCov::Zero();  // of θ (FitInput::want_cov only)
-  std::vector<int> removed;  // indices of the samples dropped as outliers
+  std::vector<int> removed;         // indices of the samples dropped as outliers
 };
 
 constexpr double kFixed = 1e-6;  // σ of a pinned prior (m/s, m/s²): 1e12 of information
@@ -108,8 +108,8 @@ struct Prior {
   Vector3d mean = Vector3d::Zero(), sigma = Vector3d::Constant(kWeak);
 };
 struct Hypothesis {
-  Prior dv, a_h, a_tau, j;   // blocks 2, 3, 4, 5
-  int prior_rows = 12;       // informative prior rows (the χ² test's dof = 3 n + prior_rows − 18)
+  Prior dv, a_h, a_tau, j;  // blocks 2, 3, 4, 5
+  int prior_rows = 12;  // informative prior rows (the χ² test's dof = 3 n + prior_rows − 18)
   std::vector<std::pair<Theta, double>> pins;  // cᵀθ = d, exactly (weight 1/kFixed²)
 };
 
@@ -192,8 +192,8 @@ WindowFit FitAt(const FitInput& in, const Hypothesis& h, double tau, double t_st
       fit.chi2 += r.dot(W[i] * r);
     }
     for (int j = 2; j < 6; ++j) {
-      const Vector3d e = (fit.theta.segment<3>(3 * j) - priors[j]->mean)
-                             .cwiseQuotient(priors[j]->sigma);
+      const Vector3d e =
+          (fit.theta.segment<3>(3 * j) - priors[j]->mean).cwiseQuotient(priors[j]->sigma);
       fit.chi2 += e.squaredNorm();
     }
     fit.dof = 3 * (fit.n_pre + fit.n_post) + h.prior_rows - kTheta;

@@ -17,9 +17,9 @@
 //              Δv ~ N(0, held_dv_sigma²)                         (no jump: the cubic's error)
 //     τ is the free fit's best (coarse scan at the sample times, then a release_time_step grid;
 //     outliers removed from the free fit, the largest residual, at most two; the held fit
-//     leaves out the same). The statistic is the generalised likelihood ratio Λ = χ²(held) − χ²(free) (each
-//     χ² with its priors' terms; the bound makes a ball falling at g − a_max beyond any hand
-//     path grow Λ ∝ (g − a_max)² Σ s⁴ / σ_z²). The release is declared when
+//     leaves out the same). The statistic is the generalised likelihood ratio Λ = χ²(held) −
+//     χ²(free) (each χ² with its priors' terms; the bound makes a ball falling at g − a_max beyond
+//     any hand path grow Λ ∝ (g − a_max)² Σ s⁴ / σ_z²). The release is declared when
 //     min_free_samples follow τ, the free fit passes its χ² test (3 n − 6 dof at fit_chi2_p)
 //     and Λ >= detect_glr (detect_confirm detections in a row). A ball first seen already
 //     flying (a toss) has no held part: τ is then its first detection.
@@ -155,7 +155,8 @@ class BallEstimator {
   int dropped_late_ = 0;
   int consecutive_rejects_ = 0;
   int detect_streak_ = 0;
-  double last_glr_ = -std::numeric_limits<double>::infinity();  // consecutive detections that passed the release test
+  double last_glr_ = -std::numeric_limits<double>::infinity();  // consecutive detections that
+                                                                // passed the release test
 };
 
 }  // namespace bbq

@@ -25,11 +25,11 @@ struct EstimatorParams {
   // jump (the let-go). The release is declared when the free fit passes its χ² test and beats
   // the held one by detect_glr (generalised likelihood ratio, χ² units) at detect_confirm
   // consecutive detections, with min_free_samples after τ.
-  double detect_window = 0.4;      // s, measurements kept for the detection
-  double pre_window = 0.3;         // s, held measurements before τ used by the fits
-  int min_free_samples = 5;        // -, measurements after τ needed before a detection
-  double held_accel_max = 3.0;     // m/s², largest vertical deceleration of a hand holding it
-  double held_accel_sigma = 3.0;   // m/s², prior σ of the held ball's acceleration (per axis)
+  double detect_window = 0.4;     // s, measurements kept for the detection
+  double pre_window = 0.3;        // s, held measurements before τ used by the fits
+  int min_free_samples = 5;       // -, measurements after τ needed before a detection
+  double held_accel_max = 3.0;    // m/s², largest vertical deceleration of a hand holding it
+  double held_accel_sigma = 3.0;  // m/s², prior σ of the held ball's acceleration (per axis)
   // m/s³, prior σ of the held ball's jerk (per axis): the hand's path is a cubic over the fit
   // (a ±3 m/s² motion at 2 Hz has 38 m/s³).
   double held_jerk_sigma = 50.0;
