@@ -300,9 +300,9 @@ TEST(JumpMpc, ReferenceFromPlanCarriesTheHitRoll) {
   plan.t_jump = plan.t.front();
   const Vector6d& x0 = plan.states.front();
   const Vector6d& xt = plan.states.back();
-  plan.lateral = PlanLateralMotion(LateralLimits{}, 9.81, 0.002, 0.0, 0.0, x0(1), x0(4), xt(1),
-                                   xt(4), plan.t_takeoff - plan.t_jump,
-                                   plan.t_hit - plan.t_takeoff, 0.08);
+  plan.lateral =
+      PlanLateralMotion(LateralLimits{}, 9.81, 0.002, 0.0, 0.0, x0(1), x0(4), xt(1), xt(4),
+                        plan.t_takeoff - plan.t_jump, plan.t_hit - plan.t_takeoff, 0.08);
   ASSERT_GT(std::abs(plan.lateral.takeoff_y - 0.002), 0.005);
   const JumpReference side = JumpReferenceFromPlan(plan, 1.0, 9.81);
   for (size_t k = 0; k < side.x.size(); ++k) {

@@ -110,8 +110,7 @@ TEST(LateralEpisode, ABallFarBesideTheRobotIsRefusedBeforeTheJump) {
   const nlohmann::json s = Episode(0.4, 0.0, 8.0, nullptr);
   EXPECT_EQ(s["plan_status"], "infeasible");
   EXPECT_FALSE(s["jumped"].get<bool>());
-  EXPECT_NE(s["no_jump_reason"].get<std::string>().find(
-                "cm to the side; the trunk top reaches"),
+  EXPECT_NE(s["no_jump_reason"].get<std::string>().find("cm to the side; the trunk top reaches"),
             std::string::npos)
       << s["no_jump_reason"];
   EXPECT_NE(s["no_jump_reason"].get<std::string>().find("planner.lateral_shift_max"),
@@ -134,10 +133,11 @@ TEST(LateralEpisode, ABallBeyondTheTrunkTopIsMetBySidewaysMotion) {
     EXPECT_FALSE(s["second_contact"].get<bool>());
     EXPECT_TRUE(s["upright_at_end"].get<bool>()) << latency_ms << " ms";
     EXPECT_LE(s["landing_error_m"].get<double>(), 0.05) << latency_ms << " ms";
-    std::printf("[ lateral  ] ball_y -0.09 m, %.0f ms: take-off y %+.3f m, vy %+.3f m/s, landing "
-                "error %.4f m\n",
-                latency_ms, plan.lateral.takeoff_y, plan.lateral.takeoff_vy,
-                s["landing_error_m"].get<double>());
+    std::printf(
+        "[ lateral  ] ball_y -0.09 m, %.0f ms: take-off y %+.3f m, vy %+.3f m/s, landing "
+        "error %.4f m\n",
+        latency_ms, plan.lateral.takeoff_y, plan.lateral.takeoff_vy,
+        s["landing_error_m"].get<double>());
   }
   const nlohmann::json still = Episode(-0.09, 0.0, 8.0, nullptr, true, /*sideways=*/false);
   EXPECT_EQ(still["plan_status"], "infeasible") << "the trunk top alone does not reach it";

@@ -326,7 +326,8 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
         std::sqrt(p_.landing_weight) * reference.lateral_landing_gradient;
   }
   // The roll weight of a jump that moves the trunk sideways (jump_mpc_params.h).
-  weights_.Q(Srbm3d::kTheta) = p_.q_angle[0] + p_.lateral_roll_weight * reference.stance_lateral_shift;
+  weights_.Q(Srbm3d::kTheta) =
+      p_.q_angle[0] + p_.lateral_roll_weight * reference.stance_lateral_shift;
   weights_.Q_terminal(Srbm3d::kTheta) = p_.terminal_scale * weights_.Q(Srbm3d::kTheta);
   mpc_.Build(x0, h, weights_, p_.friction, p_.force_max);
   last_.qp = solver_.Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),

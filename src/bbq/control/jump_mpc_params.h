@@ -19,7 +19,7 @@ struct JumpMpcParams {
   // (a rate offset up to 0.44 rad/s). Measured at 8 ms with the ball 5-12 cm aside: with the
   // roll weight alone the trunk left the ground 12-34 mrad past the plan's roll (1.8-2.7 cm of
   // landing), with this 4-7 mrad (0.4-1.3 cm).
-  double lateral_roll_weight = 4000.0;  // 1/(rad² m)
+  double lateral_roll_weight = 4000.0;                         // 1/(rad² m)
   std::array<double, 3> q_position = {50.0, 50.0, 100.0};      // 1/m²
   std::array<double, 3> q_angular_velocity = {1.0, 1.0, 1.0};  // s²/rad²
   std::array<double, 3> q_velocity = {5.0, 5.0, 10.0};         // s²/m²

@@ -62,12 +62,11 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["hit_roll"] = p.hit_roll;
   if (p.lateral_moves) {  // the trunk's sideways motion (model/lateral_motion.h)
     const LateralMotion& m = p.lateral;
-    j["lateral_motion"] = {{"start_y", m.y0},          {"start_vy", m.vy0},
-                           {"stance", m.T},            {"force_ratio", m.kappa},
-                           {"takeoff_y", m.takeoff_y}, {"takeoff_vy", m.takeoff_vy},
-                           {"wanted_hit_y", m.wanted}, {"aim_hit_y", m.aim},
-                           {"hit_y", m.hit_y},
-                           {"limited", m.limited}};
+    j["lateral_motion"] = {
+        {"start_y", m.y0},          {"start_vy", m.vy0},        {"stance", m.T},
+        {"force_ratio", m.kappa},   {"takeoff_y", m.takeoff_y}, {"takeoff_vy", m.takeoff_vy},
+        {"wanted_hit_y", m.wanted}, {"aim_hit_y", m.aim},       {"hit_y", m.hit_y},
+        {"limited", m.limited}};
   }
   if (p.clearance_applies)  // the ball comes down below the robot's top: where, and the side kept
     j["clearance"] = {{"side", ToString(p.clearance)},
@@ -160,8 +159,7 @@ std::string PlanSummary(const Plan& p, const JumpRequest& r) {
     std::snprintf(buf, sizeof buf,
                   "lateral motion: CoM y %.3f -> %.3f m at take-off (%.3f m/s) -> %.3f m at the "
                   "hit (wanted %.3f m%s)\n",
-                  m.y0, m.takeoff_y, m.takeoff_vy, m.hit_y, m.wanted,
-                  m.limited ? ", limited" : "");
+                  m.y0, m.takeoff_y, m.takeoff_vy, m.hit_y, m.wanted, m.limited ? ", limited" : "");
     o << buf;
   }
   if (p.clearance_applies) {

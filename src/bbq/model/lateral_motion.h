@@ -42,22 +42,22 @@ struct LateralLimits {
 
 // The robot's sideways start, measured (or the configured crouch: all 0). W.
 struct LateralStart {
-  double y = 0.0, vy = 0.0;    // m, m/s: the whole-robot CoM's y and ẏ
-  double y_feet = 0.0;         // m, the middle of the stance feet's y
-  double base_offset = 0.0;    // m, the base origin's y minus the CoM's (the trunk top's centre)
+  double y = 0.0, vy = 0.0;  // m, m/s: the whole-robot CoM's y and ẏ
+  double y_feet = 0.0;       // m, the middle of the stance feet's y
+  double base_offset = 0.0;  // m, the base origin's y minus the CoM's (the trunk top's centre)
 };
 
 struct LateralMotion {
-  double y0 = 0.0, vy0 = 0.0;  // m, m/s: the CoM's start at t_j (W)
-  double z0 = 0.0, vz0 = 0.0;  // m, m/s: the plan's CoM height and its rate at t_j
-  double gravity = 9.81;       // m/s²
-  double T = 0.0;              // s, the stance t_t − t_j
-  double kappa = 0.0;          // -, κ = f_y / Σ f_z (0: coast at ẏ_0)
+  double y0 = 0.0, vy0 = 0.0;                // m, m/s: the CoM's start at t_j (W)
+  double z0 = 0.0, vz0 = 0.0;                // m, m/s: the plan's CoM height and its rate at t_j
+  double gravity = 9.81;                     // m/s²
+  double T = 0.0;                            // s, the stance t_t − t_j
+  double kappa = 0.0;                        // -, κ = f_y / Σ f_z (0: coast at ẏ_0)
   double takeoff_y = 0.0, takeoff_vy = 0.0;  // m, m/s: y_T, ẏ_T
-  double wanted = 0.0;         // m: the CoM y at the hit that puts the ball at the top's centre
-  double aim = 0.0;            // m, Y: the one aimed at (wanted within the deadband)
-  double hit_y = 0.0;          // m, y_h: the one made (= aim unless a limit bound)
-  bool limited = false;        // a limit kept y_h from Y
+  double wanted = 0.0;   // m: the CoM y at the hit that puts the ball at the top's centre
+  double aim = 0.0;      // m, Y: the one aimed at (wanted within the deadband)
+  double hit_y = 0.0;    // m, y_h: the one made (= aim unless a limit bound)
+  bool limited = false;  // a limit kept y_h from Y
 
   // The stance at s = t − t_j ∈ [0, T], where the plan's CoM height is z and its rate ż.
   void AtStance(double s, double z, double vz, double* y, double* vy) const {
@@ -75,9 +75,8 @@ struct LateralMotion {
 // zT, żT at take-off) and a flight t_f (s, >= 0) to the hit that brings the CoM to `wanted`
 // there, within `limits` around the feet's middle y_feet. Disabled limits: coast (κ = 0).
 inline LateralMotion PlanLateralMotion(const LateralLimits& limits, double gravity, double y0,
-                                       double vy0, double y_feet, double z0, double vz0,
-                                       double zT, double vzT, double T, double t_f,
-                                       double wanted) {
+                                       double vy0, double y_feet, double z0, double vz0, double zT,
+                                       double vzT, double T, double t_f, double wanted) {
   LateralMotion m;
   m.y0 = y0, m.vy0 = vy0, m.z0 = z0, m.vz0 = vz0, m.gravity = gravity, m.T = T;
   m.wanted = wanted;

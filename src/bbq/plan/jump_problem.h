@@ -50,9 +50,9 @@
 #include <vector>
 
 #include "bbq/model/ball.h"
+#include "bbq/model/lateral_motion.h"
 #include "bbq/model/planar.h"
 #include "bbq/plan/params.h"
-#include "bbq/model/lateral_motion.h"
 #include "bbq/plan/plan.h"
 
 namespace bbq {

@@ -646,6 +646,13 @@ bool TouchesTrunkBeforeHit(const JumpProblem& problem, const RobotParams& robot,
 
 void PlanLateral(const JumpProblemData& d, Plan* plan) {
   LateralLimits limits = d.params.lateral_limits();
+  plan->lateral_moves = limits.enabled();
+  if (!plan->lateral_moves) {  // no motion: the reach is from y = 0 (the robot in its plane)
+    plan->lateral = LateralMotion{};
+    plan->lateral.wanted = plan->ball_hit_y;
+    return;
+  }
+  if (plan->states.empty()) return;
   // The sideways push shares the friction cone with the plan's own forward force: |κ| <=
   // sqrt(μ² − ρ²), ρ the largest |f_x| / f_z of either leg pair over the stance.
   double rho = 0.0;
@@ -653,21 +660,13 @@ void PlanLateral(const JumpProblemData& d, Plan* plan) {
     for (int pair = 0; pair < 2; ++pair)
       if (u(2 * pair + 1) > 1.0) rho = std::max(rho, std::abs(u(2 * pair)) / u(2 * pair + 1));
   const double cone = std::sqrt(std::max(0.0, d.friction * d.friction - rho * rho));
-  const bool moves = limits.enabled();
   limits.force_ratio_max = std::min(limits.force_ratio_max, cone);
-  const LateralStart& s = d.lateral_start;
-  plan->lateral_moves = moves;
   // The trunk top's centre (the base origin's y, its roll turning the top about the CoM) under
   // the ball's centre: base_y = y_b + (r + h) sin φ_h, h the CoM-to-top height (model/ball.h).
+  const LateralStart& s = d.lateral_start;
   const double wanted = plan->ball_hit_y +
                         (d.ball.radius + d.ball.contact_height) * std::sin(plan->hit_roll) -
                         s.base_offset;
-  if (!plan->lateral_moves) {  // no motion: the reach is from y = 0 (the robot in its plane)
-    plan->lateral = LateralMotion{};
-    plan->lateral.wanted = plan->ball_hit_y;
-    return;
-  }
-  if (plan->states.empty()) return;
   const Vector6d& x0 = plan->states.front();  // [x, z, θ, ẋ, ż, θ̇]
   const Vector6d& xt = plan->states.back();
   plan->lateral = PlanLateralMotion(limits, d.ball.gravity, s.y, s.vy, s.y_feet, x0(1), x0(4),

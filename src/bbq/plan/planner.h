@@ -100,9 +100,9 @@ class JumpPlanner {
   Plan SolveWarm(const JumpRequest& request, const Plan& previous, double shift = 0.0,
                  bool cold_fallback = true);
 
-  // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead of the
-  // configured crouch: the plan is then in the world frame of the measurement.
-  // `lateral`: its sideways start, where the plan's lateral motion starts from (Plan::lateral).
+  // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead
+  // of the configured crouch: the plan is then in the world frame of the measurement. `lateral`:
+  // its sideways start, where the plan's lateral motion starts from (Plan::lateral).
   void SetStart(const Vector6d& x0, double foot_front_x, double foot_rear_x,
                 const LateralStart& lateral = {}) {
     problem_.SetStart(x0.data(), foot_front_x, foot_rear_x, lateral);

@@ -245,11 +245,10 @@ std::string InfeasibilityReason(const JumpProblem& problem, const JumpRequest& r
     if (closest > reach + kLateralSlack) {
       const std::string what = LateralReachWords(d);
       if (req.ball_vy == 0.0)
-        return Fmt("the ball is %.1f cm to the side; the trunk top reaches %.1f cm (", 100.0 * closest,
-                   100.0 * reach) +
+        return Fmt("the ball is %.1f cm to the side; the trunk top reaches %.1f cm (",
+                   100.0 * closest, 100.0 * reach) +
                what + ")";
-      return Fmt(
-                 "the ball is %.1f-%.1f cm to the side while it is at a height a hit can have "
+      return Fmt("the ball is %.1f-%.1f cm to the side while it is at a height a hit can have "
                  "(%.2f-%.2f s after release); the trunk top reaches %.1f cm (",
                  100.0 * std::min(std::abs(ya), std::abs(yb)),
                  100.0 * std::max(std::abs(ya), std::abs(yb)), hull.lo, hull.hi, 100.0 * reach) +
@@ -380,8 +379,7 @@ std::string LateralReason(const JumpProblemData& d, const JumpRequest& req, cons
   const double reach = LateralReach(d);
   const double off = plan.lateral.wanted - plan.lateral.hit_y;  // the ball from the top's centre
   if (std::abs(off) > reach + kLateralSlack)
-    return Fmt(
-               "the ball is %.1f cm to the side of the trunk top's centre at the hit (%.3f s "
+    return Fmt("the ball is %.1f cm to the side of the trunk top's centre at the hit (%.3f s "
                "after release); the trunk top reaches %.1f cm (",
                100.0 * std::abs(off), plan.t_hit, 100.0 * reach) +
            LateralReachWords(d) + ")";

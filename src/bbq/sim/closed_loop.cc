@@ -78,7 +78,8 @@ void EpisodeController::MeasureFeet(const RobotState& state) {
   const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
   double foot_x[kNumLegs], foot_y = 0.0;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    const Eigen::Vector3d p_W = state.p_WB + R_WB * legs_.FootPosition(leg, state.q.segment<3>(3 * leg));
+    const Eigen::Vector3d p_W =
+        state.p_WB + R_WB * legs_.FootPosition(leg, state.q.segment<3>(3 * leg));
     foot_x[leg] = p_W.x();
     foot_y += p_W.y() / kNumLegs;
   }

@@ -106,8 +106,8 @@ class EpisodeController final : public Controller {
   PhaseMachine machine_;
   Vector6d start_state_ = Vector6d::Zero();
   double foot_front_x_ = 0.0, foot_rear_x_ = 0.0;  // m, W, the stance feet (measured)
-  double foot_y_ = 0.0;                             // m, W, their middle's y
-  LateralStart lateral_start_;                      // the sideways start (with start_state_)
+  double foot_y_ = 0.0;                            // m, W, their middle's y
+  LateralStart lateral_start_;                     // the sideways start (with start_state_)
   // The estimated ball's loop.
   bool loop_ = false;
   BallFlight flight_;
