@@ -70,10 +70,10 @@ planner:
   force_z_max: 500                          # N, [0, 10000]
   approach_speed_min: 0.3                   # m/s, [0, 10]
   # The lateral rule (README "Lateral offsets"): the planner is planar (the robot's sagittal
-  # plane y = 0; it does not step sideways). The ball's centre at the hit must be within
-  # trunk_width / 2 - lateral_margin of it (5.0 cm), and the trunk roll at the hit that lands
-  # the ball at target_y (the jump MPC makes it) within max_hit_roll; else the request is
-  # infeasible, refused before the jump with the reason.
+  # plane; it does not step sideways, its trunk moves: lateral_* below). The ball's centre at
+  # the hit must be within trunk_width / 2 - lateral_margin (5.0 cm) of the trunk top's centre,
+  # and the trunk roll at the hit that lands the ball at target_y (the jump MPC makes it) within
+  # max_hit_roll; else the request is infeasible, refused before the jump with the reason.
   lateral_margin: 0.025                     # m, [0, 1]
   max_hit_roll: 0.1                         # rad, [0, 0.5]
   # The trunk's sideways motion (src/bbq/model/lateral_motion.h): in the stance the feet push
@@ -158,7 +158,7 @@ control:
     landing_rear_x: -0.2407                 # m, [-1, 1]
     landing_half_width: 0.1378              # m, [0, 1]
     swing_time: 0.1                         # s, [0, 2]
-    swing_follows_roll: true
+    swing_follows_roll: false
     # Attitude servo until the hit (control/flight.h): every hip (roll) and thigh (pitch) turns
     # by the integrated attitude error, the trunk turns back (angular momentum is conserved in
     # flight). [roll, pitch]; a gain of 0: that axis off.

@@ -68,7 +68,7 @@ TEST(Flight, WithLatencyTheFreezeHoldsTheJointsPredictedForWhenItsTorquesArrive)
 
 TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
   FlightParams p;
-  p.swing_follows_roll = false;  // the frame H itself (the roll-following one: below)
+  ASSERT_FALSE(p.swing_follows_roll);  // the frame H itself (the roll-following one: below)
   const RobotParams robot;
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
@@ -103,7 +103,7 @@ TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
 // its pitch and yaw still leave them where H has them.
 TEST(Flight, WithTheRollFollowedTheTargetsTurnWithTheTrunksRollOnly) {
   FlightParams p;
-  ASSERT_TRUE(p.swing_follows_roll);
+  p.swing_follows_roll = true;
   const RobotParams robot;
   FlightController flight(p, robot);
   const RobotState takeoff = TakeoffState();

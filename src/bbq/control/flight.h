@@ -43,7 +43,7 @@
 //   height relative to the base origin in H at take-off (the paper: "as at take-off").
 // In B:  p_i^des_B = R_WBᵀ R_WH r_i^des_H, and since d(R_WBᵀ)/dt = −[ω_B]× R_WBᵀ,
 //   v_i^des_B = −ω_B × p_i^des_B + R_WBᵀ R_WH ṙ_i^des_H.
-// With swing_follows_roll (the default) H is turned, at every tick, by the trunk's roll about
+// With swing_follows_roll (off by default) H is turned, at every tick, by the trunk's roll about
 // its x axis (R_WL = R_WH R_x(φ), φ the roll of R_HB): the legs' sideways swing and the trunk's
 // roll exchange angular momentum, so a level frame asked the legs to swing further the more the
 // trunk rolled (after a sideways jump it landed rolled 0.3-0.5 rad); the pitch and yaw still

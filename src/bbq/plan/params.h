@@ -38,8 +38,9 @@ struct PlannerParams {
   double force_z_max = 500.0;     // N, per leg pair
   double approach_speed_min = 0.3;  // m/s, ball approaching the trunk at the hit
   // The lateral rule (README "Lateral offsets"): the ball's centre at the hit must be over the
-  // trunk top, |y_b(t_h)| <= trunk_width / 2 - lateral_margin, and the trunk roll at the hit
-  // that sends the ball to target_y, |φ_h| <= max_hit_roll; else the request is infeasible.
+  // trunk top, within trunk_width / 2 - lateral_margin of its centre (where the sideways motion
+  // below takes it), and the trunk roll at the hit that sends the ball to target_y, |φ_h| <=
+  // max_hit_roll; else the request is infeasible.
   double lateral_margin = 0.025;  // m, kept between the ball's centre and the trunk's side
   double max_hit_roll = 0.1;      // rad, |φ_h|
   // The trunk's sideways motion (model/lateral_motion.h): in the stance the feet push sideways
