@@ -34,7 +34,8 @@
 //      this model, so Ad = I + A dt + A² dt²/2, Bd = B dt + A B dt²/2); reference
 //      x_ref,k+1 = reference(t + (k+1) dt) (bent as above; continued past t_t with the last
 //      interval's rate, JumpReference::Extrapolated); feet in contact as measured now.
-//   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W with Q_p = terminal_scale Q on x_h
+//   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W (Q's roll: q_angle[0] +
+//      lateral_roll_weight × the reference's stance_lateral_shift) with Q_p = terminal_scale Q on x_h
 //      plus, when the horizon ends at take-off, landing_weight ((∇x_land · e_h)² +
 //      (∇y_land · e_h)²), e_h = x_h − x_ref,h: the first-order landing error, along and across,
 //      of the take-off error (the plan's landing gradient and lateral gain; with a hit roll in
