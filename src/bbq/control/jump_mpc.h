@@ -35,12 +35,12 @@
 //      x_ref,k+1 = reference(t + (k+1) dt) (bent as above; continued past t_t with the last
 //      interval's rate, JumpReference::Extrapolated); feet in contact as measured now.
 //   4. QP (qp/mpc_qp.h): Σ ‖x_k − x_ref,k‖²_Q + ‖u_k‖²_W (Q's roll: q_angle[0] +
-//      lateral_roll_weight × the reference's stance_lateral_shift) with Q_p = terminal_scale Q on x_h
-//      plus, when the horizon ends at take-off, landing_weight ((∇x_land · e_h)² +
-//      (∇y_land · e_h)²), e_h = x_h − x_ref,h: the first-order landing error, along and across,
-//      of the take-off error (the plan's landing gradient and lateral gain; with a hit roll in
-//      the reference, the lateral term holds the landing at the plan's lateral shift),
-//      friction pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by qp::DenseQpSolver.
+//      lateral_roll_weight × the reference's stance_lateral_shift) with Q_p = terminal_scale Q on
+//      x_h plus, when the horizon ends at take-off, landing_weight ((∇x_land · e_h)² + (∇y_land ·
+//      e_h)²), e_h = x_h − x_ref,h: the first-order landing error, along and across, of the
+//      take-off error (the plan's landing gradient and lateral gain; with a hit roll in the
+//      reference, the lateral term holds the landing at the plan's lateral shift), friction
+//      pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by qp::DenseQpSolver.
 //   5. Torques from the first knot's forces f_i (ground on robot, W; DESIGN.md §3.5):
 //      the leg pushes the ground with −f_i, so τ_i = J_iᵀ R_WBᵀ (−f_i) = −J_iᵀ R_WBᵀ f_i,
 //      J_i = ∂p_foot,i,B / ∂q_i (LegKinematics::FootJacobian); plus the rotors' share
