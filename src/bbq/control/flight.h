@@ -46,7 +46,7 @@
 // With swing_follows_roll (off by default) H is turned, at every tick, by the trunk's roll about
 // its x axis (R_WL = R_WH R_x(φ), φ the roll of R_HB): the legs' sideways swing and the trunk's
 // roll exchange angular momentum, so a level frame asked the legs to swing further the more the
-// trunk rolled (after a sideways jump it landed rolled 0.3-0.5 rad); the pitch and yaw still
+// trunk rolled (after sideways jumps by 0.28-0.53 rad: FlightParams); the pitch and yaw still
 // leave the targets where H has them. Then v_i^des_B also has R_BL (φ̇ e_x × r_i^des).
 // The paper's p is the CoM; we use the base origin. The two differ by a constant offset in B
 // (a few mm to cm), which only shifts the configured landing x, y, and it keeps the target

@@ -65,11 +65,11 @@ struct FlightParams {
   double swing_time = 0.1;  // s, blend from the feet at the switch to the targets (0: a step)
   // The swing's frame H turns with the trunk's roll (flight.h). Held level, the legs' swing
   // sideways turns the trunk the other way (angular momentum), which moves the targets further:
-  // after a sideways jump at 0.6 m/s with 6-9 cm of hip abduction at take-off the trunk landed
-  // rolled by 0.3-0.5 rad, 0.15-0.2 with it (measured). Off by default: at 0.3 m/s the hand
-  // drops land the same either way, and at 12-16 ms of true latency (the Monte Carlo) the
-  // measured roll it follows came late and 18 more of 2000 episodes fell (17 of them stand
-  // with it off).
+  // after sideways jumps at up to 0.6 m/s (balls 5-12 cm aside, 8 ms) the trunk rolled by
+  // 0.28-0.53 rad after the landing, 0.15-0.36 with it, and the 12 cm one then fell (measured).
+  // Off by default: at 0.3 m/s the 200 hand drops land the same either way, and at 12-16 ms of
+  // true latency (the Monte Carlo) the roll it follows comes late: 36 of 2000 episodes fell
+  // against 23 with it off (of the 18 that fell with it and not before, 17 stand with it off).
   bool swing_follows_roll = false;
   // The attitude servo of the freeze (flight.h), [roll (hips), pitch (thighs)]; a gain of 0
   // turns that axis off. Measured without it: on Table I at 0 and 8 ms the roll at the hit

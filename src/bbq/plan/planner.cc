@@ -646,13 +646,13 @@ bool TouchesTrunkBeforeHit(const JumpProblem& problem, const RobotParams& robot,
 
 void PlanLateral(const JumpProblemData& d, Plan* plan) {
   LateralLimits limits = d.params.lateral_limits();
-  plan->lateral_moves = limits.enabled();
-  if (!plan->lateral_moves) {  // no motion: the reach is from y = 0 (the robot in its plane)
+  // No motion (or no stance to move in): the reach is from y = 0 (the robot in its plane).
+  plan->lateral_moves = limits.enabled() && !plan->states.empty();
+  if (!plan->lateral_moves) {
     plan->lateral = LateralMotion{};
     plan->lateral.wanted = plan->ball_hit_y;
     return;
   }
-  if (plan->states.empty()) return;
   // The sideways push shares the friction cone with the plan's own forward force: |κ| <=
   // sqrt(μ² − ρ²), ρ the largest |f_x| / f_z of either leg pair over the stance.
   double rho = 0.0;

@@ -88,6 +88,14 @@ void EpisodeController::MeasureFeet(const RobotState& state) {
   foot_y_ = foot_y;
 }
 
+void EpisodeController::MeasureStart(const RobotState& state) {
+  // The whole-robot CoM's planar state, the stance feet in W and the sideways start.
+  start_state_ = MeasuredPlanarState(state);
+  MeasureFeet(state);
+  lateral_start_ = MeasuredLateralStart(state, foot_y_);
+  planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
+}
+
 JointCommand EpisodeController::Compute(const RobotState& state) {
   if (loop_) {
     if (estimator_ && state.num_ball > 0) {
@@ -126,11 +134,7 @@ JointCommand EpisodeController::Compute(const RobotState& state) {
     return machine_.Compute(state);
   }
   if (!released_ && state.t + 1e-9 >= release_time_) {
-    // The measured start: the whole-robot CoM's planar state and the stance feet in W.
-    start_state_ = MeasuredPlanarState(state);
-    MeasureFeet(state);
-    lateral_start_ = MeasuredLateralStart(state, foot_y_);
-    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
+    MeasureStart(state);
     machine_.ReleaseBall(release_time_, request_);
     released_ = true;
   }
@@ -179,10 +183,7 @@ JumpRequest EpisodeController::RequestAt(const Eigen::Vector3d& p, const Eigen::
 
 void EpisodeController::FirstPlan(const RobotState& state, double t_e, const Eigen::Vector3d& p,
                                   const Eigen::Vector3d& v) {
-  start_state_ = MeasuredPlanarState(state);
-  MeasureFeet(state);
-  lateral_start_ = MeasuredLateralStart(state, foot_y_);
-  planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
+  MeasureStart(state);
   JumpRequest r = RequestAt(p, v);
   r.ball_x += options_.first_request_error[0];
   r.ball_z += options_.first_request_error[1];

@@ -94,6 +94,8 @@ class EpisodeController final : public Controller {
   void MaybeReplan(const RobotState& state);
   JumpRequest RequestAt(const Eigen::Vector3d& p, const Eigen::Vector3d& v) const;
   void MeasureFeet(const RobotState& state);
+  // The planner's start measured at `state` (start_state_, the feet, lateral_start_), set.
+  void MeasureStart(const RobotState& state);
 
   Config config_;
   BallLoopOptions options_;
