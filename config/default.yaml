@@ -191,7 +191,7 @@ control:
     # A failed warm re-plan also tries the cold attempts (true) or keeps the last good plan.
     cold_fallback: false
 sim:
-  scene: "models/scene.xml"
+  scene: "models/aliengo/scene.xml"
   timestep: 0.0005                          # s, [1e-05, 0.01]
   control_dt: 0.001                         # s, [0.0001, 0.05]
   latency_ms: 0                             # ms, [0, 20]

@@ -4,7 +4,8 @@
 // "Simulation speed"; every figure is thread CPU time, so the load of a shared machine does
 // not enter):
 //   - bare stepping (sim/speed.h, MeasureBareStepping): mj_step of the configured scene with
-//     zero control for S simulated seconds, as `mujoco-testspeed models/scene.xml`: the yardstick;
+//     zero control for S simulated seconds, as `mujoco-testspeed models/aliengo/scene.xml`: the
+//     yardstick;
 //   - one closed-loop episode in Monte-Carlo mode (no log, no plots; default: Table I's case
 //     ball 0.25,1.56 -> target 1.0 at 8 ms), with sim.start stand_up and saved: CPU per
 //     simulated second and its ratio to the bare stepping (target <= 1.3), the tick's split

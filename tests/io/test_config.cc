@@ -127,7 +127,7 @@ TEST(Config, DumpShowsTheAllowedWordsOfEnumeratedKeys) {
   EXPECT_NE(dump.find("planning_latency: \"measured\"            # one of: measured, fixed\n"),
             std::string::npos)
       << dump;
-  EXPECT_NE(dump.find("scene: \"models/scene.xml\"\n"), std::string::npos);  // no list
+  EXPECT_NE(dump.find("scene: \"models/aliengo/scene.xml\"\n"), std::string::npos);  // no list
   // The shipped file carries the same comments as the dump for these keys.
   std::ifstream f(DefaultConfigPath());
   std::stringstream shipped;

@@ -124,7 +124,8 @@ TEST(ContactCalibration, BallTrunkMatchesPlannerCollisionLaw) {
   mj_deleteModel(m);
 }
 
-// The calibration scene uses what the harness applies to models/scene.xml: same pair values.
+// The calibration scene uses what the harness applies to models/aliengo/scene.xml: same pair
+// values.
 TEST(ContactCalibration, SceneUsesTheCalibratedPair) {
   const Config config = LoadConfigOrDefault("");
   Simulation sim(config);

@@ -1,8 +1,9 @@
-// models/aliengo.xml against the URDF it was written from (models/urdf/aliengo.urdf).
+// models/aliengo/aliengo.xml against the URDF it was written from
+// (models/aliengo/urdf/aliengo.urdf).
 //
 // The URDF is loaded by MuJoCo itself with fusestatic off, so every URDF link is its own body;
 // this test then lumps the links hanging by fixed joints (rotors, feet, imu, base) into the
-// body that owns them, independently of models/gen_aliengo.py, and compares mass, CoM and full
+// body that owns them, independently of models/gen_robot.py, and compares mass, CoM and full
 // inertia tensor of each of our bodies, plus joint axes, offsets, limits and motors.
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
@@ -80,7 +81,7 @@ std::map<std::string, Lumped> LumpBodies(const mjModel* m) {
 }
 
 mjModel* LoadUrdfUnfused() {
-  std::ifstream in(ResolveSourcePath("models/urdf/aliengo.urdf"));
+  std::ifstream in(ResolveSourcePath("models/aliengo/urdf/aliengo.urdf"));
   std::stringstream ss;
   ss << in.rdbuf();
   std::string urdf = ss.str();
@@ -99,8 +100,8 @@ mjModel* LoadUrdfUnfused() {
 
 mjModel* LoadOurs() {
   char err[1000] = "";
-  mjModel* m =
-      mj_loadXML(ResolveSourcePath("models/aliengo.xml").c_str(), nullptr, err, sizeof(err));
+  mjModel* m = mj_loadXML(ResolveSourcePath("models/aliengo/aliengo.xml").c_str(), nullptr, err,
+                          sizeof(err));
   EXPECT_NE(m, nullptr) << err;
   return m;
 }

@@ -1,8 +1,8 @@
 // Simulation parameters (MuJoCo harness, src/bbq/sim). Pure struct: no MuJoCo here; it lives in
 // io/ with the rest of the configuration, so io/ never includes sim/ (sim/ sits above io/). Contact
 // parameters use MuJoCo's conventions: solref = (time constant s, damping ratio -), solimp = (dmin,
-// dmax, width m, midpoint, power); see models/scene.xml and tests/sim/contact_calibration_test.cc
-// for how the ball-trunk ones were chosen.
+// dmax, width m, midpoint, power); see models/aliengo/scene.xml and
+// tests/sim/contact_calibration_test.cc for how the ball-trunk ones were chosen.
 #pragma once
 
 #include <array>
@@ -12,7 +12,7 @@ namespace bbq {
 
 struct SimParams {
   // Stepping and loop.
-  std::string scene = "models/scene.xml";  // MJCF; relative paths are from the source tree
+  std::string scene = "models/aliengo/scene.xml";  // MJCF; relative paths are from the source tree
   double timestep = 0.0005;   // s, MuJoCo step (ball impacts need <= 0.5 ms, DESIGN.md §6)
   double control_dt = 0.001;  // s, control loop period (1 kHz); a multiple of timestep
   double latency_ms = 0.0;    // ms, sensor-to-actuator loop latency (command applied late)
@@ -29,7 +29,7 @@ struct SimParams {
   double noise_gyro = 0.005;        // rad/s
   double foot_contact_force = 5.0;  // N, touch-sensor normal force above which a foot is in contact
 
-  // Joints and motors (applied on top of models/aliengo.xml at load time).
+  // Joints and motors (applied on top of models/aliengo/aliengo.xml at load time).
   double joint_damping = 0.1;  // N m s/rad, viscous, every joint
   // Coulomb joint friction, smoothed: tau_f = -joint_friction tanh(w / joint_friction_speed),
   // applied as a joint torque by the harness (MuJoCo's frictionloss constraint costs ~25 % of

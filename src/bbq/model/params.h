@@ -32,8 +32,8 @@ struct RobotParams {
   // holds from take-off to the hit (the legs are frozen in between). It is -10.7 mm crouched.
   double takeoff_com_x = 0.0015;   // m
   double takeoff_com_z = -0.0178;  // m
-  // Leg links (models/aliengo.xml, the URDF with its rotors lumped): mass and CoM in the link's
-  // frame (leg_kinematics.h LinkPoint; the sagittal x, z; y is mirrored per side).
+  // Leg links (models/aliengo/aliengo.xml, the URDF with its rotors lumped): mass and CoM in the
+  // link's frame (leg_kinematics.h LinkPoint; the sagittal x, z; y is mirrored per side).
   double thigh_mass = 0.771;        // kg
   double thigh_com_x = -0.0046;     // m
   double thigh_com_z = -0.0399;     // m

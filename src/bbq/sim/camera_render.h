@@ -18,7 +18,7 @@
 // stat.extent).
 //
 // Detection, per frame:
-//   1. colour: HSV threshold on the ball's colour (models/scene.xml: a tennis-ball
+//   1. colour: HSV threshold on the ball's colour (models/aliengo/scene.xml: a tennis-ball
 //      yellow-green, rgba 0.85 0.95 0.2: hue 68°); shading leaves the hue, the grey floor and
 //      trunk, the black legs and the blue-white sky are outside it;
 //   2. the largest 8-connected blob of those pixels; none, or fewer than min_pixels, or

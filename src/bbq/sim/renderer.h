@@ -33,7 +33,7 @@ struct CameraView {
 class Renderer {
  public:
   // Throws std::runtime_error if OSMesa cannot be loaded or the size exceeds the scene's
-  // offscreen buffer (<visual><global offwidth offheight> in models/scene.xml).
+  // offscreen buffer (<visual><global offwidth offheight> in models/aliengo/scene.xml).
   Renderer(const Simulation& sim, int width, int height);
   ~Renderer();
   Renderer(const Renderer&) = delete;

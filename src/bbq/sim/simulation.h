@@ -1,5 +1,5 @@
-// The MuJoCo harness: steps models/scene.xml (robot + free ball) and runs a Controller at the
-// control rate. The only folder that includes mujoco.h is src/bbq/sim; this header does not.
+// The MuJoCo harness: steps models/aliengo/scene.xml (robot + free ball) and runs a Controller at
+// the control rate. The only folder that includes mujoco.h is src/bbq/sim; this header does not.
 //
 // One control tick (Tick) of length control_dt:
 //   1. measure: the true state at t_k plus seeded Gaussian noise -> RobotState (what the

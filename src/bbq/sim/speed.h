@@ -18,13 +18,13 @@ struct SteppingCost {
   double CpuPerSimSecond() const { return sim_time_s > 0 ? cpu_s / sim_time_s : 0.0; }
 };
 
-// Bare stepping, as `mujoco-testspeed models/scene.xml` does it: the scene of config.sim.scene
-// with the config applied as Simulation loads it (timestep, solver, contact parameters...),
-// from the model's initial state (qpos0: robot 0.5 m up with straight legs, ball at 1.8 m;
-// both fall and come to rest on the floor), zero control, no controller, no noise, no checks:
-// mj_step alone for ceil(sim_seconds / timestep) steps. Loading the model is not timed. Throws
-// std::runtime_error as Simulation's constructor, std::invalid_argument for sim_seconds <= 0
-// or > 600.
+// Bare stepping, as `mujoco-testspeed models/aliengo/scene.xml` does it: the scene of
+// config.sim.scene with the config applied as Simulation loads it (timestep, solver, contact
+// parameters...), from the model's initial state (qpos0: robot 0.5 m up with straight legs, ball
+// at 1.8 m; both fall and come to rest on the floor), zero control, no controller, no noise, no
+// checks: mj_step alone for ceil(sim_seconds / timestep) steps. Loading the model is not timed.
+// Throws std::runtime_error as Simulation's constructor, std::invalid_argument for
+// sim_seconds <= 0 or > 600.
 SteppingCost MeasureBareStepping(const Config& config, double sim_seconds);
 
 // The MuJoCo library's version, e.g. "2.2.2".
