@@ -4,13 +4,15 @@
 
 #include <vector>
 
+#include "bbq/io/config.h"
+#include "bbq/io/plan_json.h"
 #include "bbq/plan/planner.h"
 
 namespace bbq {
 namespace {
 
 struct Fixture {
-  JumpProblem problem{MakeProblemData(PlannerSetup{})};
+  JumpProblem problem{MakeProblemData(MakePlannerSetup(LoadConfigOrDefault("")))};
   std::vector<double> w, g, jac, hess, lambda;
   Fixture() {
     JumpRequest r;
@@ -53,7 +55,7 @@ BENCHMARK(BM_Hessian);
 
 // One cold plan of the default request with the named solver (no fallback used on it).
 void ColdSolve(benchmark::State& state, const char* solver) {
-  PlannerSetup setup;
+  PlannerSetup setup = MakePlannerSetup(LoadConfigOrDefault(""));  // the default robot
   setup.planner.solver = solver;
   JumpPlanner planner{setup};
   JumpRequest r;

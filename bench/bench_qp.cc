@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bbq/control/jump_mpc.h"
+#include "bbq/io/config.h"
 #include "bbq/model/leg_kinematics.h"
 #include "bbq/model/params.h"
 #include "bbq/qp/dense_qp_solver.h"
@@ -22,8 +23,9 @@ struct Fixture {
   explicit Fixture(int horizon) : mpc(horizon), solver(MpcQp::kNu * horizon, 20 * horizon) {
     scenario.horizon = horizon;
     std::mt19937 rng(1);
+    const RobotParams robot = LoadConfigOrDefault("").robot;  // the default robot
     for (int i = 0; i < kSamples; ++i) {
-      x0.push_back(SampleJumpQp(scenario, RobotParams{}, rng, &mpc));
+      x0.push_back(SampleJumpQp(scenario, robot, rng, &mpc));
       std::vector<MpcQp::Knot> k(horizon);
       for (int j = 0; j < horizon; ++j) k[j] = mpc.knot(j);
       knots.push_back(k);
@@ -97,7 +99,7 @@ BENCHMARK(BM_MpcQpSolveWarm)->Arg(10)->Unit(benchmark::kMicrosecond);
 // The whole jump-MPC tick (state, 10 knots of SRBM dynamics, condensing, QP, torques) on a
 // crouched robot tracking a push from z = 0.30 m to ż = 1.6 m/s in 0.2 s.
 void BM_JumpMpcCompute(benchmark::State& state) {
-  const RobotParams robot;
+  const RobotParams robot = LoadConfigOrDefault("").robot;  // the default robot
   JumpMpc mpc(JumpMpcParams{}, robot, WorldParams{});
   const LegKinematics kin(robot);
   RobotState s;

@@ -1,33 +1,13 @@
 # bbq default configuration. Every tunable, SI units; each line says its unit and allowed range
 # (or the words allowed).
 # A scenario file lists only what it changes; unknown keys are errors. See 'bbq config'.
+# The robot (models/<name>/): its description, models/<name>/robot.yaml, is generated from its
+# URDF (models/gen_robot.py) and loaded into this section, then the robot's own choices,
+# models/<name>/tuning.yaml, over this file; a scenario file (or --robot) may name another robot.
+# Every robot figure of the planner, the controllers and the simulation is derived from the
+# description (README "Robots"); `bbq config` prints the loaded robot.
 robot:
-  mass: 24.937                              # kg, [1, 200]
-  inertia_xx: 0.3                           # kg m^2, [0.001, 100]
-  inertia_yy: 1.06                          # kg m^2, [0.001, 100]
-  inertia_zz: 1.1                           # kg m^2, [0.001, 100]
-  hip_x: 0.2407                             # m, [0.01, 2]
-  hip_y: 0.051                              # m, [0, 1]
-  thigh_offset_y: 0.0868                    # m, [0, 1]
-  thigh_length: 0.25                        # m, [0.01, 2]
-  calf_length: 0.25                         # m, [0.01, 2]
-  foot_radius: 0.0265                       # m, [0, 0.2]
-  trunk_length: 0.647                       # m, [0.01, 3]
-  trunk_width: 0.15                         # m, [0.01, 3]
-  trunk_height: 0.112                       # m, [0.01, 3]
-  contact_height: 0.056                     # m, [0, 1]
-  takeoff_com_x: 0.0015                     # m, [-0.5, 0.5]
-  takeoff_com_z: -0.0178                    # m, [-0.5, 0.5]
-  thigh_mass: 0.771                         # kg, [0, 100]
-  thigh_com_x: -0.0046                      # m, [-1, 1]
-  thigh_com_z: -0.0399                      # m, [-1, 1]
-  calf_mass: 0.267                          # kg, [0, 100]
-  calf_com_x: 0.0022                        # m, [-1, 1]
-  calf_com_z: -0.1667                       # m, [-1, 1]
-  hip_thigh_torque_limit: 35.278            # N m, [0.1, 1000]
-  calf_torque_limit: 44.4                   # N m, [0.1, 1000]
-  hip_thigh_speed_limit: 20                 # rad/s, [0.1, 1000]
-  calf_speed_limit: 15.89                   # rad/s, [0.1, 1000]
+  name: "aliengo"                           # one of: aliengo, go2
 ball:
   mass: 0.057                               # kg, [0.0001, 10]
   radius: 0.0335                            # m, [0.001, 1]
@@ -49,9 +29,6 @@ world:
 planner:
   knots: 20                                 # -, [5, 200]
   t_jump: 0.08                              # s, [0, 5]
-  init_height: 0.2662                       # m, [0.1, 0.6]
-  foot_front_x: 0.2455                      # m, [-1, 1]
-  foot_rear_x: -0.2355                      # m, [-1, 1]
   stance_min: 0.1                           # s, [0.01, 2]
   stance_max: 0.5                           # s, [0.01, 2]
   flight_min: 0.08                          # s, [0, 2]
@@ -62,9 +39,9 @@ planner:
   takeoff_pitch_max: 0.25                   # rad, [0, 1.5]
   takeoff_pitch_rate_max: 0.1                 # rad/s, [0, 20]
   hit_pitch_max: 0.35                       # rad, [0, 1.5]
-  hit_l_max: 0.22                           # m, [0, 1]
-  leg_length_min: 0.18                      # m, [0, 1]
-  leg_length_max: 0.4                       # m, [0, 1]
+  hit_l_fraction: 0.68                      # -, [0, 1]
+  leg_extension_min: 0.36                   # -, [0, 1]
+  leg_extension_max: 0.8                    # -, [0, 1]
   leg_speed_fraction: 0.8                   # -, [0.05, 1]
   force_z_min: 0                            # N, [0, 10000]
   force_z_max: 500                          # N, [0, 10000]
@@ -115,8 +92,8 @@ planner:
   drag_iterations: 6                        # -, [1, 50]
 control:
   stand:
-    stand_height: 0.35                      # m, [0.1, 0.5]
-    crouch_height: 0.25                     # m, [0.1, 0.5]
+    stand_fraction: 0.7                     # -, [0.2, 0.95]
+    crouch_fraction: 0.5                    # -, [0.2, 0.95]
     rise_time: 1                            # s, [0.01, 10]
     hold_time: 0.3                          # s, [0, 10]
     lower_time: 0.8                         # s, [0.01, 10]
@@ -128,7 +105,6 @@ control:
   jump_mpc:
     horizon: 10                             # knots, [1, 16]
     dt_min: 0.01                            # s, [0.0001, 0.1]
-    model_mass: 24.9                        # kg, [1, 200]
     friction: 0.6                           # -, [0.01, 5]
     force_max: 250                          # N, [1, 5000]
     q_angle: [20, 20, 5]                    # 1/rad^2, [0, 1000000]
@@ -142,7 +118,7 @@ control:
     landing_weight: 10000                   # 1/m^2, [0, 1e+09]
     force_weight: 1e-06                     # 1/N^2, [1e-12, 1]
     com_offset: [0, 0, 0]                   # m, [-0.5, 0.5]
-    rotor_inertia: [0.0104, 0.0104, 0.0225] # kg m^2, [0, 1]
+    rotor_feedforward: true
     link_feedforward: true
     joint_damping: 0.1                      # N m s/rad, [0, 10]
     joint_friction: 0.1                     # N m, [0, 10]
@@ -154,9 +130,6 @@ control:
     freeze_kd: [2, 2, 2]                    # N m s/rad, [0, 100]
     impedance_kp: [500, 500, 500]           # N/m, [0, 20000]
     impedance_kd: [15, 15, 15]              # N s/m, [0, 2000]
-    landing_front_x: 0.2407                 # m, [-1, 1]
-    landing_rear_x: -0.2407                 # m, [-1, 1]
-    landing_half_width: 0.1378              # m, [0, 1]
     swing_time: 0.1                         # s, [0, 2]
     swing_follows_roll: false
     # Attitude servo until the hit (control/flight.h): every hip (roll) and thigh (pitch) turns
@@ -171,7 +144,7 @@ control:
     damp_kd: [3, 4, 4]                      # N m s/rad, [0, 100]
     damp_gravity_compensation: true
     squat_time: 0.5                         # s, [0.01, 10]
-    rest_height: 0.25                       # m, [0.1, 0.5]
+    rest_fraction: 0.5                      # -, [0.2, 0.95]
     squat_kp: [40, 100, 100]                # N m/rad, [0, 1000]
     squat_kd: [1.5, 2.5, 2.5]               # N m s/rad, [0, 100]
     squat_level_feedback: false
@@ -191,7 +164,7 @@ control:
     # A failed warm re-plan also tries the cold attempts (true) or keeps the last good plan.
     cold_fallback: false
 sim:
-  scene: "models/aliengo/scene.xml"
+  scene: ""                                 # empty: models/<robot.name>/scene.xml
   timestep: 0.0005                          # s, [1e-05, 0.01]
   control_dt: 0.001                         # s, [0.0001, 0.05]
   latency_ms: 0                             # ms, [0, 20]
@@ -207,8 +180,6 @@ sim:
   joint_damping: 0.1                        # N m s/rad, [0, 10]
   joint_friction: 0.1                       # N m, [0, 10]
   joint_friction_speed: 0.05                # rad/s, [0.0001, 10]
-  armature_hip_thigh: 0.0104                # kg m^2, [0, 1]
-  armature_calf: 0.0225                     # kg m^2, [0, 1]
   motor_speed_limit: true
   motor_knee_fraction: 0.6                  # -, [0, 0.99]
   impratio: 10                              # -, [1, 100]

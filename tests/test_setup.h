@@ -7,14 +7,27 @@
 // tested on its own with a tiny limit (tests/plan).
 #pragma once
 
+#include "bbq/io/config.h"
+#include "bbq/io/plan_json.h"
 #include "bbq/plan/planner.h"
 
 namespace bbq::testing {
 
+// The shipped configuration with the default robot, Aliengo: config/default.yaml with
+// models/aliengo/robot.yaml and tuning.yaml (io/config.h), loaded once. Tests take the robot
+// and the parameters from here: the structs' own defaults hold no robot's numbers.
+inline const Config& AliengoConfig() {
+  static const Config config = LoadConfigOrDefault("", "aliengo");
+  return config;
+}
+inline const RobotParams& Aliengo() {
+  return AliengoConfig().robot;
+}
+
 constexpr double kNoTimeLimit = 600.0;  // s of CPU: far above any sanitised solve
 
 inline PlannerParams UnlimitedPlannerParams() {
-  PlannerParams p;
+  PlannerParams p = AliengoConfig().planner;
   p.max_cpu_s = kNoTimeLimit;
   return p;
 }
@@ -30,8 +43,13 @@ inline JumpRequest Showcase() {
   return r;
 }
 
+// The planner of the shipped configuration (production time budget).
+inline PlannerSetup AliengoPlannerSetup() {
+  return MakePlannerSetup(AliengoConfig());
+}
+
 inline PlannerSetup UnlimitedPlannerSetup() {
-  PlannerSetup s;
+  PlannerSetup s = MakePlannerSetup(AliengoConfig());
   s.planner = UnlimitedPlannerParams();
   return s;
 }

@@ -19,6 +19,7 @@ int Main(int argc, char** argv, const std::string& version) {
   app.set_version_flag("--version", version);
   app.require_subcommand(1);
   Verbs().clear();  // a fresh set of verbs for this app (Main may run many times)
+  RobotFlag().clear();
   RegisterCommands(app);
   try {
     try {

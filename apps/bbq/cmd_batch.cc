@@ -218,7 +218,7 @@ int RunWorker(const WorkerOptions& o) {
   // The answers go on a private copy of stdout; anything else printed goes to stderr.
   const int answers = dup(STDOUT_FILENO);
   if (answers < 0 || dup2(STDERR_FILENO, STDOUT_FILENO) < 0) return kExitIo;
-  const Config base = LoadConfigOrDefault(o.config);
+  const Config base = LoadVerbConfig(o.config);
   if (Digest(DumpConfig(base)) != o.config_digest) {
     std::cerr << "bbq batch: the config " << (o.config.empty() ? "(default)" : o.config)
               << " changed while the batch ran; start the batch again\n";
@@ -342,7 +342,7 @@ int RunBatch(const BatchOptions& o) {
   int shard_k = 1, shard_n = 1;
   ParseShard(o.shard, &shard_k, &shard_n);
   const bool plots = o.plots, logs = o.logs || o.plots;
-  const Config base = LoadConfigOrDefault(o.config);
+  const Config base = LoadVerbConfig(o.config);
   const std::string config_digest = Digest(DumpConfig(base));
   const CaseFile file = ReadCases(o.cases);
   for (const CaseError& e : file.errors)
@@ -477,6 +477,7 @@ int RunBatch(const BatchOptions& o) {
                                           "--config-digest",
                                           config_digest};
   if (!o.config.empty()) worker_argv.insert(worker_argv.end(), {"--config", o.config});
+  if (!RobotFlag().empty()) worker_argv.insert(worker_argv.end(), {"--robot", RobotFlag()});
   if (logs) worker_argv.push_back("--logs");
   if (plots) worker_argv.push_back("--plots");
   ProcessOptions popt;

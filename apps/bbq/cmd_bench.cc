@@ -324,7 +324,7 @@ Timed TimedSolve(JumpPlanner& planner, const JumpRequest& r) {
 
 int RunBenchCases(const BenchOptions& o) {
   const std::string verb = "bbq bench planner";
-  Config config = LoadConfigOrDefault(o.config);  // checks the config's own planner.solver
+  Config config = LoadVerbConfig(o.config);  // checks the config's own planner.solver
   if (o.solver) CheckChoice(*o.solver, verb + ": --solver (with --cases)", {"fast", "ipopt"});
   ApplyOption(config, o.solver, "planner.solver", verb, "--solver");
   const CaseFile file = ReadCases(o.cases);
@@ -412,7 +412,7 @@ int RunBenchPlanner(const BenchOptions& o) {
   CheckChoice(o.grid, verb + ": --grid", {"paper"});
   const int per_axis = static_cast<int>(
       IntegerOption(o.per_axis, kPerAxisDefault, 1, kPerAxisMax, verb, "--per-axis"));
-  Config config = LoadConfigOrDefault(o.config);  // checks the config's own planner.solver
+  Config config = LoadVerbConfig(o.config);  // checks the config's own planner.solver
   // --solver both runs the two solvers; fast and ipopt are set as planner.solver.
   if (o.solver) CheckChoice(*o.solver, verb + ": --solver", {"fast", "ipopt", "both"});
   const bool both = o.solver && *o.solver == "both";

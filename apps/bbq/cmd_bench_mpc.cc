@@ -121,7 +121,7 @@ int RunBenchMpc(const BenchMpcOptions& o) {
   PrepareRunFolder(o.out, {"summary.json"}, {});
   qp::JumpQpScenario scenario;
   scenario.horizon = o.horizon;
-  const RobotParams robot;
+  const RobotParams robot = LoadVerbConfig("").robot;  // the robot of --robot
   const int h = o.horizon;
   MpcQp mpc(h);
   DenseQpSolver solver(MpcQp::kNu * h, 5 * MpcQp::kFeet * h);

@@ -96,7 +96,7 @@ void Report(const char* name, const EpisodeRun& e, const SteppingCost& bare) {
 
 int RunBenchSim(const BenchSimFlags& f) {
   const std::string verb = "bbq bench sim";
-  Config config = LoadConfigOrDefault(f.config);
+  Config config = LoadVerbConfig(f.config);
   if (!f.latency_ms) config.sim.latency_ms = 8.0;
   ApplyOption(config, f.latency_ms, "sim.latency_ms", verb, "--latency-ms");
   const double seconds = RealOption(f.seconds, 10.0, 0.1, 600.0, verb, "--seconds", "s");
@@ -108,7 +108,7 @@ int RunBenchSim(const BenchSimFlags& f) {
   spec.target_xz = {r.target_x, r.target_z};
 
   std::printf("bbq bench sim: %s; MuJoCo %s; scene %s; least thread CPU of %d repeats\n",
-              CpuModel().c_str(), MujocoVersion().c_str(), config.sim.scene.c_str(), repeats);
+              CpuModel().c_str(), MujocoVersion().c_str(), SceneOf(config).c_str(), repeats);
   SteppingCost bare;
   for (int i = 0; i < repeats; ++i) {
     const SteppingCost c = MeasureBareStepping(config, seconds);

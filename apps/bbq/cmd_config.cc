@@ -12,7 +12,7 @@ void RegisterConfig(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("config", "print the effective configuration (YAML)");
   cmd->add_option("--config", *file, "YAML file loaded on top of config/default.yaml");
   Verbs().push_back({cmd, [file] {
-                       std::cout << DumpConfig(LoadConfigOrDefault(*file));
+                       std::cout << DumpConfig(LoadVerbConfig(*file));
                        return 0;
                      }});
 }

@@ -28,7 +28,7 @@ struct PlanOptions {
 };
 
 int RunPlan(const PlanOptions& o) {
-  Config config = LoadConfigOrDefault(o.config);  // checks the config's own planner.solver
+  Config config = LoadVerbConfig(o.config);  // checks the config's own planner.solver
   ApplyOption(config, o.solver, "planner.solver", "bbq plan", "--solver");
   const PlannerSetup setup = MakePlannerSetup(config);
   JumpPlanner planner(setup);

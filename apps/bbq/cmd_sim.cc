@@ -52,7 +52,7 @@ struct SimArgs {
 };
 
 int RunSim(const SimArgs& a) {
-  Config config = LoadConfigOrDefault(a.config);
+  Config config = LoadVerbConfig(a.config);
   ApplyOption(config, a.duration, "sim.duration", "bbq sim", "--duration");
   JumpRequest r;
   std::optional<EpisodeTruth> truth;  // from a results row; else the config decides

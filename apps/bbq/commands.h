@@ -3,10 +3,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "bbq/io/config.h"
 
 namespace bbq::app {
 
@@ -22,6 +23,10 @@ struct Verb {
 int Main(int argc, char** argv, const std::string& version);
 
 std::vector<Verb>& Verbs();
+// The --robot flag of this command line (empty: not given).
+std::string& RobotFlag();
+// Every verb's configuration: LoadConfigOrDefault(path, RobotFlag()) (io/config.h).
+Config LoadVerbConfig(const std::string& path);
 void RegisterCommands(CLI::App& app);
 int Run(CLI::App& app);
 

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include "../test_setup.h"
 #include "bbq/control/robot_state.h"
 #include "bbq/model/leg_kinematics.h"
 #include "bbq/model/params.h"
@@ -11,7 +12,8 @@ namespace bbq::testing {
 
 // All legs at StandJoints(hip_to_foot), trunk level at the height that puts the feet on the
 // ground, at rest, every foot in contact.
-inline RobotState PoseState(double t, double hip_to_foot, const RobotParams& robot = {}) {
+inline RobotState PoseState(double t, double hip_to_foot,
+                            const RobotParams& robot = testing::Aliengo()) {
   const LegKinematics kin(robot);
   RobotState s;
   s.t = t;

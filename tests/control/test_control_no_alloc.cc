@@ -64,11 +64,12 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   setup.planner.t_jump = 0.6;
   JumpPlanner planner{setup};
   c.replan.budget = 0.005;  // s, the fixed re-plan latency
-  PhaseMachine m(c, RobotParams{}, WorldParams{}, jump,
-                 [&](const JumpRequest& r) { return planner.Solve(r); },
-                 [&](const JumpRequest& r, const Plan& previous, double shift) {
-                   return planner.SolveWarm(r, previous, shift);
-                 });
+  PhaseMachine m(
+      c, testing::Aliengo(), WorldParams{}, jump,
+      [&](const JumpRequest& r) { return planner.Solve(r); },
+      [&](const JumpRequest& r, const Plan& previous, double shift) {
+        return planner.SolveWarm(r, previous, shift);
+      });
   const double t_release = 0.6;
   JumpRequest request;  // the showcase's target, the ball released from higher up
   request.ball_z = 6.0;
@@ -76,7 +77,7 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   long allocations = 0;
   *torque_sum = 0.0;
   unsigned seen = 0;
-  RobotState s = testing::PoseState(0.0, c.stand.crouch_height);
+  RobotState s = testing::PoseState(0.0, c.stand.CrouchHeight(testing::Aliengo()));
   for (int k = 0; k < 3200; ++k) {
     const double t = 1e-3 * k;
     if (k == 600) m.ReleaseBall(t_release, request);
@@ -117,7 +118,7 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
 }
 
 TEST(ControlNoAlloc, WholeEpisodeWithTheOpenLoopJump) {
-  PlanFeedforwardJump jump{RobotParams{}};
+  PlanFeedforwardJump jump{testing::Aliengo()};
   int phases = 0;
   double torque = 0.0;
   std::string why;
@@ -127,7 +128,7 @@ TEST(ControlNoAlloc, WholeEpisodeWithTheOpenLoopJump) {
 }
 
 TEST(ControlNoAlloc, WholeEpisodeWithTheMpc) {
-  MpcJump jump(JumpMpcParams{}, RobotParams{}, WorldParams{});
+  MpcJump jump(JumpMpcParams{}, testing::Aliengo(), WorldParams{});
   int phases = 0;
   double torque = 0.0;
   std::string why;
@@ -137,7 +138,7 @@ TEST(ControlNoAlloc, WholeEpisodeWithTheMpc) {
 }
 
 TEST(ControlNoAlloc, WholeEpisodeWithTheMpcAndReplans) {
-  MpcJump jump(JumpMpcParams{}, RobotParams{}, WorldParams{});
+  MpcJump jump(JumpMpcParams{}, testing::Aliengo(), WorldParams{});
   int phases = 0, adopted = 0;
   double torque = 0.0;
   std::string why;

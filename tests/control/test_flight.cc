@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "../test_setup.h"
 #include "bbq/control/base_state.h"
 #include "bbq/control/flight.h"
 #include "states.h"
@@ -28,7 +29,7 @@ RobotState TakeoffState() {
 
 TEST(Flight, FreezeGivesZeroTorqueAtTheCapturedPoseAndRestoresAwayFromIt) {
   FlightParams p;
-  FlightController flight(p, RobotParams{});
+  FlightController flight(p, testing::Aliengo());
   const RobotState takeoff = TakeoffState();
   flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});  // no attitude servo
   RobotState s = takeoff;
@@ -52,7 +53,7 @@ TEST(Flight, FreezeGivesZeroTorqueAtTheCapturedPoseAndRestoresAwayFromIt) {
 TEST(Flight, WithLatencyTheFreezeHoldsTheJointsPredictedForWhenItsTorquesArrive) {
   FlightParams p;
   const double latency = 0.012;  // s
-  FlightController flight(p, RobotParams{}, latency);
+  FlightController flight(p, testing::Aliengo(), latency);
   RobotState takeoff = TakeoffState();
   for (int k = 0; k < kNumJoints; ++k) takeoff.dq[k] = 4.0 * std::cos(0.5 + k);  // still extending
   flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});  // no attitude servo
@@ -63,13 +64,13 @@ TEST(Flight, WithLatencyTheFreezeHoldsTheJointsPredictedForWhenItsTorquesArrive)
   s.dq.setZero();
   s.t += 0.02;
   EXPECT_EQ(flight.Compute(s).tau.norm(), 0.0);  // no torque at the predicted joints
-  EXPECT_THROW(FlightController(p, RobotParams{}, -0.001), std::invalid_argument);
+  EXPECT_THROW(FlightController(p, testing::Aliengo(), -0.001), std::invalid_argument);
 }
 
 TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
   FlightParams p;
   ASSERT_FALSE(p.swing_follows_roll);  // the frame H itself (the roll-following one: below)
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
   const RobotState takeoff = TakeoffState();
@@ -83,8 +84,8 @@ TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
     const Eigen::Vector3d foot_W = R_WB0 * kin.FootPosition(i, takeoff.q.segment<3>(3 * i));
     const Eigen::Vector3d p0 = flight.landing_offset_H(i);
     EXPECT_NEAR(p0.z(), foot_W.z(), 1e-12) << "z as at take-off, leg " << i;
-    EXPECT_EQ(p0.x(), i < 2 ? p.landing_front_x : p.landing_rear_x);
-    EXPECT_EQ(p0.y(), LegKinematics::SignY(i) * p.landing_half_width);
+    EXPECT_EQ(p0.x(), (i < 2 ? 1.0 : -1.0) * robot.hip_x);
+    EXPECT_EQ(p0.y(), LegKinematics::SignY(i) * (robot.hip_y + robot.thigh_offset_y));
   }
   // After the swing, whatever the trunk's pitch, the target in W is R_WH p0 from the base.
   RobotState s = takeoff;
@@ -104,7 +105,7 @@ TEST(Flight, LandingTargetsAreHeldInTheHeadingFrameWithTheTakeoffHeight) {
 TEST(Flight, WithTheRollFollowedTheTargetsTurnWithTheTrunksRollOnly) {
   FlightParams p;
   p.swing_follows_roll = true;
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   FlightController flight(p, robot);
   const RobotState takeoff = TakeoffState();
   flight.Begin(takeoff, 1.2, FlightAim{/*t_hit=*/takeoff.t});
@@ -129,7 +130,7 @@ TEST(Flight, WithTheRollFollowedTheTargetsTurnWithTheTrunksRollOnly) {
 
 TEST(Flight, ImpedanceTorqueDrivesADisplacedFootBackAndVanishesAtTheTarget) {
   FlightParams p;
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
   const RobotState takeoff = TakeoffState();
@@ -172,7 +173,7 @@ TEST(Flight, ImpedanceTorqueDrivesADisplacedFootBackAndVanishesAtTheTarget) {
 
 TEST(Flight, ImpedanceDampsFootVelocityRelativeToTheTarget) {
   FlightParams p;
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const LegKinematics kin(robot);
   FlightController flight(p, robot);
   RobotState s = TakeoffState();
@@ -203,7 +204,7 @@ TEST(Flight, TargetVelocityMatchesFiniteDifferencesOfTheTarget) {
     FlightParams p;
     p.swing_time = 0.2;
     p.swing_follows_roll = follow;
-    FlightController flight(p, RobotParams{});
+    FlightController flight(p, testing::Aliengo());
     RobotState s = TakeoffState();
     flight.Begin(s, 1.0, FlightAim{/*t_hit=*/s.t});  // no attitude servo
     s.t = 1.0;
@@ -237,7 +238,7 @@ TEST(Flight, AttitudeServoTurnsHipsAndThighsByTheIntegratedErrorUntilTheHit) {
   FlightParams p;
   const double latency = 0.008;  // s
   const FlightAim aim{/*t_hit=*/1.1, /*roll=*/0.004, /*pitch=*/0.2, /*pitch_rate=*/1.5};
-  FlightController flight(p, RobotParams{}, latency);
+  FlightController flight(p, testing::Aliengo(), latency);
   RobotState takeoff = TakeoffState();  // t = 1.0, dq = 0: q0 = q
   const double roll = 0.01, pitch = 0.12;  // both above the aim (θ_ref ≈ 0.09 rad)
   takeoff.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
@@ -276,7 +277,7 @@ TEST(Flight, AttitudeServoTurnsHipsAndThighsByTheIntegratedErrorUntilTheHit) {
   EXPECT_EQ(flight.servo_offset(), held);
 
   p.attitude_servo_gain = {0.0, 0.0};  // off
-  FlightController off(p, RobotParams{}, latency);
+  FlightController off(p, testing::Aliengo(), latency);
   off.Begin(takeoff, aim.t_hit + p.impedance_delay, aim);
   s.t = 1.05;
   off.Compute(s);
@@ -284,7 +285,7 @@ TEST(Flight, AttitudeServoTurnsHipsAndThighsByTheIntegratedErrorUntilTheHit) {
 }
 
 TEST(Flight, ComputeBeforeBeginThrows) {
-  FlightController flight(FlightParams{}, RobotParams{});
+  FlightController flight(FlightParams{}, testing::Aliengo());
   EXPECT_THROW(flight.Compute(PoseState(0.0, 0.3)), std::logic_error);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "../test_setup.h"
 #include "bbq/control/jump_mpc.h"
 #include "bbq/model/leg_kinematics.h"
 #include "bbq/model/params.h"
@@ -68,7 +69,7 @@ TEST(JumpMpc, DynamicHorizonLandsOnTakeoff) {
 TEST(JumpMpc, LinkFeedforwardHoldsTheLegsWeightOnAStillReference) {
   // A still reference: no joint motion, so the feedforward is the weight of the thigh and the
   // calf carried by the joints, Σ J_cᵀ R_WBᵀ m g ẑ, and nothing for rotors or friction.
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const WorldParams world;
   JumpMpcParams with, without;
   without.link_feedforward = false;
@@ -98,7 +99,7 @@ TEST(JumpMpc, LinkFeedforwardHoldsTheLegsWeightOnAStillReference) {
 }
 
 TEST(JumpMpc, ClosedFormZohMatchesMatrixExponential) {
-  const Srbm3d model(RobotParams{}, 24.9);
+  const Srbm3d model(testing::Aliengo(), testing::Aliengo().mass);
   Srbm3d::FootVectors r;
   for (int i = 0; i < 4; ++i)
     r[i] = Eigen::Vector3d(0.2 * (i < 2 ? 1 : -1), 0.1 * (i % 2 ? 1 : -1), -0.3);
@@ -112,11 +113,11 @@ TEST(JumpMpc, ClosedFormZohMatchesMatrixExponential) {
 }
 
 TEST(JumpMpc, HoverCarriesTheModelWeightAndTorquesAreMinusJtRtF) {
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const WorldParams world;
   JumpMpcParams params;
   // The leg feedforward off: the pure force-to-torque map (its terms are tested below).
-  params.rotor_inertia = {0.0, 0.0, 0.0};
+  params.rotor_feedforward = false;
   params.link_feedforward = false;
   params.joint_damping = params.joint_friction = 0.0;
   JumpMpc mpc(params, robot, world);
@@ -127,8 +128,7 @@ TEST(JumpMpc, HoverCarriesTheModelWeightAndTorquesAreMinusJtRtF) {
   const JointCommand cmd = mpc.Compute(s, Constant(x, s.t, s.t + 0.2), s.t);
   ASSERT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
   EXPECT_EQ(mpc.last().horizon, 10);
-  EXPECT_NEAR(TotalFz(cmd), params.model_mass * world.gravity,
-              0.01 * params.model_mass * world.gravity);
+  EXPECT_NEAR(TotalFz(cmd), robot.mass * world.gravity, 0.01 * robot.mass * world.gravity);
   // Torques against a finite-difference Jacobian of the foot position.
   const LegKinematics kin(robot);
   const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
@@ -154,7 +154,7 @@ TEST(JumpMpc, HoverCarriesTheModelWeightAndTorquesAreMinusJtRtF) {
 }
 
 TEST(JumpMpc, ReferenceAbovePushesHarder) {
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const WorldParams world;
   JumpMpcParams params;
   JumpMpc mpc(params, robot, world);
@@ -174,7 +174,7 @@ TEST(JumpMpc, ReferenceAbovePushesHarder) {
 }
 
 TEST(JumpMpc, FeetOutOfContactGetNothing) {
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   JumpMpc mpc(JumpMpcParams{}, robot, WorldParams{});
   RobotState s = Standing(robot);
   s.contact = {true, false, true, true};
@@ -219,7 +219,7 @@ TEST(JumpMpc, ReferenceFromPlanAndInterpolation) {
 TEST(JumpMpc, MeasuredStateIsTheCom) {
   JumpMpcParams p;
   p.com_offset = {0.01, -0.02, 0.03};
-  const JumpMpc mpc(p, RobotParams{}, WorldParams{});
+  const JumpMpc mpc(p, testing::Aliengo(), WorldParams{});
   RobotState s;
   const double roll = 0.1, pitch = -0.2, yaw = 0.3;
   s.q_WB = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
@@ -248,10 +248,10 @@ TEST(JumpMpc, MeasuredStateIsTheCom) {
 TEST(JumpMpc, BadParametersThrow) {
   JumpMpcParams p;
   p.terminal_scale = 0.5;
-  EXPECT_THROW(JumpMpc(p, RobotParams{}, WorldParams{}), std::invalid_argument);
+  EXPECT_THROW(JumpMpc(p, testing::Aliengo(), WorldParams{}), std::invalid_argument);
   p = JumpMpcParams{};
   p.horizon = 0;
-  EXPECT_THROW(JumpMpc(p, RobotParams{}, WorldParams{}), std::invalid_argument);
+  EXPECT_THROW(JumpMpc(p, testing::Aliengo(), WorldParams{}), std::invalid_argument);
 }
 
 // The hit roll (plan.h hit_roll, the lateral rule): the reference's roll rises over the stance
@@ -320,12 +320,12 @@ TEST(JumpMpc, ReferenceFromPlanCarriesTheHitRoll) {
 // take-off; the plan asks for the hit roll φ_h. The roll at the hit (φ_t + ω_x (t_h − t_t), the
 // flight keeps the rate) must have φ_h's sign and size; without a hit roll it stays level.
 double HitRollOfTheMpc(double hit_roll) {
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const WorldParams world;
   const JumpMpcParams params;
   JumpMpc mpc(params, robot, world);
   const LegKinematics kin(robot);
-  const Srbm3d model(robot, params.model_mass);
+  const Srbm3d model(robot, robot.mass);
   RobotState s = Standing(robot);
   s.t = 0.0;
   s.has_centroidal = true;

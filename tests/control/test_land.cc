@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "../test_setup.h"
 #include "bbq/control/land.h"
 #include "states.h"
 
@@ -23,7 +24,7 @@ RobotState Touchdown() {
 TEST(Land, DampingOpposesJointVelocityAndHoldsTheTouchdownJoints) {
   LandParams p;
   p.damp_gravity_compensation = false;
-  LandController land(p, JumpMpcParams{}, RobotParams{}, WorldParams{});
+  LandController land(p, JumpMpcParams{}, testing::Aliengo(), WorldParams{});
   const RobotState td = Touchdown();
   land.Begin(td);
   RobotState s = td;
@@ -43,7 +44,7 @@ TEST(Land, DampingOpposesJointVelocityAndHoldsTheTouchdownJoints) {
 
 TEST(Land, GravityCompensationCarriesTheWeightOnTheStanceFeetOnly) {
   const LandParams p;
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const WorldParams world;
   const LegKinematics kin(robot);
   LandController land(p, JumpMpcParams{}, robot, world);
@@ -72,7 +73,7 @@ TEST(Land, PdSquatsFromTheEndOfDampingToTheRestPoseAndHoldsIt) {
   LandParams p;
   p.squat_level_feedback = false;
   p.squat_mpc = false;
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const WorldParams world;
   const LegKinematics kin(robot);
   LandController land(p, JumpMpcParams{}, robot, world);
@@ -105,7 +106,7 @@ TEST(Land, PdSquatsFromTheEndOfDampingToTheRestPoseAndHoldsIt) {
   EXPECT_EQ(land.Phase(), "rest");
   for (int i = 0; i < kNumLegs; ++i)
     EXPECT_NEAR((cmd.tau.segment<3>(3 * i) - gravity_only(s, i)).norm(), 0.0, 1e-9);
-  EXPECT_NEAR((land.rest_joints() - kin.StandJoints(p.rest_height)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((land.rest_joints() - kin.StandJoints(p.RestHeight(robot))).norm(), 0.0, 1e-12);
   s.q[3 * kRR + 1] += 0.1;  // RR thigh
   cmd = land.Compute(s);
   EXPECT_NEAR(cmd.tau[3 * kRR + 1] - gravity_only(s, kRR)[1], -p.squat_kp[1] * 0.1, 1e-9);
@@ -113,12 +114,12 @@ TEST(Land, PdSquatsFromTheEndOfDampingToTheRestPoseAndHoldsIt) {
 
 TEST(Land, MpcSquatCarriesTheWeightThenThePdHoldsTheRestPose) {
   const LandParams p;  // squat_mpc
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const WorldParams world;
   const LegKinematics kin(robot);
   LandController land(p, JumpMpcParams{}, robot, world);
   // Level, at rest, all feet down, already at the rest height: the squat's reference is still.
-  RobotState s = PoseState(2.0, p.rest_height);
+  RobotState s = PoseState(2.0, p.RestHeight(robot));
   s.contact = {true, true, true, true};
   land.Begin(s);
   s.t += p.damp_time;
@@ -126,7 +127,7 @@ TEST(Land, MpcSquatCarriesTheWeightThenThePdHoldsTheRestPose) {
   EXPECT_EQ(land.Phase(), "squat");
   double fz = 0.0;
   for (int i = 0; i < kNumLegs; ++i) fz += cmd.grf_W[i].z();
-  EXPECT_NEAR(fz, JumpMpcParams{}.model_mass * world.gravity, 0.02 * robot.mass * world.gravity);
+  EXPECT_NEAR(fz, robot.mass * world.gravity, 0.02 * robot.mass * world.gravity);
   // At rest after the squat: the PD hold (gravity only at the rest joints).
   s.t = land.RestTime() + 0.01;
   for (int i = 0; i < kNumLegs; ++i) s.q.segment<3>(3 * i) = land.rest_joints();
@@ -143,9 +144,9 @@ TEST(Land, MpcSquatStartsWhenAFootIsDownEvenAfterAnAirborneFirstSquatTick) {
   // The first squat tick with no foot down (a bounce) falls back to the PD; the MPC squat then
   // starts from the first tick with contact, with a reference of its own.
   const LandParams p;
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   LandController land(p, JumpMpcParams{}, robot, WorldParams{});
-  RobotState s = PoseState(2.0, p.rest_height);
+  RobotState s = PoseState(2.0, p.RestHeight(robot));
   land.Begin(s);
   s.t += p.damp_time;
   s.contact = {false, false, false, false};
@@ -157,7 +158,7 @@ TEST(Land, MpcSquatStartsWhenAFootIsDownEvenAfterAnAirborneFirstSquatTick) {
 }
 
 TEST(Land, ComputeBeforeBeginThrows) {
-  LandController land(LandParams{}, JumpMpcParams{}, RobotParams{}, WorldParams{});
+  LandController land(LandParams{}, JumpMpcParams{}, testing::Aliengo(), WorldParams{});
   EXPECT_THROW(land.Compute(PoseState(0.0, 0.3)), std::logic_error);
 }
 

@@ -51,13 +51,13 @@ struct Rig {
   explicit Rig(const ControlParams& c = FastParams())
       : params(c),
         planner(TestPlanner()),
-        jump(RobotParams{}),
-        machine(params, RobotParams{}, WorldParams{}, jump,
+        jump(testing::Aliengo()),
+        machine(params, testing::Aliengo(), WorldParams{}, jump,
                 [this](const JumpRequest& r) { return planner.Solve(r); }) {}
 
   // The state at tick time t: crouched, at rest, all feet down unless `contact` says otherwise.
   RobotState At(double t, std::array<bool, kNumLegs> contact = {true, true, true, true}) const {
-    RobotState s = PoseState(t, params.stand.crouch_height);
+    RobotState s = PoseState(t, params.stand.CrouchHeight(testing::Aliengo()));
     s.contact = contact;
     return s;
   }
@@ -125,10 +125,10 @@ TEST(PhaseMachine, WholeEpisodeStandCrouchPlanReadyJumpFlightLandRest) {
     const JointCommand cmd = m.Compute(rig.At(t));
     EXPECT_EQ(m.phase(), t < t_ready - 1e-12 ? EpisodePhase::kPlan : EpisodePhase::kReady)
         << "t = " << t;
-    EXPECT_EQ(cmd.grf_W[0].z(), RobotParams{}.mass * WorldParams{}.gravity / 4);  // stand law
+    EXPECT_EQ(cmd.grf_W[0].z(), testing::Aliengo().mass * WorldParams{}.gravity / 4);  // stand law
   }
   // The jump starts at the first tick at or after t_j and delegates to the jump controller.
-  PlanFeedforwardJump reference_jump{RobotParams{}};
+  PlanFeedforwardJump reference_jump{testing::Aliengo()};
   const RobotState s_jump = rig.At(t);
   const JointCommand cmd_jump = m.Compute(s_jump);
   EXPECT_EQ(m.phase(), EpisodePhase::kJump);
@@ -264,7 +264,7 @@ TEST(PhaseMachine, InfeasiblePlanKeepsTheCrouchAndSaysWhy) {
   EXPECT_NE(e.no_jump_reason.find("infeasible"), std::string::npos) << e.no_jump_reason;
   EXPECT_NE(e.no_jump_reason.find(m.plan().message), std::string::npos);
   // The robot cannot know before the plan is out: "plan" until then, then "hold" for good.
-  StandController stand(rig.params.stand, RobotParams{}, WorldParams{});
+  StandController stand(rig.params.stand, testing::Aliengo(), WorldParams{});
   stand.Begin(rig.At(0.0));
   for (; t < 2.0; t += kDt) {
     const RobotState s = rig.At(t);
@@ -343,9 +343,9 @@ TEST(PhaseMachine, PlanningLatencyModels) {
 TEST(PhaseMachine, RejectsAnUnknownPlanningLatencyModel) {
   ControlParams c = FastParams();
   c.phases.planning_latency = "sundial";
-  PlanFeedforwardJump jump{RobotParams{}};
+  PlanFeedforwardJump jump{testing::Aliengo()};
   JumpPlanner planner{testing::UnlimitedPlannerSetup()};
-  EXPECT_THROW(PhaseMachine(c, RobotParams{}, WorldParams{}, jump,
+  EXPECT_THROW(PhaseMachine(c, testing::Aliengo(), WorldParams{}, jump,
                             [&](const JumpRequest& r) { return planner.Solve(r); }),
                std::invalid_argument);
 }
@@ -356,10 +356,10 @@ TEST(PhaseMachine, MpcAdapterTracksThePlanOnTheReleaseClock) {
   ASSERT_EQ(plan.status, PlanStatus::kSolved) << plan.message;
   const double t_release = 0.6;
   const JumpMpcParams mp;
-  MpcJump adapter(mp, RobotParams{}, WorldParams{});
+  MpcJump adapter(mp, testing::Aliengo(), WorldParams{});
   EXPECT_THROW(adapter.Compute(PoseState(0.7, 0.25), plan, 0.1), std::logic_error);
   adapter.Prepare(plan, t_release);
-  JumpMpc direct(mp, RobotParams{}, WorldParams{});
+  JumpMpc direct(mp, testing::Aliengo(), WorldParams{});
   const JumpReference ref = JumpReferenceFromPlan(plan, t_release, WorldParams{}.gravity);
   const double t = plan.t_jump + 0.3 * (plan.t_takeoff - plan.t_jump);
   RobotState s = PoseState(t_release + t, 0.25);

@@ -39,7 +39,7 @@ TEST(PlanFeedforward, HoldsEachKnotInputOverItsInterval) {
 TEST(PlanFeedforward, SplitsEachPairsForceAndMapsItThroughTheJacobian) {
   const Plan& plan = ShowcasePlan();
   ASSERT_EQ(plan.status, PlanStatus::kSolved) << plan.message;
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   const LegKinematics kin(robot);
   PlanFeedforwardJump jump(robot);
   RobotState s = testing::PoseState(0.0, 0.25);

@@ -54,13 +54,15 @@ struct Rig {
           return s;
         }()),
         machine(
-            params, RobotParams{}, WorldParams{}, jump,
+            params, testing::Aliengo(), WorldParams{}, jump,
             [this](const JumpRequest& r) { return planner.Solve(r); },
             [this](const JumpRequest& r, const Plan& previous, double shift) {
               ++replanner_calls;
               return planner.SolveWarm(r, previous, shift);
             }) {}
-  RobotState At(double t) const { return PoseState(t, params.stand.crouch_height); }
+  RobotState At(double t) const {
+    return PoseState(t, params.stand.CrouchHeight(testing::Aliengo()));
+  }
   double Run(double t0, double t1) {
     double t = t0;
     for (; t < t1 - 1e-12; t += kDt) machine.Compute(At(t));
@@ -78,7 +80,7 @@ struct Rig {
 
   ControlParams params = Params();
   JumpPlanner planner;
-  Jump jump{RobotParams{}};
+  Jump jump{testing::Aliengo()};
   PhaseMachine machine;
   int replanner_calls = 0;
 };
@@ -194,9 +196,10 @@ TEST(Replan, MidStanceSwitchKeepsTheTorqueContinuous) {
   PlannerSetup setup = testing::UnlimitedPlannerSetup();
   setup.planner.t_jump = kJumpStart;
   JumpPlanner planner{setup};
-  MpcJump jump(c.jump_mpc, RobotParams{}, WorldParams{});
+  MpcJump jump(c.jump_mpc, testing::Aliengo(), WorldParams{});
   PhaseMachine m(
-      c, RobotParams{}, WorldParams{}, jump, [&](const JumpRequest& r) { return planner.Solve(r); },
+      c, testing::Aliengo(), WorldParams{}, jump,
+      [&](const JumpRequest& r) { return planner.Solve(r); },
       [&](const JumpRequest& r, const Plan& prev, double shift) {
         return planner.SolveWarm(r, prev, shift);
       });
@@ -204,7 +207,7 @@ TEST(Replan, MidStanceSwitchKeepsTheTorqueContinuous) {
   // state (a hand-made state has no centroidal estimate: MeasuredPlanarState is the trunk
   // origin's), legs and contacts as crouched.
   auto at = [&](double t) {
-    RobotState s = PoseState(t, c.stand.crouch_height);
+    RobotState s = PoseState(t, c.stand.CrouchHeight(testing::Aliengo()));
     if (m.phase() != EpisodePhase::kJump) return s;
     const Plan& p = m.plan();
     const double tp = std::clamp(t - m.plan_origin(), p.t.front(), p.t.back());

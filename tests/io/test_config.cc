@@ -1,6 +1,7 @@
 // Strict configuration loading: defaults, overrides, and one-line errors naming file and key.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -15,10 +16,42 @@ namespace {
 using testing::ConfigErrorOf;
 
 TEST(Config, ShippedDefaultLoadsAndRoundTrips) {
-  const Config c = LoadConfig(DefaultConfigPath());
+  const Config c = LoadConfigOrDefault("");
   const Config again = LoadConfigFromString(DumpConfig(c));
   EXPECT_EQ(DumpConfig(c), DumpConfig(again));
-  EXPECT_GT(c.robot.mass, 20.0);
+  EXPECT_EQ(c.robot.name, "aliengo");
+  EXPECT_NEAR(c.robot.mass, 24.937, 1e-9);  // models/aliengo/robot.yaml
+  // default.yaml alone names the robot but holds none of its figures; its dump leaves them out.
+  const Config bare = LoadConfig(DefaultConfigPath());
+  EXPECT_TRUE(std::isnan(bare.robot.mass));
+  EXPECT_EQ(DumpConfig(LoadConfigFromString(DumpConfig(bare))), DumpConfig(bare));
+  EXPECT_EQ(DumpConfig(bare).find("robot:\n  name: \"aliengo\""), 0u);
+}
+
+TEST(Config, TheRobotComesFromTheFlagOrTheScenarioAndIsLoadedBeforeTheScenario) {
+  const Config go2 = LoadConfigOrDefault("", "go2");
+  EXPECT_EQ(go2.robot.name, "go2");
+  EXPECT_NEAR(go2.robot.mass, 16.087, 1e-9);  // models/go2/robot.yaml
+  EXPECT_NEAR(go2.robot.thigh_length, 0.213, 1e-12);
+  EXPECT_EQ(SceneOf(go2), "models/go2/scene.xml");
+  const std::string dir = ::testing::TempDir();
+  const std::string scenario = dir + "/robot_scenario.yaml";
+  {
+    std::ofstream f(scenario);
+    f << "robot:\n  name: go2\n  mass: 17\n";  // a scenario may change a figure of its robot
+  }
+  const Config from_file = LoadConfigOrDefault(scenario);
+  EXPECT_EQ(from_file.robot.name, "go2");
+  EXPECT_EQ(from_file.robot.mass, 17.0);
+  EXPECT_NEAR(from_file.robot.hip_x, 0.1934, 1e-12);
+  // --robot wins over the file's robot.name; the file's other keys still apply.
+  const Config flag = LoadConfigOrDefault(scenario, "aliengo");
+  EXPECT_EQ(flag.robot.name, "aliengo");
+  EXPECT_EQ(flag.robot.mass, 17.0);
+  EXPECT_NEAR(flag.robot.hip_x, 0.2407, 1e-12);
+  // An unknown robot is refused before any file of it is read (no path from the word).
+  EXPECT_THROW(LoadConfigOrDefault("", "../aliengo"), UsageError);
+  EXPECT_THROW(LoadConfigOrDefault("", "hound"), UsageError);
 }
 
 TEST(Config, OverridesOnlyWhatIsGiven) {
@@ -127,7 +160,7 @@ TEST(Config, DumpShowsTheAllowedWordsOfEnumeratedKeys) {
   EXPECT_NE(dump.find("planning_latency: \"measured\"            # one of: measured, fixed\n"),
             std::string::npos)
       << dump;
-  EXPECT_NE(dump.find("scene: \"models/aliengo/scene.xml\"\n"), std::string::npos);  // no list
+  EXPECT_NE(dump.find("scene: \"\"\n"), std::string::npos);  // free text: no list
   // The shipped file carries the same comments as the dump for these keys.
   std::ifstream f(DefaultConfigPath());
   std::stringstream shipped;

@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "../test_setup.h"
 #include "bbq/control/robot_state.h"
 #include "bbq/model/leg_kinematics.h"
 
@@ -25,7 +26,7 @@ constexpr double kUrdfLink = 0.25;
 
 class LegKinematicsTest : public ::testing::Test {
  protected:
-  RobotParams robot_;
+  RobotParams robot_ = testing::Aliengo();
   LegKinematics kin_{robot_};
 };
 
@@ -236,10 +237,13 @@ TEST_F(LegKinematicsTest, StandJointsRejectsUnreachableHeights) {
 
 TEST_F(LegKinematicsTest, LimitsAreTheUrdfOnes) {
   const LegJointLimits& lim = kin_.limits();
-  EXPECT_DOUBLE_EQ(lim.lower(0), -1.2217304763960306);
-  EXPECT_DOUBLE_EQ(lim.upper(0), 1.2217304763960306);
-  EXPECT_DOUBLE_EQ(lim.lower(2), -2.775073510670984);
-  EXPECT_DOUBLE_EQ(lim.upper(2), -0.6457718232379019);
+  // The URDF's ranges (models/aliengo/robot.yaml writes them to 12 digits).
+  EXPECT_NEAR(lim.lower(0), -1.2217304763960306, 1e-10);
+  EXPECT_NEAR(lim.upper(0), 1.2217304763960306, 1e-10);
+  EXPECT_NEAR(lim.lower(2), -2.775073510670984, 1e-10);
+  EXPECT_NEAR(lim.upper(2), -0.6457718232379019, 1e-10);
+  EXPECT_EQ(lim.lower(1), -1.0);  // the thigh's window: Aliengo's thigh joint is continuous
+  EXPECT_EQ(lim.upper(1), 3.5);
   EXPECT_LT(lim.upper(1) - lim.lower(1), 2.0 * kPi);  // thigh window unique modulo 2π
   EXPECT_TRUE(lim.Contains(Eigen::Vector3d(0.0, 0.8, -1.6)));
   EXPECT_FALSE(lim.Contains(Eigen::Vector3d(0.0, 0.8, -0.5)));

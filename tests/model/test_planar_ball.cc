@@ -12,6 +12,22 @@
 namespace bbq {
 namespace {
 
+// A robot and a ball of round numbers (the structs hold no robot's numbers of their own).
+PlanarModel TestRobot() {
+  PlanarModel m;
+  m.mass = 25.0;
+  m.inertia = 1.0;
+  m.foot_front_x = 0.24;
+  m.foot_rear_x = -0.24;
+  return m;
+}
+
+BallModel TestBall() {
+  BallModel b;
+  b.contact_height = 0.07;
+  return b;
+}
+
 TEST(Planar, RotationMapsBodyAxesAsDesignSays) {
   const double th = 0.3;
   double x, z;
@@ -24,7 +40,7 @@ TEST(Planar, RotationMapsBodyAxesAsDesignSays) {
 }
 
 TEST(Planar, HoveringForceGivesZeroAcceleration) {
-  PlanarModel m;
+  const PlanarModel m = TestRobot();
   const double x[6] = {0, 0.3, 0, 0, 0, 0};
   const double f = 0.5 * m.mass * m.gravity;
   const double u[4] = {0, f, 0, f};  // symmetric feet: no torque
@@ -36,18 +52,18 @@ TEST(Planar, HoveringForceGivesZeroAcceleration) {
 }
 
 TEST(Planar, FrontPushPitchesNoseUp) {
-  PlanarModel m;
+  const PlanarModel m = TestRobot();
   const double x[6] = {0, 0.3, 0, 0, 0, 0};
   const double u[4] = {0, 100.0, 0, 0};  // only the front feet push up
   double a[3];
   PlanarAcceleration(m, x, u, a);
-  // Nose up is negative pitch (θ about +y): τ_y = −r_x f_z = −0.2407·100.
+  // Nose up is negative pitch (θ about +y): τ_y = −r_x f_z = −0.24·100.
   EXPECT_NEAR(a[2], -m.foot_front_x * 100.0 / m.inertia, 1e-12);
   EXPECT_LT(a[2], 0.0);
 }
 
 TEST(Planar, StepIsExactForConstantForceTranslation) {
-  PlanarModel m;
+  const PlanarModel m = TestRobot();
   const double x[6] = {0.1, 0.3, 0.0, 0.2, -0.1, 0.0};
   const double u[4] = {10.0, 200.0, 5.0, 180.0};
   double a[3], xn[6];
@@ -72,7 +88,7 @@ TEST(Planar, StepIsExactForConstantForceTranslation) {
 }
 
 TEST(Ball, DropOnStillFlatTrunkBouncesToESquaredHeight) {
-  BallModel b;
+  BallModel b = TestBall();
   b.restitution = 0.8;
   const double drop = 1.0, g = b.gravity;
   const double q[6] = {0, 0.3, 0, 0, 0, 0};
@@ -85,7 +101,7 @@ TEST(Ball, DropOnStillFlatTrunkBouncesToESquaredHeight) {
 }
 
 TEST(Ball, TiltedTrunkMirrorsTheDirection) {
-  BallModel b;
+  BallModel b = TestBall();
   b.restitution = 1.0;  // elastic: pure mirror about the normal
   const double th = 0.2;
   const double q[6] = {0, 0.3, th, 0, 0, 0};
@@ -101,7 +117,7 @@ TEST(Ball, TiltedTrunkMirrorsTheDirection) {
 }
 
 TEST(Ball, MovingTrunkAddsOnePlusETimesItsNormalSpeed) {
-  BallModel b;
+  BallModel b = TestBall();
   b.restitution = 0.8;
   const double q[6] = {0, 0.3, 0, 0, 1.0, 0};  // rising at 1 m/s
   const double v_in[2] = {0, -2.0};
@@ -116,7 +132,7 @@ TEST(Ball, RecoilConservesMomentumAndKeepsTheRestitutionOfTheRelativeSpeed) {
   // impulse J changes the robot's CoM velocity by −J n / m and its pitch rate by the moment
   // of −J n about the CoM over I; afterwards the contact point's normal speed relative to the
   // ball is −e times the speed before.
-  BallModel b;
+  BallModel b = TestBall();
   b.restitution = 0.7;
   const double m_b = 0.057, m = 2.0, I = 0.05;
   b.recoil_mass_ratio = m_b / m;
@@ -153,7 +169,7 @@ TEST(Ball, RecoilConservesMomentumAndKeepsTheRestitutionOfTheRelativeSpeed) {
 }
 
 TEST(Ball, ContactPointVelocityIncludesRotation) {
-  BallModel b;
+  BallModel b = TestBall();
   const double q[6] = {0, 0.3, 0.1, 0.2, 0.5, 2.0};
   const double l = 0.15;
   double vx, vz;

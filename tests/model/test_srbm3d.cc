@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "../test_setup.h"
 #include "bbq/control/robot_state.h"
 #include "bbq/model/srbm3d.h"
 
@@ -38,7 +39,7 @@ State HoverState(double yaw) {
 
 class Srbm3dTest : public ::testing::Test {
  protected:
-  RobotParams robot_;
+  RobotParams robot_ = testing::Aliengo();
   Srbm3d model_{robot_, robot_.mass};
 };
 

@@ -34,7 +34,7 @@ JumpRequest GridCase(int i, int n) {
 }
 
 PlannerSetup WithSolver(const char* solver) {
-  PlannerSetup s;
+  PlannerSetup s = testing::AliengoPlannerSetup();
   s.planner.solver = solver;
   // These tests compare optima, not speed: a CPU-time limit that a Debug+sanitizer build can
   // hit would turn a slow fast-solver attempt into an IPOPT fallback.
@@ -53,7 +53,7 @@ TEST(FastSolver, SameOptimumAsIpoptAndPassesTheIndependentCheckOnAGridSample) {
     const Plan pf = fast.Solve(req);
     ASSERT_EQ(pf.status, PlanStatus::kSolved) << "case " << i << ": " << pf.message;
     EXPECT_EQ(pf.solver, "fast") << "case " << i << " needed the IPOPT fallback";
-    EXPECT_TRUE(VerifyPlan(fast.problem(), RobotParams{}, const_cast<Plan*>(&pf)));
+    EXPECT_TRUE(VerifyPlan(fast.problem(), testing::Aliengo(), const_cast<Plan*>(&pf)));
     EXPECT_LE(pf.max_violation, 1e-6);
     EXPECT_LE(pf.landing_error, 1e-3);
     const Plan pi = ipopt.Solve(req);
@@ -83,8 +83,9 @@ TEST(FastSolver, SolvesMeasuredStartsAloneToIpoptsOptimum) {
   // fast solver must plan from the start it is given (it once kept the crouch's X_0 bounds and
   // every such plan failed the independent check, falling back to IPOPT).
   const PlannerSetup setup = WithSolver("fast");
-  const double z0 = setup.planner.init_height;
-  const double ff = setup.planner.foot_front_x, fr = setup.planner.foot_rear_x;
+  const CrouchedStart crouched = CrouchedStartOf(setup);
+  const double z0 = crouched.state[1];
+  const double ff = crouched.foot_front_x, fr = crouched.foot_rear_x;
   const MeasuredStart starts[] = {
       // The showcase episode's measured start (bbq sim --ball 0,1.56 --target 1.0,0).
       {"showcase", {-0.00571, 0.26480, 0.002886, -0.02757, 0.007519, -0.007787}, 0.23710, -0.24421},
@@ -214,7 +215,7 @@ TEST(FastSolver, BadInputEndsWithAClearStatus) {
   EXPECT_NE(r.message.find("finite"), std::string::npos) << r.message;
 
   // A problem of another structure (more knots) is refused, not misread.
-  PlannerSetup other;
+  PlannerSetup other = testing::AliengoPlannerSetup();
   other.planner.knots = 25;
   JumpProblem q(MakeProblemData(other));
   std::vector<double> wq(q.num_variables());

@@ -4,6 +4,7 @@
 #include <map>
 #include <random>
 
+#include "../test_setup.h"
 #include "bbq/plan/planner.h"
 
 namespace bbq {
@@ -11,7 +12,7 @@ namespace {
 
 // replan: a mid-stance re-plan's problem: its own t_j and stance left, from a moving start.
 JumpProblem MakeProblem(bool replan = false) {
-  PlannerSetup s;
+  PlannerSetup s = testing::AliengoPlannerSetup();
   JumpProblem p(MakeProblemData(s));
   JumpRequest r;
   r.ball_x = 0.2;

@@ -72,7 +72,7 @@ INSTANTIATE_TEST_SUITE_P(PaperCases, LandingModel,
                          ::testing::Values(Case{0.0, 1.0}, Case{0.25, 1.5}, Case{0.4, 2.0}));
 
 TEST(LandingModelMisses, APlaneCrossingFarFromTheTrunkOrNoneAtAll) {
-  BallModel ball;
+  BallModel ball = MakeProblemData(testing::AliengoPlannerSetup()).ball;  // Aliengo's trunk top
   const double x_t[6] = {0.0, 0.38, 0.1, 0.0, 1.2, 0.1};
   // The model finds the trunk top's plane, not the trunk: a ball 3 m ahead crosses the plane
   // 3 m along it (the caller checks l against the trunk's length).

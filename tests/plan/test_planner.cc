@@ -25,7 +25,8 @@ TEST(Planner, SolvesThePaperShowcaseAndPassesTheIndependentCheck) {
   EXPECT_GE(p.t_takeoff - p.t_jump, pp.stance_min - 1e-6);
   EXPECT_GE(p.t_hit - p.t_takeoff, pp.flight_min - 1e-6);
   EXPECT_GE(p.takeoff_state[4], pp.takeoff_vz_min - 1e-6);
-  EXPECT_LE(std::abs(p.l_hit), pp.hit_l_max + 1e-6);
+  EXPECT_LE(std::abs(p.l_hit), planner.problem().data().hit_l_max + 1e-6);
+  EXPECT_NEAR(planner.problem().data().hit_l_max, 0.22, 1e-3);  // Aliengo's 0.68 x 0.3235 m
   ASSERT_EQ(p.states.size(), size_t(pp.knots));
   ASSERT_EQ(p.inputs.size(), size_t(pp.knots - 1));
   // The ball goes up and forward after the hit.
@@ -38,7 +39,7 @@ TEST(Planner, IndependentCheckCatchesACorruptedPlan) {
   Plan p = planner.Solve(Showcase());
   ASSERT_EQ(p.status, PlanStatus::kSolved);
   p.inputs[3][1] += 5.0;  // 5 N more on one knot: the rollout no longer meets the ball exactly
-  EXPECT_FALSE(VerifyPlan(planner.problem(), RobotParams{}, &p));
+  EXPECT_FALSE(VerifyPlan(planner.problem(), testing::Aliengo(), &p));
   EXPECT_GT(p.landing_error, 1e-3);
 }
 

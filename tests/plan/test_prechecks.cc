@@ -140,7 +140,7 @@ TEST(ValidateRequest, RefusesABallReleasedInsideOrUnderTheRobot) {
 }
 
 TEST(PlannerBudget, IsPerRequestAndStopsAllAttemptsIncludingTheFallback) {
-  PlannerSetup s;
+  PlannerSetup s = testing::AliengoPlannerSetup();
   s.planner.max_cpu_s = 1e-6;  // far below one iteration: the first attempt stops at once
   JumpPlanner planner{s};
   const JumpRequest r = Ball(0.0, 1.56, 0.0, 0.0, 1.0);

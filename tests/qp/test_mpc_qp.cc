@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "../test_setup.h"
 #include "bbq/model/params.h"
 #include "bbq/model/srbm3d.h"
 #include "bbq/qp/dense_qp_solver.h"
@@ -21,7 +22,7 @@ constexpr double kMass = 24.9;  // kg
 
 // Standing robot: CoM at height z, feet under the hips on the ground.
 Srbm3d::FootVectors FeetRelativeToCom(double z) {
-  const RobotParams robot;
+  const RobotParams robot = testing::Aliengo();
   Srbm3d::FootVectors r;
   for (int i = 0; i < 4; ++i) {
     const double sx = i < 2 ? 1.0 : -1.0, sy = (i % 2 == 1) ? 1.0 : -1.0;
@@ -39,7 +40,7 @@ MpcQp::StateVector StandingState(double z) {
 
 // Knots of a standing robot with the reference `x_ref` at every knot, dt per knot.
 void FillStanding(MpcQp* mpc, int h, double dt, const MpcQp::StateVector& x_ref) {
-  const Srbm3d model(RobotParams{}, kMass);
+  const Srbm3d model(testing::Aliengo(), kMass);
   Srbm3d::StateMatrix A;
   Srbm3d::InputMatrix B;
   model.Continuous(0.0, FeetRelativeToCom(x_ref(Srbm3d::kPos + 2)), &A, &B);
@@ -57,7 +58,7 @@ double TotalFz(const MpcQp::InputVector& u) {
 TEST(MpcQp, CondensedCostEqualsStageCost) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const Srbm3d model(RobotParams{}, kMass);
+  const Srbm3d model(testing::Aliengo(), kMass);
   MpcQp mpc(12);
   const int h = 9;
   for (int k = 0; k < h; ++k) {
@@ -207,7 +208,7 @@ TEST(MpcQp, JumpQpsMatchIpopt) {
   IpoptQpReference ipopt;
   int active = 0;
   for (int trial = 0; trial < 12; ++trial) {
-    const MpcQp::StateVector x0 = SampleJumpQp(scenario, RobotParams{}, rng, &mpc);
+    const MpcQp::StateVector x0 = SampleJumpQp(scenario, testing::Aliengo(), rng, &mpc);
     mpc.Build(x0, scenario.horizon, scenario.weights, scenario.mu, scenario.f_max);
     ASSERT_EQ(mpc.num_variables(), 120);
     const QpInfo info = solver.Solve(mpc.H(), mpc.g(), mpc.constraints(), mpc.lower(), mpc.upper());

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "../alloc_counter.h"
+#include "../test_setup.h"
 #include "bbq/model/params.h"
 #include "bbq/qp/dense_qp_solver.h"
 #include "bbq/qp/mpc_qp.h"
@@ -37,7 +38,7 @@ TEST(QpNoAlloc, BuildAndSolveDoNotAllocate) {
   int active = 0;
   for (int trial = 0; trial < 8; ++trial) {
     scenario.horizon = 10 + trial % 3;
-    const MpcQp::StateVector x0 = SampleJumpQp(scenario, RobotParams{}, rng, &mpc);
+    const MpcQp::StateVector x0 = SampleJumpQp(scenario, testing::Aliengo(), rng, &mpc);
     if (trial == 3) mpc.knot(2).contact[1] = false;  // a smaller QP in the same workspace
     alloc_counter::Start();
     mpc.Build(x0, scenario.horizon, scenario.weights, scenario.mu, 120.0);

@@ -99,11 +99,6 @@ constexpr double kDigits = 1e-10;
 const char* const kLegs[] = {"FR", "FL", "RR", "RL"};
 const char* const kJoints[] = {"hip", "thigh", "calf"};
 
-// Fields robot.yaml has beyond RobotParams (they are being added to it).
-const std::set<std::string> kNewFields = {"hip_range",    "thigh_front_range",  "thigh_rear_range",
-                                          "calf_range",   "armature_hip_thigh", "armature_calf",
-                                          "crouch_com_x", "crouch_com_z"};
-
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << path;
@@ -239,23 +234,6 @@ YAML::Node RobotYaml(const std::string& robot) {
   return YAML::LoadFile(ModelPath(robot, "robot.yaml"))["robot"];
 }
 
-// RobotParams filled from robot.yaml through its own field list (every field must be there).
-struct YamlReader {
-  const YAML::Node node;
-  std::vector<std::string> missing;
-  template <class T, class... Rest>
-  void operator()(const char* name, T& field, Rest&&...) {
-    if (node[name])
-      field = node[name].as<T>();
-    else
-      missing.push_back(name);
-  }
-  template <class T>
-  void operator()(const char* name, T& field, std::initializer_list<const char*>) {
-    (*this)(name, field);
-  }
-};
-
 // The names of RobotParams' fields.
 struct FieldNames {
   std::set<std::string> names;
@@ -269,12 +247,10 @@ struct FieldNames {
   }
 };
 
+// The robot as every verb loads it (io/config.h: robot.yaml under the robot section; the loader
+// refuses a robot file that leaves a figure out or has an unknown one).
 RobotParams ParamsFromYaml(const std::string& robot) {
-  YamlReader r{RobotYaml(robot), {}};
-  RobotParams rp;
-  rp.visit(r);
-  EXPECT_TRUE(r.missing.empty()) << "robot.yaml lacks " << r.missing.front();
-  return rp;
+  return LoadConfigOrDefault("", robot).robot;
 }
 
 // Sets the 12 leg joints of `m` (found by name; works for both our model and the URDF import).
@@ -476,7 +452,7 @@ TEST_P(RobotModel, RobotYamlMatchesMjcf) {
   FieldNames fields;
   RobotParams{}.visit(fields);
   std::set<std::string> expected = fields.names;
-  expected.insert(kNewFields.begin(), kNewFields.end());
+  expected.erase("name");  // the robot's name is the folder's, not the file's
   std::set<std::string> keys;
   for (const auto& kv : y) keys.insert(kv.first.as<std::string>());
   EXPECT_EQ(keys, expected);

@@ -71,7 +71,7 @@ TEST_P(StandingTest, HoldsCrouchTenSeconds) {
   EXPECT_EQ(sim.WarningCount(), 0) << sim.WarningText();
   // The crouch reached is the configured one: hip-to-foot height within 1 cm.
   const double hip_to_foot = s0.p_WB.z() - config.robot.foot_radius;
-  EXPECT_NEAR(hip_to_foot, config.control.stand.crouch_height, 0.01);
+  EXPECT_NEAR(hip_to_foot, config.control.stand.CrouchHeight(config.robot), 0.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(Latency, StandingTest, testing::Values(0.0, 8.0, 16.0, 20.0),

@@ -39,9 +39,11 @@ void FlightController::Begin(const RobotState& takeoff, double t_impedance,
   const double yaw = EulerZyx(takeoff.q_WB.toRotationMatrix())[2];
   R_WH_ = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   for (int i = 0; i < kNumLegs; ++i) {
-    const double x = LegKinematics::SignX(i) > 0.0 ? p_.landing_front_x : p_.landing_rear_x;
-    const double y = LegKinematics::SignY(i) * p_.landing_half_width;
-    p0_H_[i] = Eigen::Vector3d(x, y, FootInH(i, takeoff)[2]);
+    // Under the thigh joint (the hip plus the thigh's offset along y).
+    const RobotParams& r = kin_.robot();
+    p0_H_[i] = Eigen::Vector3d(LegKinematics::SignX(i) * r.hip_x,
+                               LegKinematics::SignY(i) * (r.hip_y + r.thigh_offset_y),
+                               FootInH(i, takeoff)[2]);
     r_start_H_[i] = FootInH(i, takeoff);
   }
 }

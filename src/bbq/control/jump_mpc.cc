@@ -18,7 +18,6 @@ JumpMpcParams Checked(const JumpMpcParams& p) {
   if (p.horizon < 1 || p.horizon > 16)
     fail("horizon " + std::to_string(p.horizon) + " not in [1, 16]");
   if (!(p.dt_min > 0.0)) fail("dt_min " + std::to_string(p.dt_min) + " s must be > 0");
-  if (!(p.model_mass > 0.0)) fail("model_mass must be > 0 kg");
   if (!(p.friction > 0.0)) fail("friction must be > 0");
   if (!(p.force_max > 0.0)) fail("force_max must be > 0 N");
   if (!(p.terminal_scale >= 1.0)) fail("terminal_scale must be >= 1 (Q_p >= Q)");
@@ -131,7 +130,7 @@ JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const Wo
                                       : throw std::invalid_argument("JumpMpc: latency < 0")),
       gravity_(world.gravity),
       kin_(robot),
-      model_(robot, p_.model_mass),
+      model_(robot, robot.mass),
       weights_(MakeWeights(p_)),
       mpc_(p_.horizon),
       solver_(qp::MpcQp::kNu * p_.horizon, kRowsPerKnot * p_.horizon) {}
@@ -179,16 +178,17 @@ Eigen::Vector3d JumpMpc::LegFeedforward(int leg, const RobotState& state,
   const double inv_d2 = 1.0 / (kStep * kStep);
   const Eigen::Vector3d ddq = (q[2] - 2.0 * q[1] + q[0]) * inv_d2;
   const Eigen::Vector3d dq = (q[2] - q[0]) * (0.5 / kStep);
+  const RobotParams& rp = kin_.robot();
+  const double rotor[3] = {rp.armature_hip_thigh, rp.armature_hip_thigh, rp.armature_calf};
   Eigen::Vector3d tau;
   for (int j = 0; j < 3; ++j) {
-    tau[j] = p_.rotor_inertia[j] * ddq[j] + p_.joint_damping * dq[j];
+    tau[j] = (p_.rotor_feedforward ? rotor[j] * ddq[j] : 0.0) + p_.joint_damping * dq[j];
     if (p_.joint_friction_speed > 0.0)
       tau[j] += p_.joint_friction * std::tanh(dq[j] / p_.joint_friction_speed);
   }
   if (!p_.link_feedforward) return tau;
   // Thigh and calf as point masses: τ += J_cᵀ R_WBᵀ m (a_c + g ẑ), a_c their world
   // acceleration along the reference (the leg carries them; the GRF need not).
-  const RobotParams& rp = kin_.robot();
   for (int link = 1; link <= 2; ++link) {
     const double m = link == 1 ? rp.thigh_mass : rp.calf_mass;
     const Eigen::Vector3d c = link == 1 ? Eigen::Vector3d(rp.thigh_com_x, 0.0, rp.thigh_com_z)

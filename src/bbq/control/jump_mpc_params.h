@@ -9,7 +9,6 @@ namespace bbq {
 struct JumpMpcParams {
   int horizon = 10;          // knots, h (the most; cut near take-off by the dynamic horizon)
   double dt_min = 0.01;      // s, shortest knot (DESIGN.md §3.3)
-  double model_mass = 24.9;  // kg, mass of the MPC model (the paper used 35 kg vs ~22 kg)
   double friction = 0.6;     // μ of the friction pyramids, -
   double force_max = 250.0;  // N, normal force bound per foot
   // Diagonal state weights Q (per unit² of the state), [x, y, z] components of each block.
@@ -32,10 +31,11 @@ struct JumpMpcParams {
   double force_weight = 1e-6;
   // CoM in the base frame B (m), used only for a RobotState without the centroidal estimate.
   std::array<double, 3> com_offset = {0.0, 0.0, 0.0};
-  // Reflected rotor inertia per joint (hip, thigh, calf; kg m², Aliengo's motors through their
-  // gearboxes): the torque I_r q̈_ref that spins the rotors instead of pushing the ground is
-  // added, q̈_ref the stance legs' joint accelerations along the reference. 0: off.
-  std::array<double, 3> rotor_inertia = {0.0104, 0.0104, 0.0225};
+  // The model's mass is the robot's (RobotParams::mass; the paper used 35 kg against ~22 kg).
+  // Add the torque I_r q̈_ref that spins the rotors instead of pushing the ground, I_r the
+  // robot's reflected rotor inertia (RobotParams::armature_*) and q̈_ref the stance legs' joint
+  // accelerations along the reference.
+  bool rotor_feedforward = true;
   // Also carry the thigh and calf masses (RobotParams) along the reference: the torque that
   // accelerates them and holds their weight, which −Jᵀf alone leaves to the GRF.
   bool link_feedforward = true;
@@ -50,7 +50,6 @@ struct JumpMpcParams {
   void visit(V& v) {
     v("horizon", horizon, 1, 16, "knots");
     v("dt_min", dt_min, 1e-4, 0.1, "s");
-    v("model_mass", model_mass, 1.0, 200.0, "kg");
     v("friction", friction, 0.01, 5.0, "-");
     v("force_max", force_max, 1.0, 5000.0, "N");
     v("q_angle", q_angle, 0.0, 1e6, "1/rad^2");
@@ -62,7 +61,7 @@ struct JumpMpcParams {
     v("landing_weight", landing_weight, 0.0, 1e9, "1/m^2");
     v("force_weight", force_weight, 1e-12, 1.0, "1/N^2");
     v("com_offset", com_offset, -0.5, 0.5, "m");
-    v("rotor_inertia", rotor_inertia, 0.0, 1.0, "kg m^2");
+    v("rotor_feedforward", rotor_feedforward);
     v("link_feedforward", link_feedforward);
     v("joint_damping", joint_damping, 0.0, 10.0, "N m s/rad");
     v("joint_friction", joint_friction, 0.0, 10.0, "N m");

@@ -8,8 +8,8 @@ namespace bbq {
 
 StandParams LandController::SquatParams(const LandParams& p) {
   StandParams s;
-  s.stand_height = p.rest_height;
-  s.crouch_height = p.rest_height;
+  s.stand_fraction = p.rest_fraction;
+  s.crouch_fraction = p.rest_fraction;
   s.rise_time = p.squat_time;
   s.hold_time = 0.0;
   // Lowering from the rest height to itself keeps the joints: any positive duration will do.
@@ -38,7 +38,7 @@ LandController::LandController(const LandParams& params, const JumpMpcParams& mp
 void LandController::BeginSquatReference(const RobotState& state) {
   const Srbm3d::State x_s = mpc_.MeasuredState(state);
   const double z_rest =
-      p_.rest_height + robot_.foot_radius + (x_s(Srbm3d::kPos + 2) - state.p_WB.z());
+      p_.RestHeight(robot_) + robot_.foot_radius + (x_s(Srbm3d::kPos + 2) - state.p_WB.z());
   const int n = static_cast<int>(squat_ref_.t.size());
   for (int k = 0; k < n; ++k) {
     const double u = double(k) / (n - 1);

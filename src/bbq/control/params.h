@@ -7,16 +7,18 @@
 #include <string>
 
 #include "bbq/control/jump_mpc_params.h"
+#include "bbq/model/params.h"
 
 namespace bbq {
 
 // Stand controller (control/stand.h): joint PD to a time-parametrised joint trajectory plus
 // gravity compensation tau = -J^T R^T f, f = (0, 0, m g / 4) per foot in W.
 struct StandParams {
-  // Poses as the hip-to-foot height (thigh joint to foot-sphere centre, m), foot straight
-  // below the thigh joint (LegKinematics::StandJoints).
-  double stand_height = 0.35;   // m, nominal stance
-  double crouch_height = 0.25;  // m, crouched waiting pose the jump starts from (DESIGN.md §6)
+  // Poses as the hip-to-foot height (thigh joint to foot-sphere centre), foot straight below
+  // the thigh joint (LegKinematics::StandJoints), given as a share of the robot's leg length
+  // l1 + l2 (Aliengo, 0.5 m: 0.35 m and 0.25 m; DESIGN.md §6).
+  double stand_fraction = 0.7;   // -, nominal stance
+  double crouch_fraction = 0.5;  // -, crouched waiting pose the jump starts from
   double rise_time = 1.0;       // s, from the initial joints to the stance
   double hold_time = 0.3;       // s, in the stance before lowering
   double lower_time = 0.8;      // s, stance to crouch; then the crouch is held indefinitely
@@ -33,10 +35,15 @@ struct StandParams {
   std::array<double, 3> kp = {40.0, 100.0, 100.0};  // N m/rad, [hip, thigh, calf]
   std::array<double, 3> kd = {1.5, 2.5, 2.5};       // N m s/rad
 
+  double StandHeight(const RobotParams& robot) const { return stand_fraction * robot.leg_length(); }
+  double CrouchHeight(const RobotParams& robot) const {
+    return crouch_fraction * robot.leg_length();
+  }
+
   template <class V>
   void visit(V& v) {
-    v("stand_height", stand_height, 0.1, 0.5, "m");
-    v("crouch_height", crouch_height, 0.1, 0.5, "m");
+    v("stand_fraction", stand_fraction, 0.2, 0.95, "-");
+    v("crouch_fraction", crouch_fraction, 0.2, 0.95, "-");
     v("rise_time", rise_time, 0.01, 10.0, "s");
     v("hold_time", hold_time, 0.0, 10.0, "s");
     v("lower_time", lower_time, 0.01, 10.0, "s");
@@ -57,11 +64,8 @@ struct FlightParams {
   std::array<double, 3> freeze_kd = {2.0, 2.0, 2.0};     // N m s/rad
   std::array<double, 3> impedance_kp = {500.0, 500.0, 500.0};  // N/m, [x, y, z] in B
   std::array<double, 3> impedance_kd = {15.0, 15.0, 15.0};     // N s/m
-  // Landing feet in H relative to the base origin (z: as at take-off): under the hips by default
-  // (hip_x, hip_y + thigh_offset_y).
-  double landing_front_x = 0.2407;     // m, front feet
-  double landing_rear_x = -0.2407;     // m, rear feet
-  double landing_half_width = 0.1378;  // m, |y| of every foot
+  // The landing feet, in H relative to the base origin (z: as at take-off), are under the
+  // thigh joints: (±hip_x, ±(hip_y + thigh_offset_y)) of the robot (FlightController::Begin).
   double swing_time = 0.1;  // s, blend from the feet at the switch to the targets (0: a step)
   // The swing's frame H turns with the trunk's roll (flight.h). Held level, the legs' swing
   // sideways turns the trunk the other way (angular momentum), which moves the targets further:
@@ -89,9 +93,6 @@ struct FlightParams {
     v("freeze_kd", freeze_kd, 0.0, 100.0, "N m s/rad");
     v("impedance_kp", impedance_kp, 0.0, 20000.0, "N/m");
     v("impedance_kd", impedance_kd, 0.0, 2000.0, "N s/m");
-    v("landing_front_x", landing_front_x, -1.0, 1.0, "m");
-    v("landing_rear_x", landing_rear_x, -1.0, 1.0, "m");
-    v("landing_half_width", landing_half_width, 0.0, 1.0, "m");
     v("swing_time", swing_time, 0.0, 2.0, "s");
     v("swing_follows_roll", swing_follows_roll);
     v("attitude_servo_gain", attitude_servo_gain, 0.0, 1000.0, "1/s");
@@ -111,7 +112,8 @@ struct LandParams {
   std::array<double, 3> damp_kd = {3.0, 4.0, 4.0};     // N m s/rad
   bool damp_gravity_compensation = true;
   double squat_time = 0.5;    // s, joints from the end of damping to the rest pose
-  double rest_height = 0.25;  // m, hip-to-foot height of the rest squat (StandJoints)
+  // Hip-to-foot height of the rest squat (StandJoints) as a share of the leg length l1 + l2.
+  double rest_fraction = 0.5;                             // -
   std::array<double, 3> squat_kp = {40.0, 100.0, 100.0};  // N m/rad
   std::array<double, 3> squat_kd = {1.5, 2.5, 2.5};       // N m s/rad
   // Level the trunk as the stand controller does. Off: equal joints on flat ground already
@@ -123,6 +125,8 @@ struct LandParams {
   // by the PD law either way.
   bool squat_mpc = true;
 
+  double RestHeight(const RobotParams& robot) const { return rest_fraction * robot.leg_length(); }
+
   template <class V>
   void visit(V& v) {
     v("damp_time", damp_time, 0.0, 5.0, "s");
@@ -130,7 +134,7 @@ struct LandParams {
     v("damp_kd", damp_kd, 0.0, 100.0, "N m s/rad");
     v("damp_gravity_compensation", damp_gravity_compensation);
     v("squat_time", squat_time, 0.01, 10.0, "s");
-    v("rest_height", rest_height, 0.1, 0.5, "m");
+    v("rest_fraction", rest_fraction, 0.2, 0.95, "-");
     v("squat_kp", squat_kp, 0.0, 1000.0, "N m/rad");
     v("squat_kd", squat_kd, 0.0, 100.0, "N m s/rad");
     v("squat_level_feedback", squat_level_feedback);

@@ -28,8 +28,8 @@ StandController::StandController(const StandParams& params, const RobotParams& r
       robot_(robot),
       g_(world.gravity),
       kin_(robot),
-      q_stand_(kin_.StandJoints(params.stand_height)),
-      q_crouch_(kin_.StandJoints(params.crouch_height)) {}
+      q_stand_(kin_.StandJoints(params.StandHeight(robot))),
+      q_crouch_(kin_.StandJoints(params.CrouchHeight(robot))) {}
 
 void StandController::Begin(const RobotState& state) {
   t0_ = state.t;

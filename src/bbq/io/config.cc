@@ -227,12 +227,17 @@ class YamlReader {
 class YamlWriter {
  public:
   explicit YamlWriter(int indent = 0) : indent_(indent) {}
+  // A number nobody gave (NaN: a robot figure before the robot is loaded, RobotParams::kUnset)
+  // is left out, so that the dump loads back to the same configuration.
   template <class T>
   void operator()(const char* name, T& field, double lo, double hi, const char* unit) {
     std::string value;
     if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
+      if (std::isnan(double(field))) return;
       value = FormatNumber(field);
     } else {
+      for (double x : field)
+        if (std::isnan(x)) return;
       value = "[";
       for (size_t i = 0; i < field.size(); ++i) value += (i ? ", " : "") + FormatNumber(field[i]);
       value += "]";
@@ -344,6 +349,31 @@ void LoadInto(Config& config, const std::string& text, const std::string& name) 
   }
 }
 
+// Finds the first number of a section that is NaN (a figure nobody gave).
+struct UnsetFinder {
+  std::string first;
+  void Note(const char* name, double v) {
+    if (std::isnan(v) && first.empty()) first = name;
+  }
+  void operator()(const char* name, double& v, double, double, const char*) { Note(name, v); }
+  template <size_t N>
+  void operator()(const char* name, std::array<double, N>& v, double, double, const char*) {
+    for (double x : v) Note(name, x);
+  }
+  void operator()(const char*, std::string&, std::initializer_list<const char*>) {}
+};
+
+// Every number of the robot section was given (by its robot.yaml or the user): a missing one
+// is NaN (RobotParams::kUnset).
+void CheckRobotLoaded(RobotParams robot, const std::string& file) {
+  UnsetFinder unset;
+  robot.visit(unset);
+  if (!unset.first.empty())
+    throw ConfigError(file + ": robot." + unset.first +
+                      " is not given (regenerate the file: models/gen_robot.py " + robot.name +
+                      ")");
+}
+
 }  // namespace
 
 std::string DefaultConfigPath() {
@@ -362,9 +392,38 @@ Config LoadConfigFromString(const std::string& yaml, const std::string& name) {
   return config;
 }
 
-Config LoadConfigOrDefault(const std::string& path) {
-  Config config = LoadConfig(DefaultConfigPath());
-  if (!path.empty()) LoadInto(config, ReadTextFile(path, "config file"), path);
+std::string RobotFolder(const std::string& name) {
+  return std::string(BBQ_SOURCE_DIR) + "/models/" + name;
+}
+
+std::string SceneOf(const Config& config) {
+  return config.sim.scene.empty() ? "models/" + config.robot.name + "/scene.xml" : config.sim.scene;
+}
+
+Config LoadConfigOrDefault(const std::string& path, const std::string& robot) {
+  const std::string default_path = DefaultConfigPath();
+  const std::string defaults = ReadTextFile(default_path, "config file");
+  const std::string user = path.empty() ? std::string() : ReadTextFile(path, "config file");
+  // Which robot: --robot, else the user's file's robot.name, else default.yaml's. The name is
+  // one of RobotParams' words (checked where it is read), so it names a folder of models/.
+  Config config;
+  LoadInto(config, defaults, default_path);
+  if (!user.empty()) {
+    Config probe = config;
+    LoadInto(probe, user, path);
+    config.robot.name = probe.robot.name;
+  }
+  if (!robot.empty()) SetConfigValue(config, "robot.name", robot, "--robot");
+  const std::string folder = RobotFolder(config.robot.name);
+  // The description, then the robot's own choices over default.yaml, then the user's file.
+  for (const char* file : {"/robot.yaml", "/tuning.yaml"}) {
+    const std::string robot_path = folder + file;
+    LoadInto(config, ReadTextFile(robot_path, "robot file"), robot_path);
+  }
+  const std::string name = config.robot.name;
+  if (!user.empty()) LoadInto(config, user, path);
+  config.robot.name = name;  // a robot file cannot rename the robot it describes
+  CheckRobotLoaded(config.robot, folder + "/robot.yaml");
   return config;
 }
 

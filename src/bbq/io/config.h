@@ -75,8 +75,17 @@ std::string DefaultConfigPath();
 Config LoadConfig(const std::string& path);
 // Loads YAML text (for tests); `name` is used in error messages.
 Config LoadConfigFromString(const std::string& yaml, const std::string& name = "<string>");
-// Loads default.yaml, then `path` on top of it if non-empty.
-Config LoadConfigOrDefault(const std::string& path);
+// The configuration of every verb: default.yaml; the robot's description
+// models/<name>/robot.yaml and its own choices models/<name>/tuning.yaml; then `path` on top if
+// non-empty. The robot is `robot` if non-empty (--robot; one of robot.name's words), else the
+// robot.name of `path`, else default.yaml's. Throws ConfigError (also for a robot file that
+// leaves a robot figure unset) or IoError.
+Config LoadConfigOrDefault(const std::string& path, const std::string& robot = "");
+// The folder of the robot `name` (models/<name> of the source tree).
+std::string RobotFolder(const std::string& name);
+// The MJCF scene the simulation loads: sim.scene, or the robot's models/<robot>/scene.xml if
+// that is empty; relative to the source tree unless absolute.
+std::string SceneOf(const Config& config);
 
 // The effective configuration as YAML, each number commented with its unit and range, each
 // enumerated word with the words allowed.

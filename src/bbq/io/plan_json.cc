@@ -25,7 +25,8 @@ PlannerSetup MakePlannerSetup(const Config& c) {
   s.collision = c.collision;
   s.world = c.world;
   s.air = c.air;
-  s.rest_top_height = c.control.land.rest_height + c.robot.foot_radius + c.robot.contact_height;
+  s.crouch_height = c.control.stand.CrouchHeight(c.robot);
+  s.rest_height = c.control.land.RestHeight(c.robot);
   return s;
 }
 

@@ -12,7 +12,9 @@ namespace bbq {
 
 struct SimParams {
   // Stepping and loop.
-  std::string scene = "models/aliengo/scene.xml";  // MJCF; relative paths are from the source tree
+  // MJCF; relative paths are from the source tree. Empty: the robot's, models/<robot>/scene.xml
+  // (io/config.h SceneOf).
+  std::string scene;
   double timestep = 0.0005;   // s, MuJoCo step (ball impacts need <= 0.5 ms, DESIGN.md §6)
   double control_dt = 0.001;  // s, control loop period (1 kHz); a multiple of timestep
   double latency_ms = 0.0;    // ms, sensor-to-actuator loop latency (command applied late)
@@ -36,10 +38,7 @@ struct SimParams {
   // the step time here).
   double joint_friction = 0.1;         // N m, every joint
   double joint_friction_speed = 0.05;  // rad/s, smoothing speed of the friction
-  // Reflected rotor inertia I_rotor N^2: URDF rotor spin inertia times an assumed gear ratio
-  // N = 8.66 (hip/thigh) and 13.0 (calf); the URDF does not give N.
-  double armature_hip_thigh = 0.0104;  // kg m^2 (1.387e-4 * 8.66^2)
-  double armature_calf = 0.0225;       // kg m^2 (1.330e-4 * 13.0^2)
+  // The joints' armature (reflected rotor inertia) is the robot's: RobotParams::armature_*.
   // Torque-speed limit (motoring quadrant only; braking keeps the full torque):
   // |tau| <= tau_max * clamp((w_max - |w|) / (w_max - w_knee), 0, 1), w_knee = knee * w_max,
   // w_max = robot.*_speed_limit.
@@ -101,8 +100,6 @@ struct SimParams {
     v("joint_damping", joint_damping, 0.0, 10.0, "N m s/rad");
     v("joint_friction", joint_friction, 0.0, 10.0, "N m");
     v("joint_friction_speed", joint_friction_speed, 1e-4, 10.0, "rad/s");
-    v("armature_hip_thigh", armature_hip_thigh, 0.0, 1.0, "kg m^2");
-    v("armature_calf", armature_calf, 0.0, 1.0, "kg m^2");
     v("motor_speed_limit", motor_speed_limit);
     v("motor_knee_fraction", motor_knee_fraction, 0.0, 0.99, "-");
     v("impratio", impratio, 1.0, 100.0, "-");

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "bbq/model/planar.h"
 
@@ -29,7 +30,8 @@ struct BallModel {
   double gravity = 9.81;        // m/s^2
   double restitution = 0.8;     // e
   double tangential_keep = 1.0; // k_t
-  double contact_height = 0.0738;  // m, planar point (the CoM) to the trunk top (h)
+  // m, planar point (the CoM) to the trunk top (h): the robot's (plan/planner.h MakeProblemData)
+  double contact_height = std::numeric_limits<double>::quiet_NaN();
   double recoil_mass_ratio = 0.0;     // m_b / m (0: immovable robot)
   double recoil_inertia_ratio = 0.0;  // m_b / I, 1/m² (pitch inertia I about the CoM)
 };

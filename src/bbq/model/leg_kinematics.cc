@@ -1,6 +1,7 @@
 #include "bbq/model/leg_kinematics.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -32,7 +33,17 @@ double WrapPi(double a) {
 
 }  // namespace
 
-LegKinematics::LegKinematics(const RobotParams& robot) : robot_(robot) {}
+LegJointLimits::LegJointLimits(const RobotParams& robot) {
+  constexpr double kThighWindow[2] = {-1.0, 3.5};  // rad
+  lower = {robot.hip_range[0],
+           std::max({kThighWindow[0], robot.thigh_front_range[0], robot.thigh_rear_range[0]}),
+           robot.calf_range[0]};
+  upper = {robot.hip_range[1],
+           std::min({kThighWindow[1], robot.thigh_front_range[1], robot.thigh_rear_range[1]}),
+           robot.calf_range[1]};
+}
+
+LegKinematics::LegKinematics(const RobotParams& robot) : robot_(robot), limits_(robot) {}
 
 double LegKinematics::SignX(int leg) {
   CheckLeg(leg);

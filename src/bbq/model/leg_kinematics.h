@@ -1,4 +1,4 @@
-// Aliengo leg kinematics in the base (trunk) frame B, from the URDF numbers in RobotParams.
+// Leg kinematics of the robot in the base (trunk) frame B, from its description (RobotParams).
 //
 // Conventions (DESIGN.md §2, control/robot_state.h): legs FR, FL, RR, RL; joints of a leg
 // q = [q_hip, q_thigh, q_calf] (rad). B is the URDF trunk frame (x forward, y left, z up).
@@ -23,15 +23,17 @@
 
 namespace bbq {
 
-// Joint limits (rad) of one leg. Hip and calf are the URDF limits. The URDF thigh joint is
-// "continuous" (no limit), so the thigh range below is ours: it is the 2π-window in which the
-// inverse kinematics reports its thigh angle, chosen wide enough for every pose we use (leg
-// swung forward to -1.0 rad, i.e. ~57°, and folded back to 3.5 rad for a deep crouch or a
-// rear-swung leg) and narrower than 2π so that the reported angle is unique. It is not a
-// hardware stop.
+// Joint limits (rad) of a leg. Hip and calf are the robot's (URDF) ranges. The thigh range is
+// the 2π-window in which the inverse kinematics reports its thigh angle: the window [-1.0, 3.5]
+// rad (the leg swung forward ~57°, or folded back for a deep crouch or a rear-swung leg),
+// narrower than 2π so the reported angle is unique, cut to the URDF's front and rear thigh
+// ranges where they are narrower (a continuous thigh joint, as on Aliengo, leaves the window).
 struct LegJointLimits {
-  Eigen::Vector3d lower{-1.2217304763960306, -1.0, -2.775073510670984};
-  Eigen::Vector3d upper{1.2217304763960306, 3.5, -0.6457718232379019};
+  LegJointLimits() = default;
+  explicit LegJointLimits(const RobotParams& robot);
+
+  Eigen::Vector3d lower = Eigen::Vector3d::Constant(RobotParams::kUnset);
+  Eigen::Vector3d upper = Eigen::Vector3d::Constant(RobotParams::kUnset);
 
   bool Contains(const Eigen::Vector3d& q) const {
     return (q.array() >= lower.array()).all() && (q.array() <= upper.array()).all();

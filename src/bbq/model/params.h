@@ -6,47 +6,73 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 
 namespace bbq {
 
-// Aliengo data from ../shared/models/aliengo/aliengo.urdf (Unitree, BSD-3).
+// The robot's description: models/<name>/robot.yaml, generated from the robot's URDF by
+// models/gen_robot.py and loaded under the `robot:` section by io/config.h (LoadConfigOrDefault);
+// every other robot figure of the planner, the controllers and the simulation is derived from
+// these (docs: README "Robots"). No robot's number is written here: a RobotParams that was not
+// loaded holds NaN, which every consumer's first use turns into NaN and the loader refuses.
 struct RobotParams {
-  double mass = 24.937;            // kg, whole robot incl. rotors (URDF sum)
-  double inertia_xx = 0.30;        // kg m^2, composite inertia about the CoM, body frame
-  double inertia_yy = 1.06;        // kg m^2 (pitch: the planar model's I), locked robot at take-off
-  double inertia_zz = 1.10;        // kg m^2
-  double hip_x = 0.2407;           // m, |x| of the hip (abduction) joints in the trunk frame
-  double hip_y = 0.051;            // m, |y| of the hip joints
-  double thigh_offset_y = 0.0868;  // m, hip joint to thigh joint along y
-  double thigh_length = 0.25;      // m
-  double calf_length = 0.25;       // m
-  double foot_radius = 0.0265;     // m
-  double trunk_length = 0.647;     // m, collision box
-  double trunk_width = 0.15;       // m
-  double trunk_height = 0.112;     // m
-  double contact_height = 0.056;   // m, trunk origin to trunk top along body z
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  using Range = std::array<double, 2>;
+
+  std::string name = "aliengo";  // models/<name>/: the robot of every verb (--robot)
+  double mass = kUnset;          // kg, whole robot incl. rotors (URDF sum)
+  // Composite inertia about the whole-robot CoM, body frame, with the legs in the take-off pose
+  // (feet below the hips, hip-to-foot 0.8 of the leg length): the locked robot in flight; yy is
+  // the planar model's pitch inertia.
+  double inertia_xx = kUnset;      // kg m^2
+  double inertia_yy = kUnset;      // kg m^2
+  double inertia_zz = kUnset;      // kg m^2
+  double hip_x = kUnset;           // m, |x| of the hip (abduction) joints in the trunk frame
+  double hip_y = kUnset;           // m, |y| of the hip joints
+  double thigh_offset_y = kUnset;  // m, hip joint to thigh joint along y
+  double thigh_length = kUnset;    // m
+  double calf_length = kUnset;     // m
+  double foot_radius = kUnset;     // m
+  double trunk_length = kUnset;    // m, collision box
+  double trunk_width = kUnset;     // m
+  double trunk_height = kUnset;    // m
+  double contact_height = kUnset;  // m, trunk origin to trunk top along body z
   // Whole-robot CoM in the trunk frame (x forward, z up) with the legs in the take-off pose
-  // (extended, feet below the hips), measured in the model (tests/sim). The planner's point is
-  // the whole-robot CoM; its hips and trunk top are placed from it with this offset, which
-  // holds from take-off to the hit (the legs are frozen in between). It is -10.7 mm crouched.
-  double takeoff_com_x = 0.0015;   // m
-  double takeoff_com_z = -0.0178;  // m
-  // Leg links (models/aliengo/aliengo.xml, the URDF with its rotors lumped): mass and CoM in the
-  // link's frame (leg_kinematics.h LinkPoint; the sagittal x, z; y is mirrored per side).
-  double thigh_mass = 0.771;        // kg
-  double thigh_com_x = -0.0046;     // m
-  double thigh_com_z = -0.0399;     // m
-  double calf_mass = 0.267;         // kg
-  double calf_com_x = 0.0022;       // m
-  double calf_com_z = -0.1667;      // m
-  double hip_thigh_torque_limit = 35.278;  // N m
-  double calf_torque_limit = 44.4;         // N m
-  double hip_thigh_speed_limit = 20.0;     // rad/s
-  double calf_speed_limit = 15.89;         // rad/s
+  // (above). The planner's point is the whole-robot CoM; its hips and trunk top are placed from
+  // it with this offset, which holds from take-off to the hit (the legs are frozen in between).
+  double takeoff_com_x = kUnset;  // m
+  double takeoff_com_z = kUnset;  // m
+  // Leg links (the MJCF: the URDF with its rotors lumped): mass and CoM in the link's frame
+  // (leg_kinematics.h LinkPoint; the sagittal x, z; y is mirrored per side).
+  double thigh_mass = kUnset;                  // kg
+  double thigh_com_x = kUnset;                 // m
+  double thigh_com_z = kUnset;                 // m
+  double calf_mass = kUnset;                   // kg
+  double calf_com_x = kUnset;                  // m
+  double calf_com_z = kUnset;                  // m
+  double hip_thigh_torque_limit = kUnset;      // N m
+  double calf_torque_limit = kUnset;           // N m
+  double hip_thigh_speed_limit = kUnset;       // rad/s
+  double calf_speed_limit = kUnset;            // rad/s
+  Range hip_range = {kUnset, kUnset};          // rad, joint range (URDF)
+  Range thigh_front_range = {kUnset, kUnset};  // rad (a continuous joint: +-2 pi)
+  Range thigh_rear_range = {kUnset, kUnset};   // rad
+  Range calf_range = {kUnset, kUnset};         // rad
+  // Reflected rotor inertia of each joint (the gearbox's: rotor inertia x ratio^2), the MJCF's
+  // armature; the jump MPC's leg model uses the same.
+  double armature_hip_thigh = kUnset;  // kg m^2
+  double armature_calf = kUnset;       // kg m^2
+  // The whole-robot CoM in the trunk frame in the crouch pose (hip-to-foot 0.5 of the leg
+  // length), the pose the robot waits in.
+  double crouch_com_x = kUnset;  // m
+  double crouch_com_z = kUnset;  // m
+
+  double leg_length() const { return thigh_length + calf_length; }  // m, l1 + l2
 
   template <class V>
   void visit(V& v) {
+    v("name", name, {"aliengo", "go2"});
     v("mass", mass, 1.0, 200.0, "kg");
     v("inertia_xx", inertia_xx, 1e-3, 100.0, "kg m^2");
     v("inertia_yy", inertia_yy, 1e-3, 100.0, "kg m^2");
@@ -73,6 +99,14 @@ struct RobotParams {
     v("calf_torque_limit", calf_torque_limit, 0.1, 1000.0, "N m");
     v("hip_thigh_speed_limit", hip_thigh_speed_limit, 0.1, 1000.0, "rad/s");
     v("calf_speed_limit", calf_speed_limit, 0.1, 1000.0, "rad/s");
+    v("hip_range", hip_range, -6.3, 6.3, "rad");
+    v("thigh_front_range", thigh_front_range, -6.3, 6.3, "rad");
+    v("thigh_rear_range", thigh_rear_range, -6.3, 6.3, "rad");
+    v("calf_range", calf_range, -6.3, 6.3, "rad");
+    v("armature_hip_thigh", armature_hip_thigh, 0.0, 1.0, "kg m^2");
+    v("armature_calf", armature_calf, 0.0, 1.0, "kg m^2");
+    v("crouch_com_x", crouch_com_x, -0.5, 0.5, "m");
+    v("crouch_com_z", crouch_com_z, -0.5, 0.5, "m");
   }
 };
 

@@ -19,15 +19,18 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 namespace bbq {
 
+// The robot's numbers come from its description (plan/planner.h MakeProblemData).
 struct PlanarModel {
-  double mass = 24.937;   // kg
-  double inertia = 1.0;   // kg m^2, pitch inertia about the CoM
-  double gravity = 9.81;  // m/s^2, magnitude
-  double foot_front_x = 0.2407, foot_front_z = 0.0;  // m, front foot pair in W
-  double foot_rear_x = -0.2407, foot_rear_z = 0.0;   // m, rear foot pair in W
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  double mass = kUnset;                              // kg
+  double inertia = kUnset;                           // kg m^2, pitch inertia about the CoM
+  double gravity = 9.81;                             // m/s^2, magnitude
+  double foot_front_x = kUnset, foot_front_z = 0.0;  // m, front foot pair in W
+  double foot_rear_x = kUnset, foot_rear_z = 0.0;    // m, rear foot pair in W
 };
 
 // (wx, wz) = R(θ) (bx, bz).

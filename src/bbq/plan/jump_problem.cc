@@ -377,8 +377,8 @@ void JumpProblem::Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi)
   w_hi[G(kTt)] = t_jump_ + s_hi;
   w_lo[G(kTh)] = t_jump_ + s_lo + p.flight_min;
   w_hi[G(kTh)] = t_jump_ + s_hi + p.flight_max;
-  w_lo[G(kLh)] = -p.hit_l_max;
-  w_hi[G(kLh)] = p.hit_l_max;
+  w_lo[G(kLh)] = -data_.hit_l_max;
+  w_hi[G(kLh)] = data_.hit_l_max;
   w_lo[G(kThetaH)] = -p.hit_pitch_max;
   w_hi[G(kThetaH)] = p.hit_pitch_max;
   w_lo[G(kTauE)] = 0.02;
@@ -394,8 +394,8 @@ void JumpProblem::Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi)
   for (int k = 1; k < N_; ++k) {
     const int r = reach_row_ + kReachRows * (k - 1);
     for (int leg = 0; leg < 2; ++leg) {
-      g_lo[r + leg] = p.leg_length_min * p.leg_length_min;
-      g_hi[r + leg] = p.leg_length_max * p.leg_length_max;
+      g_lo[r + leg] = data_.leg_length_min * data_.leg_length_min;
+      g_hi[r + leg] = data_.leg_length_max * data_.leg_length_max;
       g_lo[r + 2 + leg] = -kInf;
       g_hi[r + 2 + leg] = 0.0;
     }

@@ -10,12 +10,6 @@ namespace bbq {
 struct PlannerParams {
   int knots = 20;                 // N, stance knots from t_j to t_t
   double t_jump = 0.08;           // s, jump start after release (the planning budget)
-  // Crouched initial state (DESIGN.md §6): CoM height and the feet under the hips.
-  // The planar state is that of the whole-robot CoM (with the locked pitch rate; the
-  // controllers measure both, control/base_state.h). Values measured in the simulated crouch.
-  double init_height = 0.2662;    // m, whole-robot CoM height of the crouched waiting pose
-  double foot_front_x = 0.2455;   // m, front foot x relative to the initial CoM
-  double foot_rear_x = -0.2355;   // m, rear foot x relative to the initial CoM
   // Stance duration and take-off state bounds (chosen deliberately, see DESIGN.md §4).
   double stance_min = 0.10;       // s, t_t - t_j lower bound
   double stance_max = 0.50;       // s, t_t - t_j upper bound
@@ -30,9 +24,13 @@ struct PlannerParams {
   // the trunk rate by ~0.3 rad/s; aiming with the take-off pitch angle transfers better.
   double takeoff_pitch_rate_max = 0.1;
   double hit_pitch_max = 0.35;    // rad, |θ_h|
-  double hit_l_max = 0.22;        // m, |l_h|: contact point along the trunk from the CoM
-  double leg_length_min = 0.18;   // m, hip-to-foot distance (sagittal) at every stance knot
-  double leg_length_max = 0.40;   // m
+  // |l_h|, the contact point along the trunk from the CoM, as a share of the trunk's half-length
+  // (Aliengo, 0.3235 m: 0.22 m).
+  double hit_l_fraction = 0.68;  // -
+  // Hip-to-foot distance (sagittal) at every stance knot, as a share of the leg length l1 + l2
+  // (Aliengo, 0.5 m: 0.18-0.40 m).
+  double leg_extension_min = 0.36;  // -
+  double leg_extension_max = 0.8;   // -
   double leg_speed_fraction = 0.8;  // -, share of the calf speed limit the leg extension may use
   double force_z_min = 0.0;       // N, per leg pair
   double force_z_max = 500.0;     // N, per leg pair
@@ -95,9 +93,6 @@ struct PlannerParams {
   void visit(V& v) {
     v("knots", knots, 5, 200, "-");
     v("t_jump", t_jump, 0.0, 5.0, "s");
-    v("init_height", init_height, 0.1, 0.6, "m");
-    v("foot_front_x", foot_front_x, -1.0, 1.0, "m");
-    v("foot_rear_x", foot_rear_x, -1.0, 1.0, "m");
     v("stance_min", stance_min, 0.01, 2.0, "s");
     v("stance_max", stance_max, 0.01, 2.0, "s");
     v("flight_min", flight_min, 0.0, 2.0, "s");
@@ -108,9 +103,9 @@ struct PlannerParams {
     v("takeoff_pitch_max", takeoff_pitch_max, 0.0, 1.5, "rad");
     v("takeoff_pitch_rate_max", takeoff_pitch_rate_max, 0.0, 20.0, "rad/s");
     v("hit_pitch_max", hit_pitch_max, 0.0, 1.5, "rad");
-    v("hit_l_max", hit_l_max, 0.0, 1.0, "m");
-    v("leg_length_min", leg_length_min, 0.0, 1.0, "m");
-    v("leg_length_max", leg_length_max, 0.0, 1.0, "m");
+    v("hit_l_fraction", hit_l_fraction, 0.0, 1.0, "-");
+    v("leg_extension_min", leg_extension_min, 0.0, 1.0, "-");
+    v("leg_extension_max", leg_extension_max, 0.0, 1.0, "-");
     v("leg_speed_fraction", leg_speed_fraction, 0.05, 1.0, "-");
     v("force_z_min", force_z_min, 0.0, 10000.0, "N");
     v("force_z_max", force_z_max, 0.0, 10000.0, "N");

@@ -35,7 +35,7 @@ void CheckBoundPairs(const PlannerParams& p) {
   } pairs[] = {{"stance_min", "stance_max", p.stance_min, p.stance_max},
                {"flight_min", "flight_max", p.flight_min, p.flight_max},
                {"takeoff_vz_min", "takeoff_vz_max", p.takeoff_vz_min, p.takeoff_vz_max},
-               {"leg_length_min", "leg_length_max", p.leg_length_min, p.leg_length_max},
+               {"leg_extension_min", "leg_extension_max", p.leg_extension_min, p.leg_extension_max},
                {"force_z_min", "force_z_max", p.force_z_min, p.force_z_max}};
   for (const auto& q : pairs)
     if (q.lo > q.hi)
@@ -46,15 +46,28 @@ void CheckBoundPairs(const PlannerParams& p) {
 
 }  // namespace
 
+CrouchedStart CrouchedStartOf(const PlannerSetup& s) {
+  CrouchedStart c;
+  // The trunk origin is at the thigh joints' height: the crouch height and the foot's radius
+  // above the ground; the CoM is crouch_com from it.
+  const double trunk_z = s.crouch_height + s.robot.foot_radius;
+  const double state[6] = {0.0, trunk_z + s.robot.crouch_com_z, 0.0, 0.0, 0.0, 0.0};
+  std::copy(state, state + 6, c.state);
+  c.foot_front_x = s.robot.hip_x - s.robot.crouch_com_x;
+  c.foot_rear_x = -s.robot.hip_x - s.robot.crouch_com_x;
+  return c;
+}
+
 JumpProblemData MakeProblemData(const PlannerSetup& s) {
   CheckBoundPairs(s.planner);
+  const CrouchedStart crouched = CrouchedStartOf(s);
   JumpProblemData d;
   d.params = s.planner;
   d.robot.mass = s.robot.mass;
   d.robot.inertia = s.robot.inertia_yy;
   d.robot.gravity = s.world.gravity;
-  d.robot.foot_front_x = s.planner.foot_front_x;
-  d.robot.foot_rear_x = s.planner.foot_rear_x;
+  d.robot.foot_front_x = crouched.foot_front_x;
+  d.robot.foot_rear_x = crouched.foot_rear_x;
   d.robot.foot_front_z = d.robot.foot_rear_z = 0.0;  // GRFs act at the ground
   d.ball.radius = s.ball.radius;
   d.ball.gravity = s.world.gravity;
@@ -72,13 +85,15 @@ JumpProblemData MakeProblemData(const PlannerSetup& s) {
   d.foot_center_z = s.robot.foot_radius;
   d.thigh_length = s.robot.thigh_length;
   d.calf_length = s.robot.calf_length;
+  d.hit_l_max = s.planner.hit_l_fraction * 0.5 * s.robot.trunk_length;
+  d.leg_length_min = s.planner.leg_extension_min * s.robot.leg_length();
+  d.leg_length_max = s.planner.leg_extension_max * s.robot.leg_length();
   d.calf_speed_limit = s.robot.calf_speed_limit;
   d.trunk_half_width = 0.5 * s.robot.trunk_width;
   d.trunk_front = 0.5 * s.robot.trunk_length - s.robot.takeoff_com_x;
   d.trunk_rear = 0.5 * s.robot.trunk_length + s.robot.takeoff_com_x;
-  d.rest_top = s.rest_top_height;
-  const double x0[6] = {0.0, s.planner.init_height, 0.0, 0.0, 0.0, 0.0};
-  std::copy(x0, x0 + 6, d.initial_state);
+  d.rest_top = s.rest_height + s.robot.foot_radius + s.robot.contact_height;
+  std::copy(crouched.state, crouched.state + 6, d.initial_state);
   return d;
 }
 
@@ -122,10 +137,10 @@ std::string ValidateRequest(const JumpRequest& r) {
 
 std::string ValidateRequest(const JumpRequest& r, const PlannerSetup& s) {
   if (std::string bad = ValidateRequest(r); !bad.empty()) return bad;
-  // The waiting robot: CoM at (0, init_height), pitch 0; the trunk box's centre is at
-  // −takeoff_com from the CoM (as in VerifyPlan), its top contact_height above the trunk origin.
-  const double cx = -s.robot.takeoff_com_x, a = 0.5 * s.robot.trunk_length;
-  const double top = s.planner.init_height - s.robot.takeoff_com_z + s.robot.contact_height;
+  // The waiting robot (CrouchedStartOf): its trunk box's centre is at −crouch_com from the CoM,
+  // its top contact_height above the trunk origin.
+  const double cx = -s.robot.crouch_com_x, a = 0.5 * s.robot.trunk_length;
+  const double top = s.crouch_height + s.robot.foot_radius + s.robot.contact_height;
   const double rad = s.ball.radius;
   if (r.ball_z <= rad) {
     char buf[128];

@@ -52,14 +52,27 @@ struct PlannerSetup {
   CollisionParams collision;
   WorldParams world;
   AirParams air;  // off: vacuum (the paper's)
-  // m, the trunk top's height in the landing's rest pose (keeping clear): control.land.rest_height
-  // + robot.foot_radius + robot.contact_height (io MakePlannerSetup).
-  double rest_top_height = 0.3325;
+  // The poses of the controllers the plan starts from and ends in (io MakePlannerSetup), as
+  // hip-to-foot heights (thigh joint to foot centre, feet below the thigh joints), m:
+  //   crouch_height  the crouched waiting pose (control.stand): the plan's initial state
+  //                  (CrouchedStart) when the robot's own is not measured;
+  //   rest_height    the landing's rest pose (control.land), whose trunk top the ball must
+  //                  keep clear of.
+  double crouch_height = RobotParams::kUnset;
+  double rest_height = RobotParams::kUnset;
 };
 
 // The ball's true flight for `setup`: with air, BallFlight::FromAir(world.gravity, air.density,
 // air.drag_coefficient, ball.radius, ball.mass); vacuum (drag_k = 0) with air off.
 BallFlight BallFlightOf(const PlannerSetup& setup);
+
+// The robot crouched at x = 0 in the pose of setup.crouch_height: its CoM (planar state, at
+// rest) and the x of its front and rear feet (below the thigh joints) relative to the CoM.
+struct CrouchedStart {
+  double state[6];  // [x, z, θ, ẋ, ż, θ̇]: (0, crouch_height + foot_radius + crouch_com_z, 0...)
+  double foot_front_x, foot_rear_x;  // m, ±hip_x − crouch_com_x
+};
+CrouchedStart CrouchedStartOf(const PlannerSetup& setup);
 
 // The problem data for a configuration (crouched initial state, feet, models).
 JumpProblemData MakeProblemData(const PlannerSetup& setup);
@@ -67,7 +80,7 @@ JumpProblemData MakeProblemData(const PlannerSetup& setup);
 // Empty if the request can be planned at all; otherwise why not (NaN, out-of-range numbers).
 std::string ValidateRequest(const JumpRequest& request);
 // The same, and the release checked against the robot of `setup` as it waits for the ball:
-// crouched at x = 0 (CoM at planner.init_height, pitch 0), its trunk box placed from the CoM
+// crouched at x = 0 (CrouchedStartOf), its trunk box placed from the CoM
 // with the take-off CoM offset as the planner does. Refuses a ball released inside the trunk's
 // box or under the robot: the ball's lowest point below the trunk top while the ball overlaps
 // the trunk's length. The one check for a request that plan, sim and batch use (sim and batch

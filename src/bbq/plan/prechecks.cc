@@ -102,7 +102,6 @@ constexpr double kLateralSlack = 1e-9;
 
 HitEnvelope ComputeHitEnvelope(const JumpProblem& problem) {
   const JumpProblemData& d = problem.data();
-  const PlannerParams& p = d.params;
   const BallModel& b = d.ball;
   const double g = b.gravity;
   std::vector<double> wlo(problem.num_variables()), whi(problem.num_variables());
@@ -125,7 +124,7 @@ HitEnvelope ComputeHitEnvelope(const JumpProblem& problem) {
   // hip = CoM + R(θ)(h_x, h_z) = (x + c h_x + s h_z, z + c h_z − s h_x), so per leg
   //   |f_x − x − (c h_x + s h_z)| ≤ ℓ_max,   |f_z − z − (c h_z − s h_x)| ≤ ℓ_max
   // over |θ_t| within its bounds; both legs at once (their θ shared: a relaxation).
-  const double lmax = p.leg_length_max;
+  const double lmax = d.leg_length_max;
   Interval x_t{-1e300, 1e300}, z_t = var(xt + 1);
   const double foot_x[2] = {d.robot.foot_front_x, d.robot.foot_rear_x};
   const double hip_x[2] = {d.hip_front_x, d.hip_rear_x};

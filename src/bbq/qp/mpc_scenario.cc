@@ -53,7 +53,7 @@ MpcQp::StateVector SampleJumpQp(const JumpQpScenario& s, const RobotParams& robo
         R_z * Eigen::Vector3d(sx * robot.hip_x, sy * (robot.hip_y + robot.thigh_offset_y), 0.0);
   }
 
-  const Srbm3d model(robot, s.model_mass);
+  const Srbm3d model(robot, robot.mass);
   for (int k = 0; k < h; ++k) {
     const MpcQp::StateVector xk = reference(t_now + k * dt);
     Srbm3d::FootVectors r_W;

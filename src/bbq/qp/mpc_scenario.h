@@ -18,7 +18,6 @@ namespace bbq::qp {
 
 struct JumpQpScenario {
   int horizon = 10;
-  double model_mass = 24.9;    // kg
   double z0 = 0.30;            // m, crouched CoM height
   double vz_takeoff = 1.6;     // m/s
   double vx_takeoff = 0.5;     // m/s

@@ -302,7 +302,7 @@ Simulation::Simulation(const Config& config, const EpisodeTruth& truth)
 void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   InstallMujocoHandlers();
   const SimParams& sp = config_.sim;
-  const std::string path = ResolveSourcePath(sp.scene);
+  const std::string path = ResolveSourcePath(SceneOf(config_));
   char err[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
   if (!m) throw std::runtime_error("cannot load " + path + ": " + err);
@@ -332,7 +332,7 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
       I.dof_adr[k] = m->jnt_dofadr[jid];
       m->dof_damping[I.dof_adr[k]] = sp.joint_damping;
       m->dof_frictionloss[I.dof_adr[k]] = 0.0;  // friction applied by the harness (params.h)
-      m->dof_armature[I.dof_adr[k]] = j == 2 ? sp.armature_calf : sp.armature_hip_thigh;
+      m->dof_armature[I.dof_adr[k]] = j == 2 ? rp.armature_calf : rp.armature_hip_thigh;
       I.tau_max[k] = j == 2 ? rp.calf_torque_limit : rp.hip_thigh_torque_limit;
       I.speed_max[k] = j == 2 ? rp.calf_speed_limit : rp.hip_thigh_speed_limit;
       const int aid = Id(m, mjOBJ_ACTUATOR, name);

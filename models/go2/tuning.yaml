@@ -1,0 +1,1 @@
+# Unitree Go2's own choices, loaded over config/default.yaml (io/config.h LoadConfigOrDefault).
