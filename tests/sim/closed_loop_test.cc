@@ -55,12 +55,13 @@ Log ParseLog(const std::string& text) {
 
 struct EpisodeCase {
   double ball_x, target_x, latency_ms;
+  const char* robot = "aliengo";
 };
 
 class ClosedLoop : public ::testing::TestWithParam<EpisodeCase> {};
 
 TEST_P(ClosedLoop, EpisodeJumpsHitsAndLandsWithinFiveCentimetres) {
-  Config config = testing::EpisodeTestConfig();
+  Config config = testing::EpisodeTestConfig(GetParam().robot);
   config.sim.latency_ms = GetParam().latency_ms;
   Simulation sim(config);
   EpisodeSpec spec;
@@ -116,10 +117,13 @@ TEST_P(ClosedLoop, EpisodeJumpsHitsAndLandsWithinFiveCentimetres) {
 
 INSTANTIATE_TEST_SUITE_P(TableI, ClosedLoop,
                          ::testing::Values(EpisodeCase{0.0, 1.0, 0.0}, EpisodeCase{0.0, 1.0, 8.0},
-                                           EpisodeCase{0.4, 2.0, 0.0}, EpisodeCase{0.4, 2.0, 8.0}),
+                                           EpisodeCase{0.4, 2.0, 0.0}, EpisodeCase{0.4, 2.0, 8.0},
+                                           EpisodeCase{0.0, 1.0, 8.0, "go2"},
+                                           EpisodeCase{0.4, 2.0, 8.0, "go2"}),
                          [](const ::testing::TestParamInfo<EpisodeCase>& c) {
                            char name[64];
-                           std::snprintf(name, sizeof(name), "x%03.0f_target%03.0f_latency%.0fms",
+                           std::snprintf(name, sizeof(name),
+                                         "%s_x%03.0f_target%03.0f_latency%.0fms", c.param.robot,
                                          100 * c.param.ball_x, 100 * c.param.target_x,
                                          c.param.latency_ms);
                            return std::string(name);

@@ -83,9 +83,12 @@ Bounce Throw(const mjModel* m, double speed, double angle) {
   return b;
 }
 
-TEST(ContactCalibration, BallTrunkMatchesPlannerCollisionLaw) {
+// Per robot (its trunk box and its config: a robot's tuning.yaml may change the contact).
+class ContactCalibration : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ContactCalibration, BallTrunkMatchesPlannerCollisionLaw) {
   InstallMujocoHandlers();
-  const Config config = LoadConfigOrDefault("");
+  const Config config = LoadConfigOrDefault("", GetParam());
   char err[1000] = "";
   mjModel* m = nullptr;
   {
@@ -124,10 +127,10 @@ TEST(ContactCalibration, BallTrunkMatchesPlannerCollisionLaw) {
   mj_deleteModel(m);
 }
 
-// The calibration scene uses what the harness applies to models/aliengo/scene.xml: same pair
+// The calibration scene uses what the harness applies to the robot's scene.xml: same pair
 // values.
-TEST(ContactCalibration, SceneUsesTheCalibratedPair) {
-  const Config config = LoadConfigOrDefault("");
+TEST_P(ContactCalibration, SceneUsesTheCalibratedPair) {
+  const Config config = LoadConfigOrDefault("", GetParam());
   Simulation sim(config);
   const mjModel* m = sim.handles().m;
   const int p = mj_name2id(m, mjOBJ_PAIR, "ball_trunk");
@@ -141,7 +144,13 @@ TEST(ContactCalibration, SceneUsesTheCalibratedPair) {
   // The trunk geometry is the one calibrated.
   const int g = mj_name2id(m, mjOBJ_GEOM, "trunk");
   EXPECT_DOUBLE_EQ(2 * m->geom_size[3 * g + 2], config.robot.trunk_height);
+  EXPECT_DOUBLE_EQ(2 * m->geom_size[3 * g], config.robot.trunk_length);
 }
+
+INSTANTIATE_TEST_SUITE_P(Robots, ContactCalibration, ::testing::Values("aliengo", "go2"),
+                         [](const ::testing::TestParamInfo<const char*>& param_info) {
+                           return std::string(param_info.param);
+                         });
 
 }  // namespace
 }  // namespace bbq

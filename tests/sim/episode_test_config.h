@@ -10,8 +10,8 @@
 
 namespace bbq::testing {
 
-inline Config EpisodeTestConfig() {
-  Config c = LoadConfigOrDefault("");
+inline Config EpisodeTestConfig(const std::string& robot = "") {
+  Config c = LoadConfigOrDefault("", robot);
   c.planner.max_cpu_s = kNoTimeLimit;
   c.control.phases.planning_latency = "fixed";
   c.control.phases.planning_latency_fixed = c.control.phases.planning_budget;
