@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 
+#include "../mujoco_warnings.h"
 #include "bbq/control/stand.h"
 #include "bbq/io/config.h"
 #include "bbq/sim/mujoco_handles.h"
@@ -34,7 +35,7 @@ TEST(Harness, WarningCheckCatchesContactBufferFull) {
     xml += "<body pos=\"" + std::to_string(0.1 * i) +
            " 0 0.05\"><freejoint/><geom type=\"sphere\" size=\"0.05\"/></body>";
   xml += "</worldbody></mujoco>";
-  const std::string path = testing::TempDir() + "/contactfull.xml";
+  const std::string path = ::testing::TempDir() + "/contactfull.xml";
   FILE* f = std::fopen(path.c_str(), "w");
   ASSERT_NE(f, nullptr);
   std::fputs(xml.c_str(), f);
@@ -43,7 +44,11 @@ TEST(Harness, WarningCheckCatchesContactBufferFull) {
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
   ASSERT_NE(m, nullptr) << err;
   mjData* d = mj_makeData(m);
-  for (int k = 0; k < 10; ++k) mj_step(m, d);
+  {
+    const testing::ScopedMujocoWarningsExpected expected;  // provoked: the check must see it
+    for (int k = 0; k < 10; ++k) mj_step(m, d);
+  }
+  EXPECT_GT(testing::MujocoWarningsThisTest(), 0);  // the tests' handler saw it too
   EXPECT_GT(MujocoWarningCount(d), 0);
   EXPECT_NE(MujocoWarningText(d).find("CONTACTFULL"), std::string::npos);
   mj_deleteData(d);

@@ -14,7 +14,8 @@ struct Simulation::Handles {
   mjModel* nominal = nullptr;  // the nominal model when there is a truth, else null
 };
 
-// Routes MuJoCo's global warning callback to stderr (instead of MUJOCO_LOG.TXT). Idempotent.
+// Routes MuJoCo's global warning callback to stderr (instead of MUJOCO_LOG.TXT), unless the
+// program installed a handler of its own (the tests': tests/mujoco_warnings.h). Idempotent.
 // (mju_error keeps MuJoCo's default: print and exit; throwing through C frames is not safe.)
 void InstallMujocoHandlers();
 

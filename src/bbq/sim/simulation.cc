@@ -94,7 +94,7 @@ void ApplyAir(mjModel* m, const AirParams& air, int ball_body, int ball_geom) {
 }  // namespace
 
 void InstallMujocoHandlers() {
-  mju_user_warning = PrintMujocoWarning;
+  if (!mju_user_warning) mju_user_warning = PrintMujocoWarning;
 }
 
 int MujocoWarningCount(const mjData* d) {
