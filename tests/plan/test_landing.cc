@@ -46,7 +46,22 @@ TEST_P(LandingModel, FindsThePlansHitAndLandingAndItsGradientPredictsPerturbatio
   EXPECT_LT(f.approach, 0.0);
 
   const Vector6d g = p.landing_gradient;
+  ASSERT_TRUE(p.landing_gradient_failure.empty()) << p.landing_gradient_failure;
   ASSERT_GT(g.norm(), 0.0);
+  // The exact gradient (implicit hit time, forward AD) against central differences of the
+  // landing found by PredictLanding's own root search.
+  for (int i = 0; i < 6; ++i) {
+    constexpr double kH = 1e-6;
+    Vector6d xp = p.takeoff_state, xm = p.takeoff_state;
+    xp[i] += kH;
+    xm[i] -= kH;
+    const FlightLanding a =
+        PredictLanding(d.ball, rel, xp.data(), p.t_takeoff, p.t_hit, max_flight, z_land);
+    const FlightLanding b =
+        PredictLanding(d.ball, rel, xm.data(), p.t_takeoff, p.t_hit, max_flight, z_land);
+    const double fd = (a.landing_x - b.landing_x) / (2.0 * kH);
+    EXPECT_NEAR(g[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "component " << i;
+  }
   // A pitch error moves the landing most (m per rad >> m per m or m/s).
   EXPECT_GT(std::abs(g[2]), std::abs(g[0]));
   // First order: landing(x + δ) − landing(x) = g·δ + O(|δ|²), checked at two sizes.
@@ -70,6 +85,28 @@ TEST_P(LandingModel, FindsThePlansHitAndLandingAndItsGradientPredictsPerturbatio
 
 INSTANTIATE_TEST_SUITE_P(PaperCases, LandingModel,
                          ::testing::Values(Case{0.0, 1.0}, Case{0.25, 1.5}, Case{0.4, 2.0}));
+
+TEST(LandingGradientFailures, AreReportedNotZeroedSilently) {
+  const BallModel ball = MakeProblemData(testing::AliengoPlannerSetup()).ball;
+  const double x_t[6] = {0.0, 0.38, 0.0, 0.0, 1.5, 0.0};
+  BallRelease2d below;  // a ball under the trunk top's plane all along: no hit
+  below.p[0] = 0.0;
+  below.p[1] = 0.1;
+  below.v[1] = -1.0;
+  const LandingGradient none = LandingGradientOf(ball, below, x_t, 0.3, 0.5, 0.4, 0.0);
+  EXPECT_FALSE(none.ok());
+  EXPECT_STREQ(none.failure, "no hit");
+  EXPECT_EQ(none.gradient.norm(), 0.0);
+  BallRelease2d above;  // a hit, and a landing height the ball never comes down to
+  above.p[0] = 0.0;
+  above.p[1] = 1.56;
+  const LandingGradient high = LandingGradientOf(ball, above, x_t, 0.3, 0.5, 0.4, 50.0);
+  EXPECT_FALSE(high.ok());
+  EXPECT_STREQ(high.failure, "no landing");
+  const LandingGradient fine = LandingGradientOf(ball, above, x_t, 0.3, 0.5, 0.4, 0.0);
+  EXPECT_TRUE(fine.ok()) << fine.failure;
+  EXPECT_GT(fine.gradient.norm(), 0.0);
+}
 
 TEST(LandingModelMisses, APlaneCrossingFarFromTheTrunkOrNoneAtAll) {
   BallModel ball = MakeProblemData(testing::AliengoPlannerSetup()).ball;  // Aliengo's trunk top

@@ -56,6 +56,7 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["ball_velocity_after_hit"] = Array(p.ball_velocity_after_hit);
   j["predicted_landing"] = Array(p.predicted_landing);
   j["landing_gradient"] = Array(p.landing_gradient);
+  j["landing_gradient_failure"] = p.landing_gradient_failure;
   j["lateral_landing_gain"] = p.lateral_landing_gain;
   j["ball_hit_y"] = p.ball_hit_y;
   j["level_landing_y"] = p.level_landing_y;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "bbq/model/jet.h"
+
 namespace bbq {
 namespace {
 
@@ -63,25 +65,46 @@ FlightLanding PredictLanding(const BallModel& ball, const BallRelease2d& release
   return out;
 }
 
-Eigen::Matrix<double, 6, 1> LandingGradient(const BallModel& ball, const BallRelease2d& release,
-                                            const double* x_takeoff, double t_takeoff,
-                                            double t_hit_guess, double max_flight, double z_land) {
-  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-  constexpr double kStep = 1e-6;
-  for (int i = 0; i < 6; ++i) {
-    double xp[6], xm[6];
-    for (int k = 0; k < 6; ++k) xp[k] = xm[k] = x_takeoff[k];
-    xp[i] += kStep;
-    xm[i] -= kStep;
-    const FlightLanding a =
-        PredictLanding(ball, release, xp, t_takeoff, t_hit_guess, max_flight, z_land);
-    const FlightLanding b =
-        PredictLanding(ball, release, xm, t_takeoff, t_hit_guess, max_flight, z_land);
-    if (!a.hit || !b.hit || !std::isfinite(a.landing_x) || !std::isfinite(b.landing_x))
-      return Eigen::Matrix<double, 6, 1>::Zero();
-    g[i] = (a.landing_x - b.landing_x) / (2.0 * kStep);
+LandingGradient LandingGradientOf(const BallModel& ball, const BallRelease2d& release,
+                                  const double* x_takeoff, double t_takeoff, double t_hit_guess,
+                                  double max_flight, double z_land) {
+  LandingGradient out;
+  const FlightLanding hit =
+      PredictLanding(ball, release, x_takeoff, t_takeoff, t_hit_guess, max_flight, z_land);
+  if (!hit.hit) {
+    out.failure = "no hit";
+    return out;
   }
-  return g;
+  if (!std::isfinite(hit.landing_x)) {
+    out.failure = "no landing";
+    return out;
+  }
+  // Inputs 0-5: the take-off state; 6: the hit time.
+  using J = Jet<7, false>;
+  J x[6], q[6], p[2], v[2], v_out[2], l, approach;
+  for (int i = 0; i < 6; ++i) x[i] = J::Variable(x_takeoff[i], i);
+  const J t = J::Variable(hit.t_hit, 6);
+  PlanarFlight(x, t - t_takeoff, ball.gravity, q);
+  BallisticState(release.p, release.v, ball.gravity, t, p, v);
+  const J dx = p[0] - q[0], dz = p[1] - q[1];
+  const J c = cos(q[2]), s = sin(q[2]);
+  l = c * dx - s * dz;
+  const J f = s * dx + c * dz - (ball.contact_height + ball.radius);
+  CollideBall(ball, q, l, v, v_out, &approach);
+  const J disc = v_out[1] * v_out[1] + 2.0 * ball.gravity * (p[1] - z_land);
+  if (!(disc.v > 0.0)) {
+    out.failure = "no landing";
+    return out;
+  }
+  const J tau = (v_out[1] + sqrt(disc)) / ball.gravity;  // model/ball.h LandingTime
+  const J land = p[0] + v_out[0] * tau;
+  const double f_t = f.g[6];
+  if (!(std::abs(f_t) > 1e-12)) {
+    out.failure = "grazing hit";
+    return out;
+  }
+  for (int i = 0; i < 6; ++i) out.gradient[i] = land.g[i] - land.g[6] * f.g[i] / f_t;
+  return out;
 }
 
 }  // namespace bbq

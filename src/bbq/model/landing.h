@@ -37,10 +37,23 @@ FlightLanding PredictLanding(const BallModel& ball, const BallRelease2d& release
                              const double* x_takeoff, double t_takeoff, double t_hit_guess,
                              double max_flight, double z_land);
 
-// ∂ landing_x / ∂ x_takeoff (1/unit of each state component). Zero if the hit or the landing
-// is lost within the difference step.
-Eigen::Matrix<double, 6, 1> LandingGradient(const BallModel& ball, const BallRelease2d& release,
-                                            const double* x_takeoff, double t_takeoff,
-                                            double t_hit_guess, double max_flight, double z_land);
+// ∂ landing_x / ∂ x_takeoff (1/unit of each state component), exact. The hit time t_h(x)
+// solves f(x, t) = 0 (f: the ball centre's height over the trunk top's plane minus r), so
+// dt_h/dx = −f_x / f_t (implicit function theorem); the landing is
+//   L(x, t) = p_x(t) + v'_x(x, t) τ(p_z(t), v'_z(x, t))
+// (v' the ball's velocity after the collision law, τ its flight down to z_land) and
+//   dL/dx = L_x + L_t dt_h/dx,
+// with f and L differentiated in (x, t) by forward AD (model/jet.h) at the predicted hit.
+struct LandingGradient {
+  Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
+  // Why there is none (gradient zero), or null: "no hit" (PredictLanding finds none), "no
+  // landing" (the ball never comes down to z_land), "grazing hit" (f_t = 0: the ball meets
+  // the plane tangentially and t_h is not differentiable).
+  const char* failure = nullptr;
+  bool ok() const { return failure == nullptr; }
+};
+LandingGradient LandingGradientOf(const BallModel& ball, const BallRelease2d& release,
+                                  const double* x_takeoff, double t_takeoff, double t_hit_guess,
+                                  double max_flight, double z_land);
 
 }  // namespace bbq

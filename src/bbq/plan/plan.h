@@ -39,6 +39,9 @@ struct Plan {
   // ∂ landing x / ∂ take-off state (m per unit of [x, z, θ, ẋ, ż, θ̇]) of the flight model
   // (model/landing.h): how a take-off error moves the landing; the jump MPC's terminal cost.
   Vector6d landing_gradient = Vector6d::Zero();
+  // Empty, or why the flight model has no gradient at this plan (model/landing.h: "no hit", "no
+  // landing", "grazing hit"); landing_gradient is then zero.
+  std::string landing_gradient_failure;
   // ∂ landing y / ∂ roll at the hit (m/rad): a roll φ tilts the trunk's normal by −φ along y,
   // so the ball leaves with v_y = −Δv_n φ and lands −Δv_n τ_e φ aside (Δv_n = (1 + e) × the
   // approach speed, τ_e its flight time). The planar planner keeps φ = 0; the MPC holds it.

@@ -627,6 +627,12 @@ std::vector<Vector6d> RollOut(const JumpProblem& problem, const Plan& plan) {
   return roll;
 }
 
+// The plan's landing gradient, or why it has none (then zero: the MPC's landing term is off).
+void SetLandingGradient(const LandingGradient& g, Plan* plan) {
+  plan->landing_gradient = g.gradient;
+  plan->landing_gradient_failure = g.ok() ? "" : g.failure;
+}
+
 // Whether the ball touches the trunk before the hit: the trunk's motion sampled every 0.5 ms,
 // the ball's centre at t from ball_at(t) (called with increasing t). The trunk's centre (its
 // origin) is at −takeoff_com from the CoM.
@@ -747,8 +753,9 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
                        ? plan->lateral_shift / plan->lateral_landing_gain
                        : 0.0;
   PlanLateral(d, plan);
-  plan->landing_gradient = LandingGradient(d.ball, release, roll[N - 1].data(), plan->t_takeoff,
-                                           plan->t_hit, d.params.flight_max, z_land);
+  SetLandingGradient(LandingGradientOf(d.ball, release, roll[N - 1].data(), plan->t_takeoff,
+                                       plan->t_hit, d.params.flight_max, z_land),
+                     plan);
   return plan->max_violation <= d.params.constraint_tolerance &&
          plan->landing_error <= d.params.landing_tolerance && !plan->early_contact && on_trunk &&
          approach < 0.0;
@@ -810,9 +817,10 @@ bool VerifyPlanInAir(const JumpProblem& problem, const RobotParams& robot, const
   BallRelease2d release;
   release.p[0] = nlp.ball_x, release.p[1] = nlp.ball_z;
   release.v[0] = nlp.ball_vx, release.v[1] = nlp.ball_vz;
-  plan->landing_gradient =
-      LandingGradient(d.ball, release, roll[N - 1].data(), plan->t_takeoff, plan->t_hit,
-                      d.params.flight_max, nlp.target_z + d.ball.radius);
+  SetLandingGradient(LandingGradientOf(d.ball, release, roll[N - 1].data(), plan->t_takeoff,
+                                       plan->t_hit, d.params.flight_max,
+                                       nlp.target_z + d.ball.radius),
+                     plan);
   return plan->max_violation <= d.params.constraint_tolerance && plan->landing_error <= tolerance &&
          !plan->early_contact && on_trunk && approach < 0.0;
 }
