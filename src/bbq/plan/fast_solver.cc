@@ -575,43 +575,55 @@ NlpResult FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, b
 
 void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool warm,
                        NlpResult* res) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = ThreadCpuMs();
-  res->status = NlpResult::Status::kError;
-  res->message.clear();
+  wall_start_ = std::chrono::steady_clock::now();
+  cpu_start_ms_ = ThreadCpuMs();
   res->iterations = 0;
-  res->cost = 0.0;
   res->w.resize(n_);
   res->lambda.resize(m_);
   res->z_lo.resize(n_);
   res->z_hi.resize(n_);
-  auto finish = [&](NlpResult::Status status, const char* message) {
-    res->status = status;
-    res->message.assign(message);
-    std::copy(w_.begin(), w_.end(), res->w.begin());
-    std::copy(lam_.begin(), lam_.end(), res->lambda.begin());
-    std::copy(zl_.begin(), zl_.end(), res->z_lo.begin());
-    std::copy(zu_.begin(), zu_.end(), res->z_hi.begin());
-    res->cost = f_;
-    res->cpu_ms = ThreadCpuMs() - c0;
-    res->wall_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  };
+  MaybeExit exit = Initialize(problem, start, warm);
+  for (int iter = 0; !exit; ++iter) {
+    res->iterations = iter;
+    if ((exit = TestConvergence(iter))) break;
+    UpdateBarrier();
+    if ((exit = FactorizeWithInertiaCorrection())) break;
+    if ((exit = ComputeSearchDirection())) break;
+    if ((exit = FilterLineSearch(problem))) break;
+    AugmentFilter();
+    AcceptTrialPoint();
+    UpdateMultipliers();
+    if (!EvalAt(problem, true)) exit = Exit{NlpResult::Status::kError, "derivatives not finite"};
+  }
+  Finish(*exit, res);
+}
+
+FastSolver::MaybeExit FastSolver::Initialize(const JumpProblem& problem, const NlpStart& start,
+                                             bool warm) {
   if (problem.num_variables() != n_ || problem.num_constraints() != m_ ||
-      problem.jacobian_nnz() != nnz_j_ || problem.hessian_nnz() != nnz_h_ ||
-      problem.knots() != N_) {
-    finish(NlpResult::Status::kError, "problem structure differs from the set-up");
-    return;
-  }
-  if (!start.w) {
-    finish(NlpResult::Status::kError, "no initial guess");
-    return;
-  }
+      problem.jacobian_nnz() != nnz_j_ || problem.hessian_nnz() != nnz_h_ || problem.knots() != N_)
+    return Exit{NlpResult::Status::kError, "problem structure differs from the set-up"};
+  if (!start.w) return Exit{NlpResult::Status::kError, "no initial guess"};
   // The bounds of this solve (X_0 = the problem's current start, e.g. a measured one).
-  if (const char* bad = LoadBounds(problem)) {
-    finish(NlpResult::Status::kError, bad);
-    return;
-  }
+  if (const char* bad = LoadBounds(problem)) return Exit{NlpResult::Status::kError, bad};
+  if (MaybeExit exit = SetStartingPoint(problem, start, warm)) return exit;
+  if (!EvalAt(problem, false))
+    return Exit{NlpResult::Status::kError, "derivatives not finite at the initial guess"};
+
+  cpu_limit_ms_ = start.cpu_limit_ms >= 0.0 ? start.cpu_limit_ms : 1e3 * params_.max_cpu_s;
+  viol_tol_ = 0.1 * params_.constraint_tolerance;
+  mu_min_ = 0.1 * params_.tolerance;
+  mu_ = warm ? params_.fast_warm_mu_init : params_.fast_mu_init;
+  const double theta0 = Theta(g_.data(), s_.data());
+  theta_max_ = 1e4 * std::max(1.0, theta0);
+  theta_min_ = 1e-4 * std::max(1.0, theta0);
+  filter_size_ = 0;
+  delta_w_last_ = 0.0;
+  return std::nullopt;
+}
+
+FastSolver::MaybeExit FastSolver::SetStartingPoint(const JumpProblem& problem,
+                                                   const NlpStart& start, bool warm) {
   const bool use_mult = warm && start.lambda && start.z_lo && start.z_hi;
   const double push = warm ? params_.fast_warm_bound_push : params_.fast_bound_push;
   const double mult_push = warm ? params_.fast_warm_bound_push : 0.0;
@@ -636,15 +648,11 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
     zu_[i] = has_hi_[i] ? (use_mult ? std::max(start.z_hi[i], mult_push) : 1.0) : 0.0;
   }
   for (int r = 0; r < m_; ++r) lam_[r] = use_mult ? start.lambda[r] : 0.0;
-  if (!AllFinite(w_) || !AllFinite(lam_) || !AllFinite(zl_) || !AllFinite(zu_)) {
-    finish(NlpResult::Status::kError, "non-finite initial guess");
-    return;
-  }
+  if (!AllFinite(w_) || !AllFinite(lam_) || !AllFinite(zl_) || !AllFinite(zu_))
+    return Exit{NlpResult::Status::kError, "non-finite initial guess"};
   problem.Constraints(w_.data(), g_.data());
-  if (!AllFinite(g_)) {
-    finish(NlpResult::Status::kError, "constraints not finite at the initial guess");
-    return;
-  }
+  if (!AllFinite(g_))
+    return Exit{NlpResult::Status::kError, "constraints not finite at the initial guess"};
   for (int r = 0; r < m_; ++r) {
     if (row_eq_[r]) {
       s_[r] = vl_[r] = vu_[r] = 0.0;
@@ -662,259 +670,257 @@ void FastSolver::Solve(const JumpProblem& problem, const NlpStart& start, bool w
     vl_[r] = s_lo_[r] ? (use_mult ? std::max(-lam_[r], mult_push) : 1.0) : 0.0;
     vu_[r] = s_hi_[r] ? (use_mult ? std::max(lam_[r], mult_push) : 1.0) : 0.0;
   }
-  if (!EvalAt(problem, false)) {
-    finish(NlpResult::Status::kError, "derivatives not finite at the initial guess");
-    return;
+  return std::nullopt;
+}
+
+FastSolver::MaybeExit FastSolver::TestConvergence(int iter) const {
+  double primal = 0.0;
+  if (BarrierError(0.0, &primal) <= params_.tolerance && primal <= viol_tol_)
+    return Exit{NlpResult::Status::kConverged, ""};
+  if (iter >= params_.max_iterations)
+    return Exit{NlpResult::Status::kMaxIterations, "iteration limit"};
+  if (ThreadCpuMs() - cpu_start_ms_ > cpu_limit_ms_)
+    return Exit{NlpResult::Status::kTimeLimit, "CPU-time limit"};
+  return std::nullopt;
+}
+
+void FastSolver::UpdateBarrier() {
+  while (mu_ > mu_min_ && BarrierError(mu_, nullptr) <= kKappaEps * mu_) {
+    mu_ = std::max(mu_min_, std::min(kKappaMu * mu_, std::pow(mu_, kThetaMu)));
+    filter_size_ = 0;
   }
+  tau_ = std::max(kTauMin, 1.0 - mu_);
+}
 
-  const double cpu_limit_ms =
-      start.cpu_limit_ms >= 0.0 ? start.cpu_limit_ms : 1e3 * params_.max_cpu_s;
-  const double tol = params_.tolerance;
-  const double viol_tol = 0.1 * params_.constraint_tolerance;
-  const double mu_min = 0.1 * tol;
-  double mu = warm ? params_.fast_warm_mu_init : params_.fast_mu_init;
-  const double theta0 = Theta(g_.data(), s_.data());
-  const double theta_max = 1e4 * std::max(1.0, theta0);
-  const double theta_min = 1e-4 * std::max(1.0, theta0);
-  filter_size_ = 0;
-  double delta_w_last = 0.0;
-  for (int iter = 0;; ++iter) {
-    res->iterations = iter;
-    double primal = 0.0;
-    if (BarrierError(0.0, &primal) <= tol && primal <= viol_tol) {
-      finish(NlpResult::Status::kConverged, "");
-      return;
+FastSolver::MaybeExit FastSolver::FactorizeWithInertiaCorrection() {
+  BuildBlocks();
+  double delta_w = 0.0, delta_c = 0.0;
+  Factor fac = Factorize(delta_w, delta_c);
+  if (fac == Factor::kBorderSingular) {
+    delta_c = kDeltaC * std::pow(mu_, kKappaC);
+    fac = Factorize(delta_w, delta_c);
+  }
+  if (fac == Factor::kOk) return std::nullopt;
+  delta_w = delta_w_last_ == 0.0 ? kDeltaW0 : std::max(kDeltaWMin, kKappaWMinus * delta_w_last_);
+  for (;;) {
+    fac = Factorize(delta_w, delta_c);
+    if (fac == Factor::kBorderSingular && delta_c == 0.0) {
+      delta_c = kDeltaC * std::pow(mu_, kKappaC);
+      continue;
     }
-    if (iter >= params_.max_iterations) {
-      finish(NlpResult::Status::kMaxIterations, "iteration limit");
-      return;
-    }
-    if (ThreadCpuMs() - c0 > cpu_limit_ms) {
-      finish(NlpResult::Status::kTimeLimit, "CPU-time limit");
-      return;
-    }
-    while (mu > mu_min && BarrierError(mu, nullptr) <= kKappaEps * mu) {
-      mu = std::max(mu_min, std::min(kKappaMu * mu, std::pow(mu, kThetaMu)));
-      filter_size_ = 0;
-    }
-    const double tau = std::max(kTauMin, 1.0 - mu);
+    if (fac == Factor::kOk) break;
+    delta_w *= delta_w_last_ == 0.0 ? kKappaWPlusBar : kKappaWPlus;
+    if (delta_w > kDeltaWMax)
+      return Exit{NlpResult::Status::kError, "regularisation cannot fix the inertia"};
+  }
+  delta_w_last_ = delta_w;
+  return std::nullopt;
+}
 
-    // Factorise with inertia correction (IPOPT §3.1).
-    BuildBlocks();
-    double delta_w = 0.0, delta_c = 0.0;
-    Factor fac = Factorize(delta_w, delta_c);
-    if (fac == Factor::kBorderSingular) {
-      delta_c = kDeltaC * std::pow(mu, kKappaC);
-      fac = Factorize(delta_w, delta_c);
-    }
-    if (fac != Factor::kOk) {
-      delta_w = delta_w_last == 0.0 ? kDeltaW0 : std::max(kDeltaWMin, kKappaWMinus * delta_w_last);
-      for (;;) {
-        fac = Factorize(delta_w, delta_c);
-        if (fac == Factor::kBorderSingular && delta_c == 0.0) {
-          delta_c = kDeltaC * std::pow(mu, kKappaC);
-          continue;
-        }
-        if (fac == Factor::kOk) break;
-        delta_w *= delta_w_last == 0.0 ? kKappaWPlusBar : kKappaWPlus;
-        if (delta_w > kDeltaWMax) {
-          finish(NlpResult::Status::kError, "regularisation cannot fix the inertia");
-          return;
-        }
-      }
-      delta_w_last = delta_w;
-    }
-    Residual(g_.data(), s_.data(), &csoc_);
-    ComputeStep(mu, csoc_, &step_);
-    if (!AllFinite(step_.dw) || !AllFinite(step_.dlam)) {
-      finish(NlpResult::Status::kError, "Newton step not finite");
-      return;
-    }
+FastSolver::MaybeExit FastSolver::ComputeSearchDirection() {
+  Residual(g_.data(), s_.data(), &csoc_);
+  ComputeStep(mu_, csoc_, &step_);
+  if (!AllFinite(step_.dw) || !AllFinite(step_.dlam))
+    return Exit{NlpResult::Status::kError, "Newton step not finite"};
+  MaxSteps(step_, &alpha_max_, &alpha_z_);
+  return std::nullopt;
+}
 
-    // Fraction to the boundary: primal α_max, dual α_z.
-    auto max_steps = [&](const Step& st, double* ap, double* az) {
-      *ap = 1.0;
-      *az = 1.0;
-      for (int i = 0; i < n_; ++i) {
-        if (has_lo_[i]) {
-          FractionToBoundary(w_[i] - w_lo_[i], st.dw[i], tau, ap);
-          FractionToBoundary(zl_[i], st.dzl[i], tau, az);
-        }
-        if (has_hi_[i]) {
-          FractionToBoundary(w_hi_[i] - w_[i], -st.dw[i], tau, ap);
-          FractionToBoundary(zu_[i], st.dzu[i], tau, az);
-        }
-      }
-      for (int r = 0; r < m_; ++r) {
-        if (s_lo_[r]) {
-          FractionToBoundary(s_[r] - g_lo_[r], st.ds[r], tau, ap);
-          FractionToBoundary(vl_[r], st.dvl[r], tau, az);
-        }
-        if (s_hi_[r]) {
-          FractionToBoundary(g_hi_[r] - s_[r], -st.ds[r], tau, ap);
-          FractionToBoundary(vu_[r], st.dvu[r], tau, az);
-        }
-      }
-    };
-    double alpha_max, alpha_z;
-    max_steps(step_, &alpha_max, &alpha_z);
-
-    // Filter line search (IPOPT §2.3–2.4).
-    const double theta = Theta(g_.data(), s_.data());
-    const double phi = Phi(f_, w_.data(), s_.data(), mu);
-    double dphi = 0.0;
-    for (int i = 0; i < n_; ++i) {
-      double gi = grad_[i];
-      if (has_lo_[i]) gi -= mu / (w_[i] - w_lo_[i]);
-      if (has_hi_[i]) gi += mu / (w_hi_[i] - w_[i]);
-      if (!fixed_[i]) dphi += gi * step_.dw[i];
+void FastSolver::MaxSteps(const Step& st, double* ap, double* az) const {
+  *ap = 1.0;
+  *az = 1.0;
+  for (int i = 0; i < n_; ++i) {
+    if (has_lo_[i]) {
+      FractionToBoundary(w_[i] - w_lo_[i], st.dw[i], tau_, ap);
+      FractionToBoundary(zl_[i], st.dzl[i], tau_, az);
     }
-    for (int r = 0; r < m_; ++r) {
-      double gs = 0.0;
-      if (s_lo_[r]) gs -= mu / (s_[r] - g_lo_[r]);
-      if (s_hi_[r]) gs += mu / (g_hi_[r] - s_[r]);
-      dphi += gs * step_.ds[r];
-    }
-    double alpha_min = kGammaTheta;
-    if (dphi < 0.0) {
-      alpha_min = std::min(kGammaTheta, kGammaPhi * theta / -dphi);
-      if (theta <= theta_min)
-        alpha_min = std::min(alpha_min, kDelta * std::pow(theta, kSTheta) / std::pow(-dphi, kSPhi));
-    }
-    alpha_min *= kGammaAlpha;
-    bool tiny = true;
-    for (int i = 0; i < n_; ++i)
-      if (std::abs(step_.dw[i]) > 10.0 * kEpsMach * (1.0 + std::abs(w_[i]))) tiny = false;
-
-    auto in_filter = [&](double th, double ph) {
-      for (int j = 0; j < filter_size_; ++j)
-        if (th >= filter_theta_[j] && ph >= filter_phi_[j]) return true;
-      return false;
-    };
-    // Evaluates the trial point w + a·st.dw, s + a·st.ds into wt_, st_, gt_; returns
-    // (θ, φ) or false if not finite.
-    auto trial = [&](const Step& st, double a, double* th, double* ph) {
-      for (int i = 0; i < n_; ++i) wt_[i] = w_[i] + a * st.dw[i];
-      for (int r = 0; r < m_; ++r) st_[r] = s_[r] + a * st.ds[r];
-      problem.Constraints(wt_.data(), gt_.data());
-      const double f = problem.Cost(wt_.data());
-      *th = Theta(gt_.data(), st_.data());
-      *ph = Phi(f, wt_.data(), st_.data(), mu);
-      return std::isfinite(*th) && std::isfinite(*ph);
-    };
-    bool switching_ok = false;  // f-type step (no filter augmentation)
-    auto acceptable = [&](double a, double th, double ph) {
-      if (th > theta_max || in_filter(th, ph)) return false;
-      const bool switching = dphi < 0.0 && theta <= theta_min &&
-                             a * std::pow(-dphi, kSPhi) > kDelta * std::pow(theta, kSTheta);
-      switching_ok = switching;
-      if (switching) return ph <= phi + kEta * a * dphi;
-      return th <= (1.0 - kGammaTheta) * theta || ph <= phi - kGammaPhi * theta;
-    };
-
-    const Step* used = &step_;
-    double alpha = alpha_max, alpha_dual = alpha_z;
-    bool accepted = false;
-    if (tiny) {
-      accepted = true;
-      double th, ph;
-      trial(step_, alpha, &th, &ph);
-      switching_ok = true;
-    }
-    for (int ls = 0; !accepted; ++ls) {
-      double th, ph;
-      const bool finite = trial(step_, alpha, &th, &ph);
-      if (finite && acceptable(alpha, th, ph)) {
-        accepted = true;
-        break;
-      }
-      if (finite && ls == 0 && th >= theta) {
-        // Second-order corrections: c_soc ← α c_soc + c(trial), same matrix.
-        double theta_old = theta, th_soc = th;
-        double alpha_soc = alpha;
-        Residual(g_.data(), s_.data(), &csoc_);
-        for (int q = 0; q < kMaxSoc; ++q) {
-          Residual(gt_.data(), st_.data(), &rl_soc_);
-          for (int r = 0; r < m_; ++r) csoc_[r] = alpha_soc * csoc_[r] + rl_soc_[r];
-          ComputeStep(mu, csoc_, &soc_);
-          double az;
-          max_steps(soc_, &alpha_soc, &az);
-          double ph_soc;
-          if (!trial(soc_, alpha_soc, &th_soc, &ph_soc)) break;
-          if (acceptable(alpha, th_soc, ph_soc)) {
-            accepted = true;
-            used = &soc_;
-            alpha_dual = az;
-            break;
-          }
-          if (th_soc > kKappaSoc * theta_old) break;
-          theta_old = th_soc;
-        }
-        if (accepted) {
-          alpha = alpha_soc;
-          break;
-        }
-      }
-      alpha *= 0.5;
-      if (alpha < alpha_min) {
-        // No restoration phase; a point at IPOPT's "acceptable" level is returned as converged
-        // (the planner's independent check still has the last word).
-        double prim = 0.0;
-        const double err = BarrierError(0.0, &prim);
-        if (err <= params_.fast_acceptable_tol && prim <= viol_tol) {
-          finish(NlpResult::Status::kConverged, "");
-          return;
-        }
-        // Stalled while still clearly violating the rows: local infeasibility (fast_solver.h).
-        if (RowViolation() > kInfeasibleViolation) {
-          finish(NlpResult::Status::kInfeasible,
-                 "locally infeasible: the line search stalled with the constraints violated");
-          return;
-        }
-        finish(NlpResult::Status::kError, "line search failed");
-        return;
-      }
-    }
-    // wt_, st_ hold the accepted point (the last trial evaluated).
-    if (!switching_ok && filter_size_ < static_cast<int>(filter_theta_.size())) {
-      filter_theta_[filter_size_] = (1.0 - kGammaTheta) * theta;
-      filter_phi_[filter_size_] = phi - kGammaPhi * theta;
-      ++filter_size_;
-    }
-    std::swap(w_, wt_);
-    std::swap(s_, st_);
-    const Step& d = *used;
-    for (int r = 0; r < m_; ++r) lam_[r] += alpha * d.dlam[r];
-    for (int i = 0; i < n_; ++i) {
-      if (has_lo_[i]) {
-        const double dist = w_[i] - w_lo_[i];
-        zl_[i] = std::clamp(zl_[i] + alpha_dual * d.dzl[i], mu / (kKappaSigma * dist),
-                            kKappaSigma * mu / dist);
-      }
-      if (has_hi_[i]) {
-        const double dist = w_hi_[i] - w_[i];
-        zu_[i] = std::clamp(zu_[i] + alpha_dual * d.dzu[i], mu / (kKappaSigma * dist),
-                            kKappaSigma * mu / dist);
-      }
-    }
-    for (int r = 0; r < m_; ++r) {
-      if (s_lo_[r]) {
-        const double dist = s_[r] - g_lo_[r];
-        vl_[r] = std::clamp(vl_[r] + alpha_dual * d.dvl[r], mu / (kKappaSigma * dist),
-                            kKappaSigma * mu / dist);
-      }
-      if (s_hi_[r]) {
-        const double dist = g_hi_[r] - s_[r];
-        vu_[r] = std::clamp(vu_[r] + alpha_dual * d.dvu[r], mu / (kKappaSigma * dist),
-                            kKappaSigma * mu / dist);
-      }
-    }
-    std::swap(g_, gt_);  // the accepted trial's constraint values
-    if (!EvalAt(problem, true)) {
-      finish(NlpResult::Status::kError, "derivatives not finite");
-      return;
+    if (has_hi_[i]) {
+      FractionToBoundary(w_hi_[i] - w_[i], -st.dw[i], tau_, ap);
+      FractionToBoundary(zu_[i], st.dzu[i], tau_, az);
     }
   }
+  for (int r = 0; r < m_; ++r) {
+    if (s_lo_[r]) {
+      FractionToBoundary(s_[r] - g_lo_[r], st.ds[r], tau_, ap);
+      FractionToBoundary(vl_[r], st.dvl[r], tau_, az);
+    }
+    if (s_hi_[r]) {
+      FractionToBoundary(g_hi_[r] - s_[r], -st.ds[r], tau_, ap);
+      FractionToBoundary(vu_[r], st.dvu[r], tau_, az);
+    }
+  }
+}
+
+FastSolver::MaybeExit FastSolver::FilterLineSearch(const JumpProblem& problem) {
+  theta_ = Theta(g_.data(), s_.data());
+  phi_ = Phi(f_, w_.data(), s_.data(), mu_);
+  dphi_ = BarrierSlope();
+  double alpha_min = kGammaTheta;  // §2.3 (23)
+  if (dphi_ < 0.0) {
+    alpha_min = std::min(kGammaTheta, kGammaPhi * theta_ / -dphi_);
+    if (theta_ <= theta_min_)
+      alpha_min = std::min(alpha_min, kDelta * std::pow(theta_, kSTheta) / std::pow(-dphi_, kSPhi));
+  }
+  alpha_min *= kGammaAlpha;
+  bool tiny = true;
+  for (int i = 0; i < n_; ++i)
+    if (std::abs(step_.dw[i]) > 10.0 * kEpsMach * (1.0 + std::abs(w_[i]))) tiny = false;
+
+  soc_taken_ = false;
+  switching_ok_ = false;
+  alpha_ = alpha_max_;
+  alpha_dual_ = alpha_z_;
+  double th, ph;
+  if (tiny) {  // a step at round-off level is taken as it is
+    Trial(problem, step_, alpha_, &th, &ph);
+    switching_ok_ = true;
+    return std::nullopt;
+  }
+  for (int ls = 0;; ++ls) {
+    const bool finite = Trial(problem, step_, alpha_, &th, &ph);
+    if (finite && Acceptable(alpha_, th, ph)) return std::nullopt;
+    if (finite && ls == 0 && th >= theta_ && SecondOrderCorrection(problem)) return std::nullopt;
+    alpha_ *= 0.5;
+    if (alpha_ < alpha_min) return LineSearchStalled();
+  }
+}
+
+double FastSolver::BarrierSlope() const {
+  double dphi = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    double gi = grad_[i];
+    if (has_lo_[i]) gi -= mu_ / (w_[i] - w_lo_[i]);
+    if (has_hi_[i]) gi += mu_ / (w_hi_[i] - w_[i]);
+    if (!fixed_[i]) dphi += gi * step_.dw[i];
+  }
+  for (int r = 0; r < m_; ++r) {
+    double gs = 0.0;
+    if (s_lo_[r]) gs -= mu_ / (s_[r] - g_lo_[r]);
+    if (s_hi_[r]) gs += mu_ / (g_hi_[r] - s_[r]);
+    dphi += gs * step_.ds[r];
+  }
+  return dphi;
+}
+
+bool FastSolver::Trial(const JumpProblem& problem, const Step& st, double a, double* th,
+                       double* ph) {
+  for (int i = 0; i < n_; ++i) wt_[i] = w_[i] + a * st.dw[i];
+  for (int r = 0; r < m_; ++r) st_[r] = s_[r] + a * st.ds[r];
+  problem.Constraints(wt_.data(), gt_.data());
+  const double f = problem.Cost(wt_.data());
+  *th = Theta(gt_.data(), st_.data());
+  *ph = Phi(f, wt_.data(), st_.data(), mu_);
+  return std::isfinite(*th) && std::isfinite(*ph);
+}
+
+bool FastSolver::InFilter(double th, double ph) const {
+  for (int j = 0; j < filter_size_; ++j)
+    if (th >= filter_theta_[j] && ph >= filter_phi_[j]) return true;
+  return false;
+}
+
+bool FastSolver::Acceptable(double a, double th, double ph) {
+  if (th > theta_max_ || InFilter(th, ph)) return false;
+  const bool switching = dphi_ < 0.0 && theta_ <= theta_min_ &&
+                         a * std::pow(-dphi_, kSPhi) > kDelta * std::pow(theta_, kSTheta);
+  switching_ok_ = switching;
+  if (switching) return ph <= phi_ + kEta * a * dphi_;
+  return th <= (1.0 - kGammaTheta) * theta_ || ph <= phi_ - kGammaPhi * theta_;
+}
+
+bool FastSolver::SecondOrderCorrection(const JumpProblem& problem) {
+  double theta_old = theta_;
+  double alpha_soc = alpha_;
+  Residual(g_.data(), s_.data(), &csoc_);
+  for (int q = 0; q < kMaxSoc; ++q) {
+    Residual(gt_.data(), st_.data(), &rl_soc_);
+    for (int r = 0; r < m_; ++r) csoc_[r] = alpha_soc * csoc_[r] + rl_soc_[r];
+    ComputeStep(mu_, csoc_, &soc_);
+    double az;
+    MaxSteps(soc_, &alpha_soc, &az);
+    double th_soc, ph_soc;
+    if (!Trial(problem, soc_, alpha_soc, &th_soc, &ph_soc)) return false;
+    if (Acceptable(alpha_, th_soc, ph_soc)) {  // the switching test with the first trial's α
+      soc_taken_ = true;
+      alpha_ = alpha_soc;
+      alpha_dual_ = az;
+      return true;
+    }
+    if (th_soc > kKappaSoc * theta_old) return false;
+    theta_old = th_soc;
+  }
+  return false;
+}
+
+FastSolver::Exit FastSolver::LineSearchStalled() const {
+  // No restoration phase; a point at IPOPT's "acceptable" level is returned as converged
+  // (the planner's independent check still has the last word).
+  double prim = 0.0;
+  const double err = BarrierError(0.0, &prim);
+  if (err <= params_.fast_acceptable_tol && prim <= viol_tol_)
+    return {NlpResult::Status::kConverged, ""};
+  // Stalled while still clearly violating the rows: local infeasibility (fast_solver.h).
+  if (RowViolation() > kInfeasibleViolation)
+    return {NlpResult::Status::kInfeasible,
+            "locally infeasible: the line search stalled with the constraints violated"};
+  return {NlpResult::Status::kError, "line search failed"};
+}
+
+void FastSolver::AugmentFilter() {
+  if (switching_ok_ || filter_size_ >= static_cast<int>(filter_theta_.size())) return;
+  filter_theta_[filter_size_] = (1.0 - kGammaTheta) * theta_;
+  filter_phi_[filter_size_] = phi_ - kGammaPhi * theta_;
+  ++filter_size_;
+}
+
+void FastSolver::AcceptTrialPoint() {
+  // wt_, st_, gt_ hold the accepted point (the last trial evaluated).
+  std::swap(w_, wt_);
+  std::swap(s_, st_);
+  std::swap(g_, gt_);
+}
+
+void FastSolver::UpdateMultipliers() {
+  const Step& d = soc_taken_ ? soc_ : step_;
+  for (int r = 0; r < m_; ++r) lam_[r] += alpha_ * d.dlam[r];
+  for (int i = 0; i < n_; ++i) {
+    if (has_lo_[i]) {
+      const double dist = w_[i] - w_lo_[i];
+      zl_[i] = std::clamp(zl_[i] + alpha_dual_ * d.dzl[i], mu_ / (kKappaSigma * dist),
+                          kKappaSigma * mu_ / dist);
+    }
+    if (has_hi_[i]) {
+      const double dist = w_hi_[i] - w_[i];
+      zu_[i] = std::clamp(zu_[i] + alpha_dual_ * d.dzu[i], mu_ / (kKappaSigma * dist),
+                          kKappaSigma * mu_ / dist);
+    }
+  }
+  for (int r = 0; r < m_; ++r) {
+    if (s_lo_[r]) {
+      const double dist = s_[r] - g_lo_[r];
+      vl_[r] = std::clamp(vl_[r] + alpha_dual_ * d.dvl[r], mu_ / (kKappaSigma * dist),
+                          kKappaSigma * mu_ / dist);
+    }
+    if (s_hi_[r]) {
+      const double dist = g_hi_[r] - s_[r];
+      vu_[r] = std::clamp(vu_[r] + alpha_dual_ * d.dvu[r], mu_ / (kKappaSigma * dist),
+                          kKappaSigma * mu_ / dist);
+    }
+  }
+}
+
+void FastSolver::Finish(const Exit& exit, NlpResult* res) const {
+  res->status = exit.status;
+  res->message.assign(exit.message);
+  std::copy(w_.begin(), w_.end(), res->w.begin());
+  std::copy(lam_.begin(), lam_.end(), res->lambda.begin());
+  std::copy(zl_.begin(), zl_.end(), res->z_lo.begin());
+  std::copy(zu_.begin(), zu_.end(), res->z_hi.begin());
+  res->cost = f_;
+  res->cpu_ms = ThreadCpuMs() - cpu_start_ms_;
+  res->wall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall_start_)
+          .count();
 }
 
 }  // namespace bbq

@@ -73,6 +73,8 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <array>
+#include <chrono>
+#include <optional>
 #include <vector>
 
 #include "bbq/plan/jump_problem.h"
@@ -107,6 +109,77 @@ class FastSolver {
   struct Step {  // a Newton step: primal, slack, multipliers, bound multipliers
     std::vector<double> dw, ds, dlam, dzl, dzu, dvl, dvu;
   };
+  struct Exit {  // how a solve ends
+    NlpResult::Status status;
+    const char* message;  // a string literal ("" on convergence)
+  };
+  using MaybeExit = std::optional<Exit>;  // empty: the solve goes on
+
+  // The steps of Solve, in the order of an iteration (Wächter & Biegler 2006, Algorithm A).
+  // They share the iterate (w_, s_, λ, z, v and their derivatives) and the state of the solve
+  // in progress (members below); a step that can end the solve says how.
+  // Checks `problem` against the set-up and `start`, loads the bounds, and sets the starting
+  // point (SetStartingPoint) with f, ∇f, J, W at it; then μ_0, the filter's θ limits from θ at
+  // the start, an empty filter, δ_w,last = 0 and the CPU limit of this solve.
+  MaybeExit Initialize(const JumpProblem& problem, const NlpStart& start, bool warm);
+  // w pushed into the interior of its bounds (IPOPT §3.6), λ and the bound multipliers from
+  // `start` if `warm` gives them all (z ≥ warm_bound_push), else λ = 0, z = 1; g(w); the slacks
+  // s = g(w) pushed alike, v from λ. Non-finite guess or g: the exit.
+  MaybeExit SetStartingPoint(const JumpProblem& problem, const NlpStart& start, bool warm);
+  // At the start of iteration `iter`: converged (E_0 ≤ tol, ‖c‖∞ ≤ constraint_tolerance/10),
+  // or a limit reached (iterations, thread CPU since the start of Solve).
+  MaybeExit TestConvergence(int iter) const;
+  // Monotone barrier update: μ ← max(μ_min, min(κ_μ μ, μ^θ_μ)) while E_μ ≤ κ_ε μ, the filter
+  // emptied at each new μ; then τ = max(τ_min, 1 − μ).
+  void UpdateBarrier();
+  // Builds W̃ and the dynamics blocks at the iterate and factorises K with the smallest
+  // δ_w (and δ_c on a singular border) that gives it the wanted inertia (IPOPT §3.1); sets
+  // delta_w_last_ when δ_w > 0. Exit if δ_w would exceed kDeltaWMax.
+  MaybeExit FactorizeWithInertiaCorrection();
+  // The Newton step step_ for μ from that factorisation, and its largest primal and
+  // bound-dual step lengths alpha_max_, alpha_z_ (fraction to the boundary). Exit if not finite.
+  MaybeExit ComputeSearchDirection();
+  // Backtracking filter line search along step_ from alpha_max_ (IPOPT §2.3), with second-order
+  // corrections after a rejected first trial (§2.4). On return without an exit the accepted
+  // point is in wt_, st_, gt_ and the step taken is soc_taken_ ? soc_ : step_ with lengths
+  // alpha_, alpha_dual_; theta_, phi_ are the current point's, switching_ok_ the accepted
+  // trial's. A stall (α < α_min): LineSearchStalled.
+  MaybeExit FilterLineSearch(const JumpProblem& problem);
+  // Adds (θ, φ_μ) of the current point, with the margins γ_θ, γ_φ, to the filter unless the
+  // accepted step was an f-type one (switching condition and Armijo).
+  void AugmentFilter();
+  // w, s, g ← the accepted trial point's.
+  void AcceptTrialPoint();
+  // λ += α dλ; z, v += α_z dz, dv, each then clamped to [μ/(κ_Σ d), κ_Σ μ/d] with d its
+  // (new) distance to its bound (§2.2 (16)). Along the step the line search took.
+  void UpdateMultipliers();
+  // Copies the iterate, cost and the times since the start of Solve into `res`.
+  void Finish(const Exit& exit, NlpResult* res) const;
+
+  // The line search's pieces.
+  // Fraction to the boundary with τ = tau_: the largest primal step *ap and bound-dual step
+  // *az in (0, 1] along `st`.
+  void MaxSteps(const Step& st, double* ap, double* az) const;
+  // ∇φ_μ · (dw, ds) along step_.
+  double BarrierSlope() const;
+  // The trial point w + a·st.dw, s + a·st.ds into wt_, st_ and its g into gt_; its θ and φ_μ
+  // (always written); false if either is not finite.
+  bool Trial(const JumpProblem& problem, const Step& st, double a, double* th, double* ph);
+  bool InFilter(double th, double ph) const;
+  // Whether a trial (θ, φ) with step length `a` is acceptable to the filter and gives
+  // sufficient progress over (theta_, phi_): Armijo on φ_μ if the switching condition holds,
+  // else a cut in θ or φ; sets switching_ok_ (to the switching condition) unless rejected by
+  // θ_max or the filter first.
+  bool Acceptable(double a, double th, double ph);
+  // Up to kMaxSoc second-order corrections of the first trial (its point in wt_, st_, gt_):
+  // c_soc ← α_soc c_soc + c(trial), each step from the same factorisation; stops when one is
+  // not finite or cuts θ by less than κ_soc. true if one is accepted: then soc_taken_, and
+  // alpha_, alpha_dual_ are its step lengths.
+  bool SecondOrderCorrection(const JumpProblem& problem);
+  // The end of a stalled line search (no restoration phase): converged at IPOPT's acceptable
+  // level, locally infeasible if the rows are still violated by more than
+  // kInfeasibleViolation (module comment), else a failure.
+  Exit LineSearchStalled() const;
 
   // Structure.
   // Reads the bound values from `problem` (they change with JumpProblem::SetStart) and the
@@ -189,6 +262,23 @@ class FastSolver {
   // Filter.
   std::vector<double> filter_theta_, filter_phi_;
   int filter_size_ = 0;
+
+  // The solve in progress (set by Initialize unless noted).
+  std::chrono::steady_clock::time_point wall_start_;  // set by Solve
+  double cpu_start_ms_ = 0.0;                         // thread CPU at the start (Solve)
+  double cpu_limit_ms_ = 0.0;                         // thread-CPU limit of this solve
+  double viol_tol_ = 0.0;                             // ‖c‖∞ for convergence
+  double mu_min_ = 0.0;                               // μ's floor, tol/10
+  double mu_ = 0.0, tau_ = 0.0;                       // barrier, fraction to the boundary
+  double theta_max_ = 0.0, theta_min_ = 0.0;          // filter's θ limits
+  double delta_w_last_ = 0.0;                         // last δ_w > 0, 0 if none yet
+  // The iteration in progress: the step's lengths (ComputeSearchDirection, FilterLineSearch),
+  // θ, φ_μ and its slope at the current point, and what the line search accepted.
+  double alpha_max_ = 0.0, alpha_z_ = 0.0;
+  double theta_ = 0.0, phi_ = 0.0, dphi_ = 0.0;
+  double alpha_ = 0.0, alpha_dual_ = 0.0;
+  bool soc_taken_ = false;     // the accepted step is soc_, not step_
+  bool switching_ok_ = false;  // f-type step: no filter augmentation
 };
 
 }  // namespace bbq
