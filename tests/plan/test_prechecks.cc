@@ -10,6 +10,7 @@
 
 #include "../test_setup.h"
 #include "bbq/io/cases.h"
+#include "bbq/plan/fast_solver.h"
 #include "bbq/plan/planner.h"
 #include "bbq/plan/prechecks.h"
 

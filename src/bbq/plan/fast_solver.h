@@ -79,20 +79,23 @@
 
 #include "bbq/plan/jump_problem.h"
 #include "bbq/plan/nlp_result.h"
+#include "bbq/plan/nlp_solver.h"
 #include "bbq/plan/params.h"
 
 namespace bbq {
 
-class FastSolver {
+class FastSolver final : public NlpSolver {
  public:
   // Sets up for `problem`'s structure (knots, sparsity); throws std::invalid_argument if the
   // structure is not the stage-wise one described above.
   FastSolver(const JumpProblem& problem, const PlannerParams& params);
 
   // Solves `problem` (same structure as at construction; the request may differ).
-  NlpResult Solve(const JumpProblem& problem, const NlpStart& start, bool warm);
+  NlpResult Solve(const JumpProblem& problem, const NlpStart& start, bool warm) override;
   // Same, into `result`; no heap allocation once result's vectors have their final sizes.
   void Solve(const JumpProblem& problem, const NlpStart& start, bool warm, NlpResult* result);
+  const char* name() const override { return "fast"; }
+  const char* label() const override { return "the fast solver"; }
 
  private:
   static constexpr int kNx = JumpProblem::kNx, kNu = JumpProblem::kNu, kNg = JumpProblem::kNg;

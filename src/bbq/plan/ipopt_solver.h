@@ -8,17 +8,21 @@
 
 #include "bbq/plan/jump_problem.h"
 #include "bbq/plan/nlp_result.h"
+#include "bbq/plan/nlp_solver.h"
 
 namespace bbq {
 
-class IpoptSolver {
+class IpoptSolver final : public NlpSolver {
  public:
+  // Throws std::runtime_error if IPOPT does not initialise.
   explicit IpoptSolver(const PlannerParams& params);
-  ~IpoptSolver();
+  ~IpoptSolver() override;
   IpoptSolver(const IpoptSolver&) = delete;
   IpoptSolver& operator=(const IpoptSolver&) = delete;
 
-  NlpResult Solve(const JumpProblem& problem, const NlpStart& start, bool warm);
+  NlpResult Solve(const JumpProblem& problem, const NlpStart& start, bool warm) override;
+  const char* name() const override { return "ipopt"; }
+  const char* label() const override { return "IPOPT"; }
 
  private:
   struct Impl;

@@ -4,11 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
 #include "bbq/model/cpu_clock.h"
 #include "bbq/model/landing.h"
+#include "bbq/plan/fast_solver.h"
+#include "bbq/plan/ipopt_solver.h"
 #include "bbq/plan/prechecks.h"
 
 namespace bbq {
@@ -174,18 +177,21 @@ JumpPlanner::JumpPlanner(const PlannerSetup& setup)
       flight_(BallFlightOf(setup)),
       compensate_(setup.air.enabled && setup.planner.drag_compensation),
       problem_(MakeProblemData(setup)),
-      ipopt_(setup.planner),
-      fast_(problem_, setup.planner),
-      use_fast_(setup.planner.solver == "fast"),
       guess_(problem_.num_variables()) {
-  if (setup.planner.solver != "ipopt" && setup.planner.solver != "fast")
-    throw std::invalid_argument("planner.solver = '" + setup.planner.solver +
-                                "': allowed: ipopt, fast");
+  const PlannerParams& pp = setup.planner;
+  if (pp.solver == "fast") {
+    solver_ = std::make_unique<FastSolver>(problem_, pp);
+    fallback_ = std::make_unique<IpoptSolver>(pp);
+  } else if (pp.solver == "ipopt") {
+    solver_ = std::make_unique<IpoptSolver>(pp);
+  } else {
+    throw std::invalid_argument("planner.solver = '" + pp.solver + "': allowed: ipopt, fast");
+  }
 }
 
-NlpResult JumpPlanner::RunSolver(bool fast, NlpStart start, bool warm) {
+NlpResult JumpPlanner::RunSolver(NlpSolver& solver, NlpStart start, bool warm) {
   start.cpu_limit_ms = std::max(CpuLeftMs(), 0.0);
-  NlpResult r = fast ? fast_.Solve(problem_, start, warm) : ipopt_.Solve(problem_, start, warm);
+  NlpResult r = solver.Solve(problem_, start, warm);
   last_solver_message_ = r.message;
   return r;
 }
@@ -238,18 +244,18 @@ Plan JumpPlanner::Solve(const JumpRequest& request) {
 
 Plan JumpPlanner::SolveCold(const JumpRequest& request, bool precheck) {
   Plan plan;
-  plan.solver = use_fast_ ? "fast" : "ipopt";
+  plan.solver = solver_->name();
   if (precheck && !Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
   problem_.SetClearance(Clearance::kNone);
-  if (!use_fast_) return KeepClear(ColdAttempts(false));
-  const Plan fast = ColdAttempts(true);
-  // Solved, infeasible by the fast solver's certificates, or the budget spent: no fallback.
-  if (fast.status != PlanStatus::kFailed || CpuLeftMs() <= 0.0) return KeepClear(fast);
-  Plan p = ColdAttempts(false);  // IPOPT, the reference, as the fallback
-  p.solve_ms += fast.solve_ms;
-  p.cpu_ms += fast.cpu_ms;
-  p.attempts += fast.attempts;
+  const Plan first = ColdAttempts(*solver_);
+  // Solved, infeasible by the solver's certificates, or the budget spent: no fallback.
+  if (!fallback_ || first.status != PlanStatus::kFailed || CpuLeftMs() <= 0.0)
+    return KeepClear(first);
+  Plan p = ColdAttempts(*fallback_);
+  p.solve_ms += first.solve_ms;
+  p.cpu_ms += first.cpu_ms;
+  p.attempts += first.attempts;
   if (p.status == PlanStatus::kFailed && CpuLeftMs() <= 0.0) p = OutOfBudget(p);  // all attempts
   return KeepClear(p);
 }
@@ -274,12 +280,12 @@ Plan JumpPlanner::KeepClear(Plan p) {
     start.lambda = p.multipliers.data();
     start.z_lo = p.bound_multipliers_lo.data();
     start.z_hi = p.bound_multipliers_hi.data();
-    const NlpResult r = RunSolver(use_fast_, start, true);
+    const NlpResult r = RunSolver(*solver_, start, true);
     solve_ms += r.wall_ms;
     cpu_ms += r.cpu_ms;
     ++attempts;
     if (r.status != NlpResult::Status::kConverged) continue;
-    Plan q = Finish(r, attempts, solve_ms, cpu_ms, use_fast_);
+    Plan q = Finish(r, attempts, solve_ms, cpu_ms, *solver_);
     if (q.status == PlanStatus::kSolved && q.clearance_kept >= -1e-6) return q;
     if (q.status == PlanStatus::kInfeasible) return q;  // refused by the lateral rule
   }
@@ -300,7 +306,7 @@ Plan JumpPlanner::KeepClear(Plan p) {
   return p;
 }
 
-Plan JumpPlanner::ColdAttempts(bool fast) {
+Plan JumpPlanner::ColdAttempts(NlpSolver& solver) {
   const int attempts = 1 + setup_.planner.retries;
   double total_ms = 0.0, total_cpu_ms = 0.0;
   NlpResult last;
@@ -315,19 +321,19 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
       guess_[problem_.G(JumpProblem::kTh)] = 0.5 + (problem_.t_jump() - setup_.planner.t_jump);
     NlpStart start;
     start.w = guess_.data();
-    last = RunSolver(fast, start, false);
+    last = RunSolver(solver, start, false);
     ++made;
     total_ms += last.wall_ms;
     total_cpu_ms += last.cpu_ms;
     infeasible += last.status == NlpResult::Status::kInfeasible;
     if (last.status == NlpResult::Status::kConverged) {
-      Plan p = Finish(last, made, total_ms, total_cpu_ms, fast);
+      Plan p = Finish(last, made, total_ms, total_cpu_ms, solver);
       // Solved, or refused by the lateral rule (another start would not move the ball).
       if (p.status != PlanStatus::kFailed) return p;
     }
     if (last.status == NlpResult::Status::kTimeLimit) break;  // the request's budget
   }
-  Plan p = Finish(last, made, total_ms, total_cpu_ms, fast);
+  Plan p = Finish(last, made, total_ms, total_cpu_ms, solver);
   if (last.status == NlpResult::Status::kTimeLimit || CpuLeftMs() <= 0.0) return OutOfBudget(p);
   // Every start ended in a certificate of local infeasibility: no feasible jump near any of
   // them (for the fast solver see its infeasibility test, plan/fast_solver.h).
@@ -337,7 +343,7 @@ Plan JumpPlanner::ColdAttempts(bool fast) {
     std::snprintf(buf, sizeof buf,
                   "no feasible jump for this ball and target: %s from %d start%s ended locally "
                   "infeasible (constraints still violated by %.3g)",
-                  fast ? "the fast solver" : "IPOPT", made, made == 1 ? "" : "s", p.max_violation);
+                  solver.label(), made, made == 1 ? "" : "s", p.max_violation);
     p.message = buf;
   }
   return p;
@@ -358,7 +364,7 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous, do
 Plan JumpPlanner::SolveWarmInBudget(const JumpRequest& request, const Plan& previous,
                                     bool precheck, double shift) {
   Plan plan;
-  plan.solver = use_fast_ ? "fast" : "ipopt";
+  plan.solver = solver_->name();
   if (precheck && !Precheck(request, &plan)) return plan;
   problem_.SetRequest(request);
   problem_.SetClearance(previous.clearance);
@@ -371,14 +377,14 @@ Plan JumpPlanner::SolveWarmInBudget(const JumpRequest& request, const Plan& prev
   start.lambda = previous.multipliers.data();
   start.z_lo = previous.bound_multipliers_lo.data();
   start.z_hi = previous.bound_multipliers_hi.data();
-  const NlpResult r = RunSolver(use_fast_, start, true);
+  const NlpResult r = RunSolver(*solver_, start, true);
   if (r.status == NlpResult::Status::kConverged) {
-    Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_);
+    Plan p = Finish(r, 1, r.wall_ms, r.cpu_ms, *solver_);
     if (p.status != PlanStatus::kFailed) return KeepClear(p);  // or refused by the lateral rule
   }
-  if (CpuLeftMs() <= 0.0) return OutOfBudget(Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_));
+  if (CpuLeftMs() <= 0.0) return OutOfBudget(Finish(r, 1, r.wall_ms, r.cpu_ms, *solver_));
   if (!cold_fallback_) {
-    Plan failed = Finish(r, 1, r.wall_ms, r.cpu_ms, use_fast_);
+    Plan failed = Finish(r, 1, r.wall_ms, r.cpu_ms, *solver_);
     failed.status = PlanStatus::kFailed;
     failed.message = "warm start failed, no cold attempt asked for: " + failed.message;
     return failed;
@@ -417,7 +423,7 @@ void JumpPlanner::RecordDragLanding(const JumpRequest& request, Plan* plan) cons
 Plan JumpPlanner::SolveInAir(const JumpRequest& request, const Plan* previous,
                               double time_shift) {
   Plan plan;
-  plan.solver = use_fast_ ? "fast" : "ipopt";
+  plan.solver = solver_->name();
   if (!Precheck(request, &plan)) return plan;
   const PlannerParams& pp = setup_.planner;
   double shift = 0.0, solve_ms = 0.0;
@@ -528,9 +534,9 @@ void RetimedSolution(const JumpProblem& problem, const Plan& previous, double sh
 }
 
 Plan JumpPlanner::Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms,
-                         bool fast) {
+                         const NlpSolver& solver) {
   Plan p;
-  p.solver = fast ? "fast" : "ipopt";
+  p.solver = solver.name();
   p.solve_ms = total_ms;
   p.cpu_ms = cpu_ms;
   p.iterations = r.iterations;

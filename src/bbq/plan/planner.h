@@ -38,9 +38,8 @@
 
 #include "bbq/model/ball_flight.h"
 #include "bbq/model/params.h"
-#include "bbq/plan/fast_solver.h"
-#include "bbq/plan/ipopt_solver.h"
 #include "bbq/plan/jump_problem.h"
+#include "bbq/plan/nlp_solver.h"
 #include "bbq/plan/plan.h"
 
 namespace bbq {
@@ -90,14 +89,16 @@ std::string ValidateRequest(const JumpRequest& request, const PlannerSetup& setu
 
 class JumpPlanner {
  public:
+  // The solvers of planner.solver: "fast" (FastSolver, with IPOPT, the reference, as its
+  // fallback) or "ipopt" (IPOPT alone); throws std::invalid_argument for another name.
   explicit JumpPlanner(const PlannerSetup& setup);
 
   // Refuses an invalid request (ValidateRequest: kFailed) and one the necessary conditions of
   // plan/prechecks.h rule out (kInfeasible, with their reason) before any solver runs. Then a
   // cold start from the paper's guess, and up to `retries` other guesses. With
-  // planner.solver = "fast", FastSolver makes these attempts and IPOPT repeats them only if
-  // none passes and they did not all end in a local infeasibility certificate (then the plan
-  // is kInfeasible); Plan::solver says which solver produced the plan.
+  // planner.solver = "fast", FastSolver makes these attempts and IPOPT, its fallback, repeats
+  // them only if none passes and they did not all end in a local infeasibility certificate
+  // (then the plan is kInfeasible); Plan::solver says which solver produced the plan.
   // Budget: the whole request — prechecks, every attempt, the fallback — stops once it has used
   // planner.max_cpu_s of the thread's CPU time (each attempt gets what is left); the plan then
   // says so in its message.
@@ -124,7 +125,9 @@ class JumpPlanner {
   const JumpProblem& problem() const { return problem_; }
 
  private:
-  Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms, bool fast);
+  // The plan of `r`, solved by `solver` (Plan::solver), checked independently.
+  Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms,
+              const NlpSolver& solver);
   // Solve() within the running budget; `precheck` false for the drag correction's virtual
   // requests (the true request was checked).
   Plan SolveCold(const JumpRequest& request, bool precheck = true);
@@ -139,12 +142,12 @@ class JumpPlanner {
   JumpRequest VirtualRequest(const JumpRequest& request, double t_hit, double shift) const;
   // The drag flight's landing error of a vacuum plan (air on, no compensation), for the record.
   void RecordDragLanding(const JumpRequest& request, Plan* plan) const;
-  Plan ColdAttempts(bool fast);  // the retry policy with one solver
+  Plan ColdAttempts(NlpSolver& solver);  // the retry policy with one solver
   // Keeping clear (header): a solved plan whose ball would fall back onto the landed robot,
   // re-solved warm with the robot on the nearer side of the ball's descent, then the other;
   // kInfeasible with the reason if neither solves. Any other plan unchanged.
   Plan KeepClear(Plan p);
-  NlpResult RunSolver(bool fast, NlpStart start, bool warm);
+  NlpResult RunSolver(NlpSolver& solver, NlpStart start, bool warm);  // within the budget
   bool Precheck(const JumpRequest& request, Plan* plan);  // sets the request (its timing)
   // The request's CPU budget: started by Solve/SolveWarm, read by every attempt; with it
   // whether a failed warm attempt of this request may fall back to the cold ones (SolveWarm).
@@ -156,9 +159,8 @@ class JumpPlanner {
   BallFlight flight_;  // the ball's true flight (BallFlightOf)
   bool compensate_;    // air on and planner.drag_compensation
   JumpProblem problem_;
-  IpoptSolver ipopt_;
-  FastSolver fast_;
-  bool use_fast_;
+  std::unique_ptr<NlpSolver> solver_;    // makes every attempt first
+  std::unique_ptr<NlpSolver> fallback_;  // repeats the cold attempts solver_ failed, or null
   std::vector<double> guess_;
   double budget_start_cpu_ms_ = 0.0;
   bool cold_fallback_ = true;  // of the request in progress (StartBudget)
