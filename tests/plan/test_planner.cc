@@ -1,10 +1,16 @@
 // The planner end to end: the paper's showcase case, bad and impossible requests, warm start,
-// and the independent check catching a corrupted plan.
+// the independent check catching a corrupted plan, and the solvers plugged in through
+// NlpSolver (the retry and fallback policy with stand-in back-ends).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
 
 #include "../test_setup.h"
+#include "bbq/plan/fast_solver.h"
+#include "bbq/plan/nlp_solver.h"
 #include "bbq/plan/planner.h"
 
 namespace bbq {
@@ -98,6 +104,95 @@ TEST(Planner, WarmStartFromANeighbourConvergesFasterToTheSameKindOfPlan) {
   EXPECT_LT(warm.iterations, cold.iterations);
   EXPECT_NEAR(warm.predicted_landing[0], next.target_x, 1e-3);
   EXPECT_NEAR(warm.cost, cold.cost, 1e-3 * cold.cost);
+}
+
+// A stand-in back-end: every solve ends with `status`, its iterate the start, and is counted.
+class StandIn final : public NlpSolver {
+ public:
+  StandIn(NlpResult::Status status, const char* name, int* solves)
+      : status_(status), name_(name), solves_(solves) {}
+  NlpResult Solve(const JumpProblem& problem, const NlpStart& start, bool) override {
+    ++*solves_;
+    NlpResult r;
+    r.status = status_;
+    r.message = "stand-in";
+    r.w.assign(start.w, start.w + problem.num_variables());
+    r.lambda.assign(problem.num_constraints(), 0.0);
+    r.z_lo.assign(problem.num_variables(), 0.0);
+    r.z_hi = r.z_lo;
+    return r;
+  }
+  const char* name() const override { return name_; }
+  const char* label() const override { return "the stand-in"; }
+
+ private:
+  NlpResult::Status status_;
+  const char* name_;
+  int* solves_;
+};
+
+TEST(PlannerSolvers, TheFallbackRepeatsTheColdAttemptsTheSolverFailed) {
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
+  const int per_solver = 1 + s.planner.retries;
+  int first = 0, second = 0;
+  JumpPlanner planner(s, std::make_unique<StandIn>(NlpResult::Status::kMaxIterations, "a", &first),
+                      std::make_unique<StandIn>(NlpResult::Status::kMaxIterations, "b", &second));
+  const Plan p = planner.Solve(Showcase());
+  EXPECT_EQ(p.status, PlanStatus::kFailed);
+  EXPECT_EQ(first, per_solver);
+  EXPECT_EQ(second, per_solver);
+  EXPECT_EQ(p.attempts, 2 * per_solver);
+  EXPECT_EQ(p.solver, "b");  // the plan is the fallback's
+  EXPECT_EQ(p.message, "solver did not converge: stand-in");
+}
+
+TEST(PlannerSolvers, InfeasibilityFromEveryStartSkipsTheFallback) {
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
+  const int per_solver = 1 + s.planner.retries;
+  int first = 0, second = 0;
+  JumpPlanner planner(s, std::make_unique<StandIn>(NlpResult::Status::kInfeasible, "a", &first),
+                      std::make_unique<StandIn>(NlpResult::Status::kConverged, "b", &second));
+  const Plan p = planner.Solve(Showcase());
+  EXPECT_EQ(p.status, PlanStatus::kInfeasible) << p.message;
+  EXPECT_EQ(first, per_solver);
+  EXPECT_EQ(second, 0);
+  EXPECT_EQ(p.solver, "a");
+  const std::string from = "the stand-in from " + std::to_string(per_solver) + " starts";
+  EXPECT_NE(p.message.find(from), std::string::npos) << p.message;
+}
+
+TEST(PlannerSolvers, WithoutAFallbackTheSolversAttemptsAreTheAnswer) {
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
+  int first = 0;
+  JumpPlanner planner(s, std::make_unique<StandIn>(NlpResult::Status::kMaxIterations, "a", &first),
+                      nullptr);
+  const Plan p = planner.Solve(Showcase());
+  EXPECT_EQ(p.status, PlanStatus::kFailed);
+  EXPECT_EQ(first, 1 + s.planner.retries);
+  EXPECT_EQ(p.attempts, 1 + s.planner.retries);
+  EXPECT_EQ(p.solver, "a");
+  EXPECT_THROW(JumpPlanner(s, nullptr, nullptr), std::invalid_argument);
+}
+
+// planner.solver = "fast" is FastSolver plugged in with IPOPT behind it: the same plan, to the
+// bit, as FastSolver given by the caller.
+TEST(PlannerSolvers, TheConfiguredFastSolverIsTheOneACallerPlugsIn) {
+  const PlannerSetup s = testing::UnlimitedPlannerSetup();
+  ASSERT_EQ(s.planner.solver, "fast");
+  JumpPlanner configured{s};
+  const JumpProblem structure(MakeProblemData(s));
+  JumpPlanner plugged(s, std::make_unique<FastSolver>(structure, s.planner), nullptr);
+  const Plan a = configured.Solve(Showcase());
+  const Plan b = plugged.Solve(Showcase());
+  ASSERT_EQ(a.status, PlanStatus::kSolved) << a.message;
+  ASSERT_EQ(b.status, PlanStatus::kSolved) << b.message;
+  EXPECT_EQ(b.solver, "fast");
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.cost, b.cost);
+  EXPECT_EQ(a.solution, b.solution);
+  PlannerSetup unknown = s;
+  unknown.planner.solver = "newton";
+  EXPECT_THROW(JumpPlanner{unknown}, std::invalid_argument);
 }
 
 }  // namespace

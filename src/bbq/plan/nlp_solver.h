@@ -1,7 +1,7 @@
 // NlpSolver: what the planner needs of an NLP back-end for the jump problem (FastSolver,
 // IpoptSolver). JumpPlanner holds its solver, and the fallback behind it, through this
-// interface, picked once when it is constructed (planner.solver); a new back-end plugs in by
-// implementing it.
+// interface, picked once when it is constructed (planner.solver, or given by the caller); a new
+// back-end plugs in by implementing it.
 #pragma once
 
 #include "bbq/plan/nlp_result.h"

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "bbq/model/cpu_clock.h"
@@ -172,12 +173,14 @@ BallFlight BallFlightOf(const PlannerSetup& s) {
                              s.ball.mass);
 }
 
-JumpPlanner::JumpPlanner(const PlannerSetup& setup)
+JumpPlanner::JumpPlanner(const PlannerSetup& setup, NoSolver)
     : setup_(setup),
       flight_(BallFlightOf(setup)),
       compensate_(setup.air.enabled && setup.planner.drag_compensation),
       problem_(MakeProblemData(setup)),
-      guess_(problem_.num_variables()) {
+      guess_(problem_.num_variables()) {}
+
+JumpPlanner::JumpPlanner(const PlannerSetup& setup) : JumpPlanner(setup, NoSolver{}) {
   const PlannerParams& pp = setup.planner;
   if (pp.solver == "fast") {
     solver_ = std::make_unique<FastSolver>(problem_, pp);
@@ -187,6 +190,14 @@ JumpPlanner::JumpPlanner(const PlannerSetup& setup)
   } else {
     throw std::invalid_argument("planner.solver = '" + pp.solver + "': allowed: ipopt, fast");
   }
+}
+
+JumpPlanner::JumpPlanner(const PlannerSetup& setup, std::unique_ptr<NlpSolver> solver,
+                         std::unique_ptr<NlpSolver> fallback)
+    : JumpPlanner(setup, NoSolver{}) {
+  if (!solver) throw std::invalid_argument("JumpPlanner: no solver given");
+  solver_ = std::move(solver);
+  fallback_ = std::move(fallback);
 }
 
 NlpResult JumpPlanner::RunSolver(NlpSolver& solver, NlpStart start, bool warm) {

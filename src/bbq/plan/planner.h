@@ -92,6 +92,11 @@ class JumpPlanner {
   // The solvers of planner.solver: "fast" (FastSolver, with IPOPT, the reference, as its
   // fallback) or "ipopt" (IPOPT alone); throws std::invalid_argument for another name.
   explicit JumpPlanner(const PlannerSetup& setup);
+  // Plans with `solver` and, unless null, `fallback` behind it (Solve: the cold attempts
+  // repeated with it); planner.solver is not read. Throws std::invalid_argument if `solver` is
+  // null.
+  JumpPlanner(const PlannerSetup& setup, std::unique_ptr<NlpSolver> solver,
+              std::unique_ptr<NlpSolver> fallback);
 
   // Refuses an invalid request (ValidateRequest: kFailed) and one the necessary conditions of
   // plan/prechecks.h rule out (kInfeasible, with their reason) before any solver runs. Then a
@@ -125,6 +130,8 @@ class JumpPlanner {
   const JumpProblem& problem() const { return problem_; }
 
  private:
+  struct NoSolver {};
+  JumpPlanner(const PlannerSetup& setup, NoSolver);  // all but the solvers
   // The plan of `r`, solved by `solver` (Plan::solver), checked independently.
   Plan Finish(const NlpResult& r, int attempts, double total_ms, double cpu_ms,
               const NlpSolver& solver);
