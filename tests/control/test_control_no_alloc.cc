@@ -63,12 +63,13 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   PlannerSetup setup = testing::UnlimitedPlannerSetup();
   setup.planner.t_jump = 0.6;
   JumpPlanner planner{setup};
+  PlanStart start = CrouchedStartOf(setup);  // the plans' start (a mid-stance one: below)
   c.replan.budget = 0.005;  // s, the fixed re-plan latency
   PhaseMachine m(
       c, testing::Aliengo(), WorldParams{}, jump,
-      [&](const JumpRequest& r) { return planner.Solve(r); },
+      [&](const JumpRequest& r) { return planner.Solve(r, start); },
       [&](const JumpRequest& r, const Plan& previous, double shift) {
-        return planner.SolveWarm(r, previous, shift);
+        return planner.SolveWarm(r, start, previous, shift);
       });
   const double t_release = 0.6;
   JumpRequest request;  // the showcase's target, the ball released from higher up
@@ -92,7 +93,9 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
       if (m.phase() == EpisodePhase::kJump) {
         r.t_jump = 0.0;
         r.stance_done = t - m.events().jump_time;
-        planner.SetStart(MeasuredPlanarState(s), m.plan().foot_front.x(), m.plan().foot_rear.x());
+        start.state = MeasuredPlanarState(s);
+        start.foot_front_x = m.plan().foot_front.x();
+        start.foot_rear_x = m.plan().foot_rear.x();
       } else {
         r.t_jump = t_release + m.plan().t_jump - t;
       }

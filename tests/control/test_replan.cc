@@ -196,12 +196,13 @@ TEST(Replan, MidStanceSwitchKeepsTheTorqueContinuous) {
   PlannerSetup setup = testing::UnlimitedPlannerSetup();
   setup.planner.t_jump = kJumpStart;
   JumpPlanner planner{setup};
+  PlanStart start = CrouchedStartOf(setup);  // the plans' start (the re-plan's: below)
   MpcJump jump(c.jump_mpc, testing::Aliengo(), WorldParams{});
   PhaseMachine m(
       c, testing::Aliengo(), WorldParams{}, jump,
-      [&](const JumpRequest& r) { return planner.Solve(r); },
+      [&](const JumpRequest& r) { return planner.Solve(r, start); },
       [&](const JumpRequest& r, const Plan& prev, double shift) {
-        return planner.SolveWarm(r, prev, shift);
+        return planner.SolveWarm(r, start, prev, shift);
       });
   // In the stance, the state on the current plan at t: the trunk origin at the plan's CoM
   // state (a hand-made state has no centroidal estimate: MeasuredPlanarState is the trunk
@@ -231,7 +232,9 @@ TEST(Replan, MidStanceSwitchKeepsTheTorqueContinuous) {
   ASSERT_EQ(m.phase(), EpisodePhase::kJump);
   // The re-plan: the same ball seen now, from the measured state, the stance left.
   const RobotState now = at(t);
-  planner.SetStart(MeasuredPlanarState(now), first.foot_front.x(), first.foot_rear.x());
+  start.state = MeasuredPlanarState(now);
+  start.foot_front_x = first.foot_front.x();
+  start.foot_rear_x = first.foot_rear.x();
   JumpRequest r = Later(Showcase(), t - kRelease);
   r.ball_x += 0.005;  // m: the estimate moved a little
   r.t_jump = 0.0;

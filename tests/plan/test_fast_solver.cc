@@ -71,7 +71,7 @@ TEST(FastSolver, SameOptimumAsIpoptAndPassesTheIndependentCheckOnAGridSample) {
 }
 
 // A start state [x, z, θ, ẋ, ż, θ̇] and stance feet x (W) as the closed loop measures them at
-// the ball's release (JumpPlanner::SetStart), instead of the configured crouch.
+// the ball's release (JumpPlanner::Solve(request, start)), instead of the configured crouch.
 struct MeasuredStart {
   const char* name;
   double x[6];
@@ -83,7 +83,7 @@ TEST(FastSolver, SolvesMeasuredStartsAloneToIpoptsOptimum) {
   // fast solver must plan from the start it is given (it once kept the crouch's X_0 bounds and
   // every such plan failed the independent check, falling back to IPOPT).
   const PlannerSetup setup = WithSolver("fast");
-  const CrouchedStart crouched = CrouchedStartOf(setup);
+  const PlanStart crouched = CrouchedStartOf(setup);
   const double z0 = crouched.state[1];
   const double ff = crouched.foot_front_x, fr = crouched.foot_rear_x;
   const MeasuredStart starts[] = {
@@ -102,8 +102,10 @@ TEST(FastSolver, SolvesMeasuredStartsAloneToIpoptsOptimum) {
   int compared = 0;
   for (const MeasuredStart& st : starts) {
     const Vector6d x0 = Eigen::Map<const Vector6d>(st.x);
-    fast.SetStart(x0, st.foot_front_x, st.foot_rear_x);
-    ipopt.SetStart(x0, st.foot_front_x, st.foot_rear_x);
+    PlanStart start;
+    start.state = x0;
+    start.foot_front_x = st.foot_front_x;
+    start.foot_rear_x = st.foot_rear_x;
     for (const auto& c : table1) {
       JumpRequest req;
       req.ball_x = c[0];
@@ -112,14 +114,14 @@ TEST(FastSolver, SolvesMeasuredStartsAloneToIpoptsOptimum) {
       req.target_z = 0.0;
       const std::string what = std::string(st.name) + ", ball x " + std::to_string(c[0]) +
                                ", target " + std::to_string(c[1]);
-      const Plan pf = fast.Solve(req);
+      const Plan pf = fast.Solve(req, start);
       ASSERT_EQ(pf.status, PlanStatus::kSolved) << what << ": " << pf.message;
       EXPECT_EQ(pf.solver, "fast") << what << ": needed the IPOPT fallback";
       EXPECT_EQ(pf.attempts, 1) << what;
       EXPECT_LE(pf.max_violation, 1e-6) << what;
       // The plan starts where the robot is, not at the configured crouch.
       EXPECT_LE((pf.states[0] - x0).cwiseAbs().maxCoeff(), 1e-12) << what;
-      const Plan pi = ipopt.Solve(req);
+      const Plan pi = ipopt.Solve(req, start);
       ASSERT_EQ(pi.status, PlanStatus::kSolved) << what << ": " << pi.message;
       EXPECT_NEAR(pf.cost, pi.cost, 1e-6 * pi.cost) << what;
       EXPECT_NEAR(pf.t_takeoff, pi.t_takeoff, 1e-4) << what;
@@ -128,6 +130,12 @@ TEST(FastSolver, SolvesMeasuredStartsAloneToIpoptsOptimum) {
     }
   }
   EXPECT_EQ(compared, 42);
+  // A solve without a start is from the configured crouch again: no start stays behind.
+  JumpRequest showcase;
+  const Plan back = fast.Solve(showcase);
+  ASSERT_EQ(back.status, PlanStatus::kSolved) << back.message;
+  EXPECT_EQ(back.states[0](1), z0);
+  EXPECT_EQ(back.states[0](0), 0.0);
 }
 
 TEST(FastSolver, MultipliersSatisfyTheKktConditions) {

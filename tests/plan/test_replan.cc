@@ -38,6 +38,14 @@ class Replan : public ::testing::Test {
   const double g_ = PlannerSetup{}.world.gravity;
   JumpPlanner planner_{testing::UnlimitedPlannerSetup()};
   Plan base_;
+  // The robot at knot k of base_ on its stance feet (a mid-stance re-plan's start).
+  PlanStart StartAt(int k) const {
+    PlanStart s;
+    s.state = base_.states[k];
+    s.foot_front_x = base_.foot_front.x();
+    s.foot_rear_x = base_.foot_rear.x();
+    return s;
+  }
 };
 
 TEST_F(Replan, BeforeTheJumpTheSameBallOnALaterClockIsTheSamePlan) {
@@ -60,8 +68,7 @@ TEST_F(Replan, MidStanceFromAStateOnThePlanReproducesItsRemainingTrajectory) {
   JumpRequest r = Later(Showcase(), shift, g_);
   r.t_jump = t_now - shift;
   r.stance_done = t_now - base_.t_jump;
-  planner_.SetStart(base_.states[k], base_.foot_front.x(), base_.foot_rear.x());
-  const Plan p = planner_.SolveWarm(r, base_, shift);
+  const Plan p = planner_.SolveWarm(r, StartAt(k), base_, shift);
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
   EXPECT_EQ(p.attempts, 1);
   EXPECT_NEAR(p.t_takeoff + shift, base_.t_takeoff, 2e-3);  // s
@@ -90,8 +97,7 @@ TEST_F(Replan, MidStanceAChangedBallIsFollowed) {
   r.ball_vz += 0.05;  // m/s
   r.t_jump = 0.0;
   r.stance_done = t_now - base_.t_jump;
-  planner_.SetStart(base_.states[k], base_.foot_front.x(), base_.foot_rear.x());
-  const Plan p = planner_.SolveWarm(r, base_, shift);
+  const Plan p = planner_.SolveWarm(r, StartAt(k), base_, shift);
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
   // The new ball is hit (the independent check is on the new request) and sent to the target.
   EXPECT_NEAR(p.predicted_landing[0], r.target_x, 1e-3);
@@ -111,8 +117,8 @@ TEST_F(Replan, RetimedSolutionShiftsTimesAndKeepsTheStart) {
   JumpRequest r = Later(Showcase(), shift, g_);
   r.t_jump = base_.t[5] - shift;
   r.stance_done = base_.t[5] - base_.t_jump;
-  planner_.SetStart(base_.states[5], base_.foot_front.x(), base_.foot_rear.x());
   JumpProblem problem = planner_.problem();
+  problem.SetStart(base_.states[5].data(), base_.foot_front.x(), base_.foot_rear.x());
   problem.SetRequest(r);
   std::vector<double> w;
   RetimedSolution(problem, base_, shift, &w);

@@ -50,13 +50,12 @@ void CheckBoundPairs(const PlannerParams& p) {
 
 }  // namespace
 
-CrouchedStart CrouchedStartOf(const PlannerSetup& s) {
-  CrouchedStart c;
+PlanStart CrouchedStartOf(const PlannerSetup& s) {
+  PlanStart c;
   // The trunk origin is at the thigh joints' height: the crouch height and the foot's radius
   // above the ground; the CoM is crouch_com from it.
   const double trunk_z = s.crouch_height + s.robot.foot_radius;
-  const double state[6] = {0.0, trunk_z + s.robot.crouch_com_z, 0.0, 0.0, 0.0, 0.0};
-  std::copy(state, state + 6, c.state);
+  c.state(1) = trunk_z + s.robot.crouch_com_z;
   c.foot_front_x = s.robot.hip_x - s.robot.crouch_com_x;
   c.foot_rear_x = -s.robot.hip_x - s.robot.crouch_com_x;
   return c;
@@ -64,7 +63,7 @@ CrouchedStart CrouchedStartOf(const PlannerSetup& s) {
 
 JumpProblemData MakeProblemData(const PlannerSetup& s) {
   CheckBoundPairs(s.planner);
-  const CrouchedStart crouched = CrouchedStartOf(s);
+  const PlanStart crouched = CrouchedStartOf(s);
   JumpProblemData d;
   d.params = s.planner;
   d.robot.mass = s.robot.mass;
@@ -97,7 +96,7 @@ JumpProblemData MakeProblemData(const PlannerSetup& s) {
   d.trunk_front = 0.5 * s.robot.trunk_length - s.robot.takeoff_com_x;
   d.trunk_rear = 0.5 * s.robot.trunk_length + s.robot.takeoff_com_x;
   d.rest_top = s.rest_height + s.robot.foot_radius + s.robot.contact_height;
-  std::copy(crouched.state, crouched.state + 6, d.initial_state);
+  std::copy(crouched.state.data(), crouched.state.data() + 6, d.initial_state);
   return d;
 }
 
@@ -245,7 +244,16 @@ bool JumpPlanner::Precheck(const JumpRequest& request, Plan* plan) {
   return true;
 }
 
+void JumpPlanner::UseStart(const PlanStart& start) {
+  problem_.SetStart(start.state.data(), start.foot_front_x, start.foot_rear_x, start.lateral);
+}
+
 Plan JumpPlanner::Solve(const JumpRequest& request) {
+  return Solve(request, CrouchedStartOf(setup_));
+}
+
+Plan JumpPlanner::Solve(const JumpRequest& request, const PlanStart& start) {
+  UseStart(start);
   StartBudget();
   if (compensate_) return SolveInAir(request, nullptr, 0.0);
   Plan p = SolveCold(request);
@@ -362,9 +370,15 @@ Plan JumpPlanner::ColdAttempts(NlpSolver& solver) {
 
 Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous, double shift,
                              bool cold_fallback) {
+  return SolveWarm(request, CrouchedStartOf(setup_), previous, shift, cold_fallback);
+}
+
+Plan JumpPlanner::SolveWarm(const JumpRequest& request, const PlanStart& start,
+                            const Plan& previous, double shift, bool cold_fallback) {
   if (previous.solution.size() != static_cast<size_t>(problem_.num_variables()) ||
       previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
-    return Solve(request);
+    return Solve(request, start);
+  UseStart(start);
   StartBudget(cold_fallback);
   if (compensate_) return SolveInAir(request, &previous, shift);
   Plan p = SolveWarmInBudget(request, previous, true, shift);

@@ -65,13 +65,20 @@ struct PlannerSetup {
 // air.drag_coefficient, ball.radius, ball.mass); vacuum (drag_k = 0) with air off.
 BallFlight BallFlightOf(const PlannerSetup& setup);
 
-// The robot crouched at x = 0 in the pose of setup.crouch_height: its CoM (planar state, at
-// rest) and the x of its front and rear feet (below the thigh joints) relative to the CoM.
-struct CrouchedStart {
-  double state[6];  // [x, z, θ, ẋ, ż, θ̇]: (0, crouch_height + foot_radius + crouch_com_z, 0...)
-  double foot_front_x, foot_rear_x;  // m, ±hip_x − crouch_com_x
+// Where a plan starts from: the robot's CoM (planar state [x, z, θ, ẋ, ż, θ̇], the whole-robot
+// CoM with the locked pitch rate: control/base_state.h MeasuredPlanarState), the x of its front
+// and rear stance feet, and its sideways start (where the plan's lateral motion starts from:
+// Plan::lateral), all in the world frame the plan is then in.
+struct PlanStart {
+  Vector6d state = Vector6d::Zero();
+  double foot_front_x = 0.0, foot_rear_x = 0.0;  // m
+  LateralStart lateral;
 };
-CrouchedStart CrouchedStartOf(const PlannerSetup& setup);
+
+// The robot crouched at x = 0 in the pose of setup.crouch_height, at rest: the CoM at
+// (0, crouch_height + foot_radius + crouch_com_z), the feet below the thigh joints at
+// ±hip_x − crouch_com_x, no sideways offset.
+PlanStart CrouchedStartOf(const PlannerSetup& setup);
 
 // The problem data for a configuration (crouched initial state, feet, models).
 JumpProblemData MakeProblemData(const PlannerSetup& setup);
@@ -107,7 +114,9 @@ class JumpPlanner {
   // Budget: the whole request — prechecks, every attempt, the fallback — stops once it has used
   // planner.max_cpu_s of the thread's CPU time (each attempt gets what is left); the plan then
   // says so in its message.
+  // From the configured crouch (CrouchedStartOf), or from `start` (a measured one).
   Plan Solve(const JumpRequest& request);
+  Plan Solve(const JumpRequest& request, const PlanStart& start);
   // Warm start from a previous plan's solution (e.g. a neighbouring request) with the
   // configured solver; falls back to the cold attempts if the warm attempt fails, all within
   // the one budget of the request.
@@ -118,14 +127,9 @@ class JumpPlanner {
   // re-plan that keeps its last good plan instead: bounded time).
   Plan SolveWarm(const JumpRequest& request, const Plan& previous, double shift = 0.0,
                  bool cold_fallback = true);
+  Plan SolveWarm(const JumpRequest& request, const PlanStart& start, const Plan& previous,
+                 double shift = 0.0, bool cold_fallback = true);
 
-  // Plans from a measured start (the CoM's planar state, MeasuredPlanarState; feet x in W) instead
-  // of the configured crouch: the plan is then in the world frame of the measurement. `lateral`:
-  // its sideways start, where the plan's lateral motion starts from (Plan::lateral).
-  void SetStart(const Vector6d& x0, double foot_front_x, double foot_rear_x,
-                const LateralStart& lateral = {}) {
-    problem_.SetStart(x0.data(), foot_front_x, foot_rear_x, lateral);
-  }
 
   const JumpProblem& problem() const { return problem_; }
 
@@ -160,6 +164,8 @@ class JumpPlanner {
   // whether a failed warm attempt of this request may fall back to the cold ones (SolveWarm).
   void StartBudget(bool cold_fallback = true);
   double CpuLeftMs() const;
+  // The start of this request's solves (JumpProblem::SetStart): every Solve / SolveWarm sets it.
+  void UseStart(const PlanStart& start);
   Plan OutOfBudget(Plan p) const;  // p, marked as stopped by the budget
 
   PlannerSetup setup_;

@@ -59,10 +59,12 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
             config_.control.phases.command_latency),
       machine_(
           config_.control, config_.robot, config_.world, jump_,
-          [this](const JumpRequest& r) { return planner_.Solve(r); },
+          [this](const JumpRequest& r) { return planner_.Solve(r, plan_start_); },
           [this](const JumpRequest& r, const Plan& previous, double shift) {
-            return planner_.SolveWarm(r, previous, shift, config_.control.replan.cold_fallback);
+            return planner_.SolveWarm(r, plan_start_, previous, shift,
+                                      config_.control.replan.cold_fallback);
           }) {
+  plan_start_ = CrouchedStartOf(MakePlannerSetup(config_));  // until the start is measured
   loop_ = config_.ball.sensor != "perfect" || options_.loop_on_perfect_ball;
   if (!loop_) return;
   flight_ = BallFlightOf(config_);  // the planner's own (io/plan_json.h)
@@ -83,17 +85,17 @@ void EpisodeController::MeasureFeet(const RobotState& state) {
     foot_x[leg] = p_W.x();
     foot_y += p_W.y() / kNumLegs;
   }
-  foot_front_x_ = 0.5 * (foot_x[kFR] + foot_x[kFL]);
-  foot_rear_x_ = 0.5 * (foot_x[kRR] + foot_x[kRL]);
+  start_.foot_front_x = 0.5 * (foot_x[kFR] + foot_x[kFL]);
+  start_.foot_rear_x = 0.5 * (foot_x[kRR] + foot_x[kRL]);
   foot_y_ = foot_y;
 }
 
 void EpisodeController::MeasureStart(const RobotState& state) {
   // The whole-robot CoM's planar state, the stance feet in W and the sideways start.
-  start_state_ = MeasuredPlanarState(state);
+  start_.state = MeasuredPlanarState(state);
   MeasureFeet(state);
-  lateral_start_ = MeasuredLateralStart(state, foot_y_);
-  planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
+  start_.lateral = MeasuredLateralStart(state, foot_y_);
+  plan_start_ = start_;
 }
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
@@ -214,14 +216,15 @@ void EpisodeController::MaybeReplan(const RobotState& state) {
     const double t_j = origin + plan.t_jump;  // s, the jump start already decided
     if (state.t + rp.budget > t_j) return;    // it could not act before the jump
     r.t_jump = t_j - t_e;
-    planner_.SetStart(start_state_, foot_front_x_, foot_rear_x_, lateral_start_);
+    plan_start_ = start_;
   } else {  // the stance: from the measured state now
     const double lead = config_.control.phases.command_latency + rp.min_stance_left;
     if (state.t + rp.budget > origin + plan.t_takeoff - lead) return;
     r.t_jump = state.t - t_e;
     r.stance_done = std::max(state.t - machine_.events().jump_time, 0.0);
-    planner_.SetStart(MeasuredPlanarState(state), foot_front_x_, foot_rear_x_,
-                      MeasuredLateralStart(state, foot_y_));
+    plan_start_ = start_;  // the stance feet, and the robot as it is now
+    plan_start_.state = MeasuredPlanarState(state);
+    plan_start_.lateral = MeasuredLateralStart(state, foot_y_);
   }
   last_estimate_t_ = t_e;
   last_replan_t_ = state.t;
@@ -257,7 +260,7 @@ nlohmann::ordered_json EpisodeController::Summary() const {
   j["plan_ready_after"] = e.plan_ready_after;
   j["jump_allowed"] = e.jump_allowed;
   j["no_jump_reason"] = e.no_jump_reason;
-  j["start_state"] = Array6(start_state_);
+  j["start_state"] = Array6(start_.state);
   const bool have_plan = e.planned && !p.solution.empty();
   j["planned_t_jump"] = have_plan ? nlohmann::ordered_json(p.t_jump + shift) : nullptr;
   j["planned_t_takeoff"] = have_plan ? nlohmann::ordered_json(p.t_takeoff + shift) : nullptr;

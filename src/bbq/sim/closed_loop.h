@@ -94,7 +94,7 @@ class EpisodeController final : public Controller {
   void MaybeReplan(const RobotState& state);
   JumpRequest RequestAt(const Eigen::Vector3d& p, const Eigen::Vector3d& v) const;
   void MeasureFeet(const RobotState& state);
-  // The planner's start measured at `state` (start_state_, the feet, lateral_start_), set.
+  // The planner's start measured at `state` (start_: the CoM, the feet, the sideways start): the plan's next start.
   void MeasureStart(const RobotState& state);
 
   Config config_;
@@ -106,10 +106,12 @@ class EpisodeController final : public Controller {
   JumpPlanner planner_;
   MpcJump jump_;
   PhaseMachine machine_;
-  Vector6d start_state_ = Vector6d::Zero();
-  double foot_front_x_ = 0.0, foot_rear_x_ = 0.0;  // m, W, the stance feet (measured)
+  PlanStart start_;       // measured at the release (or the first plan): CoM, stance feet, y
+  // What the planner's next solve starts from (the machine's plan and re-plan functions pass
+  // it): start_, or a mid-stance re-plan's robot as it is then.
+  PlanStart plan_start_;
   double foot_y_ = 0.0;                            // m, W, their middle's y
-  LateralStart lateral_start_;                     // the sideways start (with start_state_)
+
   // The estimated ball's loop.
   bool loop_ = false;
   BallFlight flight_;
