@@ -422,7 +422,7 @@ Config LoadConfigOrDefault(const std::string& path, const std::string& robot) {
   }
   const std::string name = config.robot.name;
   if (!user.empty()) LoadInto(config, user, path);
-  config.robot.name = name;  // a robot file cannot rename the robot it describes
+  config.robot.name = name;  // the robot chosen above: --robot outranks the file's robot.name
   CheckRobotLoaded(config.robot, folder + "/robot.yaml");
   return config;
 }
