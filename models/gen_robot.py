@@ -50,7 +50,7 @@ ROBOTS = {
         title="Unitree Aliengo",
         # The URDF's rotor spin inertia (hip/thigh 1.387e-4, calf 1.330e-4 kg m^2) times the
         # square of a gear ratio the URDF does not give, assumed N = 8.66 (hip, thigh) and 13.0
-        # (calf): the figures of config/default.yaml, sim.armature_hip_thigh / _calf.
+        # (calf): the figures the simulation used before the robot description (session 8).
         armature=dict(hip=0.0104, thigh=0.0104, calf=0.0225),
         # The URDF's thigh and calf collisions are boxes along the link; we use capsules (the
         # calf's stops short of the foot sphere so only the foot touches flat ground).
@@ -74,6 +74,9 @@ ROBOTS = {
 # Generator choices shared by every robot (not robot figures).
 TRUNK_START_HEIGHT = 0.5  # m, trunk origin above the floor at qpos0 (legs straight)
 TOUCH_MARGIN = 0.0035     # m, the foot's touch-sensor sphere is this much larger than the foot
+# The poses robot.yaml's CoM and inertias are computed in; they must be config/default.yaml's
+# planner.leg_extension_max and control.stand.crouch_fraction (a config that changes those
+# keeps these figures of the robot: the planner's CoM offsets then hold only approximately).
 TAKEOFF_REACH = 0.8       # hip-to-foot distance / (thigh + calf) in the take-off pose
 CROUCH_REACH = 0.5        # the same in the crouch pose
 CONTINUOUS_RANGE = [-6.2832, 6.2832]  # rad, written in robot.yaml for a continuous joint
