@@ -94,7 +94,8 @@ class EpisodeController final : public Controller {
   void MaybeReplan(const RobotState& state);
   JumpRequest RequestAt(const Eigen::Vector3d& p, const Eigen::Vector3d& v) const;
   void MeasureFeet(const RobotState& state);
-  // The planner's start measured at `state` (start_: the CoM, the feet, the sideways start): the plan's next start.
+  // The planner's start measured at `state` (start_: the CoM, the feet, the sideways start),
+  // also the next plan's start.
   void MeasureStart(const RobotState& state);
 
   Config config_;
