@@ -14,7 +14,7 @@
 
 #include "bbq/io/config.h"
 #include "bbq/io/validate.h"
-#include "bbq/plan/jump_problem.h"
+#include "bbq/model/jump_request.h"
 
 namespace bbq::app {
 

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "bbq/io/cases.h"
-#include "bbq/plan/jump_problem.h"
+#include "bbq/model/jump_request.h"
 
 namespace bbq {
 

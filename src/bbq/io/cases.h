@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "bbq/plan/jump_problem.h"
+#include "bbq/model/jump_request.h"
 
 namespace bbq {
 

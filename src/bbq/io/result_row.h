@@ -15,7 +15,7 @@
 
 #include "bbq/io/csv.h"  // CsvField, ParseCsv
 #include "bbq/io/randomize.h"
-#include "bbq/plan/jump_problem.h"
+#include "bbq/model/jump_request.h"
 
 namespace bbq {
 
