@@ -883,29 +883,17 @@ void FastSolver::AcceptTrialPoint() {
 void FastSolver::UpdateMultipliers() {
   const Step& d = soc_taken_ ? soc_ : step_;
   for (int r = 0; r < m_; ++r) lam_[r] += alpha_ * d.dlam[r];
+  // A bound multiplier after its step, kept within kKappaSigma of μ / (distance to its bound).
+  auto safeguarded = [this](double z, double dz, double dist) {
+    return std::clamp(z + alpha_dual_ * dz, mu_ / (kKappaSigma * dist), kKappaSigma * mu_ / dist);
+  };
   for (int i = 0; i < n_; ++i) {
-    if (has_lo_[i]) {
-      const double dist = w_[i] - w_lo_[i];
-      zl_[i] = std::clamp(zl_[i] + alpha_dual_ * d.dzl[i], mu_ / (kKappaSigma * dist),
-                          kKappaSigma * mu_ / dist);
-    }
-    if (has_hi_[i]) {
-      const double dist = w_hi_[i] - w_[i];
-      zu_[i] = std::clamp(zu_[i] + alpha_dual_ * d.dzu[i], mu_ / (kKappaSigma * dist),
-                          kKappaSigma * mu_ / dist);
-    }
+    if (has_lo_[i]) zl_[i] = safeguarded(zl_[i], d.dzl[i], w_[i] - w_lo_[i]);
+    if (has_hi_[i]) zu_[i] = safeguarded(zu_[i], d.dzu[i], w_hi_[i] - w_[i]);
   }
   for (int r = 0; r < m_; ++r) {
-    if (s_lo_[r]) {
-      const double dist = s_[r] - g_lo_[r];
-      vl_[r] = std::clamp(vl_[r] + alpha_dual_ * d.dvl[r], mu_ / (kKappaSigma * dist),
-                          kKappaSigma * mu_ / dist);
-    }
-    if (s_hi_[r]) {
-      const double dist = g_hi_[r] - s_[r];
-      vu_[r] = std::clamp(vu_[r] + alpha_dual_ * d.dvu[r], mu_ / (kKappaSigma * dist),
-                          kKappaSigma * mu_ / dist);
-    }
+    if (s_lo_[r]) vl_[r] = safeguarded(vl_[r], d.dvl[r], s_[r] - g_lo_[r]);
+    if (s_hi_[r]) vu_[r] = safeguarded(vu_[r], d.dvu[r], g_hi_[r] - s_[r]);
   }
 }
 
