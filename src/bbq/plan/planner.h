@@ -132,6 +132,7 @@ class JumpPlanner {
 
 
   const JumpProblem& problem() const { return problem_; }
+  const PlannerSetup& setup() const { return setup_; }
 
  private:
   struct NoSolver {};

@@ -64,7 +64,7 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
             return planner_.SolveWarm(r, plan_start_, previous, shift,
                                       config_.control.replan.cold_fallback);
           }) {
-  plan_start_ = CrouchedStartOf(MakePlannerSetup(config_));  // until the start is measured
+  plan_start_ = CrouchedStartOf(planner_.setup());  // until the start is measured
   loop_ = config_.ball.sensor != "perfect" || options_.loop_on_perfect_ball;
   if (!loop_) return;
   flight_ = BallFlightOf(config_);  // the planner's own (io/plan_json.h)
