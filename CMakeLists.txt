@@ -1,9 +1,10 @@
 cmake_minimum_required(VERSION 3.22)
 project(bbq VERSION 0.1 LANGUAGES CXX)
 
-# bbq: ball-bumping quadruped. Layers (dependencies point downward only):
-#   model  <- plan, qp  <- control  <- io  <- sim  <- apps   (scripts/check_layers.sh)
-# model/ is pure math on Eigen; only sim/ includes mujoco.h.
+# bbq: ball-bumping quadruped. Layers (dependencies point downward only; scripts/check_layers.sh):
+#   model <- plan, qp, estimate <- control <- io <- sim <- system <- apps
+# model/ is pure math on Eigen; only sim/ includes mujoco.h; system/ is the configuration and the
+# assembly (the episode's controller, the episode runner, case and result files).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -15,7 +16,6 @@ endif()
 
 option(BBQ_WERROR "Treat warnings as errors" OFF)
 option(BBQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(BBQ_BUILD_SIM "Build the MuJoCo simulation (needs libmujoco-dev)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-sign-compare)
 # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329).
@@ -45,11 +45,9 @@ find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
-if(BBQ_BUILD_SIM)
-  find_package(mujoco REQUIRED)
-  # sim/camera_render: the ball found in the rendered camera image (ball.sensor: camera_render).
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-endif()
+find_package(mujoco REQUIRED)
+# sim/camera_render: the ball found in the rendered camera image (ball.sensor: camera_render).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 
 # Each folder of src/bbq is one library; files are picked up by glob so a new .cc needs no edit here.
 function(bbq_library name dir)
@@ -70,16 +68,14 @@ bbq_library(bbq_qp qp bbq_model)
 bbq_library(bbq_plan plan bbq_model PkgConfig::IPOPT)
 bbq_library(bbq_estimate estimate bbq_model)
 bbq_library(bbq_control control bbq_model bbq_qp bbq_plan bbq_estimate)
-bbq_library(bbq_io io bbq_control yaml-cpp nlohmann_json::nlohmann_json)
+bbq_library(bbq_io io bbq_control nlohmann_json::nlohmann_json)
 target_compile_definitions(bbq_io PUBLIC BBQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-set(BBQ_LIBS bbq_io bbq_control bbq_plan bbq_qp bbq_estimate bbq_model Threads::Threads)
-if(BBQ_BUILD_SIM)
-  bbq_library(bbq_sim sim bbq_io bbq_control mujoco::mujoco)
-  target_include_directories(bbq_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(bbq_sim PRIVATE ${OpenCV_LIBS})
-  target_compile_definitions(bbq_sim INTERFACE BBQ_HAVE_SIM=1)
-  list(PREPEND BBQ_LIBS bbq_sim)
-endif()
+bbq_library(bbq_sim sim bbq_io bbq_control mujoco::mujoco)
+target_include_directories(bbq_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(bbq_sim PRIVATE ${OpenCV_LIBS})
+bbq_library(bbq_system system bbq_sim bbq_io yaml-cpp)
+set(BBQ_LIBS bbq_system bbq_sim bbq_io bbq_control bbq_plan bbq_qp bbq_estimate bbq_model
+    Threads::Threads)
 
 # `bbq --version`: the project version and the git commit at configure time ("unknown" outside
 # a git checkout). A commit re-runs the configure (HEAD's reflog is a configure dependency);
@@ -128,9 +124,9 @@ include(GoogleTest)
 set(BBQ_TEST_PCH <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <Eigen/Cholesky> <cmath>
     <string> <vector> <sstream> <fstream> <filesystem> <algorithm> <random>)
 set(bbq_pch_target "")
-foreach(area model estimate plan qp control io sim cli report)
+foreach(area model estimate plan qp control io system sim cli report)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/*.cc)
-  if(test_srcs AND (BBQ_BUILD_SIM OR NOT area MATCHES "^(sim|cli|report)$"))
+  if(test_srcs)
     if(area MATCHES "^(sim|cli|report)$")
       # MuJoCo runs here: a MuJoCo warning fails the test (tests/mujoco_warnings.h).
       add_executable(test_${area} ${test_srcs} ${CMAKE_SOURCE_DIR}/tests/mujoco_warnings_main.cc)
@@ -176,7 +172,7 @@ endforeach()
 # so it runs as root (CI) and is skipped otherwise. It uses the machine's CPUs (PROCESSORS)
 # and runs in the Release build only: it tests the scripts and the scheduler; the sharding
 # and the merge themselves are tested in both builds by the batch's unit tests.
-if(BBQ_BUILD_SIM AND NOT BBQ_SANITIZE)
+if(NOT BBQ_SANITIZE)
   add_test(NAME slurm_array
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/slurm_array_test.sh $<TARGET_FILE:bbq>)
   set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600
@@ -184,7 +180,7 @@ if(BBQ_BUILD_SIM AND NOT BBQ_SANITIZE)
 endif()
 
 # The command-line test compares `bbq --version` with the configured version and commit.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/io/test_cli.cc PROPERTIES
+set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/system/test_cli.cc PROPERTIES
                             COMPILE_DEFINITIONS "${BBQ_VERSION_DEFINITIONS}")
 
 # Micro-benchmarks (Google Benchmark); the headline figures come from `bbq bench ...`.

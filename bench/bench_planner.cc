@@ -4,9 +4,9 @@
 
 #include <vector>
 
-#include "bbq/io/config.h"
-#include "bbq/io/plan_json.h"
 #include "bbq/plan/planner.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {

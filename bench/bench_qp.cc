@@ -7,12 +7,12 @@
 #include <vector>
 
 #include "bbq/control/jump_mpc.h"
-#include "bbq/io/config.h"
 #include "bbq/model/leg_kinematics.h"
 #include "bbq/model/params.h"
 #include "bbq/qp/dense_qp_solver.h"
 #include "bbq/qp/mpc_qp.h"
 #include "bbq/qp/mpc_scenario.h"
+#include "bbq/system/config.h"
 
 namespace bbq::qp {
 namespace {

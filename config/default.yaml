@@ -200,7 +200,7 @@ sim:
   video_width: 640                          # px, [16, 3840]
   video_height: 360                         # px, [16, 2160]
   strip_frames: 6                           # -, [1, 20]
-# Randomised episodes (issue #12 §1; src/bbq/io/randomize.h). Off by default: every episode then
+# Randomised episodes (issue #12 §1; src/bbq/sim/randomize.h). Off by default: every episode then
 # runs the nominal model and every figure is as without this section. On, each episode draws its
 # truth from these ranges and its seed (sim.seed, or the case's seed): uniform on each [lo, hi],
 # one hashed stream per factor, so the same seed gives the same truth whatever else runs. The
@@ -257,7 +257,7 @@ randomize:
   release_position_sigma_m: 0               # m, [0, 0.1]
   release_velocity_sigma_mps: 0             # m/s, [0, 1]
 sensors:
-  # The ball sensors of ball.sensor (io/sensor_params.h states the models). Frames are due every
+  # The ball sensors of ball.sensor (sim/sensor_params.h states the models). Frames are due every
   # 1 / rate_hz s on the simulated clock and captured at the first 0.5 ms physics step at or after
   # that (the true state then), delivered latency later in the first control tick t with arrival
   # in (t - control_dt, t]. Every draw is seeded by (sim.seed, the sensor, the frame): the
@@ -299,7 +299,7 @@ sensors:
     outlier_rate: 0.01                      # -, [0, 1]
     outlier_range: 0.5                      # m, [0, 10]
 releases:
-  # The releases of ball.release (io/release_params.h states the models), drawn from the
+  # The releases of ball.release (sim/release_params.h states the models), drawn from the
   # episode's sim.seed (their own streams): a case row and a seed fix the episode. The summary's
   # release_truth is the true release (t, p, v in W); release_time is the one a perfect sensor
   # tells the robot (the hand's release, the moment a toss passes the case point).

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fails on an include that points up the layers of src/bbq (README "What it is"):
-#   model <- plan, qp, estimate <- control <- io <- sim   (plan, qp, estimate: each on model only)
+#   model <- plan, qp, estimate <- control <- io <- sim <- system   (plan, qp, estimate: each on
+#   model only; sim/ is the MuJoCo simulation, system/ the configuration and the assembly)
 # A folder may include its own headers and those of the folders below it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,6 +13,7 @@ declare -A allowed=(
   [control]="control estimate plan qp model"
   [io]="io control estimate plan qp model"
   [sim]="sim io control estimate plan qp model"
+  [system]="system sim io control estimate plan qp model"
 )
 bad=0
 for dir in "${!allowed[@]}"; do

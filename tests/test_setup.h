@@ -7,14 +7,14 @@
 // tested on its own with a tiny limit (tests/plan).
 #pragma once
 
-#include "bbq/io/config.h"
-#include "bbq/io/plan_json.h"
 #include "bbq/plan/planner.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq::testing {
 
 // The shipped configuration with the default robot, Aliengo: config/default.yaml with
-// models/aliengo/robot.yaml and tuning.yaml (io/config.h), loaded once. Tests take the robot
+// models/aliengo/robot.yaml and tuning.yaml (system/config.h), loaded once. Tests take the robot
 // and the parameters from here: the structs' own defaults hold no robot's numbers.
 inline const Config& AliengoConfig() {
   static const Config config = LoadConfigOrDefault("", "aliengo");

@@ -4,7 +4,7 @@
 // sentinel value) and goes through the validation layer (io/validate.h), so a value that was
 // given is applied or refused with one line naming the flag, the value and the allowed range;
 // nothing falls back to a default. Flags that set a config key use the key's declared range
-// (SetConfigValue, io/config.h).
+// (SetConfigValue, system/config.h).
 #pragma once
 
 #include <limits>
@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "bbq/io/config.h"
 #include "bbq/io/validate.h"
 #include "bbq/model/jump_request.h"
+#include "bbq/system/config.h"
 
 namespace bbq::app {
 

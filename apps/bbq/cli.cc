@@ -9,8 +9,8 @@
 #include <iostream>
 
 #include "apps/bbq/commands.h"
-#include "bbq/io/config.h"
 #include "bbq/io/errors.h"
+#include "bbq/system/config.h"
 
 namespace bbq::app {
 

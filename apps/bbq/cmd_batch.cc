@@ -23,7 +23,7 @@
 // Monte-Carlo mode: a case writes only DIR/<id>/summary.json; --logs adds log.csv, --plots
 // (implies --logs) the plots of `bbq sim`.
 //
-// When every case has ended: DIR/results.csv and DIR/summary.json (io/batch_results.h, no
+// When every case has ended: DIR/results.csv and DIR/summary.json (system/batch_results.h, no
 // times: a sharded run merged by `bbq merge` gives the same bytes) and DIR/throughput.json
 // (wall time, episodes/s, CPU per episode and per simulated second, parallel efficiency),
 // also printed. Broken rows and refused requests are skipped rows of results.csv. Per-row
@@ -55,17 +55,17 @@
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/batch_results.h"
-#include "bbq/io/cases.h"
-#include "bbq/io/config.h"
 #include "bbq/io/episode_plots.h"
 #include "bbq/io/errors.h"
-#include "bbq/io/plan_json.h"
 #include "bbq/io/process.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/io/text_file.h"
 #include "bbq/model/cpu_clock.h"
-#include "bbq/sim/closed_loop.h"
+#include "bbq/system/batch_results.h"
+#include "bbq/system/cases.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq::app {
 namespace {
@@ -156,7 +156,7 @@ bool ParseCaseLine(const std::string& line, size_t* index, Case* c, std::string*
 // noted in the summary (`plots_error`).
 json RunCase(const Case& c, const Config& base, const fs::path& dir, const WorkerOptions& o) {
   Config config = base;
-  // Given per-row values were range-checked when the file was read (io/cases.h).
+  // Given per-row values were range-checked when the file was read (system/cases.h).
   if (c.latency_ms >= 0) config.sim.latency_ms = c.latency_ms;
   if (c.seed >= 0) config.sim.seed = c.seed;  // given, or derived by RunBatch
   EpisodeSpec spec;
@@ -173,16 +173,16 @@ json RunCase(const Case& c, const Config& base, const fs::path& dir, const Worke
                   "inside --out");
   // A case that runs again replaces its earlier files (a log of an earlier --logs run).
   PrepareRunFolder(dir, EpisodeFileNames(), {});
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   sim.SetTargetMarker({spec.target_xz.x(), spec.target_y, spec.target_xz.y()});
   Plan plan;
   json summary;
   if (o.logs || o.plots) {
     AtomicFile log(dir / "log.csv");
-    summary = RunClosedLoopEpisode(sim, spec, &log.stream(), {}, &plan);
+    summary = RunClosedLoopEpisode(config, sim, spec, &log.stream(), {}, &plan);
     log.Commit();
   } else {
-    summary = RunClosedLoopEpisode(sim, spec, nullptr, {}, &plan);
+    summary = RunClosedLoopEpisode(config, sim, spec, nullptr, {}, &plan);
   }
   if (o.plots) {
     try {

@@ -22,15 +22,16 @@
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/case_sets.h"
-#include "bbq/io/cases.h"
-#include "bbq/io/config.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
 #include "bbq/io/plot.h"
 #include "bbq/io/process.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/model/cpu_clock.h"
+#include "bbq/system/case_sets.h"
+#include "bbq/system/cases.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq::app {
 namespace {

@@ -27,12 +27,13 @@
 
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
-#include "bbq/io/config.h"
 #include "bbq/io/errors.h"
 #include "bbq/model/cpu_clock.h"
-#include "bbq/sim/closed_loop.h"
 #include "bbq/sim/simulation.h"
 #include "bbq/sim/speed.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq::app {
 namespace {
@@ -62,10 +63,10 @@ struct EpisodeRun {
 EpisodeRun RunOnce(const Config& config, const EpisodeSpec& spec, SavedStarts* starts) {
   EpisodeRun r;
   const double cpu0 = ThreadCpuSeconds();
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   sim.SetTargetMarker({spec.target_xz.x(), 0.0, spec.target_xz.y()});
   sim.EnableProfile(true);
-  r.summary = RunClosedLoopEpisode(sim, spec, nullptr, {}, nullptr, starts);
+  r.summary = RunClosedLoopEpisode(config, sim, spec, nullptr, {}, nullptr, starts);
   r.case_cpu_s = ThreadCpuSeconds() - cpu0;
   r.episode_cpu_s = r.summary["cpu_time_s"].get<double>();
   r.sim_time_s = r.summary["sim_time"].get<double>();
@@ -111,7 +112,7 @@ int RunBenchSim(const BenchSimFlags& f) {
               CpuModel().c_str(), MujocoVersion().c_str(), SceneOf(config).c_str(), repeats);
   SteppingCost bare;
   for (int i = 0; i < repeats; ++i) {
-    const SteppingCost c = MeasureBareStepping(config, seconds);
+    const SteppingCost c = MeasureBareStepping(SimSetupOf(config), seconds);
     if (i == 0 || c.cpu_s < bare.cpu_s) bare = c;
   }
   std::printf(

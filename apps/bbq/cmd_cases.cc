@@ -1,6 +1,6 @@
 // bbq cases grid   [--per-axis N] [--latency-ms L] [--first-seed S [--same-seed]] --out FILE
 // bbq cases random --count N [--seed S] [--latency-ms L] [--first-seed S [--same-seed]] --out FILE
-// Writes a case file (CASES.csv, DESIGN.md §7) over the paper's box (io/case_sets.h): its
+// Writes a case file (CASES.csv, DESIGN.md §7) over the paper's box (system/case_sets.h): its
 // 10^4-case grid (`grid`, the planner test's, ids g0000...), or `count` cases drawn uniformly in
 // it from `seed` (`random`, ids r000...). Every case gets the loop latency L (default 8 ms,
 // the issue #12 grid's) and its own episode seed S, S+1, ... (default 1), which the episode's
@@ -14,9 +14,9 @@
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/case_sets.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/run_folder.h"
+#include "bbq/system/case_sets.h"
 
 namespace bbq::app {
 namespace {

@@ -24,12 +24,12 @@
 
 #include "apps/bbq/commands.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/batch_results.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plot.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/io/text_file.h"
 #include "bbq/io/validate.h"
+#include "bbq/system/batch_results.h"
 
 namespace bbq::app {
 namespace {

@@ -6,9 +6,9 @@
 #include <string>
 
 #include "apps/bbq/commands.h"
-#include "bbq/io/config.h"
-#include "bbq/io/plan_json.h"
 #include "bbq/plan/planner.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq::app {
 namespace {

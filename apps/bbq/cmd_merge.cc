@@ -1,7 +1,7 @@
 // bbq merge --out DIR SHARD_DIR...
 // Combines the folders of `bbq batch --shard K/N` runs (README "Batch") into DIR/results.csv
 // and DIR/summary.json, the same bytes as one unsharded batch over the same case file and
-// config (io/batch_results.h), and DIR/throughput.json (the shards' episodes and CPU added,
+// config (system/batch_results.h), and DIR/throughput.json (the shards' episodes and CPU added,
 // their wall times listed). The shards must be complete runs (each has its results.csv) of
 // the same case set, config and output mode (their manifest.json digests), one of each
 // K = 1..N: anything else is a usage error naming the folders. Nothing is written before
@@ -17,11 +17,11 @@
 
 #include "apps/bbq/commands.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/batch_results.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/io/text_file.h"
 #include "bbq/io/validate.h"
+#include "bbq/system/batch_results.h"
 
 namespace bbq::app {
 namespace {

@@ -12,11 +12,12 @@
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/cases.h"
-#include "bbq/io/config.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
 #include "bbq/io/run_folder.h"
+#include "bbq/system/cases.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq::app {
 namespace {

@@ -41,16 +41,16 @@
 
 #include "apps/bbq/commands.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/batch_results.h"
-#include "bbq/io/cases.h"
 #include "bbq/io/csv.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plot.h"
 #include "bbq/io/process.h"
-#include "bbq/io/result_row.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/io/text_file.h"
 #include "bbq/io/validate.h"
+#include "bbq/system/batch_results.h"
+#include "bbq/system/cases.h"
+#include "bbq/system/result_row.h"
 
 namespace bbq::app {
 namespace {
@@ -345,7 +345,7 @@ Results ReadResults(const fs::path& path, Notes& notes) {
     x.id = row.Text("id");
     x.cause = row.Text("failure_cause");
     x.error = row.Text("error");
-    // An empty failure_cause is a row of the case file the batch skipped (io/batch_results.h):
+    // An empty failure_cause is a row of the case file the batch skipped (system/batch_results.h):
     // not an episode.
     if (x.cause.empty() && row.Has("failure_cause")) {
       ++res.skipped;
@@ -381,7 +381,7 @@ Results ReadResults(const fs::path& path, Notes& notes) {
     }
     // A cause outside the contract's list is shown as it is (escaped), counted as such.
     if (x.cause.empty()) x.cause = x.success ? "none" : "unknown";
-    // "unknown": a summary without a cause (io/batch_results.h), success or not.
+    // "unknown": a summary without a cause (system/batch_results.h), success or not.
     if ((x.success && x.cause != "none" && x.cause != "unknown") ||
         (!x.success && x.cause == "none")) {
       ++res.left_out;
@@ -397,7 +397,7 @@ Results ReadResults(const fs::path& path, Notes& notes) {
 // ---------------------------------------------------------------------------------------------
 // Statistics.
 
-// The batch's own statistics (io/batch_results.h), so the page and summary.json agree.
+// The batch's own statistics (system/batch_results.h), so the page and summary.json agree.
 double Quantile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -1107,7 +1107,7 @@ std::string BatchSection(const Context& cx, Notes& notes, const BatchView& v) {
     std::string figure;
   };
   std::vector<Factor> factors;
-  constexpr int kBins = kFactorBins;  // as summary.json bins them (io/batch_results.h)
+  constexpr int kBins = kFactorBins;  // as summary.json bins them (system/batch_results.h)
   for (const std::string& f : v.factors ? res.factors : std::vector<std::string>{}) {
     std::vector<std::pair<double, bool>> samples;
     for (const Result& r : res.rows)
@@ -1179,7 +1179,7 @@ std::string BatchSection(const Context& cx, Notes& notes, const BatchView& v) {
   int i = 0;
   std::vector<std::vector<std::string>> rows;
   for (const auto& [cause, count] : causes) {
-    const auto& known = FailureCauses();  // the batch's list (io/batch_results.h)
+    const auto& known = FailureCauses();  // the batch's list (system/batch_results.h)
     const bool listed = std::find(known.begin(), known.end(), cause) != known.end();
     // Only the contract's words go into the plot's script; another cause is plotted as "other".
     xt += std::string(i ? ", " : "") + "'" + (listed ? cause : std::string("other")) + "' " +

@@ -3,7 +3,7 @@
 // bbq sim --from-result RESULTS.csv --id ID [--out DIR] [--video] [--duration S] [--config FILE]
 // One simulated closed-loop episode (DESIGN.md §7); the ball is released at sim.release_time.
 // With --from-result the episode is the one recorded in the row `ID` of a results.csv of
-// `bbq batch` (io/result_row.h): its request, latency_ms and seed, and its randomised truth
+// `bbq batch` (system/result_row.h): its request, latency_ms and seed, and its randomised truth
 // (the rand_* values, used as recorded, not sampled again; none: the nominal model), so with
 // the batch's --config it is the same episode, summary for summary (--ball, --ball-y,
 // --target, --latency-ms and --seed are then refused: the row gives them).
@@ -29,17 +29,17 @@
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "bbq/io/atomic_file.h"
-#include "bbq/io/config.h"
 #include "bbq/io/episode_plots.h"
 #include "bbq/io/errors.h"
-#include "bbq/io/plan_json.h"
 #include "bbq/io/process.h"
-#include "bbq/io/result_row.h"
 #include "bbq/io/run_folder.h"
-#include "bbq/sim/closed_loop.h"
-#include "bbq/sim/episode.h"
 #include "bbq/sim/renderer.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/episode.h"
+#include "bbq/system/result_row.h"
+#include "bbq/system/setups.h"
 
 namespace bbq::app {
 namespace {
@@ -93,7 +93,7 @@ int RunSim(const SimArgs& a) {
 
   namespace fs = std::filesystem;
   const fs::path dir(a.out);
-  Simulation sim = truth ? Simulation(config, *truth) : Simulation(config);
+  Simulation sim = truth ? Simulation(SimSetupOf(config), *truth) : Simulation(SimSetupOf(config));
   sim.SetTargetMarker(Eigen::Vector3d(spec.target_xz.x(), spec.target_y, spec.target_xz.y()));
   std::unique_ptr<Renderer> renderer;
   if (a.video)
@@ -135,7 +135,7 @@ int RunSim(const SimArgs& a) {
   }
 
   Plan plan;
-  nlohmann::json summary = RunClosedLoopEpisode(sim, spec, &log.stream(), hooks, &plan);
+  nlohmann::json summary = RunClosedLoopEpisode(config, sim, spec, &log.stream(), hooks, &plan);
   log.Commit();
   // The plots are optional (a warning if gnuplot is missing or fails); a file bbq cannot
   // write is an error.

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "bbq/io/config.h"
+#include "bbq/system/config.h"
 
 namespace bbq::app {
 
@@ -25,7 +25,7 @@ int Main(int argc, char** argv, const std::string& version);
 std::vector<Verb>& Verbs();
 // The --robot flag of this command line (empty: not given).
 std::string& RobotFlag();
-// Every verb's configuration: LoadConfigOrDefault(path, RobotFlag()) (io/config.h).
+// Every verb's configuration: LoadConfigOrDefault(path, RobotFlag()) (system/config.h).
 Config LoadVerbConfig(const std::string& path);
 void RegisterCommands(CLI::App& app);
 int Run(CLI::App& app);

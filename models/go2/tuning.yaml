@@ -1,4 +1,4 @@
-# Unitree Go2's own choices, loaded over config/default.yaml (io/config.h LoadConfigOrDefault);
+# Unitree Go2's own choices, loaded over config/default.yaml (system/config.h LoadConfigOrDefault);
 # what is not here is the shared default (chosen on Aliengo). Measured in MuJoCo with
 # `bbq --robot go2` (the README's "Robots" has the figures):
 # - Joint PD gains of the stand, the landing's damping and the squat at half of Aliengo's. Go2 is

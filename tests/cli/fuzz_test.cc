@@ -1,7 +1,7 @@
 // Hostile input keeps failing safely (issue #9 §7): thousands of generated case files, YAML
 // files and command lines (random bytes, huge / NaN / negative numbers, long strings, path
 // tricks, shell metacharacters) go to the entry points the command line uses: ParseCases
-// (io/cases.h), LoadConfigFromString (io/config.h) and bbq::app::Main itself, in-process.
+// (system/cases.h), LoadConfigFromString (system/config.h) and bbq::app::Main itself, in-process.
 // Every call must
 //   - not crash (a crash ends this test executable) and not hang (each call is timed against a
 //     bound far above any honest call: a hang detector, not a speed target);
@@ -27,9 +27,9 @@
 #include <vector>
 
 #include "apps/bbq/commands.h"
-#include "bbq/io/cases.h"
-#include "bbq/io/config.h"
 #include "bbq/io/errors.h"
+#include "bbq/system/cases.h"
+#include "bbq/system/config.h"
 
 namespace bbq {
 namespace {

@@ -3,7 +3,7 @@
 // a toss), seen by one of the two sensor profiles of issue #11 with seeded noise.
 //   mocap:  200 Hz, σ = 1 mm isotropic, 5 ms latency.
 //   camera: 60 Hz, 30 ms latency; a camera at cam_W looking up, its axis tilted forward by
-//           `pitch` (io/sensor_params.h's convention, the trunk level): lateral σ = 2 mm · Z,
+//           `pitch` (sim/sensor_params.h's convention, the trunk level): lateral σ = 2 mm · Z,
 //           depth σ = 4 mm · Z² (Z: range along the axis); 5 % missed, 1 % outliers uniform
 //           within 0.5 m of the true position (an outlier carries a good detection's cov_W).
 #pragma once

@@ -10,7 +10,7 @@
 #include <functional>
 
 #include "bbq/estimate/ball_estimator.h"
-#include "bbq/io/config.h"
+#include "bbq/system/config.h"
 #include "synthetic_ball.h"
 
 // The statistical campaigns (100-200 synthetic throws each, 0.6-6 s in Release) run ~130x

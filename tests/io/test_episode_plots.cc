@@ -104,7 +104,7 @@ TEST(EpisodePlots, FeedsGnuplotTheShownRowsOnlyKeepingEveryPhaseChange) {
   EXPECT_NE(std::find(ticks.begin(), ticks.end(), 4321), ticks.end());  // the hit
 }
 
-// A log with a ball sensor (sim/episode.h): a ball falling from 1.8 m from t = 1 s, its
+// A log with a ball sensor (system/episode.h): a ball falling from 1.8 m from t = 1 s, its
 // estimate from t = 1.1 s 3 mm off in x with σ = 2 mm, a detection every 5th row captured
 // 2.5 ms before it and 1 mm off in z, the robot touched at t = 1.4 s (the hit). A log without
 // a sensor has no estimate plot; one whose estimator never had an estimate gets a plot that

@@ -9,10 +9,10 @@
 #include <string>
 
 #include "../test_setup.h"
-#include "bbq/io/cases.h"
 #include "bbq/plan/fast_solver.h"
 #include "bbq/plan/planner.h"
 #include "bbq/plan/prechecks.h"
+#include "bbq/system/cases.h"
 
 namespace bbq {
 namespace {

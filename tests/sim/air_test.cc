@@ -23,11 +23,12 @@
 #include <cmath>
 #include <vector>
 
-#include "bbq/io/config.h"
 #include "bbq/model/ball_flight.h"
 #include "bbq/sim/controller.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -47,7 +48,7 @@ Config AirConfig(bool on) {
 // control tick, until `duration` s.
 std::vector<Sample> SimulatedFlight(const Config& c, const Eigen::Vector3d& p0,
                                     const Eigen::Vector3d& v0, double duration) {
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   BallRelease rel;
   rel.time = 0.0;
   rel.p_W = p0;
@@ -206,7 +207,7 @@ TEST(Air, SimulatedFlightAgreesWithPropagateBall) {
 // Stokes remainder (ApplyAir's comment), far below anything the controllers would notice.
 TEST(Air, FluidForceIsTheDerivedDragOnTheBallAndNegligibleOnTheRobot) {
   const Config con = AirConfig(true), coff = AirConfig(false);
-  Simulation on(con), off(coff);
+  Simulation on(SimSetupOf(con)), off(SimSetupOf(coff));
   const Simulation::Handles& a = on.handles();
   const Simulation::Handles& b = off.handles();
   ASSERT_EQ(a.m->nv, b.m->nv);
@@ -248,16 +249,16 @@ TEST(Air, FluidForceIsTheDerivedDragOnTheBallAndNegligibleOnTheRobot) {
 // Air off: the model is exactly today's whatever the air section says; on, it differs.
 TEST(Air, OffLeavesTheModelUntouched) {
   Config c = AirConfig(false);
-  const uint64_t today = Simulation(c).ModelDigest();
+  const uint64_t today = Simulation(SimSetupOf(c)).ModelDigest();
   c.air.density = 2.0, c.air.viscosity = 1e-3, c.air.drag_coefficient = 1.0;
-  Simulation off(c);
+  Simulation off(SimSetupOf(c));
   EXPECT_EQ(off.ModelDigest(), today);
   EXPECT_EQ(off.handles().m->opt.density, 0.0);
   EXPECT_EQ(off.handles().m->opt.viscosity, 0.0);
   for (int g = 0; g < off.handles().m->ngeom; ++g)
     EXPECT_EQ(off.handles().m->geom_fluid[mjNFLUID * g], 0.0);  // no geom on the fluid model
   c.air.enabled = true;
-  EXPECT_NE(Simulation(c).ModelDigest(), today);
+  EXPECT_NE(Simulation(SimSetupOf(c)).ModelDigest(), today);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The ball sensors (sim/ball_sensor.h) and releases (sim/ball_release.h): the measurement
-// statistics against the models of io/sensor_params.h, the delivery timing in the Simulation,
+// statistics against the models of sim/sensor_params.h, the delivery timing in the Simulation,
 // the camera's field of view and occlusion, the hand's and the toss's statistics, and that a
 // seed fixes everything.
 #include "bbq/sim/ball_sensor.h"
@@ -11,12 +11,12 @@
 #include <vector>
 
 #include "bbq/control/stand.h"
-#include "bbq/io/config.h"
-#include "bbq/io/plan_json.h"
 #include "bbq/sim/ball_release.h"
-#include "bbq/sim/closed_loop.h"
-#include "bbq/sim/episode.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/episode.h"
+#include "bbq/system/setups.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -62,7 +62,7 @@ class Recorder final : public Controller {
 TEST(BallSensor, MocapNoiseDropoutsRateAndLatency) {
   Config c = Defaults();
   c.ball.sensor = "mocap";
-  BallSensorModel mocap(c, "mocap");
+  BallSensorModel mocap(SimSetupOf(c), "mocap");
   EXPECT_DOUBLE_EQ(mocap.rate_hz(), 200.0);
   EXPECT_DOUBLE_EQ(mocap.latency(), 0.005);
   const long n = 200000;
@@ -106,7 +106,7 @@ TEST(BallSensor, MocapNoiseDropoutsRateAndLatency) {
 TEST(BallSensor, CameraErrorGrowsWithRangeAsTheModelSays) {
   Config c = Defaults();
   const CameraParams& cp = c.sensors.camera;
-  BallSensorModel cam(c, "camera");
+  BallSensorModel cam(SimSetupOf(c), "camera");
   // A level trunk at the origin; balls along the optical axis at depth Z.
   const Eigen::Isometry3d T_WC =
       CameraPoseW(cp, Eigen::Vector3d(0, 0, 0.4), Eigen::Quaterniond::Identity());
@@ -165,7 +165,7 @@ TEST(BallSensor, CameraFieldOfViewAndRange) {
   CameraParams& cp = c.sensors.camera;
   cp.miss_rate = 0.0;
   cp.outlier_rate = 0.0;
-  BallSensorModel cam(c, "camera");
+  BallSensorModel cam(SimSetupOf(c), "camera");
   const Eigen::Isometry3d T_WC =
       CameraPoseW(cp, Eigen::Vector3d(0, 0, 0.4), Eigen::Quaterniond::Identity());
   auto seen = [&](const Eigen::Vector3d& p_C, NoDetection* why) {
@@ -204,14 +204,14 @@ TEST(BallSensor, EachMeasurementArrivesLatencyAfterCaptureInItsTick) {
   for (const char* kind : {"mocap", "camera"}) {
     Config c = Defaults();
     c.ball.sensor = kind;
-    Simulation sim(c);
+    Simulation sim(SimSetupOf(c));
     BallRelease r;
     r.time = 100.0;  // held: the truth is the release point
     r.p_W = Eigen::Vector3d(0.25, 0.0, 1.7);
     sim.Reset(r);
     Recorder rec(c);
     RunUntil(sim, rec, 1.0);
-    const BallSensorModel model(c, kind);
+    const BallSensorModel model(SimSetupOf(c), kind);
     const double dt = c.sim.control_dt;
     ASSERT_GT(rec.got.size(), 0.8 * model.rate_hz() * (1.0 - model.latency()) * 0.9) << kind;
     double last = -1.0;
@@ -246,7 +246,7 @@ TEST(BallSensor, ABallBehindTheTrunkIsNotDetected) {
   c.sensors.camera.outlier_rate = 0.0;
   c.sensors.camera.latency_ms = 0.0;
   for (double dz : {-0.05, 0.4}) {
-    Simulation sim(c);
+    Simulation sim(SimSetupOf(c));
     const RobotState s0 = sim.TrueState(false);
     BallRelease r;
     r.time = 100.0;
@@ -267,10 +267,10 @@ TEST(BallSensor, PerfectSensingLogHasNoMeasurementOrEstimateColumns) {
     Config c = testing::EpisodeTestConfig();
     c.ball.sensor = kind;
     c.sim.duration = 2.6;
-    Simulation sim(c);
+    Simulation sim(SimSetupOf(c));
     EpisodeSpec spec;
     std::ostringstream log;
-    const nlohmann::json j = RunClosedLoopEpisode(sim, spec, &log, {});
+    const nlohmann::json j = RunClosedLoopEpisode(c, sim, spec, &log, {});
     const std::string header = log.str().substr(0, log.str().find('\n'));
     const bool has =
         header.find(",meas_count,meas_t_capture,meas_x,meas_y,meas_z") != std::string::npos;
@@ -291,7 +291,7 @@ TEST(BallRelease, HandStatistics) {
   std::vector<double> vr[3], t;
   for (int seed = 1; seed <= 4000; ++seed) {
     c.sim.seed = seed;
-    const ReleaseMotion m = MakeReleaseMotion(c, cr);
+    const ReleaseMotion m = MakeReleaseMotion(SimSetupOf(c), cr);
     ASSERT_EQ(m.kind, ReleaseMotion::Kind::kHand);
     const double tr = m.release.time;
     EXPECT_GE(tr, hp.time_window[0]);
@@ -335,7 +335,7 @@ TEST(BallRelease, TheSimulatedHandLetsGoWhereAndAsTheTruthSays) {
   Config c = Defaults();
   c.ball.release = "hand";
   c.sim.seed = 7;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   BallRelease cr;
   cr.p_W = Eigen::Vector3d(0.3, 0.0, 1.8);
   sim.Reset(cr);
@@ -373,7 +373,7 @@ TEST(BallRelease, TossWithDragIsSolvedThroughTheCasePoint) {
   cr.p_W = Eigen::Vector3d(0.4, 0.0, 1.6);
   for (int seed = 1; seed <= 50; ++seed) {
     c.sim.seed = seed;
-    const ReleaseMotion m = MakeReleaseMotion(c, cr);
+    const ReleaseMotion m = MakeReleaseMotion(SimSetupOf(c), cr);
     Eigen::Vector3d p = m.release.p_W, v = m.release.v_W;
     double t = 0;
     ASSERT_TRUE(BallDescendsThrough(BallFlightOf(c), cr.p_W.z(), 5.0, &p, &v, &t));
@@ -393,7 +393,7 @@ TEST(BallRelease, TossPassesThroughTheCasePoint) {
       c.air.enabled = air;
       c.sim.seed = seed;
       c.releases.toss.case_y = 0.0;
-      Simulation sim(c);
+      Simulation sim(SimSetupOf(c));
       BallRelease cr;
       cr.p_W = Eigen::Vector3d(0.2, 0.0, 1.7);
       sim.Reset(cr);
@@ -436,7 +436,7 @@ TEST(BallSensor, ASeedFixesTheMeasurementsAndTheRelease) {
     c.ball.sensor = "camera";
     c.ball.release = "hand";
     c.sim.seed = seed;
-    Simulation sim(c);
+    Simulation sim(SimSetupOf(c));
     BallRelease cr;
     cr.p_W = Eigen::Vector3d(0.3, 0.0, 1.8);
     sim.Reset(cr);
@@ -464,7 +464,7 @@ TEST(BallSensor, TheDefaultCameraSeesTheBallOverMostOfItsFall) {
     for (double z : {1.5, 2.0}) {
       Config c = testing::EpisodeTestConfig();
       c.ball.sensor = "camera";
-      Simulation sim(c);
+      Simulation sim(SimSetupOf(c));
       EpisodeSpec spec;
       spec.ball_xz = {x, z};
       spec.target_xz = {1.0, 0.0};

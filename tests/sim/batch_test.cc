@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "../bbq_cli.h"
-#include "bbq/io/batch_results.h"
-#include "bbq/io/config.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/process.h"
+#include "bbq/system/batch_results.h"
+#include "bbq/system/config.h"
 #include "episode_test_config.h"
 
 namespace bbq {

@@ -11,10 +11,11 @@
 #include <cstdio>
 #include <vector>
 
-#include "bbq/io/config.h"
 #include "bbq/model/cpu_clock.h"
 #include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/mujoco_handles.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -47,7 +48,7 @@ double Percentile(std::vector<double> v, double q) {
 // The render's camera is the Simulation's (sim/ball_sensor.h's CameraPoseW on the true trunk).
 TEST(CameraRender, CameraPoseIsTheSimulations) {
   const Config config = LoadConfigOrDefault("");
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   HoldBallAt(sim, Eigen::Vector3d(0.3, 0.0, 1.8));
   CameraRender cam(sim, config.sensors.camera, config.ball.radius);
   EXPECT_TRUE(cam.CameraPose(sim).isApprox(sim.CameraPoseW(), 1e-12));
@@ -59,7 +60,7 @@ TEST(CameraRender, CameraPoseIsTheSimulations) {
 // (the depth buffer's conversion and the radius added) is bias-free within 1 mm.
 TEST(CameraRender, FindsTheBallWhereItIs) {
   const Config config = LoadConfigOrDefault("");
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   HoldBallAt(sim, Eigen::Vector3d(0.3, 0.0, 1.8));
   CameraRender cam(sim, config.sensors.camera, config.ball.radius);
   const Eigen::Isometry3d T_WC = cam.CameraPose(sim);
@@ -108,7 +109,7 @@ TEST(CameraRender, FindsTheBallWhereItIs) {
 
 TEST(CameraRender, NoDetectionOutsideTheFieldOfViewOrTooSmall) {
   const Config config = LoadConfigOrDefault("");
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   HoldBallAt(sim, Eigen::Vector3d(0.3, 0.0, 1.8));
   CameraRender cam(sim, config.sensors.camera, config.ball.radius);
   const Eigen::Isometry3d T_WC = cam.CameraPose(sim);
@@ -137,7 +138,7 @@ TEST(CameraRender, NoDetectionBehindTheRobotsBody) {
   CameraParams rear = config.sensors.camera;
   rear.pos_B = {-0.40, 0.0, 0.06};
   rear.pitch = M_PI / 2;  // the optical axis along B's +x
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   HoldBallAt(sim, Eigen::Vector3d(5, 5, 1));
   CameraRender cam(sim, rear, config.ball.radius);
   const Eigen::Isometry3d T_WB =
@@ -155,7 +156,7 @@ TEST(CameraRender, NoDetectionBehindTheRobotsBody) {
 // ε · depth_sigma_1m · Z² (to first order), the lateral pixel is unchanged.
 TEST(CameraRender, DepthNoiseScalesWithRangeSquared) {
   const Config config = LoadConfigOrDefault("");
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   HoldBallAt(sim, Eigen::Vector3d(0.3, 0.0, 1.8));
   CameraRender cam(sim, config.sensors.camera, config.ball.radius);
   const Eigen::Isometry3d T_WC = cam.CameraPose(sim);
@@ -173,7 +174,7 @@ TEST(CameraRender, DepthNoiseScalesWithRangeSquared) {
 // Cost of a rendered and detected frame beside one mj_step, thread CPU in this process.
 TEST(CameraRender, CostPerFrame) {
   const Config config = LoadConfigOrDefault("");
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   HoldBallAt(sim, Eigen::Vector3d(0.3, 0.0, 1.8));
   CameraRender cam(sim, config.sensors.camera, config.ball.radius);
   const Simulation::Handles& h = sim.handles();

@@ -31,11 +31,12 @@
 #include <vector>
 
 #include "bbq/control/stand.h"
-#include "bbq/io/config.h"
-#include "bbq/io/randomize.h"
 #include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/camera_render.h"
+#include "bbq/sim/randomize.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -72,9 +73,9 @@ TEST(CameraRenderVsModel, SameThrowsSameErrorStatistics) {
   constexpr double kRelease = 0.05;  // s
   for (int i = 0; i < kThrows; ++i) {
     config.sim.seed = 1 + i;
-    Simulation sim(config);
-    BallSensorModel camera_model(config, "camera");
-    Simulation::CameraDetector rendered = RenderedCameraDetector(config);
+    Simulation sim(SimSetupOf(config));
+    BallSensorModel camera_model(SimSetupOf(config), "camera");
+    Simulation::CameraDetector rendered = RenderedCameraDetector(SimSetupOf(config));
     sim.SetCameraDetector([&](const Simulation::CameraFrame& f) {
       const Eigen::Vector3d p_C = f.T_WC.inverse() * f.ball_W;
       const bool seen = f.visible && CameraSees(cam, p_C) && p_C.z() >= cam.min_range;

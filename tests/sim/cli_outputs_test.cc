@@ -10,8 +10,8 @@
 #include <string>
 
 #include "../bbq_cli.h"
-#include "bbq/io/batch_results.h"
 #include "bbq/io/errors.h"
+#include "bbq/system/batch_results.h"
 
 namespace bbq {
 namespace {

@@ -3,7 +3,7 @@
 // is read back from the log, independently of the summary, and must be within the issue's
 // 5 cm of the target. This guards the closed loop in CI. On the estimated ball the log's
 // estimate is checked against the true ball.
-#include "bbq/sim/closed_loop.h"
+#include "bbq/system/closed_loop.h"
 
 #include <gtest/gtest.h>
 
@@ -16,8 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "bbq/io/config.h"
 #include "bbq/io/episode_plots.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -63,13 +64,13 @@ class ClosedLoop : public ::testing::TestWithParam<EpisodeCase> {};
 TEST_P(ClosedLoop, EpisodeJumpsHitsAndLandsWithinFiveCentimetres) {
   Config config = testing::EpisodeTestConfig(GetParam().robot);
   config.sim.latency_ms = GetParam().latency_ms;
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   EpisodeSpec spec;
   spec.ball_xz = {GetParam().ball_x, 1.56};
   spec.target_xz = {GetParam().target_x, 0.0};
   std::ostringstream log_text;
   Plan plan;
-  const nlohmann::json s = RunClosedLoopEpisode(sim, spec, &log_text, {}, &plan);
+  const nlohmann::json s = RunClosedLoopEpisode(config, sim, spec, &log_text, {}, &plan);
 
   ASSERT_EQ(s["plan_status"], "solved") << s["plan_message"];
   EXPECT_TRUE(s["jumped"].get<bool>()) << s["no_jump_reason"];
@@ -138,12 +139,12 @@ TEST(ClosedLoopRaisedTarget, LandingIsJudgedAfterTheHit) {
   Config config = testing::EpisodeTestConfig();
   config.sim.latency_ms = 8.0;
   config.sim.seed = 12;
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   EpisodeSpec spec;
   spec.ball_xz = {0.192, 1.515};
   spec.target_xz = {1.226, 0.484};
   std::ostringstream log_text;
-  const nlohmann::json s = RunClosedLoopEpisode(sim, spec, &log_text, {});
+  const nlohmann::json s = RunClosedLoopEpisode(config, sim, spec, &log_text, {});
   ASSERT_TRUE(s["hit"].get<bool>());
   const double t_hit = s["t_hit"].get<double>() + s["release_time"].get<double>();
 
@@ -186,11 +187,11 @@ TEST(ClosedLoopKeepClear, BallSentStraightUpMissesTheLandedRobot) {
     Config config = testing::EpisodeTestConfig();
     config.sim.latency_ms = 8.0;
     config.planner.keep_clear = keep_clear;
-    Simulation sim(config);
+    Simulation sim(SimSetupOf(config));
     EpisodeSpec spec;
     spec.ball_xz = {1.0 / 3.0, 1.5 + 0.5 / 9.0};
     spec.target_xz = {0.5 + 1.0 / 9.0, 0.5 * 4.0 / 9.0};
-    const nlohmann::json s = RunClosedLoopEpisode(sim, spec, nullptr, {});
+    const nlohmann::json s = RunClosedLoopEpisode(config, sim, spec, nullptr, {});
     ASSERT_TRUE(s["hit"].get<bool>());
     ASSERT_TRUE(s["plan"].is_object());
     EXPECT_EQ(s["plan"]["clearance"]["side"], keep_clear ? "behind" : "none");
@@ -203,7 +204,7 @@ TEST(ClosedLoopKeepClear, BallSentStraightUpMissesTheLandedRobot) {
 }
 
 // The estimated ball (ball.sensor = mocap, the releaser, drag: mocap_releaser_air.yaml) on a
-// Table I case at 8 ms: the log carries the controller's estimate (sim/episode.h's est_
+// Table I case at 8 ms: the log carries the controller's estimate (system/episode.h's est_
 // columns), consistent with the true ball from the first trusted tick to the hit, and the
 // episode's plots include estimate.png.
 TEST(ClosedLoopEstimatedBall, LogsAnEstimateWithinItsSigmaAndPlotsIt) {
@@ -211,13 +212,13 @@ TEST(ClosedLoopEstimatedBall, LogsAnEstimateWithinItsSigmaAndPlotsIt) {
   config.ball.sensor = "mocap";
   config.air.enabled = true;
   config.sim.latency_ms = 8.0;
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   EpisodeSpec spec;
   spec.ball_xz = {0.0, 1.56};
   spec.target_xz = {1.0, 0.0};
   std::ostringstream log_text;
   Plan plan;
-  const nlohmann::json s = RunClosedLoopEpisode(sim, spec, &log_text, {}, &plan);
+  const nlohmann::json s = RunClosedLoopEpisode(config, sim, spec, &log_text, {}, &plan);
   ASSERT_TRUE(s["hit"].get<bool>()) << s["no_jump_reason"];
   ASSERT_TRUE(s["estimate"]["t_first_trusted"].is_number());
 

@@ -16,9 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "bbq/io/config.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -131,7 +132,7 @@ TEST_P(ContactCalibration, BallTrunkMatchesPlannerCollisionLaw) {
 // values.
 TEST_P(ContactCalibration, SceneUsesTheCalibratedPair) {
   const Config config = LoadConfigOrDefault("", GetParam());
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   const mjModel* m = sim.handles().m;
   const int p = mj_name2id(m, mjOBJ_PAIR, "ball_trunk");
   ASSERT_GE(p, 0);

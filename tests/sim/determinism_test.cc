@@ -16,11 +16,12 @@
 #include <vector>
 
 #include "bbq/control/stand.h"
-#include "bbq/io/config.h"
 #include "bbq/io/errors.h"
-#include "bbq/sim/closed_loop.h"
-#include "bbq/sim/episode.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/episode.h"
+#include "bbq/system/setups.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -52,13 +53,13 @@ struct EpisodeRun {
 };
 
 EpisodeRun ShowcaseEpisode(const Config& config) {
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   EpisodeSpec spec;
   spec.ball_xz = {0.0, 1.56};
   spec.target_xz = {1.0, 0.0};
   std::ostringstream log;
   EpisodeRun r;
-  r.summary = RunClosedLoopEpisode(sim, spec, &log, {});
+  r.summary = RunClosedLoopEpisode(config, sim, spec, &log, {});
   r.log = log.str();
   return r;
 }
@@ -117,14 +118,14 @@ TEST(Runaway, DivergingBallEndsTheEpisodeAtOnceWithAnError) {
   Config c = LoadConfigOrDefault("");
   c.sim.duration = 4.0;
   c.sim.release_time = 0.01;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   StandController stand(c.control.stand, c.robot, c.world);
   ControllerRef<StandController> ctl(stand);
   EpisodeSpec spec;
   spec.ball_xz = {0.0, 20.0};      // high enough not to land first (it falls for 2 s)
   spec.ball_v_xz = {9000.0, 0.0};  // passes kMaxStateMagnitude within ~1.1 s
   std::ostringstream log;
-  const nlohmann::json j = RunEpisode(sim, ctl, spec, &log);
+  const nlohmann::json j = RunEpisode(c, sim, ctl, spec, &log);
   ASSERT_TRUE(j["error"].is_string()) << j.dump();
   EXPECT_NE(j["error"].get<std::string>().find("diverged"), std::string::npos) << j["error"];
   EXPECT_FALSE(j["success"].get<bool>());
@@ -136,7 +137,7 @@ TEST(Runaway, DivergingBallEndsTheEpisodeAtOnceWithAnError) {
 TEST(Runaway, NonFiniteTorqueIsNeverSentAndEndsTheEpisode) {
   Config c = LoadConfigOrDefault("");
   c.sim.duration = 2.0;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   StandController stand(c.control.stand, c.robot, c.world);
   int ticks = 0;
   auto f = [&](const RobotState& s) {
@@ -147,7 +148,7 @@ TEST(Runaway, NonFiniteTorqueIsNeverSentAndEndsTheEpisode) {
   FunctionController<decltype(f)> ctl(f, "nan");
   EpisodeSpec spec;
   std::ostringstream log;
-  const nlohmann::json j = RunEpisode(sim, ctl, spec, &log);
+  const nlohmann::json j = RunEpisode(c, sim, ctl, spec, &log);
   ASSERT_TRUE(j["error"].is_string());
   EXPECT_NE(j["error"].get<std::string>().find("non-finite torque"), std::string::npos)
       << j["error"];
@@ -159,7 +160,7 @@ TEST(Runaway, NonFiniteTorqueIsNeverSentAndEndsTheEpisode) {
 
 TEST(Runaway, ReleaseStateBeyondAnyBoundIsRefused) {
   Config c = LoadConfigOrDefault("");
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   BallRelease release;
   release.p_W = {1e200, 0.0, 1.56};
   EXPECT_THROW(sim.Reset(release), std::invalid_argument);
@@ -168,13 +169,13 @@ TEST(Runaway, ReleaseStateBeyondAnyBoundIsRefused) {
   // Through the closed loop: refused before anything runs, as `bbq plan` refuses it.
   EpisodeSpec spec;
   spec.ball_xz = {1e200, 1.56};
-  EXPECT_THROW(RunClosedLoopEpisode(sim, spec, nullptr, {}), UsageError);
+  EXPECT_THROW(RunClosedLoopEpisode(c, sim, spec, nullptr, {}), UsageError);
 }
 
 TEST(Runaway, EpisodeLoopIsBoundedByItsTickCount) {
   Config c = LoadConfigOrDefault("");
   c.sim.duration = 0.25;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   int ticks = 0;
   StandController stand(c.control.stand, c.robot, c.world);
   auto f = [&](const RobotState& s) {
@@ -182,7 +183,7 @@ TEST(Runaway, EpisodeLoopIsBoundedByItsTickCount) {
     return stand.Compute(s);
   };
   FunctionController<decltype(f)> ctl(f, "count");
-  const nlohmann::json j = RunEpisode(sim, ctl, EpisodeSpec{}, nullptr);
+  const nlohmann::json j = RunEpisode(c, sim, ctl, EpisodeSpec{}, nullptr);
   EXPECT_EQ(ticks, 250);
   EXPECT_TRUE(j["error"].is_null());
 }

@@ -1,5 +1,5 @@
 // bbq sim episodes (DESIGN.md §7): the landing point, the summary's fields, the log's columns.
-#include "bbq/sim/episode.h"
+#include "bbq/system/episode.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,9 @@
 #include <string>
 
 #include "bbq/control/stand.h"
-#include "bbq/io/config.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -20,14 +21,14 @@ namespace {
 TEST(Episode, BallFallingPastLandsBelowItsRelease) {
   Config c = LoadConfigOrDefault("");
   c.sim.duration = 3.6;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   StandController stand(c.control.stand, c.robot, c.world);
   ControllerRef<StandController> ctl(stand);
   EpisodeSpec spec;
   spec.ball_xz = Eigen::Vector2d(0.7, 1.5);
   spec.target_xz = Eigen::Vector2d(1.2, 0.2);
   std::ostringstream log;
-  const nlohmann::json j = RunEpisode(sim, ctl, spec, &log);
+  const nlohmann::json j = RunEpisode(c, sim, ctl, spec, &log);
   EXPECT_DOUBLE_EQ(j["release_time"].get<double>(), c.sim.release_time);
   EXPECT_FALSE(j["hit"].get<bool>());
   EXPECT_TRUE(j["t_hit"].is_null());
@@ -71,12 +72,12 @@ TEST(Episode, BallFallingPastLandsBelowItsRelease) {
 TEST(Episode, BallDroppedOnTrunkIsAHit) {
   Config c = LoadConfigOrDefault("");
   c.sim.duration = 3.2;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   StandController stand(c.control.stand, c.robot, c.world);
   ControllerRef<StandController> ctl(stand);
   EpisodeSpec spec;
   spec.ball_xz = Eigen::Vector2d(0.05, 1.3);
-  const nlohmann::json j = RunEpisode(sim, ctl, spec, nullptr);
+  const nlohmann::json j = RunEpisode(c, sim, ctl, spec, nullptr);
   ASSERT_TRUE(j["hit"].get<bool>());
   // Free fall from 1.3 m to the trunk top (~0.33 m) plus the ball radius.
   EXPECT_NEAR(j["t_hit"].get<double>(), 0.43, 0.03);

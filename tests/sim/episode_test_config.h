@@ -6,7 +6,7 @@
 #pragma once
 
 #include "../test_setup.h"
-#include "bbq/io/config.h"
+#include "bbq/system/config.h"
 
 namespace bbq::testing {
 

@@ -8,9 +8,10 @@
 
 #include "../mujoco_warnings.h"
 #include "bbq/control/stand.h"
-#include "bbq/io/config.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -59,7 +60,7 @@ TEST(Harness, LatencyDelaysTheCommandAndTorquesAreClamped) {
   Config c = Defaults();
   c.sim.latency_ms = 8.0;
   c.sim.motor_speed_limit = false;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   sim.Reset(FarAway());
   // From t = 0.1 s ask 100 N m on every joint (above every limit); zero before.
   auto f = [](const RobotState& s) {
@@ -89,7 +90,7 @@ TEST(Harness, TorqueSpeedLimitCutsMotoringTorque) {
   Config c = Defaults();
   c.sim.motor_speed_limit = true;
   c.sim.noise_joint_vel = 0.0;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   sim.Reset(FarAway());
   // Lift the robot high so the legs swing freely; drive the calf hard one way.
   Vector12d q = Vector12d::Zero();
@@ -116,7 +117,7 @@ TEST(Harness, TorqueSpeedLimitCutsMotoringTorque) {
 
 TEST(Harness, BallHeldUntilReleaseThenFree) {
   Config c = Defaults();
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   BallRelease r;
   r.time = 0.2;
   r.p_W = Eigen::Vector3d(1.0, 0.5, 1.5);
@@ -143,7 +144,7 @@ TEST(Harness, NoiseIsSeededAndReproducible) {
   Config c = Defaults();
   auto first_measurements = [&](int seed) {
     c.sim.seed = seed;
-    Simulation sim(c);
+    Simulation sim(SimSetupOf(c));
     sim.Reset(FarAway());
     std::vector<double> seen;
     auto f = [&](const RobotState& s) {
@@ -162,7 +163,7 @@ TEST(Harness, NoiseIsSeededAndReproducible) {
 // off the trunk with the calibrated restitution, and MuJoCo raises no warning.
 TEST(Harness, BallOnCrouchedRobotNoWarnings) {
   Config c = Defaults();
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   BallRelease r;
   r.time = 2.6;  // crouched by then
   r.p_W = Eigen::Vector3d(0.05, 0.0, 1.3);

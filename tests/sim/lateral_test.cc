@@ -11,8 +11,9 @@
 #include <sstream>
 #include <string>
 
-#include "bbq/io/config.h"
-#include "bbq/sim/closed_loop.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -29,13 +30,13 @@ nlohmann::json Episode(double ball_y, double target_y, double latency_ms, Plan* 
   if (!roll_servo) config.control.flight.attitude_servo_gain[0] = 0.0;
   if (!sideways) config.planner.lateral_speed_max = 0.0;
   config.sim.latency_ms = latency_ms;
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   EpisodeSpec spec;
   spec.ball_xz = {0.0, 1.56};
   spec.target_xz = {1.0, 0.0};
   spec.ball_y = ball_y;
   spec.target_y = target_y;
-  return RunClosedLoopEpisode(sim, spec, nullptr, {}, plan);
+  return RunClosedLoopEpisode(config, sim, spec, nullptr, {}, plan);
 }
 
 class LateralEpisode : public ::testing::TestWithParam<LateralCase> {};

@@ -25,11 +25,12 @@
 #include <string>
 #include <vector>
 
-#include "bbq/io/config.h"
 #include "bbq/model/leg_kinematics.h"
 #include "bbq/model/params.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -247,7 +248,7 @@ struct FieldNames {
   }
 };
 
-// The robot as every verb loads it (io/config.h: robot.yaml under the robot section; the loader
+// The robot as every verb loads it (system/config.h: robot.yaml under the robot section; the loader
 // refuses a robot file that leaves a figure out or has an unknown one).
 RobotParams ParamsFromYaml(const std::string& robot) {
   return LoadConfigOrDefault("", robot).robot;
@@ -622,7 +623,7 @@ TEST_P(RobotModel, SceneHasSensorsBallAndContactOptions) {
   const RobotCase& rc = GetParam();
   Config config = LoadConfigOrDefault("");
   config.sim.scene = "models/" + rc.name + "/scene.xml";
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   const mjModel* m = sim.handles().m;
   EXPECT_EQ(m->opt.cone, mjCONE_ELLIPTIC);
   EXPECT_DOUBLE_EQ(m->opt.impratio, config.sim.impratio);

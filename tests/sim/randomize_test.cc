@@ -1,8 +1,8 @@
-// Randomised episodes in the simulation (sim/simulation.h, io/randomize.h): each factor of a
+// Randomised episodes in the simulation (sim/simulation.h, sim/randomize.h): each factor of a
 // truth changes what it says in the MuJoCo model or the loop, the controllers keep the nominal
 // model, the summary records the truth, and `bbq sim --from-result` re-runs a recorded row to
 // the same summary and log.
-#include "bbq/io/randomize.h"
+#include "bbq/sim/randomize.h"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
@@ -16,13 +16,14 @@
 #include <vector>
 
 #include "../bbq_cli.h"
-#include "bbq/io/batch_results.h"
-#include "bbq/io/config.h"
-#include "bbq/io/result_row.h"
-#include "bbq/sim/closed_loop.h"
-#include "bbq/sim/episode.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/batch_results.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/episode.h"
+#include "bbq/system/result_row.h"
+#include "bbq/system/setups.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -59,14 +60,14 @@ double TotalRobotMass(const mjModel* m) {
 TEST(Randomize, EveryFactorChangesTheMujocoModelAndNothingElse) {
   const Config c = LoadConfigOrDefault("");
   const EpisodeTruth t = OffNominalTruth();
-  Simulation nominal(c), sim(c, t);
+  Simulation nominal(SimSetupOf(c)), sim(SimSetupOf(c), t);
   const mjModel* m0 = nominal.handles().m;
   const mjModel* m = sim.handles().m;
   EXPECT_EQ(nominal.handles().nominal, nullptr);
   EXPECT_FALSE(nominal.truth().has_value());
   ASSERT_TRUE(sim.truth().has_value());
   EXPECT_EQ(sim.truth()->Named(), t.Named());
-  EXPECT_EQ(DumpConfig(sim.config()), DumpConfig(c));  // the controllers' config is nominal
+  EXPECT_EQ(sim.setup().config_text, DumpConfig(c));  // the controllers' config is nominal
   // The kept nominal model is the model without the truth.
   ASSERT_NE(sim.handles().nominal, nullptr);
   EXPECT_DOUBLE_EQ(TotalRobotMass(sim.handles().nominal), TotalRobotMass(m0));
@@ -115,7 +116,7 @@ TEST(Randomize, WholeRobotInertiaChangesLessThanTheBodies) {
   EpisodeTruth t;
   t.inertia_scale = 1.2;
   t.foot_friction = c.world.friction;
-  Simulation nominal(c), sim(c, t);
+  Simulation nominal(SimSetupOf(c)), sim(SimSetupOf(c), t);
   RobotState s0 = nominal.TrueState(), s1 = sim.TrueState();
   const double ratio = s1.Ic_W(1, 1) / s0.Ic_W(1, 1);
   std::printf("inertia_scale 1.2: whole-robot Iyy x %.4f (crouched start pose)\n", ratio);
@@ -130,7 +131,7 @@ TEST(Randomize, MotorStrengthAndJointFrictionActAsScaled) {
   c.sim.control_dt = c.sim.timestep;
   c.sim.motor_speed_limit = false;
   const EpisodeTruth t = OffNominalTruth();
-  Simulation sim(c, t);
+  Simulation sim(SimSetupOf(c), t);
   auto f = [](const RobotState&) {
     JointCommand cmd;
     cmd.tau.setConstant(2.0);
@@ -161,7 +162,7 @@ TEST(Randomize, MotorStrengthAndJointFrictionActAsScaled) {
 
 // The latency queue: each command carries its tick's number; the active one shows the delay.
 std::vector<int> ActiveDelays(const Config& c, const EpisodeTruth& t, int ticks) {
-  Simulation sim(c, t);
+  Simulation sim(SimSetupOf(c), t);
   int k = 0;
   auto f = [&k](const RobotState&) {
     JointCommand cmd;
@@ -210,7 +211,7 @@ TEST(Randomize, ControllersMeasureWithTheNominalModelAndScaledNoise) {
   c.sim.noise_gyro = 0.004;
   EpisodeTruth t = OffNominalTruth();
   t.latency_ms = 0.0;
-  Simulation sim(c, t);
+  Simulation sim(SimSetupOf(c), t);
   std::vector<double> dq, dw;
   double com_shift = 0.0;
   auto f = [&](const RobotState& s) {
@@ -238,7 +239,7 @@ TEST(Randomize, ControllersMeasureWithTheNominalModelAndScaledNoise) {
   const double trunk_share = 12.229 * t.mass_scale / (t.mass_scale * c.robot.mass);
   EXPECT_NEAR(com_shift, trunk_share * t.trunk_com_dx_m, 0.1 * trunk_share * t.trunk_com_dx_m);
   // Without a truth the two views agree exactly.
-  Simulation plain(c);
+  Simulation plain(SimSetupOf(c));
   RobotState s = plain.TrueState();
   const Eigen::Vector3d com = s.com_W;
   plain.FillCentroidal(&s);
@@ -248,7 +249,7 @@ TEST(Randomize, ControllersMeasureWithTheNominalModelAndScaledNoise) {
 TEST(Randomize, ReleaseStateIsOffsetByTheTruth) {
   const Config c = LoadConfigOrDefault("");
   const EpisodeTruth t = OffNominalTruth();
-  Simulation sim(c, t);
+  Simulation sim(SimSetupOf(c), t);
   BallRelease r;
   r.time = 0.0;  // released at once
   r.p_W = {0.2, 0.0, 1.6};
@@ -307,7 +308,7 @@ TEST(Randomize, BallRestitutionByADropTest) {
   for (double e : {0.75, 0.85}) {
     EpisodeTruth t = OffNominalTruth();
     t.ball_restitution = e;
-    Simulation sim(c, t);
+    Simulation sim(SimSetupOf(c), t);
     double sum = 0.0;
     int n = 0;
     for (double speed : {2.0, 3.5, 5.0}) {
@@ -330,14 +331,14 @@ TEST(Randomize, BallRestitutionByADropTest) {
 // A sampled truth: what SampleEpisodeTruth gives for the config's seed.
 TEST(Randomize, EnabledConfigSamplesTheTruthOfItsSeed) {
   Config c = LoadConfigOrDefault("");
-  EXPECT_FALSE(Simulation(c).truth().has_value());
+  EXPECT_FALSE(Simulation(SimSetupOf(c)).truth().has_value());
   c.randomize.enabled = true;
   c.sim.seed = 77;
-  const Simulation sim(c);
+  const Simulation sim(SimSetupOf(c));
   ASSERT_TRUE(sim.truth().has_value());
   EXPECT_EQ(sim.truth()->Named(), SampleEpisodeTruth(c.randomize, 77).Named());
   c.sim.seed = 78;
-  EXPECT_NE(Simulation(c).truth()->Named(), sim.truth()->Named());
+  EXPECT_NE(Simulation(SimSetupOf(c)).truth()->Named(), sim.truth()->Named());
 }
 
 // Times differ from run to run; everything else of a summary must not.
@@ -375,9 +376,9 @@ TEST(Randomize, FromResultRerunsTheRecordedEpisodeExactly) {
   EpisodeSpec spec;
   spec.ball_xz = {0.0, 1.56};
   spec.target_xz = {1.0, 0.0};
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   std::ostringstream log;
-  nlohmann::json summary = RunClosedLoopEpisode(sim, spec, &log, {});
+  nlohmann::json summary = RunClosedLoopEpisode(c, sim, spec, &log, {});
   ASSERT_TRUE(summary["randomized"].is_object());
   EXPECT_EQ(summary["randomized"].size(), 20u);
   EXPECT_EQ(summary["randomized"]["latency_ms"].get<double>(), sim.truth()->latency_ms);
@@ -386,7 +387,7 @@ TEST(Randomize, FromResultRerunsTheRecordedEpisodeExactly) {
   EXPECT_NE(summary["randomized"]["release_dx_m"].get<double>(), 0.0);
   ASSERT_EQ(summary["plan_status"], "solved") << summary["plan_message"];
 
-  // The results row as bbq batch writes it (io/batch_results.h), below another row without a
+  // The results row as bbq batch writes it (system/batch_results.h), below another row without a
   // truth: fixed columns first, then the rand_ columns.
   Case mc7;
   mc7.id = "mc7";

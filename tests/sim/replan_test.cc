@@ -1,4 +1,4 @@
-// The re-planning loop in MuJoCo (sim/closed_loop.h, BallLoopOptions): the loop runs on the
+// The re-planning loop in MuJoCo (system/closed_loop.h, BallLoopOptions): the loop runs on the
 // true ball (ball.sensor = perfect, what a perfect sensor reports) with a first request that is
 // off by 2 cm and 0.05 m/s, as a first trusted estimate may be. Re-planning (warm, at every new
 // state the planner is free for, before the jump and mid-stance) corrects it: the ball lands
@@ -12,10 +12,11 @@
 #include <sstream>
 #include <vector>
 
-#include "bbq/io/config.h"
-#include "bbq/sim/closed_loop.h"
-#include "bbq/sim/episode.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/config.h"
+#include "bbq/system/episode.h"
+#include "bbq/system/setups.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -24,14 +25,14 @@ namespace {
 nlohmann::json Episode(bool replan, const Eigen::Vector4d& error) {
   Config config = testing::EpisodeTestConfig();
   config.control.replan.enabled = replan;
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   EpisodeSpec spec;
   spec.ball_xz = {0.2, 1.7};
   spec.target_xz = {1.0, 0.0};
   BallLoopOptions options;
   options.loop_on_perfect_ball = true;
   options.first_request_error = error;
-  return RunClosedLoopEpisode(sim, spec, nullptr, {}, nullptr, nullptr, options);
+  return RunClosedLoopEpisode(config, sim, spec, nullptr, {}, nullptr, nullptr, options);
 }
 
 TEST(ReplanLoop, ReplanningCorrectsAnOffFirstEstimate) {

@@ -7,8 +7,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "bbq/sim/closed_loop.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/closed_loop.h"
+#include "bbq/system/setups.h"
 #include "episode_test_config.h"
 
 namespace bbq {
@@ -16,7 +17,7 @@ namespace {
 
 TEST(BareStepping, StepsTheConfiguredSceneForTheGivenSimulatedTime) {
   Config c = LoadConfigOrDefault("");
-  const SteppingCost cost = MeasureBareStepping(c, 0.5);
+  const SteppingCost cost = MeasureBareStepping(SimSetupOf(c), 0.5);
   EXPECT_EQ(cost.steps, 1000);  // 0.5 s of 0.5 ms steps
   EXPECT_NEAR(cost.sim_time_s, 0.5, 1e-9);
   EXPECT_GT(cost.cpu_s, 0.0);
@@ -26,9 +27,9 @@ TEST(BareStepping, StepsTheConfiguredSceneForTheGivenSimulatedTime) {
   EXPECT_GT(cost.mean_constraints, cost.mean_contacts);
   c.sim.timestep = 0.001;
   c.sim.control_dt = 0.001;
-  EXPECT_EQ(MeasureBareStepping(c, 0.5).steps, 500);
-  EXPECT_THROW(MeasureBareStepping(c, 0.0), std::invalid_argument);
-  EXPECT_THROW(MeasureBareStepping(c, -1.0), std::invalid_argument);
+  EXPECT_EQ(MeasureBareStepping(SimSetupOf(c), 0.5).steps, 500);
+  EXPECT_THROW(MeasureBareStepping(SimSetupOf(c), 0.0), std::invalid_argument);
+  EXPECT_THROW(MeasureBareStepping(SimSetupOf(c), -1.0), std::invalid_argument);
 }
 
 EpisodeSpec TableICase() {
@@ -44,9 +45,9 @@ TEST(SavedStart, GivesTheFullEpisodesResultsAndSkipsTheStandUp) {
   Config saved = full;
   saved.sim.start = "saved";
   const EpisodeSpec spec = TableICase();
-  Simulation sim_full(full);
+  Simulation sim_full(SimSetupOf(full));
   sim_full.EnableProfile(true);
-  const nlohmann::json a = RunClosedLoopEpisode(sim_full, spec, nullptr, {});
+  const nlohmann::json a = RunClosedLoopEpisode(full, sim_full, spec, nullptr, {});
   ASSERT_TRUE(a["landing"].is_array());
   const long full_steps = sim_full.Profile().steps;
 
@@ -55,14 +56,15 @@ TEST(SavedStart, GivesTheFullEpisodesResultsAndSkipsTheStandUp) {
   EpisodeSpec other = spec;
   other.ball_xz = {0.0, 1.56};
   other.target_xz = {0.75, 0.0};
-  Simulation sim_save(saved);
-  RunClosedLoopEpisode(sim_save, other, nullptr, {}, nullptr, &starts);
+  Simulation sim_save(SimSetupOf(saved));
+  RunClosedLoopEpisode(saved, sim_save, other, nullptr, {}, nullptr, &starts);
   EXPECT_EQ(starts.misses(), 1);
   EXPECT_EQ(starts.size(), 1u);
 
-  Simulation sim_saved(saved);
+  Simulation sim_saved(SimSetupOf(saved));
   sim_saved.EnableProfile(true);
-  const nlohmann::json b = RunClosedLoopEpisode(sim_saved, spec, nullptr, {}, nullptr, &starts);
+  const nlohmann::json b =
+      RunClosedLoopEpisode(saved, sim_saved, spec, nullptr, {}, nullptr, &starts);
   EXPECT_EQ(starts.hits(), 1);
   // The stand-up (release at 2.5 s of a ~4.1 s episode) was not simulated.
   EXPECT_LT(sim_saved.Profile().steps, full_steps / 2);
@@ -82,25 +84,25 @@ TEST(SavedStart, GivesTheFullEpisodesResultsAndSkipsTheStandUp) {
 
 TEST(SavedStart, KeyHoldsTheConfigAndTheModel) {
   Config c = testing::EpisodeTestConfig();
-  Simulation a(c);
-  EXPECT_EQ(SavedStartKey(a), SavedStartKey(Simulation(c)));
+  Simulation a(SimSetupOf(c));
+  EXPECT_EQ(SavedStartKey(a), SavedStartKey(Simulation(SimSetupOf(c))));
   a.SetTargetMarker({1.5, 0.0, 0.2});  // visual only: same start
-  EXPECT_EQ(SavedStartKey(a), SavedStartKey(Simulation(c)));
+  EXPECT_EQ(SavedStartKey(a), SavedStartKey(Simulation(SimSetupOf(c))));
   Config seed = c;
   seed.sim.seed = 2;
-  EXPECT_NE(SavedStartKey(a), SavedStartKey(Simulation(seed)));
+  EXPECT_NE(SavedStartKey(a), SavedStartKey(Simulation(SimSetupOf(seed))));
   Config latency = c;
   latency.sim.latency_ms = 4.0;
-  EXPECT_NE(SavedStartKey(a), SavedStartKey(Simulation(latency)));
+  EXPECT_NE(SavedStartKey(a), SavedStartKey(Simulation(SimSetupOf(latency))));
   Config mass = c;
   mass.ball.mass = 0.058;
-  EXPECT_NE(a.ModelDigest(), Simulation(mass).ModelDigest());
+  EXPECT_NE(a.ModelDigest(), Simulation(SimSetupOf(mass)).ModelDigest());
 }
 
 TEST(SavedStart, SnapshotsOnlyBeforeTheRelease) {
   Config c = LoadConfigOrDefault("");
   c.sim.release_time = 0.002;
-  Simulation sim(c);
+  Simulation sim(SimSetupOf(c));
   BallRelease r;
   r.time = 0.002;
   sim.Reset(r);

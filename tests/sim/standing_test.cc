@@ -7,8 +7,9 @@
 #include <cmath>
 
 #include "bbq/control/stand.h"
-#include "bbq/io/config.h"
 #include "bbq/sim/simulation.h"
+#include "bbq/system/config.h"
+#include "bbq/system/setups.h"
 
 namespace bbq {
 namespace {
@@ -24,7 +25,7 @@ class StandingTest : public testing::TestWithParam<double> {};
 TEST_P(StandingTest, HoldsCrouchTenSeconds) {
   Config config = LoadConfigOrDefault("");
   config.sim.latency_ms = GetParam();
-  Simulation sim(config);
+  Simulation sim(SimSetupOf(config));
   BallRelease far;  // the ball stays held far away, never released
   far.time = 1e9;
   far.p_W = Eigen::Vector3d(5, 5, 1);

@@ -179,7 +179,7 @@ struct PhaseParams {
 };
 
 // Re-planning (control/phase_machine.h PhaseMachine::Replan; the estimated ball's loop,
-// sim/closed_loop.h). Only with a ball sensor other than "perfect": the perfect ball is
+// system/closed_loop.h). Only with a ball sensor other than "perfect": the perfect ball is
 // planned once at the release, as in the paper.
 struct ReplanParams {
   // false: one plan at the first trusted estimate (no re-plan).

@@ -5,7 +5,7 @@
 // mark at the start is not part of the first field; blank lines are skipped. Cells are kept
 // as they are (no trimming).
 //
-// The case file (io/cases.h) is not read here: its format is another one (lines starting with
+// The case file (system/cases.h) is not read here: its format is another one (lines starting with
 // '#' are comments, cells are trimmed, no quoting, a broken row is skipped with its line).
 #pragma once
 

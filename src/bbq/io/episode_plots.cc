@@ -29,7 +29,7 @@ const std::vector<std::string>& PlotColumns() {
   return names;
 }
 
-// The log columns the estimate plot reads: those of a log with a ball sensor (sim/episode.h),
+// The log columns the estimate plot reads: those of a log with a ball sensor (system/episode.h),
 // in this order (EstimateColumn).
 const std::vector<std::string>& EstimateColumns() {
   static const std::vector<std::string> names = {

@@ -1,7 +1,7 @@
 // The error kinds the command line maps to exit codes (README "Exit codes"):
 //   UsageError  a flag, a config value, a case file's header or a request the user must fix  -> 2
 //   IoError     a file or folder that cannot be read or written (path and reason in what())   -> 3
-// ConfigError (io/config.h) is a UsageError. Anything else that escapes a verb is an internal
+// ConfigError (system/config.h) is a UsageError. Anything else that escapes a verb is an internal
 // error (exit 4). "Ran, but some plan or episode failed" is not an exception: a verb returns 1.
 #pragma once
 

@@ -17,23 +17,6 @@ nlohmann::ordered_json Array(const V& v) {
 
 }  // namespace
 
-PlannerSetup MakePlannerSetup(const Config& c) {
-  PlannerSetup s;
-  s.planner = c.planner;
-  s.robot = c.robot;
-  s.ball = c.ball;
-  s.collision = c.collision;
-  s.world = c.world;
-  s.air = c.air;
-  s.crouch_height = c.control.stand.CrouchHeight(c.robot);
-  s.rest_height = c.control.land.RestHeight(c.robot);
-  return s;
-}
-
-BallFlight BallFlightOf(const Config& c) {
-  return BallFlightOf(MakePlannerSetup(c));
-}
-
 nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   nlohmann::ordered_json j;
   j["status"] = ToString(p.status);

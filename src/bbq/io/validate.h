@@ -1,5 +1,5 @@
 // The one validation layer for every number and every enumerated word that enters bbq: the
-// command line (apps/bbq), the case CSV (io/cases.h) and the YAML config (io/config.h).
+// command line (apps/bbq), the case CSV (system/cases.h) and the YAML config (system/config.h).
 //
 // A value is text plus the source it came from. It is accepted only if it is written as a
 // plain decimal number (integers: as an integer), finite, and in its closed range [lo, hi];

@@ -1,7 +1,7 @@
 // Physical parameters shared by the planner, the controllers and the tests.
 // Plain structs with in-class defaults (SI units). Each has a `visit` member that lists its
 // fields with name, allowed range and unit (or, for a word, the words allowed: the forms are
-// listed in io/config.h); the I/O layer (io/config.h) uses it to load,
+// listed in system/config.h); the I/O layer (system/config.h) uses it to load,
 // validate and print YAML, so the list below is the single source of truth for a field.
 #pragma once
 
@@ -12,10 +12,11 @@
 namespace bbq {
 
 // The robot's description: models/<name>/robot.yaml, generated from the robot's URDF by
-// models/gen_robot.py and loaded under the `robot:` section by io/config.h (LoadConfigOrDefault);
-// every other robot figure of the planner, the controllers and the simulation is derived from
-// these (docs: README "Robots"). No robot's number is written here: a RobotParams that was not
-// loaded holds NaN, which every consumer's first use turns into NaN and the loader refuses.
+// models/gen_robot.py and loaded under the `robot:` section by system/config.h
+// (LoadConfigOrDefault); every other robot figure of the planner, the controllers and the
+// simulation is derived from these (docs: README "Robots"). No robot's number is written here: a
+// RobotParams that was not loaded holds NaN, which every consumer's first use turns into NaN and
+// the loader refuses.
 struct RobotParams {
   static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
   using Range = std::array<double, 2>;

@@ -6,8 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "bbq/io/plan_json.h"  // BallFlightOf
-#include "bbq/io/randomize.h"
+#include "bbq/sim/randomize.h"
 
 namespace bbq {
 namespace {
@@ -54,7 +53,7 @@ double OnStepGrid(double t, double dt) {
 
 constexpr const char* kAxes[3] = {"x", "y", "z"};
 
-ReleaseMotion Hand(const Config& c, const BallRelease& cr) {
+ReleaseMotion Hand(const SimSetup& c, const BallRelease& cr) {
   const HandReleaseParams& p = c.releases.hand;
   CheckWindow(p.time_window, "hand.time_window");
   const Draws draw(c.sim.seed, "release.hand.");
@@ -85,7 +84,7 @@ double LobTime(double g, double z0, double h, double z1) {
   return std::sqrt(2.0 * (h - z0) / g) + std::sqrt(2.0 * (h - z1) / g);
 }
 
-ReleaseMotion Toss(const Config& c, const BallRelease& cr) {
+ReleaseMotion Toss(const SimSetup& c, const BallRelease& cr) {
   const TossReleaseParams& p = c.releases.toss;
   for (const auto& [w, key] : {std::pair{p.speed, "toss.speed"},
                                {p.heading_deg, "toss.heading_deg"},
@@ -164,7 +163,7 @@ Eigen::Vector3d ReleaseMotion::HeldVelocity(double t) const {
   return v;
 }
 
-ReleaseMotion MakeReleaseMotion(const Config& config, const BallRelease& case_release) {
+ReleaseMotion MakeReleaseMotion(const SimSetup& config, const BallRelease& case_release) {
   if (config.ball.release == "hand") return Hand(config, case_release);
   if (config.ball.release == "toss") return Toss(config, case_release);
   ReleaseMotion m;

@@ -1,8 +1,8 @@
-// The ball's true motion up to its release (ball.release, io/release_params.h states the
+// The ball's true motion up to its release (ball.release, sim/release_params.h states the
 // models): a pure function of (config, the case's release state, sim.seed). No MuJoCo here; the
 // Simulation holds the ball on HeldPosition / HeldVelocity until release.time, then lets it fly.
 //
-// Random draws: EpisodeUniform(sim.seed, "release.<model>.<name>", index) (io/randomize.h), a
+// Random draws: EpisodeUniform(sim.seed, "release.<model>.<name>", index) (sim/randomize.h), a
 // stream of their own, independent of the robot's sensor noise and of the ball sensors.
 //
 // Frames: W (x forward, y left, z up). Times: the simulation clock, s.
@@ -10,8 +10,8 @@
 
 #include <Eigen/Core>
 
-#include "bbq/io/config.h"
 #include "bbq/model/ball_flight.h"
+#include "bbq/sim/sim_setup.h"
 
 namespace bbq {
 
@@ -35,7 +35,7 @@ struct ReleaseMotion {
   // s: no ball sensor sees the ball before this time (toss: the throw; else 0).
   double visible_from = 0.0;
 
-  // The hand's path (kind kHand; io/release_params.h): held position and velocity at t <=
+  // The hand's path (kind kHand; sim/release_params.h): held position and velocity at t <=
   // release.time: p = release.p_W + approach (1 − S(x)) + A ∘ (sin(ω t + φ) − sin(ω t_r + φ)),
   // x = (t − approach_t0) / approach_duration, S the quintic smoothstep (0 below 0, 1 above 1).
   // Other kinds: the release position, still.
@@ -56,6 +56,6 @@ struct ReleaseMotion {
 // velocity, and for the releaser its time; the hand and the toss draw their own times).
 // Throws std::invalid_argument for an inconsistent `releases` section (a window with lo > hi,
 // a toss that cannot pass the case point).
-ReleaseMotion MakeReleaseMotion(const Config& config, const BallRelease& case_release);
+ReleaseMotion MakeReleaseMotion(const SimSetup& config, const BallRelease& case_release);
 
 }  // namespace bbq

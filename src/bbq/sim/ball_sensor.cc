@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "bbq/io/randomize.h"
+#include "bbq/sim/randomize.h"
 
 namespace bbq {
 namespace {
@@ -59,7 +59,7 @@ bool CameraSees(const CameraParams& p, const Eigen::Vector3d& c) {
          std::abs(std::atan2(c.y(), c.z())) <= 0.5 * p.vfov_deg * kDeg;
 }
 
-BallSensorModel::BallSensorModel(const Config& config, const std::string& kind)
+BallSensorModel::BallSensorModel(const SimSetup& config, const std::string& kind)
     : camera_(kind != "mocap"),
       cam_(config.sensors.camera),
       mocap_(config.sensors.mocap),

@@ -1,5 +1,5 @@
 // The ball sensors of the simulation (ball.sensor = mocap, camera, camera_render): the models of
-// io/sensor_params.h's header comment, applied to the true ball state. No MuJoCo here: the
+// sim/sensor_params.h's header comment, applied to the true ball state. No MuJoCo here: the
 // Simulation finds the occlusion (mj_ray) and hands it in.
 //
 // Frames. The k-th frame (k = 0, 1, ...) is due at k / rate_hz on the simulation clock; the
@@ -9,7 +9,7 @@
 // first tick whose measurement time t has t_arrival in (t − control_dt, t].
 //
 // Randomness: every draw of frame k is EpisodeUniform(sim.seed, "<sensor>.<name>", index from
-// k) (io/randomize.h): a pure function of (seed, frame), the same whether or not the frame is
+// k) (sim/randomize.h): a pure function of (seed, frame), the same whether or not the frame is
 // seen, independent of the robot's noise (std::mt19937_64 of the Simulation) and of the release.
 //
 // Camera (CameraParams): pose on the trunk from the TRUE trunk pose at capture time (the
@@ -35,7 +35,7 @@
 #include <optional>
 
 #include "bbq/estimate/ball_measurement.h"
-#include "bbq/io/config.h"
+#include "bbq/sim/sim_setup.h"
 
 namespace bbq {
 
@@ -72,7 +72,7 @@ enum class NoDetection { kNone, kHidden, kOutsideView, kTooNear, kOccluded, kMis
 class BallSensorModel {
  public:
   // kind: "mocap" or "camera" (camera_render uses the camera's frame times and pose).
-  BallSensorModel(const Config& config, const std::string& kind);
+  BallSensorModel(const SimSetup& config, const std::string& kind);
   double rate_hz() const { return rate_hz_; }
   double latency() const { return latency_s_; }  // s
   // When frame k is due (s).

@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "bbq/io/randomize.h"
 #include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/mujoco_handles.h"
 #include "bbq/sim/offscreen_gl.h"
+#include "bbq/sim/randomize.h"
 
 namespace bbq {
 
@@ -201,7 +201,7 @@ std::optional<CameraDetection> CameraRender::Detect(const Simulation::Handles& h
   return det;
 }
 
-Simulation::CameraDetector RenderedCameraDetector(const Config& config) {
+Simulation::CameraDetector RenderedCameraDetector(const SimSetup& config) {
   struct State {
     CameraParams camera;
     double ball_radius = 0.0;

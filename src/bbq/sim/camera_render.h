@@ -1,5 +1,5 @@
 // The robot's ball camera rendered (ball.sensor: camera_render): MuJoCo draws the scene from
-// the camera on the trunk (io/sensor_params.h's CameraParams: pose, field of view, image size)
+// the camera on the trunk (sim/sensor_params.h's CameraParams: pose, field of view, image size)
 // into an offscreen buffer (OSMesa, sim/offscreen_gl.h), RGB and depth, and OpenCV finds the
 // ball in it. What the camera model (`camera`) states as statistics, this measures from an
 // image: its misses are its own (outside the image, hidden by a robot body, too few pixels).
@@ -50,7 +50,7 @@
 #include <optional>
 #include <vector>
 
-#include "bbq/io/sensor_params.h"
+#include "bbq/sim/sensor_params.h"
 #include "bbq/sim/simulation.h"
 
 namespace bbq {
@@ -85,7 +85,7 @@ struct CameraRenderOptions {
 // (CameraCovarianceW, sim/ball_sensor.h); no random misses or outliers are added: its misses
 // are the image's (outside it, hidden, too few pixels), and the model's rate and latency stay
 // (the Simulation times and stamps the frames).
-Simulation::CameraDetector RenderedCameraDetector(const Config& config);
+Simulation::CameraDetector RenderedCameraDetector(const SimSetup& config);
 
 class CameraRender {
  public:

@@ -16,7 +16,7 @@
 
 namespace bbq {
 
-// What the log shows of a controller's ball estimate (the log's est_ columns, sim/episode.h).
+// What the log shows of a controller's ball estimate (the log's est_ columns, system/episode.h).
 struct LoggedBallEstimate {
   BallEstimate ball;     // the free flight's state predicted to the time asked, with P
   bool trusted = false;  // the controller plans on it (from the tick it first trusted the ball)
@@ -27,7 +27,7 @@ class Controller {
   virtual ~Controller() = default;
   virtual JointCommand Compute(const RobotState& state) = 0;
   virtual std::string_view Phase() const = 0;
-  // Saved starts (sim.start: saved, sim/episode.h): the controller's state before the ball's
+  // Saved starts (sim.start: saved, system/episode.h): the controller's state before the ball's
   // release, as a value a fresh controller built from the same config takes back (empty: this
   // controller cannot save it, and episodes always start with the stand-up). Called only
   // before the release.

@@ -288,21 +288,21 @@ uint64_t Simulation::ModelDigest() const {
   return Fnv1a64(std::string_view(reinterpret_cast<const char*>(&m->opt), sizeof(m->opt)), h);
 }
 
-Simulation::Simulation(const Config& config) : config_(config), impl_(std::make_unique<Impl>()) {
-  Build(config_.randomize.enabled ? std::optional<EpisodeTruth>(SampleEpisodeTruth(
-                                        config_.randomize, static_cast<uint64_t>(config_.sim.seed)))
-                                  : std::nullopt);
+Simulation::Simulation(const SimSetup& setup) : setup_(setup), impl_(std::make_unique<Impl>()) {
+  Build(setup_.randomize.enabled ? std::optional<EpisodeTruth>(SampleEpisodeTruth(
+                                       setup_.randomize, static_cast<uint64_t>(setup_.sim.seed)))
+                                 : std::nullopt);
 }
 
-Simulation::Simulation(const Config& config, const EpisodeTruth& truth)
-    : config_(config), impl_(std::make_unique<Impl>()) {
+Simulation::Simulation(const SimSetup& setup, const EpisodeTruth& truth)
+    : setup_(setup), impl_(std::make_unique<Impl>()) {
   Build(truth);
 }
 
 void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   InstallMujocoHandlers();
-  const SimParams& sp = config_.sim;
-  const std::string path = ResolveSourcePath(SceneOf(config_));
+  const SimParams& sp = setup_.sim;
+  const std::string path = ResolveSourcePath(setup_.scene);
   char err[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
   if (!m) throw std::runtime_error("cannot load " + path + ": " + err);
@@ -319,10 +319,10 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   m->opt.impratio = sp.impratio;
   m->opt.noslip_iterations = sp.noslip_iterations;
   m->opt.gravity[0] = m->opt.gravity[1] = 0.0;
-  m->opt.gravity[2] = -config_.world.gravity;
+  m->opt.gravity[2] = -setup_.world.gravity;
 
   Impl& I = *impl_;
-  const RobotParams& rp = config_.robot;
+  const RobotParams& rp = setup_.robot;
   for (int i = 0; i < kNumLegs; ++i) {
     for (int j = 0; j < 3; ++j) {
       const std::string name = std::string(kLegNames[i]) + "_" + kJointNames[j];
@@ -349,7 +349,7 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
     I.touch_adr[i] = m->sensor_adr[Id(m, mjOBJ_SENSOR, leg + "_foot_touch")];
   }
   // Friction: MuJoCo takes the max of the two geoms; set every robot geom and the floor.
-  for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] = config_.world.friction;
+  for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] = setup_.world.friction;
   I.floor_geom = Id(m, mjOBJ_GEOM, "floor");
 
   I.trunk_body = Id(m, mjOBJ_BODY, "trunk");
@@ -365,7 +365,7 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   I.ball_qpos = m->jnt_qposadr[ball_joint];
   I.ball_dof = m->jnt_dofadr[ball_joint];
   // Ball: mass, radius, thin-shell inertia 2/3 m r^2.
-  const double r = config_.ball.radius, mb = config_.ball.mass;
+  const double r = setup_.ball.radius, mb = setup_.ball.mass;
   m->body_mass[I.ball_body] = mb;
   for (int k = 0; k < 3; ++k) m->body_inertia[3 * I.ball_body + k] = 2.0 / 3.0 * mb * r * r;
   m->geom_size[3 * I.ball_geom] = r;
@@ -413,14 +413,14 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
     I.imu_noise_scale = t.imu_noise_scale;
     mj_setConst(m, impl_->h.d);
   }
-  if (config_.air.enabled) ApplyAir(m, config_.air, I.ball_body, I.ball_geom);
+  if (setup_.air.enabled) ApplyAir(m, setup_.air, I.ball_body, I.ball_geom);
 
-  I.camera = config_.sensors.camera;
-  if (config_.ball.sensor != "perfect") {
-    I.sensor.emplace(config_, config_.ball.sensor);
-    I.render_sensor = config_.ball.sensor == "camera_render";
-    if (I.render_sensor) I.detector = RenderedCameraDetector(config_);  // sim/camera_render.h
-    I.camera_model = config_.ball.sensor == "camera";
+  I.camera = setup_.sensors.camera;
+  if (setup_.ball.sensor != "perfect") {
+    I.sensor.emplace(setup_, setup_.ball.sensor);
+    I.render_sensor = setup_.ball.sensor == "camera_render";
+    if (I.render_sensor) I.detector = RenderedCameraDetector(setup_);  // sim/camera_render.h
+    I.camera_model = setup_.ball.sensor == "camera";
     I.cam = mj_makeData(m);
   }
   Reset(BallRelease{});
@@ -514,13 +514,13 @@ void Simulation::Reset(const BallRelease& release) {
       I.release.p_W[k] += I.truth->release_dp_m[k];
       I.release.v_W[k] += I.truth->release_dv_mps[k];
     }
-  I.motion = MakeReleaseMotion(config_, I.release);
+  I.motion = MakeReleaseMotion(setup_, I.release);
   I.release = I.motion.release;
   I.next_frame = 0;
   I.pending.clear();
   if (I.sensor) I.sensor->Reset();
   I.released = false;
-  I.rng.seed(static_cast<uint64_t>(config_.sim.seed));
+  I.rng.seed(static_cast<uint64_t>(setup_.sim.seed));
   I.queue.clear();
   I.last_activation = -1e300;
   I.ticks = 0;
@@ -528,7 +528,7 @@ void Simulation::Reset(const BallRelease& release) {
   I.applied_tau.setZero();
   Vector12d q;
   for (int i = 0; i < kNumLegs; ++i)
-    for (int j = 0; j < 3; ++j) q[3 * i + j] = config_.sim.init_joints[j];
+    for (int j = 0; j < 3; ++j) q[3 * i + j] = setup_.sim.init_joints[j];
   // Trunk level at a provisional height, then lowered so the lowest foot clears the floor.
   SetRobotPose(Eigen::Vector3d(0, 0, 1.0), Eigen::Quaterniond::Identity(), q);
   double z_min = 1e9;
@@ -537,7 +537,7 @@ void Simulation::Reset(const BallRelease& release) {
         std::min(z_min, d->geom_xpos[3 * I.foot_geom[i] + 2] - m->geom_size[3 * I.foot_geom[i]]);
   // Put the robot's CoM above the origin (DESIGN.md §2: the CoM starts at x = 0, y = 0).
   const Eigen::Vector3d com = RobotCoM();
-  SetRobotPose(Eigen::Vector3d(-com.x(), -com.y(), 1.0 - z_min + config_.sim.init_clearance),
+  SetRobotPose(Eigen::Vector3d(-com.x(), -com.y(), 1.0 - z_min + setup_.sim.init_clearance),
                Eigen::Quaterniond::Identity(), q);
 }
 
@@ -567,7 +567,7 @@ ReleaseMotion Simulation::MotionFor(const BallRelease& case_release) const {
       r.p_W[k] += impl_->truth->release_dp_m[k];
       r.v_W[k] += impl_->truth->release_dv_mps[k];
     }
-  return MakeReleaseMotion(config_, r);
+  return MakeReleaseMotion(setup_, r);
 }
 
 Eigen::Isometry3d Simulation::CameraPoseW() const {
@@ -592,7 +592,7 @@ TickInfo Simulation::Tick(Controller& controller) {
   Impl& I = *impl_;
   const mjModel* m = I.h.m;
   mjData* d = I.h.d;
-  const SimParams& sp = config_.sim;
+  const SimParams& sp = setup_.sim;
 
   const double cpu0 = I.profile_on ? ThreadCpuSeconds() : 0.0;
   // 0. Ball frames due by now (a frame due at t with no latency arrives in this tick).
@@ -734,7 +734,7 @@ RobotState Simulation::TrueState(bool centroidal) const {
     s.dq[k] = d->qvel[I.dof_adr[k]];
   }
   for (int i = 0; i < kNumLegs; ++i)
-    s.contact[i] = d->sensordata[I.touch_adr[i]] > config_.sim.foot_contact_force;
+    s.contact[i] = d->sensordata[I.touch_adr[i]] > setup_.sim.foot_contact_force;
   if (centroidal) I.FillCentroidal(I.h.m, &s);  // the true model
   return s;
 }

@@ -21,7 +21,7 @@
 //     position or velocity non-finite or beyond kMaxStateMagnitude.
 // The ball is held kinematically (position and velocity set every physics step) until the release
 // time, then set free with the release velocity: by ball.release (sim/ball_release.h,
-// io/release_params.h) still at its release position (releaser, toss) or on the hand's path.
+// sim/release_params.h) still at its release position (releaser, toss) or on the hand's path.
 //
 // Ball sensors (ball.sensor != perfect; sim/ball_sensor.h states the models and the timing):
 // frames are captured inside the physics loop at the first step boundary at or after each
@@ -30,11 +30,11 @@
 // they are drawn from their own seeded streams, so the robot's noise (and everything with
 // ball.sensor = perfect) is as without them. The controller is never given the true ball.
 //
-// Randomised episodes (io/randomize.h): a Simulation may run a truth, the robot and ball as
+// Randomised episodes (sim/randomize.h): a Simulation may run a truth, the robot and ball as
 // they really are, different from the nominal config. The truth changes the MuJoCo model
 // (masses, inertias, trunk CoM, actuator gear, damping, foot and floor friction, ball mass,
 // radius and ball-trunk damping ratio), the latency queue, the sensor-noise scales, the harness
-// friction torque and the ball's release state (truth.release_d*). config() stays nominal, and
+// friction torque and the ball's release state (truth.release_d*). setup() stays nominal, and
 // so does everything a controller gets: the measurement's centroidal fields are computed with
 // the nominal model (FillCentroidal). config/default.yaml (section randomize) lists each factor.
 //
@@ -50,11 +50,11 @@
 #include <vector>
 
 #include "bbq/control/robot_state.h"
-#include "bbq/io/config.h"
-#include "bbq/io/randomize.h"
 #include "bbq/sim/ball_release.h"
 #include "bbq/sim/ball_sensor.h"
 #include "bbq/sim/controller.h"
+#include "bbq/sim/randomize.h"
+#include "bbq/sim/sim_setup.h"
 
 namespace bbq {
 
@@ -86,20 +86,20 @@ struct TickInfo {
 
 class Simulation {
  public:
-  // Loads config.sim.scene and applies the config (timestep, damping, friction, armature,
-  // contact parameters, ball mass and radius, torque limits). With config.randomize.enabled it
-  // then applies the truth SampleEpisodeTruth(config.randomize, config.sim.seed). Throws
-  // std::runtime_error with MuJoCo's message if the model does not load or the config is
+  // Loads setup.scene and applies the setup (timestep, damping, friction, armature, contact
+  // parameters, ball mass and radius, torque limits). With setup.randomize.enabled it then
+  // applies the truth SampleEpisodeTruth(setup.randomize, setup.sim.seed). Throws
+  // std::runtime_error with MuJoCo's message if the model does not load or the setup is
   // inconsistent.
-  explicit Simulation(const Config& config);
+  explicit Simulation(const SimSetup& setup);
   // The same with a given truth (e.g. recorded in a results.csv row), whatever
-  // config.randomize says.
-  Simulation(const Config& config, const EpisodeTruth& truth);
+  // setup.randomize says.
+  Simulation(const SimSetup& setup, const EpisodeTruth& truth);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  // Back to t = 0: robot in config.sim.init_joints just above the floor, ball held until its
+  // Back to t = 0: robot in setup.sim.init_joints just above the floor, ball held until its
   // release. `release` is the case's release state (with a truth plus its release offsets);
   // ball.release turns it into the true motion (MakeReleaseMotion, release_motion()): the
   // releaser holds the ball at `release.p_W` until `release.time`. Also resets the noise
@@ -111,10 +111,10 @@ class Simulation {
   void SetRobotPose(const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
                     const Vector12d& q);
 
-  // Saved starts (sim.start: saved, sim/episode.h). Save copies the whole simulation state:
+  // Saved starts (sim.start: saved, system/episode.h). Save copies the whole simulation state:
   // MuJoCo's mjData (state, solver warm start, the sensor readings of the last step, warning
   // counters) and the harness's (noise generator, latency queue, active and applied torques).
-  // Restore puts it back into a Simulation of the same model and config (ModelDigest and
+  // Restore puts it back into a Simulation of the same model and setup (ModelDigest and
   // DumpConfig equal; checked: sizes and the release time, else std::logic_error) with the
   // ball held at `release.p_W` instead: a held ball touches nothing, so where it is held has no
   // effect on the robot. Both require the ball not yet released (std::logic_error). The
@@ -201,8 +201,9 @@ class Simulation {
   int WarningCount() const;
   std::string WarningText() const;  // e.g. "CONTACTFULL x3; BADQACC x1", empty if none
 
-  // The nominal config (what the controllers are given), whatever the truth.
-  const Config& config() const { return config_; }
+  // The nominal setup (the configuration's sections the controllers are given too), whatever
+  // the truth.
+  const SimSetup& setup() const { return setup_; }
   // The truth this simulation runs (none: the nominal model).
   const std::optional<EpisodeTruth>& truth() const;
   // Torque limit of joint i (N m).
@@ -217,7 +218,7 @@ class Simulation {
  private:
   struct Impl;
   void Build(const std::optional<EpisodeTruth>& truth);
-  Config config_;
+  SimSetup setup_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "bbq/io/config.h"
+#include "bbq/sim/sim_setup.h"
 
 namespace bbq {
 
@@ -25,7 +25,7 @@ struct SteppingCost {
 // checks: mj_step alone for ceil(sim_seconds / timestep) steps. Loading the model is not timed.
 // Throws std::runtime_error as Simulation's constructor, std::invalid_argument for
 // sim_seconds <= 0 or > 600.
-SteppingCost MeasureBareStepping(const Config& config, double sim_seconds);
+SteppingCost MeasureBareStepping(const SimSetup& config, double sim_seconds);
 
 // The MuJoCo library's version, e.g. "2.2.2".
 std::string MujocoVersion();
