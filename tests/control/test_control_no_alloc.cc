@@ -67,9 +67,9 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   c.replan.budget = 0.005;  // s, the fixed re-plan latency
   PhaseMachine m(
       c, testing::Aliengo(), WorldParams{}, jump,
-      [&](const JumpRequest& r) { return planner.Solve(r, start); },
-      [&](const JumpRequest& r, const Plan& previous, double shift) {
-        return planner.SolveWarm(r, start, previous, shift);
+      [&](const JumpRequest& r, const PlanStart& st) { return planner.Solve(r, st); },
+      [&](const JumpRequest& r, const PlanStart& st, const Plan& previous, double shift) {
+        return planner.SolveWarm(r, st, previous, shift);
       });
   const double t_release = 0.6;
   JumpRequest request;  // the showcase's target, the ball released from higher up
@@ -81,7 +81,7 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
   RobotState s = testing::PoseState(0.0, c.stand.CrouchHeight(testing::Aliengo()));
   for (int k = 0; k < 3200; ++k) {
     const double t = 1e-3 * k;
-    if (k == 600) m.ReleaseBall(t_release, request);
+    if (k == 600) m.ReleaseBall(t_release, request, start);
     s.t = t;
     if (replan && (k == 1170 || k == 1300) && m.CanReplan()) {
       // The same ball seen at t (request's clock from t), the jump start kept / mid-stance.
@@ -99,7 +99,7 @@ long Episode(JumpController& jump, int* phases_seen, double* torque_sum, std::st
       } else {
         r.t_jump = t_release + m.plan().t_jump - t;
       }
-      m.Replan(t, t, r);
+      m.Replan(t, t, r, start);
     }
     const double t_rel = t - t_release;
     const bool airborne =

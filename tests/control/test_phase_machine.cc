@@ -53,7 +53,9 @@ struct Rig {
         planner(TestPlanner()),
         jump(testing::Aliengo()),
         machine(params, testing::Aliengo(), WorldParams{}, jump,
-                [this](const JumpRequest& r) { return planner.Solve(r); }) {}
+                [this](const JumpRequest& r, const PlanStart& s) { return planner.Solve(r, s); }) {}
+  // The crouch the plans start from.
+  PlanStart Crouch() const { return CrouchedStartOf(planner.setup()); }
 
   // The state at tick time t: crouched, at rest, all feet down unless `contact` says otherwise.
   RobotState At(double t, std::array<bool, kNumLegs> contact = {true, true, true, true}) const {
@@ -107,7 +109,7 @@ TEST(PhaseMachine, WholeEpisodeStandCrouchPlanReadyJumpFlightLandRest) {
   EXPECT_FALSE(m.events().released);
   t = rig.Run(t, t_release);
 
-  m.ReleaseBall(t_release, Showcase());
+  m.ReleaseBall(t_release, Showcase(), rig.Crouch());
   const EpisodeEvents& e = m.events();
   const Plan& plan = m.plan();
   ASSERT_EQ(plan.status, PlanStatus::kSolved) << plan.message;
@@ -203,7 +205,7 @@ TEST(PhaseMachine, TakeoffByTimeAndContactChatterIsNotALanding) {
   PhaseMachine& m = rig.machine;
   const ControlParams& c = rig.params;
   double t = rig.Run(0.0, 0.6);
-  m.ReleaseBall(0.6, Showcase());
+  m.ReleaseBall(0.6, Showcase(), rig.Crouch());
   ASSERT_TRUE(m.events().jump_allowed) << m.events().no_jump_reason;
   const Plan& plan = m.plan();
   const EpisodeEvents& e = m.events();
@@ -238,7 +240,7 @@ TEST(PhaseMachine, FeetOffEarlyInThePushIsNotATakeoff) {
   Rig rig;
   PhaseMachine& m = rig.machine;
   double t = rig.Run(0.0, 0.6);
-  m.ReleaseBall(0.6, Showcase());
+  m.ReleaseBall(0.6, Showcase(), rig.Crouch());
   const Plan& plan = m.plan();
   ASSERT_TRUE(m.events().jump_allowed) << m.events().no_jump_reason;
   t = rig.Run(t, 0.6 + plan.t_jump + 0.01);
@@ -257,7 +259,7 @@ TEST(PhaseMachine, InfeasiblePlanKeepsTheCrouchAndSaysWhy) {
   JumpRequest r = Showcase();
   r.target_x = 10.0;  // beyond any landing a hit can give (plan/prechecks.h); a ball released
                       // under the trunk is an invalid request (ValidateRequest), not infeasible
-  m.ReleaseBall(0.6, r);
+  m.ReleaseBall(0.6, r, rig.Crouch());
   const EpisodeEvents& e = m.events();
   EXPECT_EQ(e.plan_status, PlanStatus::kInfeasible);
   EXPECT_FALSE(e.jump_allowed);
@@ -284,7 +286,7 @@ TEST(PhaseMachine, FailedPlanKeepsTheCrouch) {
   double t = rig.Run(0.0, 0.6);
   JumpRequest r = Showcase();
   r.target_x = std::nan("");
-  m.ReleaseBall(0.6, r);
+  m.ReleaseBall(0.6, r, rig.Crouch());
   EXPECT_EQ(m.events().plan_status, PlanStatus::kFailed);
   EXPECT_NE(m.events().no_jump_reason.find("failed"), std::string::npos);
   rig.Run(t, 1.5);
@@ -298,7 +300,7 @@ TEST(PhaseMachine, LatePlanDoesNotJump) {
   Rig rig(c);
   PhaseMachine& m = rig.machine;
   double t = rig.Run(0.0, 0.6);
-  m.ReleaseBall(0.6, Showcase());
+  m.ReleaseBall(0.6, Showcase(), rig.Crouch());
   const EpisodeEvents& e = m.events();
   ASSERT_EQ(e.plan_status, PlanStatus::kSolved) << e.plan_message;
   EXPECT_GT(e.plan_ready_after, m.plan().t_jump);
@@ -316,13 +318,13 @@ TEST(PhaseMachine, BallReleasedBeforeTheCrouchDoesNotJump) {
   Rig rig;
   PhaseMachine& m = rig.machine;
   double t = rig.Run(0.0, 0.3);  // still lowering (crouch at 0.45 s)
-  m.ReleaseBall(0.3, Showcase());
+  m.ReleaseBall(0.3, Showcase(), rig.Crouch());
   EXPECT_FALSE(m.events().crouched_at_release);
   EXPECT_FALSE(m.events().jump_allowed);
   EXPECT_NE(m.events().no_jump_reason.find("not crouched"), std::string::npos);
   rig.Run(t, 1.0);
   EXPECT_EQ(m.phase(), EpisodePhase::kHold);
-  EXPECT_THROW(m.ReleaseBall(0.9, Showcase()), std::logic_error);
+  EXPECT_THROW(m.ReleaseBall(0.9, Showcase(), rig.Crouch()), std::logic_error);
 }
 
 TEST(PhaseMachine, PlanningLatencyModels) {
@@ -345,9 +347,10 @@ TEST(PhaseMachine, RejectsAnUnknownPlanningLatencyModel) {
   c.phases.planning_latency = "sundial";
   PlanFeedforwardJump jump{testing::Aliengo()};
   JumpPlanner planner{testing::UnlimitedPlannerSetup()};
-  EXPECT_THROW(PhaseMachine(c, testing::Aliengo(), WorldParams{}, jump,
-                            [&](const JumpRequest& r) { return planner.Solve(r); }),
-               std::invalid_argument);
+  EXPECT_THROW(
+      PhaseMachine(c, testing::Aliengo(), WorldParams{}, jump,
+                   [&](const JumpRequest& r, const PlanStart& s) { return planner.Solve(r, s); }),
+      std::invalid_argument);
 }
 
 TEST(PhaseMachine, MpcAdapterTracksThePlanOnTheReleaseClock) {

@@ -55,11 +55,13 @@ struct Rig {
         }()),
         machine(
             params, testing::Aliengo(), WorldParams{}, jump,
-            [this](const JumpRequest& r) { return planner.Solve(r); },
-            [this](const JumpRequest& r, const Plan& previous, double shift) {
+            [this](const JumpRequest& r, const PlanStart& s) { return planner.Solve(r, s); },
+            [this](const JumpRequest& r, const PlanStart& s, const Plan& previous, double shift) {
               ++replanner_calls;
-              return planner.SolveWarm(r, previous, shift);
+              return planner.SolveWarm(r, s, previous, shift);
             }) {}
+  // The crouch the plans start from.
+  PlanStart Crouch() const { return CrouchedStartOf(planner.setup()); }
   RobotState At(double t) const {
     return PoseState(t, params.stand.CrouchHeight(testing::Aliengo()));
   }
@@ -71,7 +73,7 @@ struct Rig {
   // Stand, crouch, release, ready: returns the next tick's time (in ready).
   double ToReady() {
     double t = Run(0.0, kRelease);
-    machine.ReleaseBall(kRelease, Showcase());
+    machine.ReleaseBall(kRelease, Showcase(), Crouch());
     EXPECT_TRUE(machine.events().jump_allowed) << machine.events().no_jump_reason;
     t = Run(t, kRelease + machine.events().plan_ready_after + 0.002);
     EXPECT_EQ(machine.phase(), EpisodePhase::kReady);
@@ -98,7 +100,7 @@ TEST(Replan, BeforeTheJumpItActsOnlyAfterItsLatencyAndKeepsTheJumpStart) {
   JumpRequest r = Later(Showcase(), t_e - kRelease);
   r.target_x = 1.05;
   r.t_jump = t_j - t_e;
-  ASSERT_EQ(m.Replan(t, t_e, r), PhaseMachine::ReplanResult::kRan);
+  ASSERT_EQ(m.Replan(t, t_e, r, rig.Crouch()), PhaseMachine::ReplanResult::kRan);
   ASSERT_EQ(m.events().replans.size(), 1u);
   const ReplanRecord& rec = m.events().replans[0];
   ASSERT_EQ(rec.status, PlanStatus::kSolved) << rec.message;
@@ -108,7 +110,7 @@ TEST(Replan, BeforeTheJumpItActsOnlyAfterItsLatencyAndKeepsTheJumpStart) {
   EXPECT_NE(rec.d_t_takeoff, 0.0);
   // One at a time: the planner is busy until it acts.
   EXPECT_FALSE(m.CanReplan());
-  EXPECT_EQ(m.Replan(t, t_e, r), PhaseMachine::ReplanResult::kBusy);
+  EXPECT_EQ(m.Replan(t, t_e, r, rig.Crouch()), PhaseMachine::ReplanResult::kBusy);
   EXPECT_EQ(rig.replanner_calls, 1);
   // Not before its latency...
   t = rig.Run(t, rec.ready_time - 1e-6);
@@ -137,7 +139,7 @@ TEST(Replan, AFailedReplanKeepsTheLastGoodPlan) {
   JumpRequest r = Later(Showcase(), t - kRelease);
   r.t_jump = kRelease + first.t_jump - t;
   r.target_x = 9.0;  // out of reach: the planner refuses it
-  ASSERT_EQ(m.Replan(t, t, r), PhaseMachine::ReplanResult::kRan);
+  ASSERT_EQ(m.Replan(t, t, r, rig.Crouch()), PhaseMachine::ReplanResult::kRan);
   const ReplanRecord& rec = m.events().replans[0];
   EXPECT_NE(rec.status, PlanStatus::kSolved);
   EXPECT_EQ(rec.outcome, ReplanOutcome::kFailed);
@@ -155,7 +157,7 @@ TEST(Replan, ALateReplanIsRefusedAndOnlyRunsInReadyOrJump) {
   Rig<PlanFeedforwardJump> rig;
   PhaseMachine& m = rig.machine;
   // Before the first plan: nothing to re-plan.
-  EXPECT_EQ(m.Replan(0.0, 0.0, Showcase()), PhaseMachine::ReplanResult::kNotNow);
+  EXPECT_EQ(m.Replan(0.0, 0.0, Showcase(), rig.Crouch()), PhaseMachine::ReplanResult::kNotNow);
   rig.ToReady();
   const Plan first = m.plan();
   const double t_j = kRelease + first.t_jump;
@@ -165,7 +167,7 @@ TEST(Replan, ALateReplanIsRefusedAndOnlyRunsInReadyOrJump) {
   ASSERT_EQ(m.phase(), EpisodePhase::kReady);
   JumpRequest r = Later(Showcase(), t - kRelease);
   r.t_jump = t_j - t;
-  ASSERT_EQ(m.Replan(t, t, r), PhaseMachine::ReplanResult::kRan);
+  ASSERT_EQ(m.Replan(t, t, r, rig.Crouch()), PhaseMachine::ReplanResult::kRan);
   const ReplanRecord& rec = m.events().replans[0];
   EXPECT_EQ(rec.status, PlanStatus::kSolved) << rec.message;
   EXPECT_EQ(rec.outcome, ReplanOutcome::kLate);
@@ -200,9 +202,9 @@ TEST(Replan, MidStanceSwitchKeepsTheTorqueContinuous) {
   MpcJump jump(c.jump_mpc, testing::Aliengo(), WorldParams{});
   PhaseMachine m(
       c, testing::Aliengo(), WorldParams{}, jump,
-      [&](const JumpRequest& r) { return planner.Solve(r, start); },
-      [&](const JumpRequest& r, const Plan& prev, double shift) {
-        return planner.SolveWarm(r, start, prev, shift);
+      [&](const JumpRequest& r, const PlanStart& st) { return planner.Solve(r, st); },
+      [&](const JumpRequest& r, const PlanStart& st, const Plan& prev, double shift) {
+        return planner.SolveWarm(r, st, prev, shift);
       });
   // In the stance, the state on the current plan at t: the trunk origin at the plan's CoM
   // state (a hand-made state has no centroidal estimate: MeasuredPlanarState is the trunk
@@ -224,7 +226,7 @@ TEST(Replan, MidStanceSwitchKeepsTheTorqueContinuous) {
   };
   double t = 0.0;
   for (; t < kRelease - 1e-12; t += kDt) m.Compute(at(t));
-  m.ReleaseBall(kRelease, Showcase());
+  m.ReleaseBall(kRelease, Showcase(), start);
   ASSERT_TRUE(m.events().jump_allowed) << m.events().no_jump_reason;
   const Plan first = m.plan();
   const double t_switch = kRelease + first.t_jump + 0.4 * (first.t_takeoff - first.t_jump);
@@ -239,7 +241,7 @@ TEST(Replan, MidStanceSwitchKeepsTheTorqueContinuous) {
   r.ball_x += 0.005;  // m: the estimate moved a little
   r.t_jump = 0.0;
   r.stance_done = t - m.events().jump_time;
-  ASSERT_EQ(m.Replan(t, t, r), PhaseMachine::ReplanResult::kRan);
+  ASSERT_EQ(m.Replan(t, t, r, start), PhaseMachine::ReplanResult::kRan);
   ASSERT_EQ(m.events().replans[0].status, PlanStatus::kSolved) << m.events().replans[0].message;
   EXPECT_TRUE(m.events().replans[0].in_stance);
   for (; m.phase() == EpisodePhase::kJump && t < 3.0; t += kDt) m.Compute(at(t));

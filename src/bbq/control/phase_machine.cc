@@ -121,8 +121,9 @@ PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot
   if (!planner_) throw std::invalid_argument("PhaseMachine: no planner");
 }
 
-void PhaseMachine::ReleaseBall(double t_release, const JumpRequest& request) {
-  PlanBall(t_release, t_release, t_release, request);
+void PhaseMachine::ReleaseBall(double t_release, const JumpRequest& request,
+                               const PlanStart& start) {
+  PlanBall(t_release, t_release, t_release, request, start);
 }
 
 void PhaseMachine::RefuseBall(double t_now, const std::string& reason) {
@@ -139,7 +140,7 @@ void PhaseMachine::RefuseBall(double t_now, const std::string& reason) {
 }
 
 void PhaseMachine::PlanBall(double t_release, double t_now, double t_origin,
-                            const JumpRequest& request) {
+                            const JumpRequest& request, const PlanStart& start) {
   if (events_.released) throw std::logic_error("PhaseMachine::ReleaseBall called twice");
   EpisodeEvents& e = events_;
   e.released = true;
@@ -151,7 +152,7 @@ void PhaseMachine::PlanBall(double t_release, double t_now, double t_origin,
   e.first_plan_time = t_now;
 
   try {
-    plan_ = planner_(request);
+    plan_ = planner_(request, start);
   } catch (const std::exception& ex) {
     plan_ = Plan{};
     plan_.status = PlanStatus::kFailed;
@@ -196,7 +197,8 @@ bool PhaseMachine::CanReplan() const {
 }
 
 PhaseMachine::ReplanResult PhaseMachine::Replan(double t_now, double t_origin,
-                                                const JumpRequest& request) {
+                                                const JumpRequest& request,
+                                                const PlanStart& start) {
   if (!replanner_) throw std::logic_error("PhaseMachine::Replan without a re-planner");
   if (!events_.jump_allowed || (phase_ != EpisodePhase::kReady && phase_ != EpisodePhase::kJump))
     return ReplanResult::kNotNow;
@@ -207,7 +209,7 @@ PhaseMachine::ReplanResult PhaseMachine::Replan(double t_now, double t_origin,
   rec.in_stance = phase_ == EpisodePhase::kJump;
   Plan p;
   try {
-    p = replanner_(request, plan_, t_origin - origin_);
+    p = replanner_(request, start, plan_, t_origin - origin_);
   } catch (const std::exception& ex) {
     p = Plan{};
     p.status = PlanStatus::kFailed;

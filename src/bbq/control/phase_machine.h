@@ -75,9 +75,10 @@
 #include "bbq/control/params.h"
 #include "bbq/control/robot_state.h"
 #include "bbq/control/stand.h"
+#include "bbq/model/jump_request.h"
 #include "bbq/model/params.h"
-#include "bbq/plan/jump_problem.h"
 #include "bbq/plan/plan.h"
+#include "bbq/plan/planner.h"  // PlanStart
 
 namespace bbq {
 
@@ -174,13 +175,14 @@ struct EpisodeEvents {
   double max_stance_torque_step = 0.0;
 };
 
-// The planner as the owner runs it: a request in, a plan out (status says whether it worked;
-// the callable should not throw, but an exception is caught and recorded as a failed plan).
-using PlannerFn = std::function<Plan(const JumpRequest&)>;
-// The re-planner: a request on its own clock, warm-started from the current plan `previous`
-// whose origin is `shift` s before the request's (JumpPlanner::SolveWarm).
-using ReplannerFn =
-    std::function<Plan(const JumpRequest& request, const Plan& previous, double shift)>;
+// The planner as the owner runs it: a request and the robot's start in, a plan out (status
+// says whether it worked; the callable should not throw, but an exception is caught and
+// recorded as a failed plan). JumpPlanner::Solve(request, start).
+using PlannerFn = std::function<Plan(const JumpRequest& request, const PlanStart& start)>;
+// The re-planner: a request on its own clock from `start`, warm-started from the current plan
+// `previous` whose origin is `shift` s before the request's (JumpPlanner::SolveWarm).
+using ReplannerFn = std::function<Plan(const JumpRequest& request, const PlanStart& start,
+                                       const Plan& previous, double shift)>;
 
 // The planning-latency model (PhaseParams::planning_latency): s after the release at which
 // `plan` is available. "measured": max(plan.cpu_ms, planning_budget); "fixed":
@@ -198,26 +200,30 @@ class PhaseMachine {
                JumpController& jump, PlannerFn planner, ReplannerFn replanner = nullptr);
 
   // The ball was (or will be) released at t_release (s, RobotState clock) with `request` in
-  // the planner's frame. Runs the planner now and decides whether the jump may go ahead; the
-  // phases follow in simulated time. Throws std::logic_error on a second call.
-  void ReleaseBall(double t_release, const JumpRequest& request);
+  // the planner's frame. Runs the planner now from `start` (the robot as measured then, in the
+  // same frame) and decides whether the jump may go ahead; the phases follow in simulated time.
+  // Throws std::logic_error on a second call.
+  void ReleaseBall(double t_release, const JumpRequest& request, const PlanStart& start);
   // The estimated ball's first plan: run at t_now (s) from the estimate at t_origin (<= t_now;
   // the request's clock), the ball's release estimated at t_release. The plan acts from
   // t_now + PlanningLatency, i.e. plan_ready_after = t_now − t_origin + PlanningLatency on
   // the plan's clock; the robot must be crouched at t_now. ReleaseBall(t, r) is
-  // PlanBall(t, t, t, r). Throws std::logic_error on a second call (either).
-  void PlanBall(double t_release, double t_now, double t_origin, const JumpRequest& request);
+  // PlanBall(t, t, t, r, start). Throws std::logic_error on a second call (either).
+  void PlanBall(double t_release, double t_now, double t_origin, const JumpRequest& request,
+                const PlanStart& start);
   // No jump for this ball (the loop refused it before any plan, e.g. never trusted in time):
   // the crouch is held, events().no_jump_reason = reason. Throws std::logic_error once planned.
   void RefuseBall(double t_now, const std::string& reason);
 
   enum class ReplanResult { kRan, kBusy, kNotNow };
-  // A re-plan at t_now (s) of `request` (its clock from t_origin, s; its t_jump, stance_done
-  // and the planner's start set by the caller). kNotNow: no jump allowed or not in ready/jump
+  // A re-plan at t_now (s) of `request` from `start` (its clock from t_origin, s; its t_jump
+  // and stance_done, and the start — the crouch, or the robot now in the stance — set by the
+  // caller). kNotNow: no jump allowed or not in ready/jump
   // (nothing ran); kBusy: a re-plan is pending (nothing ran); kRan: logged in
   // events().replans (its outcome pending until it acts). Throws std::logic_error without a
   // re-planner.
-  ReplanResult Replan(double t_now, double t_origin, const JumpRequest& request);
+  ReplanResult Replan(double t_now, double t_origin, const JumpRequest& request,
+                      const PlanStart& start);
   // Whether Replan would run now (not kBusy / kNotNow).
   bool CanReplan() const;
   double plan_origin() const { return origin_; }
@@ -234,7 +240,7 @@ class PhaseMachine {
   const StandController& stand() const { return stand_; }
   const FlightController& flight() const { return flight_; }
 
-  // Saved starts (sim.start: saved, sim/episode.h): the machine's whole state before the
+  // Saved starts (sim.start: saved, system/episode.h): the machine's whole state before the
   // release (stand controller, phase, events so far), copied out and put back into a machine
   // built with the same parameters. Only the stand controller has run before the release; the
   // jump, flight and land controllers and the planner are untouched until then.

@@ -60,12 +60,11 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
             config_.control.phases.command_latency),
       machine_(
           config_.control, config_.robot, config_.world, jump_,
-          [this](const JumpRequest& r) { return planner_.Solve(r, plan_start_); },
-          [this](const JumpRequest& r, const Plan& previous, double shift) {
-            return planner_.SolveWarm(r, plan_start_, previous, shift,
+          [this](const JumpRequest& r, const PlanStart& start) { return planner_.Solve(r, start); },
+          [this](const JumpRequest& r, const PlanStart& start, const Plan& previous, double shift) {
+            return planner_.SolveWarm(r, start, previous, shift,
                                       config_.control.replan.cold_fallback);
           }) {
-  plan_start_ = CrouchedStartOf(planner_.setup());  // until the start is measured
   loop_ = config_.ball.sensor != "perfect" || options_.loop_on_perfect_ball;
   if (!loop_) return;
   flight_ = BallFlightOf(config_);  // the planner's own (system/setups.h)
@@ -96,7 +95,6 @@ void EpisodeController::MeasureStart(const RobotState& state) {
   start_.state = MeasuredPlanarState(state);
   MeasureFeet(state);
   start_.lateral = MeasuredLateralStart(state, foot_y_);
-  plan_start_ = start_;
 }
 
 JointCommand EpisodeController::Compute(const RobotState& state) {
@@ -138,7 +136,7 @@ JointCommand EpisodeController::Compute(const RobotState& state) {
   }
   if (!released_ && state.t + 1e-9 >= release_time_) {
     MeasureStart(state);
-    machine_.ReleaseBall(release_time_, request_);
+    machine_.ReleaseBall(release_time_, request_, start_);
     released_ = true;
   }
   return machine_.Compute(state);
@@ -195,7 +193,7 @@ void EpisodeController::FirstPlan(const RobotState& state, double t_e, const Eig
   // The jump start: the planning budget after this tick (t_e is at or before it).
   r.t_jump = (state.t - t_e) + config_.planner.t_jump;
   const double t_release = estimator_ ? estimator_->release_time() : release_time_;
-  machine_.PlanBall(t_release, state.t, t_e, r);
+  machine_.PlanBall(t_release, state.t, t_e, r, start_);
   released_ = true;
   last_estimate_t_ = t_e;
   last_replan_t_ = state.t;
@@ -213,23 +211,23 @@ void EpisodeController::MaybeReplan(const RobotState& state) {
   const Plan& plan = machine_.plan();
   const double origin = machine_.plan_origin();
   JumpRequest r = RequestAt(p, v);
+  PlanStart start = start_;  // ready: the crouch the first plan started from
   if (machine_.phase() == EpisodePhase::kReady) {
     const double t_j = origin + plan.t_jump;  // s, the jump start already decided
     if (state.t + rp.budget > t_j) return;    // it could not act before the jump
     r.t_jump = t_j - t_e;
-    plan_start_ = start_;
   } else {  // the stance: from the measured state now
     const double lead = config_.control.phases.command_latency + rp.min_stance_left;
     if (state.t + rp.budget > origin + plan.t_takeoff - lead) return;
     r.t_jump = state.t - t_e;
     r.stance_done = std::max(state.t - machine_.events().jump_time, 0.0);
-    plan_start_ = start_;  // the stance feet, and the robot as it is now
-    plan_start_.state = MeasuredPlanarState(state);
-    plan_start_.lateral = MeasuredLateralStart(state, foot_y_);
+    // The stance feet, and the robot as it is now.
+    start.state = MeasuredPlanarState(state);
+    start.lateral = MeasuredLateralStart(state, foot_y_);
   }
   last_estimate_t_ = t_e;
   last_replan_t_ = state.t;
-  machine_.Replan(state.t, t_e, r);
+  machine_.Replan(state.t, t_e, r, start);
 }
 
 std::any EpisodeController::SavePreRelease() const {

@@ -95,8 +95,7 @@ class EpisodeController final : public Controller {
   void MaybeReplan(const RobotState& state);
   JumpRequest RequestAt(const Eigen::Vector3d& p, const Eigen::Vector3d& v) const;
   void MeasureFeet(const RobotState& state);
-  // The planner's start measured at `state` (start_: the CoM, the feet, the sideways start),
-  // also the next plan's start.
+  // The planner's start measured at `state` (start_: the CoM, the feet, the sideways start).
   void MeasureStart(const RobotState& state);
 
   Config config_;
@@ -108,10 +107,9 @@ class EpisodeController final : public Controller {
   JumpPlanner planner_;
   MpcJump jump_;
   PhaseMachine machine_;
-  PlanStart start_;  // measured at the release (or the first plan): CoM, stance feet, y
-  // What the planner's next solve starts from (the machine's plan and re-plan functions pass
-  // it): start_, or a mid-stance re-plan's robot as it is then.
-  PlanStart plan_start_;
+  // Measured at the release (or the first plan): CoM, stance feet, y. The first plan and the
+  // re-plans in the crouch start from it; a mid-stance re-plan from the robot as it is then.
+  PlanStart start_;
   double foot_y_ = 0.0;  // m, W, their middle's y
 
   // The estimated ball's loop.
