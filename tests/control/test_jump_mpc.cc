@@ -10,6 +10,7 @@
 #include "bbq/model/leg_kinematics.h"
 #include "bbq/model/params.h"
 #include "bbq/model/srbm3d.h"
+#include "bbq/qp/ipopt_qp.h"
 
 namespace bbq {
 namespace {
@@ -171,6 +172,36 @@ TEST(JumpMpc, ReferenceAbovePushesHarder) {
     EXPECT_LE(f.z(), params.force_max + 1e-6);
     EXPECT_LE(std::abs(f.x()), params.friction * f.z() + 1e-6);
   }
+}
+
+// The QP solver is a plug-in (qp/qp_solver.h): IPOPT, the reference, in place of the dense
+// active-set solver gives the same forces and torques on a push whose force caps and friction
+// rows are active (a forward push with force_max below the push's need).
+TEST(JumpMpc, AnotherQpSolverPlugsIn) {
+  const RobotParams robot = testing::Aliengo();
+  const WorldParams world;
+  JumpMpcParams params;
+  params.force_max = 0.4 * robot.mass * world.gravity;  // N, per foot: caps the push
+  JumpMpc dense(params, robot, world);
+  JumpMpc ipopt(params, robot, world, 0.0, std::make_unique<qp::IpoptQpSolver>());
+  EXPECT_STREQ(dense.solver().name(), "dense_active_set");
+  EXPECT_STREQ(ipopt.solver().name(), "ipopt");
+  const RobotState s = Standing(robot);
+  Srbm3d::State push = dense.MeasuredState(s);
+  push(Srbm3d::kPos + 2) += 0.1;
+  push(Srbm3d::kVel + 0) = 1.5;
+  push(Srbm3d::kVel + 2) = 1.5;
+  const JointCommand a = dense.Compute(s, Constant(push, s.t, s.t + 0.2), s.t);
+  const JointCommand b = ipopt.Compute(s, Constant(push, s.t, s.t + 0.2), s.t);
+  ASSERT_EQ(dense.last().qp.status, qp::QpStatus::kSolved);
+  ASSERT_EQ(ipopt.last().qp.status, qp::QpStatus::kSolved);
+  EXPECT_GT(dense.last().qp.active_constraints, 0);
+  EXPECT_LT(ipopt.last().qp.kkt_residual, 1e-6);
+  for (int i = 0; i < kNumLegs; ++i) {
+    EXPECT_NEAR(a.grf_W[i].z(), params.force_max, 1e-3) << "leg " << i << ": the cap binds";
+    EXPECT_LT((a.grf_W[i] - b.grf_W[i]).norm(), 1e-4) << "leg " << i;
+  }
+  EXPECT_LT((a.tau - b.tau).lpNorm<Eigen::Infinity>(), 1e-4);
 }
 
 TEST(JumpMpc, FeetOutOfContactGetNothing) {

@@ -10,9 +10,6 @@
 namespace bbq {
 namespace {
 
-// Largest QP of a horizon of h knots: 12 forces and 5 rows (4 friction, 1 normal) per knot.
-constexpr int kRowsPerKnot = 5 * qp::MpcQp::kFeet;
-
 JumpMpcParams Checked(const JumpMpcParams& p) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("JumpMpc: " + what); };
   if (p.horizon < 1 || p.horizon > 16)
@@ -124,7 +121,7 @@ JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double g
 }
 
 JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world,
-                 double command_latency)
+                 double command_latency, std::unique_ptr<qp::QpSolver> solver)
     : p_(Checked(params)),
       latency_(command_latency >= 0.0 ? command_latency
                                       : throw std::invalid_argument("JumpMpc: latency < 0")),
@@ -133,7 +130,9 @@ JumpMpc::JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const Wo
       model_(robot, robot.mass),
       weights_(MakeWeights(p_)),
       mpc_(p_.horizon),
-      solver_(qp::MpcQp::kNu * p_.horizon, kRowsPerKnot * p_.horizon) {}
+      solver_(solver ? std::move(solver)
+                     : std::make_unique<qp::DenseQpSolver>(qp::MpcQp::kNu * p_.horizon,
+                                                           kRowsPerKnot * p_.horizon)) {}
 
 void JumpMpc::ContinuousModel(const Srbm3d::FootVectors& foot_W, const Srbm3d::State& x,
                               const Eigen::Vector3d& rate_offset, Srbm3d::StateMatrix* A,
@@ -330,14 +329,14 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
       p_.q_angle[0] + p_.lateral_roll_weight * reference.stance_lateral_shift;
   weights_.Q_terminal(Srbm3d::kTheta) = p_.terminal_scale * weights_.Q(Srbm3d::kTheta);
   mpc_.Build(x0, h, weights_, p_.friction, p_.force_max);
-  last_.qp = solver_.Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),
-                           p_.warm_start);
+  last_.qp = solver_->Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),
+                            p_.warm_start);
   if (last_.qp.status != qp::QpStatus::kSolved) {
     Remember(t_meas, Srbm3d::Input::Zero());
     return cmd;
   }
 
-  const qp::MpcQp::InputVector u = mpc_.Force(solver_.solution(), 0);
+  const qp::MpcQp::InputVector u = mpc_.Force(solver_->solution(), 0);
   Remember(t_meas, u);
   for (int i = 0; i < kNumLegs; ++i) {
     const Eigen::Vector3d f_W = u.segment<3>(3 * i);

@@ -40,7 +40,8 @@
 //      e_h)²), e_h = x_h − x_ref,h: the first-order landing error, along and across, of the
 //      take-off error (the plan's landing gradient and lateral gain; with a hit roll in the
 //      reference, the lateral term holds the landing at the plan's lateral shift), friction
-//      pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by qp::DenseQpSolver.
+//      pyramids (μ) and 0 ≤ f_z ≤ force_max; solved by a qp::QpSolver (qp::DenseQpSolver
+//      unless another is given).
 //   5. Torques from the first knot's forces f_i (ground on robot, W; DESIGN.md §3.5):
 //      the leg pushes the ground with −f_i, so τ_i = J_iᵀ R_WBᵀ (−f_i) = −J_iᵀ R_WBᵀ f_i,
 //      J_i = ∂p_foot,i,B / ∂q_i (LegKinematics::FootJacobian); plus the rotors' share
@@ -54,6 +55,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -65,6 +67,7 @@
 #include "bbq/plan/plan.h"
 #include "bbq/qp/dense_qp_solver.h"
 #include "bbq/qp/mpc_qp.h"
+#include "bbq/qp/qp_solver.h"
 
 namespace bbq {
 
@@ -104,6 +107,9 @@ JumpReference JumpReferenceFromPlan(const Plan& plan, double t_release, double g
 
 class JumpMpc {
  public:
+  // The QP of a horizon of h knots has at most h · qp::MpcQp::kNu variables (12 forces per
+  // knot) and h · kRowsPerKnot rows (per knot and foot: 4 friction rows, 1 normal-force row).
+  static constexpr int kRowsPerKnot = 5 * qp::MpcQp::kFeet;
   struct Diagnostics {
     int horizon = 0;
     double dt = 0.0;  // s
@@ -114,14 +120,18 @@ class JumpMpc {
 
   // Throws std::invalid_argument for parameters outside their documented ranges.
   // `command_latency` (s, ≥ 0): how long after Compute its torques act (the loop latency).
+  // `solver`: the QP solver (qp/qp_solver.h); null: qp::DenseQpSolver sized for the horizon,
+  // the real-time one. A given solver must take horizon · kNu variables and horizon ·
+  // kRowsPerKnot rows.
   JumpMpc(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world,
-          double command_latency = 0.0);
+          double command_latency = 0.0, std::unique_ptr<qp::QpSolver> solver = nullptr);
 
   // Torques for the tick at time t (s). Throws std::invalid_argument for an invalid reference.
   // t: the measurement's time; the command acts from t + command_latency.
   JointCommand Compute(const RobotState& state, const JumpReference& reference, double t);
 
   const Diagnostics& last() const { return last_; }
+  const qp::QpSolver& solver() const { return *solver_; }
   const JumpMpcParams& params() const { return p_; }
 
   // Dynamic horizon of step 2 for T = t_t − t (s): the knot count and dt (s).
@@ -154,7 +164,7 @@ class JumpMpc {
   Srbm3d model_;
   qp::MpcQp::Weights weights_;
   qp::MpcQp mpc_;
-  qp::DenseQpSolver solver_;
+  std::unique_ptr<qp::QpSolver> solver_;
   Diagnostics last_;
   double last_t_meas_ = -1e9;  // s, the previous call's measurement time
   // Commands sent within the last latency (time sent, forces), oldest first.

@@ -39,53 +39,13 @@
 #include <span>
 #include <vector>
 
+#include "bbq/qp/qp_solver.h"
+#include "bbq/qp/qp_types.h"
+
 namespace bbq::qp {
 
-// Constraint rows C (rows × cols) in compressed sparse row form: row i has the entries
-// value[k], column col[k], for k in [row_start[i], row_start[i + 1]); columns ascend within a
-// row. A view: the arrays stay owned by the caller and must outlive the Solve call.
-struct SparseRows {
-  int rows = 0, cols = 0;
-  const int* row_start = nullptr;  // rows + 1 entries, row_start[0] = 0
-  const int* col = nullptr;
-  const double* value = nullptr;
-};
-
-enum class QpStatus {
-  kSolved,         // KKT point found (all constraints within primal_tolerance)
-  kMaxIterations,  // iteration limit reached; z is dual feasible but violates constraints
-  kInfeasible,     // no z satisfies the constraints (or some l_i > u_i)
-  kNotConvex,      // H is not symmetric positive definite (Cholesky failed)
-  kInvalidInput,   // NaN or Inf in H, g or C, or NaN in l, u
-};
-const char* ToString(QpStatus status);
-
-struct QpSettings {
-  int max_iterations = 1000;       // active-set changes (adds + drops) per solve
-  double primal_tolerance = 1e-9;  // violation / ‖c_i‖ (units of z) accepted as satisfied
-  // A constraint whose normal is, in the H⁻¹ metric, within this relative distance of the span
-  // of the active normals is treated as linearly dependent (-).
-  double dependency_tolerance = 1e-12;
-};
-
-struct QpInfo {
-  QpStatus status = QpStatus::kInvalidInput;
-  int iterations = 0;            // main-loop active-set changes
-  int warm_start_additions = 0;  // constraints of the warm-start guess put into the active set
-  int active_constraints = 0;    // inequality sides active at the end (equalities not counted)
-  double objective = 0.0;        // ½ zᵀ H z + gᵀ z
-  double stationarity = 0.0;
-  double primal_infeasibility = 0.0;
-  double dual_infeasibility = 0.0;
-  double complementarity = 0.0;
-  double kkt_residual = 0.0;  // max of the four residuals above
-};
-
-class DenseQpSolver {
+class DenseQpSolver final : public QpSolver {
  public:
-  using MatrixRef = Eigen::Ref<const Eigen::MatrixXd>;
-  using VectorRef = Eigen::Ref<const Eigen::VectorXd>;
-
   // Throws std::invalid_argument unless max_variables ≥ 1 and max_constraints ≥ 0.
   DenseQpSolver(int max_variables, int max_constraints, const QpSettings& settings = {});
 
@@ -99,10 +59,11 @@ class DenseQpSolver {
   // The same with C given as sparse rows (skips the O(m n) scan of a dense C). Also throws
   // std::invalid_argument if the row structure is malformed.
   QpInfo Solve(const MatrixRef& H, const VectorRef& g, const SparseRows& C, const VectorRef& l,
-               const VectorRef& u, bool warm_start = false);
+               const VectorRef& u, bool warm_start = false) override;
+  const char* name() const override { return "dense_active_set"; }
 
   // Solution z (size n of the last solve) and row multipliers λ (size m, sign as above).
-  Eigen::Ref<const Eigen::VectorXd> solution() const { return z_.head(n_); }
+  Eigen::Ref<const Eigen::VectorXd> solution() const override { return z_.head(n_); }
   Eigen::Ref<const Eigen::VectorXd> multipliers() const { return lambda_.head(m_); }
   // Active inequality sides of the last solve: +(i + 1) for row i at its lower bound,
   // −(i + 1) at its upper bound (equality rows are not listed).

@@ -11,10 +11,13 @@
 #include <IpIpoptApplication.hpp>
 #include <IpIpoptData.hpp>
 #include <IpTNLP.hpp>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "bbq/qp/qp_solver.h"
 
 namespace bbq::qp {
 
@@ -24,6 +27,9 @@ struct IpoptQpResult {
   int iterations = 0;
   double objective = 0.0;
   Eigen::VectorXd z;
+  // Row multipliers in DenseQpSolver's sign (H z + g = Cᵀ λ: λ_i > 0 at a lower bound); IPOPT's
+  // own λ of the Lagrangian f + λᵀ(C z) is −λ.
+  Eigen::VectorXd lambda;
 };
 
 class IpoptQpReference {
@@ -61,6 +67,7 @@ class IpoptQpReference {
     result.iterations = nlp->iterations;
     result.objective = nlp->objective;
     result.z = nlp->z;
+    result.lambda = -nlp->lambda;
     return result;
   }
 
@@ -149,15 +156,16 @@ class IpoptQpReference {
       return true;
     }
     void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
-                           const Number*, Index, const Number*, const Number*, Number obj,
+                           const Number*, Index m, const Number*, const Number* lam, Number obj,
                            const Ipopt::IpoptData* ip_data,
                            Ipopt::IpoptCalculatedQuantities*) override {
       z = Eigen::Map<const Eigen::VectorXd>(x, n);
+      lambda = Eigen::Map<const Eigen::VectorXd>(lam, m);
       objective = obj;
       iterations = ip_data != nullptr ? ip_data->iter_count() : 0;
     }
 
-    Eigen::VectorXd z;
+    Eigen::VectorXd z, lambda;
     double objective = 0.0;
     int iterations = 0;
 
@@ -171,6 +179,58 @@ class IpoptQpReference {
   };
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+};
+
+// IPOPT behind the QpSolver interface (qp/qp_solver.h): the reference a test or a benchmark
+// plugs into the jump MPC in place of DenseQpSolver. Allocates (C is made dense); no warm start
+// (IPOPT's interior point starts afresh). Its QpInfo: kSolved if IPOPT succeeded, kMaxIterations
+// if it ran out of iterations, else kInfeasible; the residuals are recomputed on the QP as given
+// (DenseQpSolver's definitions; the dual one is zero, as an interior point keeps its bound
+// multipliers positive); warm_start_additions and active_constraints stay 0.
+class IpoptQpSolver final : public QpSolver {
+ public:
+  explicit IpoptQpSolver(double tol = 1e-10, int max_iterations = 3000)
+      : ipopt_(tol, max_iterations) {}
+
+  const char* name() const override { return "ipopt"; }
+  QpInfo Solve(const MatrixRef& H, const VectorRef& g, const SparseRows& C, const VectorRef& l,
+               const VectorRef& u, bool /*warm_start*/) override {
+    const int n = int(H.rows());
+    if (H.cols() != n || g.size() != n || C.cols != n || l.size() != C.rows || u.size() != C.rows)
+      throw std::invalid_argument("IpoptQpSolver::Solve: inconsistent sizes");
+    Eigen::MatrixXd Cd = Eigen::MatrixXd::Zero(C.rows, n);
+    for (int i = 0; i < C.rows; ++i)
+      for (int k = C.row_start[i]; k < C.row_start[i + 1]; ++k) Cd(i, C.col[k]) = C.value[k];
+    const IpoptQpResult r = ipopt_.Solve(H, g, Cd, l, u);
+    QpInfo info;
+    info.status = r.solved                                              ? QpStatus::kSolved
+                  : r.status == int(Ipopt::Maximum_Iterations_Exceeded) ? QpStatus::kMaxIterations
+                                                                        : QpStatus::kInfeasible;
+    info.iterations = r.iterations;
+    z_ = r.z.size() == n ? r.z : Eigen::VectorXd::Zero(n);
+    const Eigen::VectorXd lambda =
+        r.lambda.size() == C.rows ? r.lambda : Eigen::VectorXd::Zero(C.rows);
+    info.objective = 0.5 * z_.dot(H * z_) + g.dot(z_);
+    info.stationarity = (H * z_ + g - Cd.transpose() * lambda).lpNorm<Eigen::Infinity>();
+    const Eigen::VectorXd cz = Cd * z_;
+    for (int i = 0; i < C.rows; ++i) {
+      const double below = std::isfinite(l[i]) ? std::max(l[i] - cz[i], 0.0) : 0.0;
+      const double above = std::isfinite(u[i]) ? std::max(cz[i] - u[i], 0.0) : 0.0;
+      info.primal_infeasibility = std::max({info.primal_infeasibility, below, above});
+      const double bound = lambda[i] > 0.0 ? l[i] : u[i];
+      if (lambda[i] != 0.0 && std::isfinite(bound))
+        info.complementarity =
+            std::max(info.complementarity, std::abs(lambda[i]) * std::abs(cz[i] - bound));
+    }
+    info.kkt_residual = std::max({info.stationarity, info.primal_infeasibility,
+                                  info.dual_infeasibility, info.complementarity});
+    return info;
+  }
+  Eigen::Ref<const Eigen::VectorXd> solution() const override { return z_; }
+
+ private:
+  IpoptQpReference ipopt_;
+  Eigen::VectorXd z_;
 };
 
 }  // namespace bbq::qp
