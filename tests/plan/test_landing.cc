@@ -18,13 +18,6 @@ struct Case {
 
 class LandingModel : public ::testing::TestWithParam<Case> {};
 
-BallRelease2d ReleaseOf(const JumpRequest& r) {
-  BallRelease2d rel;
-  rel.p[0] = r.ball_x, rel.p[1] = r.ball_z;
-  rel.v[0] = r.ball_vx, rel.v[1] = r.ball_vz;
-  return rel;
-}
-
 TEST_P(LandingModel, FindsThePlansHitAndLandingAndItsGradientPredictsPerturbations) {
   JumpPlanner planner{testing::UnlimitedPlannerSetup()};
   JumpRequest req;
@@ -34,7 +27,7 @@ TEST_P(LandingModel, FindsThePlansHitAndLandingAndItsGradientPredictsPerturbatio
   const Plan p = planner.Solve(req);
   ASSERT_EQ(p.status, PlanStatus::kSolved) << p.message;
   const JumpProblemData& d = planner.problem().data();
-  const BallRelease2d rel = ReleaseOf(req);
+  const BallRelease rel = ReleaseOf(req);
   const double z_land = req.target_z + d.ball.radius, max_flight = d.params.flight_max;
   // From a poor guess, so that the bracket and Newton do the work.
   const FlightLanding f = PredictLanding(d.ball, rel, p.takeoff_state.data(), p.t_takeoff,
@@ -89,17 +82,17 @@ INSTANTIATE_TEST_SUITE_P(PaperCases, LandingModel,
 TEST(LandingGradientFailures, AreReportedNotZeroedSilently) {
   const BallModel ball = MakeProblemData(testing::AliengoPlannerSetup()).ball;
   const double x_t[6] = {0.0, 0.38, 0.0, 0.0, 1.5, 0.0};
-  BallRelease2d below;  // a ball under the trunk top's plane all along: no hit
-  below.p[0] = 0.0;
-  below.p[1] = 0.1;
-  below.v[1] = -1.0;
+  BallRelease below;  // a ball under the trunk top's plane all along: no hit
+  below.p_W.x() = 0.0;
+  below.p_W.z() = 0.1;
+  below.v_W.z() = -1.0;
   const LandingGradient none = LandingGradientOf(ball, below, x_t, 0.3, 0.5, 0.4, 0.0);
   EXPECT_FALSE(none.ok());
   EXPECT_STREQ(none.failure, "no hit");
   EXPECT_EQ(none.gradient.norm(), 0.0);
-  BallRelease2d above;  // a hit, and a landing height the ball never comes down to
-  above.p[0] = 0.0;
-  above.p[1] = 1.56;
+  BallRelease above;  // a hit, and a landing height the ball never comes down to
+  above.p_W.x() = 0.0;
+  above.p_W.z() = 1.56;
   const LandingGradient high = LandingGradientOf(ball, above, x_t, 0.3, 0.5, 0.4, 50.0);
   EXPECT_FALSE(high.ok());
   EXPECT_STREQ(high.failure, "no landing");
@@ -113,17 +106,17 @@ TEST(LandingModelMisses, APlaneCrossingFarFromTheTrunkOrNoneAtAll) {
   const double x_t[6] = {0.0, 0.38, 0.1, 0.0, 1.2, 0.1};
   // The model finds the trunk top's plane, not the trunk: a ball 3 m ahead crosses the plane
   // 3 m along it (the caller checks l against the trunk's length).
-  BallRelease2d ahead;
-  ahead.p[0] = 3.0;
-  ahead.p[1] = 1.56;
+  BallRelease ahead;
+  ahead.p_W.x() = 3.0;
+  ahead.p_W.z() = 1.56;
   const FlightLanding f = PredictLanding(ball, ahead, x_t, 0.37, 0.45, 0.4, ball.radius);
   ASSERT_TRUE(f.hit);
   EXPECT_GT(f.l_hit, 2.5);
   // A ball already below the plane at take-off is no hit.
-  BallRelease2d low = ahead;
-  low.p[0] = 0.0;
-  low.p[1] = 1.0;  // at t = 0.37 s: 0.33 m, below the trunk top + r (0.49 m)
-  const double z_ball = low.p[1] - 0.5 * ball.gravity * 0.37 * 0.37;
+  BallRelease low = ahead;
+  low.p_W.x() = 0.0;
+  low.p_W.z() = 1.0;  // at t = 0.37 s: 0.33 m, below the trunk top + r (0.49 m)
+  const double z_ball = low.p_W.z() - 0.5 * ball.gravity * 0.37 * 0.37;
   ASSERT_LT(z_ball, x_t[1] + ball.contact_height + ball.radius);
   EXPECT_FALSE(PredictLanding(ball, low, x_t, 0.37, 0.45, 0.4, ball.radius).hit);
 }

@@ -9,11 +9,12 @@ namespace bbq {
 namespace {
 
 // Height of the ball centre above the trunk top's plane minus r (zero at the hit), and l.
-double HitResidual(const BallModel& b, const BallRelease2d& rel, const double* x_t, double t_t,
+double HitResidual(const BallModel& b, const BallRelease& rel, const double* x_t, double t_t,
                    double t, double* l) {
   double q[6], p[2], v[2];
   PlanarFlight(x_t, t - t_t, b.gravity, q);
-  BallisticState(rel.p, rel.v, b.gravity, t, p, v);
+  const double p0[2] = {rel.p_W.x(), rel.p_W.z()}, v0[2] = {rel.v_W.x(), rel.v_W.z()};
+  BallisticState(p0, v0, b.gravity, t, p, v);
   const double dx = p[0] - q[0], dz = p[1] - q[1];
   const double c = std::cos(q[2]), s = std::sin(q[2]);
   if (l) *l = c * dx - s * dz;
@@ -22,7 +23,7 @@ double HitResidual(const BallModel& b, const BallRelease2d& rel, const double* x
 
 }  // namespace
 
-FlightLanding PredictLanding(const BallModel& ball, const BallRelease2d& release,
+FlightLanding PredictLanding(const BallModel& ball, const BallRelease& release,
                              const double* x_takeoff, double t_takeoff, double t_hit_guess,
                              double max_flight, double z_land) {
   FlightLanding out;
@@ -54,7 +55,9 @@ FlightLanding PredictLanding(const BallModel& ball, const BallRelease2d& release
   }
   double q[6], p[2], v[2];
   PlanarFlight(x_takeoff, t - t_takeoff, ball.gravity, q);
-  BallisticState(release.p, release.v, ball.gravity, t, p, v);
+  const double p0[2] = {release.p_W.x(), release.p_W.z()};
+  const double v0[2] = {release.v_W.x(), release.v_W.z()};
+  BallisticState(p0, v0, ball.gravity, t, p, v);
   HitResidual(ball, release, x_takeoff, t_takeoff, t, &out.l_hit);
   double v_out[2];
   CollideBall(ball, q, out.l_hit, v, v_out, &out.approach);
@@ -65,7 +68,7 @@ FlightLanding PredictLanding(const BallModel& ball, const BallRelease2d& release
   return out;
 }
 
-LandingGradient LandingGradientOf(const BallModel& ball, const BallRelease2d& release,
+LandingGradient LandingGradientOf(const BallModel& ball, const BallRelease& release,
                                   const double* x_takeoff, double t_takeoff, double t_hit_guess,
                                   double max_flight, double z_land) {
   LandingGradient out;
@@ -85,7 +88,9 @@ LandingGradient LandingGradientOf(const BallModel& ball, const BallRelease2d& re
   for (int i = 0; i < 6; ++i) x[i] = J::Variable(x_takeoff[i], i);
   const J t = J::Variable(hit.t_hit, 6);
   PlanarFlight(x, t - t_takeoff, ball.gravity, q);
-  BallisticState(release.p, release.v, ball.gravity, t, p, v);
+  const double p0[2] = {release.p_W.x(), release.p_W.z()};
+  const double v0[2] = {release.v_W.x(), release.v_W.z()};
+  BallisticState(p0, v0, ball.gravity, t, p, v);
   const J dx = p[0] - q[0], dz = p[1] - q[1];
   const J c = cos(q[2]), s = sin(q[2]);
   l = c * dx - s * dz;

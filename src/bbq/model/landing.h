@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "bbq/model/ball.h"
+#include "bbq/model/ball_release.h"
 
 namespace bbq {
 
@@ -28,12 +29,7 @@ struct FlightLanding {
   double approach = 0.0;   // m/s, (v⁻ − v_p)·n at the hit, < 0 when approaching
 };
 
-struct BallRelease2d {
-  double p[2] = {0.0, 1.56};  // m, ball centre at release (t = 0)
-  double v[2] = {0.0, 0.0};   // m/s
-};
-
-FlightLanding PredictLanding(const BallModel& ball, const BallRelease2d& release,
+FlightLanding PredictLanding(const BallModel& ball, const BallRelease& release,
                              const double* x_takeoff, double t_takeoff, double t_hit_guess,
                              double max_flight, double z_land);
 
@@ -52,7 +48,7 @@ struct LandingGradient {
   const char* failure = nullptr;
   bool ok() const { return failure == nullptr; }
 };
-LandingGradient LandingGradientOf(const BallModel& ball, const BallRelease2d& release,
+LandingGradient LandingGradientOf(const BallModel& ball, const BallRelease& release,
                                   const double* x_takeoff, double t_takeoff, double t_hit_guess,
                                   double max_flight, double z_land);
 

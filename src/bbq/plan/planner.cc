@@ -769,9 +769,7 @@ bool VerifyPlan(const JumpProblem& problem, const RobotParams& robot, Plan* plan
       });
   const double a = 0.5 * robot.trunk_length, ox = -robot.takeoff_com_x;
   const bool on_trunk = std::abs(l - ox) <= a;
-  BallRelease2d release;
-  release.p[0] = req.ball_x, release.p[1] = req.ball_z;
-  release.v[0] = req.ball_vx, release.v[1] = req.ball_vz;
+  const BallRelease release = ReleaseOf(req);
   if (std::isfinite(tau))
     plan->lateral_landing_gain = -(1.0 + d.ball.restitution) * std::max(-approach, 0.0) * tau;
   // The lateral part (Plan's comment): a level hit keeps k_t of the ball's v_y (the trunk's
@@ -845,9 +843,7 @@ bool VerifyPlanInAir(const JumpProblem& problem, const RobotParams& robot, const
   const bool on_trunk = std::abs(l - ox) <= a;
   // ∂ landing / ∂ take-off of the NLP's ballistic ball (its virtual release).
   const JumpRequest& nlp = problem.request();
-  BallRelease2d release;
-  release.p[0] = nlp.ball_x, release.p[1] = nlp.ball_z;
-  release.v[0] = nlp.ball_vx, release.v[1] = nlp.ball_vz;
+  const BallRelease release = ReleaseOf(nlp);
   SetLandingGradient(LandingGradientOf(d.ball, release, roll[N - 1].data(), plan->t_takeoff,
                                        plan->t_hit, d.params.flight_max,
                                        nlp.target_z + d.ball.radius),

@@ -11,15 +11,10 @@
 #include <Eigen/Core>
 
 #include "bbq/model/ball_flight.h"
+#include "bbq/model/ball_release.h"  // BallRelease: times on the simulation clock
 #include "bbq/sim/sim_setup.h"
 
 namespace bbq {
-
-struct BallRelease {
-  double time = 0.0;                               // s, simulation time of the release
-  Eigen::Vector3d p_W = Eigen::Vector3d(0, 0, 2);  // m, ball centre at release
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();   // m/s, ball velocity at release
-};
 
 struct ReleaseMotion {
   enum class Kind { kReleaser, kHand, kToss };
