@@ -468,7 +468,7 @@ TEST(BallSensor, TheDefaultCameraSeesTheBallOverMostOfItsFall) {
       EpisodeSpec spec;
       spec.ball_xz = {x, z};
       spec.target_xz = {1.0, 0.0};
-      EpisodeController ctl(c, spec);
+      EpisodeController ctl(c, spec, CaseRelease(c, spec));
       sim.Reset(CaseRelease(c, spec));
       Recorder rec(c);
       // The closed loop's controller; the recorder sees what it is handed (a copy of the

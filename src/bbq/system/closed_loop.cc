@@ -28,6 +28,18 @@ JumpRequest RequestOf(const EpisodeSpec& spec) {
   return r;
 }
 
+// The request of the ball `told` (its state at its release) and the target of `spec`.
+JumpRequest RequestOf(const EpisodeSpec& spec, const BallRelease& told) {
+  JumpRequest r = RequestOf(spec);
+  r.ball_x = told.p_W.x();
+  r.ball_y = told.p_W.y();
+  r.ball_z = told.p_W.z();
+  r.ball_vx = told.v_W.x();
+  r.ball_vy = told.v_W.y();
+  r.ball_vz = told.v_W.z();
+  return r;
+}
+
 nlohmann::ordered_json Array6(const Vector6d& v) {
   return nlohmann::ordered_json::array({v[0], v[1], v[2], v[3], v[4], v[5]});
 }
@@ -49,11 +61,11 @@ nlohmann::json RandomizedJson(const std::optional<EpisodeTruth>& truth) {
 }
 
 EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& spec,
-                                     const BallLoopOptions& options)
+                                     const BallRelease& told, const BallLoopOptions& options)
     : config_(WithKnownLatency(config)),
       options_(options),
-      request_(RequestOf(spec)),
-      release_time_(config_.sim.release_time),
+      request_(RequestOf(spec, told)),
+      release_time_(told.time),
       legs_(config_.robot),
       planner_(MakePlannerSetup(config_)),
       jump_(config_.control.jump_mpc, config_.robot, config_.world,
@@ -354,19 +366,12 @@ nlohmann::json RunClosedLoopEpisode(const Config& config, Simulation& sim, const
   if (const std::string bad = ValidateRequest(RequestOf(spec), MakePlannerSetup(config));
       !bad.empty())
     throw UsageError("invalid request: " + bad);
-  // What the robot is told (ReleaseMotion::told): the releaser's case as today; a hand's or a
-  // toss's true state (the perfect sensor's).
-  Config told_config = config;
-  EpisodeSpec told = spec;
-  if (config.ball.release != "releaser") {
-    const ReleaseMotion motion = sim.MotionFor(CaseRelease(config, spec));
-    told_config.sim.release_time = motion.told.time;
-    told.ball_xz = Eigen::Vector2d(motion.told.p_W.x(), motion.told.p_W.z());
-    told.ball_v_xz = Eigen::Vector2d(motion.told.v_W.x(), motion.told.v_W.z());
-    told.ball_y = motion.told.p_W.y();
-    told.ball_vy = motion.told.v_W.y();
-  }
-  EpisodeController controller(told_config, told, options);
+  // What the robot is told (ReleaseMotion::told): the releaser's case as today (a truth's
+  // release offsets untold); a hand's or a toss's true state (the perfect sensor's).
+  const BallRelease told = config.ball.release == "releaser"
+                               ? CaseRelease(config, spec)
+                               : sim.MotionFor(CaseRelease(config, spec)).told;
+  EpisodeController controller(config, spec, told, options);
   EpisodeOutcome o;  // the ball's and the robot's judgement, then the plan's below
   nlohmann::json summary = RunEpisode(config, sim, controller, spec, log, hooks, starts, &o);
   const nlohmann::ordered_json extra = controller.Summary();

@@ -60,8 +60,12 @@ struct BallLoopOptions {
 
 class EpisodeController final : public Controller {
  public:
-  // The ball is released at config.sim.release_time (s, simulation clock) as in `spec`.
-  EpisodeController(const Config& config, const EpisodeSpec& spec,
+  // `told`: the ball's release the robot is told with ball.sensor = perfect (its time on the
+  // simulation clock and its state: ReleaseMotion::told, or CaseRelease(config, spec) for the
+  // releaser), the one release time of this controller; with an estimated ball the robot is
+  // told nothing and finds the release itself (told.time is then only the summary's time
+  // origin). `spec`: the target.
+  EpisodeController(const Config& config, const EpisodeSpec& spec, const BallRelease& told,
                     const BallLoopOptions& options = {});
 
   JointCommand Compute(const RobotState& state) override;
