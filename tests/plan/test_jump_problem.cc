@@ -162,7 +162,7 @@ TEST(JumpProblem, LayoutIsStageInterleaved) {
   const JumpProblem p = MakeProblem();
   const int N = p.knots();
   EXPECT_EQ(p.num_variables(), 10 * (N - 1) + 6 + 5);
-  EXPECT_EQ(p.num_constraints(), 14 * (N - 1) + JumpProblem::kEventRows);
+  EXPECT_EQ(p.num_constraints(), 14 * (N - 1) + EventConstraint::kRows);
   EXPECT_EQ(p.U(0), 6);
   EXPECT_EQ(p.X(1), 10);
   EXPECT_EQ(p.G(0), p.X(N - 1) + 6);

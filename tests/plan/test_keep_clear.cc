@@ -109,7 +109,7 @@ TEST(KeepClear, ClearanceRowsMatchFiniteDifferencesAtRealPlans) {
     const JumpProblem& problem = planner.problem();
     std::vector<double> w = p.solution;
     const int n = problem.num_variables(), m = problem.num_constraints();
-    const int row0 = m - JumpProblem::kEventRows + JumpProblem::kClearanceRow;
+    const int row0 = problem.event_row(EventConstraint::kClearDescent);
     std::vector<double> vals(problem.jacobian_nnz()), dense(size_t(m) * n, 0.0);
     problem.JacobianValues(w.data(), vals.data());
     for (int e = 0; e < problem.jacobian_nnz(); ++e)

@@ -3,96 +3,49 @@
 // derivatives and their sparsity. IPOPT (plan/ipopt_solver.h) and any structure-exploiting
 // solver take this same object.
 //
-// Decision vector w, stage-interleaved (k = 0 .. N−1 knots from t_j to t_t, δt = (t_t − t_j)/(N−1)):
-//   w = [X_0, U_0, X_1, U_1, ..., U_{N−2}, X_{N−1}, t_t, t_h, l_h, θ_h, τ_e]
-//   X_k = planar state [x, z, θ, ẋ, ż, θ̇] (model/planar.h), U_k = [f_fx, f_fz, f_rx, f_rz],
-//   t_t take-off and t_h hit time (s, from the ball's release), l_h contact point along the
-//   trunk (m), θ_h pitch at the hit (rad), τ_e ball flight time after the hit (s).
+// JumpProblem is the formulation: it owns the variable layout (plan/nlp_layout.h, where
+// X_k, U_k and the globals sit in w), the cost, the variables' bounds, and assembles the
+// constraint pieces, each with its own rows, bounds, Jacobian and Hessian:
+//   DynamicsConstraint (plan/dynamics_constraint.h): X_{k+1} − f(X_k, U_k, δt) = 0,
+//     6 rows per interval k = 0..N−2;
+//   FrictionConstraint (plan/friction_constraint.h): the friction cones, 4 per interval;
+//   ReachConstraint (plan/reach_constraint.h): leg reach and extension speed, 4 per knot
+//     k = 1..N−1;
+//   EventConstraint (plan/event_constraint.h): hit, landing point, flight time, clearance
+//     (11 rows).
+// Row order (the offsets computed once, in the constructor): per interval k = 0..N−2 its
+// dynamics then its friction rows (stride 10), then the reach rows per knot, then the events.
 // The hit state is not a variable: it is the ballistic flight of X_{N−1} for t_h − t_t.
 //
 // Cost: s Σ_k U_kᵀ U_k (s = cost_scale).
-// Constraints, in row order:
-//   per interval k = 0..N−2:  X_{k+1} − f(X_k, U_k, δt) = 0                    (6)
-//                             ±f_x − μ f_z ≤ 0 for front and rear              (4)
-//   per knot k = 1..N−1:      ℓ_min² ≤ |foot − hip|² ≤ ℓ_max², front and rear  (2)
-//                               (hip = CoM + R(θ)(hip_front_x or hip_rear_x, hip_z))
-//                             leg extension rate within the knee's speed limit (2):
-//                               s² − κ² ω² l₁² l₂² (1 − c²) ≤ 0, with s = ℓ ℓ̇ = −(foot − hip)·ṗ_hip
-//                               and c = cos(knee) = (ℓ² − l₁² − l₂²)/(2 l₁ l₂), since
-//                               ℓ ℓ̇ = −l₁ l₂ sin(knee) q̇_knee and |q̇_knee| ≤ κ ω_calf,max
-//   event (9 rows, then 2 clearance rows):
-//                    ball centre at t_h = CoM + R(θ_h)[l_h, h + r]           (2)
-//                    θ_h = θ_t + θ̇_t (t_h − t_t)                               (1)
-//                    ball centre at z_land = target_z + r after τ_e          (1)
-//                    ball x at that time = target_x                          (1)
-//                    descending there: v⁺_z − g τ_e ≤ −v_desc                (1)
-//                    approaching at the hit: (v⁻ − v_p)·n ≤ −v_approach       (1)
-//                    hit no lower than take-off: ż_t Δ − ½gΔ² ≥ 0             (1)
-//                    flight time Δ = t_h − t_t ∈ [flight_min, flight_max]    (1)
-//   clearance (2 rows): the ball's descent against the robot at rest after its landing,
-//                    x_r − x_c and x_r − target_x, with
-//                    x_r = x_t + ẋ_t (2 ż_t / g + a) + b ẋ_t |ẋ_t|   (the rest CoM x;
-//                      a, b = planner.landing_slide_time, landing_slide_gain)
-//                    x_c = p_x + v⁺_x τ_c, τ_c = (v⁺_z + √(v⁺_z² + 2g (p_z − z_c))) / g: the
-//                      ball's x where its centre descends through z_c = rest_top + r (the
-//                      trunk top of the rest pose; the ball comes down ~0.8 s after the hit,
-//                      when the landing's squat has ended). The ball's path from there to the
-//                      target is monotonic in x, so both ends on one side of the trunk keep it
-//                      clear. Only when the ball lands below z_c + margin (CheckClearance).
-//                    Bounds by SetClearance: kAhead both ≥ rear + r + margin (the trunk's
-//                    rear end past the ball), kBehind both ≤ −(front + r + margin), kNone
-//                    loose (≥ −kClearanceLoose, never active).
-// Bounds: X_0 = initial (crouched) state; take-off bounds on X_{N−1}; force bounds on U;
-// |l_h|, |θ_h|, t_t − t_j, τ_e as in PlannerParams.
+// Variable bounds: X_0 = initial (crouched) state; CoM height ≥ 0.05 m; take-off bounds on
+// X_{N−1} (pitch, ẋ, ż, θ̇); force bounds on U; t_t − t_j (stance_lo/hi), t_h, |l_h|, |θ_h|,
+// τ_e as in PlannerParams.
 #pragma once
 
-#include <limits>
 #include <vector>
 
-#include "bbq/model/ball.h"
 #include "bbq/model/jump_request.h"
 #include "bbq/model/lateral_motion.h"
-#include "bbq/model/planar.h"
+#include "bbq/plan/dynamics_constraint.h"
+#include "bbq/plan/event_constraint.h"
+#include "bbq/plan/friction_constraint.h"
+#include "bbq/plan/jump_problem_data.h"
+#include "bbq/plan/nlp_layout.h"
 #include "bbq/plan/params.h"
 #include "bbq/plan/plan.h"
+#include "bbq/plan/reach_constraint.h"
 
 namespace bbq {
 
-struct JumpProblemData {
-  PlanarModel robot;          // mass, pitch inertia, gravity, foot positions (W)
-  BallModel ball;             // radius, e, k_t, contact height
-  PlannerParams params;
-  double friction = 0.6;      // μ of the ground
-  // Hip joints (thigh axes) in the body frame relative to the planar point (the CoM): front
-  // (hip_front_x, hip_z), rear (hip_rear_x, hip_z), m.
-  // The robot's numbers below are NaN until MakeProblemData (plan/planner.h) sets them from
-  // the robot's description.
-  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
-  double hip_front_x = kUnset, hip_rear_x = kUnset, hip_z = kUnset;
-  double foot_center_z = kUnset;  // m, foot centre height in stance (reach is to it)
-  double descend_speed_min = 0.1; // m/s, ball must be falling at least this fast at landing
-  double thigh_length = kUnset, calf_length = kUnset;  // m, l₁, l₂
-  double leg_length_min = kUnset,
-         leg_length_max = kUnset;    // m, hip to foot (planner.leg_extension_*)
-  double hit_l_max = kUnset;         // m, |l_h| (planner.hit_l_fraction of the trunk's half-length)
-  double calf_speed_limit = kUnset;  // rad/s, ω
-  double initial_state[6] = {0, kUnset, 0, 0, 0, 0};
-  double trunk_half_width = kUnset;  // m, half the trunk top's width (the lateral rule)
-  // The robot's sideways start (SetStart; not in the planar NLP): where the lateral motion
-  // (model/lateral_motion.h, Plan::lateral) starts from.
-  LateralStart lateral_start;
-  // For the clearance rows: the trunk box's ends ahead of and behind the CoM (x, m) and the
-  // trunk top's height in the landing's rest pose (m).
-  double trunk_front = kUnset, trunk_rear = kUnset, rest_top = kUnset;
-};
-
 class JumpProblem {
  public:
-  static constexpr int kNx = 6, kNu = 4, kNg = 5;  // state, input, global variables
-  static constexpr int kEventRows = 11;
-  static constexpr int kClearanceRow = 9;     // first clearance row within the event rows
-  static constexpr double kClearanceLoose = 100.0;  // m, the rows' lower bound with kNone
-  enum Global { kTt = 0, kTh = 1, kLh = 2, kThetaH = 3, kTauE = 4 };
+  static constexpr int kNx = VariableLayout::kNx, kNu = VariableLayout::kNu,
+                       kNg = VariableLayout::kNg;  // state, input, global variables
+  using Global = VariableLayout::Global;
+  static constexpr Global kTt = VariableLayout::kTt, kTh = VariableLayout::kTh,
+                          kLh = VariableLayout::kLh, kThetaH = VariableLayout::kThetaH,
+                          kTauE = VariableLayout::kTauE;
 
   explicit JumpProblem(const JumpProblemData& data);
 
@@ -131,12 +84,19 @@ class JumpProblem {
   int knots() const { return N_; }
   int num_variables() const { return n_; }
   int num_constraints() const { return m_; }
-  int X(int k) const { return k * (kNx + kNu); }        // index of X_k in w
-  int U(int k) const { return k * (kNx + kNu) + kNx; }  // index of U_k in w
-  int G(int i) const { return (N_ - 1) * (kNx + kNu) + kNx + i; }
-  int event_row() const { return event_row_; }
-  // First row of interval k's dynamics block X_{k+1} − f(X_k, U_k, δt) (6 rows, then 4 friction).
-  int dynamics_row(int k) const { return 10 * k; }
+  const VariableLayout& layout() const { return layout_; }
+  int X(int k) const { return layout_.X(k); }  // index of X_k in w
+  int U(int k) const { return layout_.U(k); }  // index of U_k in w
+  int G(int i) const { return layout_.G(i); }  // index of global i (Global) in w
+  // The pieces' rows.
+  const RowBlock& dynamics_rows() const { return dynamics_rows_; }
+  const RowBlock& friction_rows() const { return friction_rows_; }
+  const RowBlock& reach_rows() const { return reach_rows_; }
+  const RowBlock& event_rows() const { return event_rows_; }
+  // The row of event i (EventConstraint::Row).
+  int event_row(int i = 0) const { return event_rows_.row(0, i); }
+  // First row of interval k's dynamics block X_{k+1} − f(X_k, U_k, δt).
+  int dynamics_row(int k) const { return dynamics_rows_.row(k); }
 
   void Bounds(double* w_lo, double* w_hi, double* g_lo, double* g_hi) const;
   double Cost(const double* w) const;
@@ -170,30 +130,19 @@ class JumpProblem {
   double TimeStep(const double* w) const { return (w[G(kTt)] - t_jump_) / (N_ - 1); }
 
  private:
-  // Block evaluators; their local variable lists are fixed by the layout above.
-  template <class T>
-  void DynamicsBlock(const T* in, T* out) const;  // in: X_k, U_k, t_t (11) -> f(...) (6)
-  // Σ_i lam_i ∇² DynamicsBlock_i (11×11, row-major), in closed form: the dynamics are
-  // polynomial and this is the solvers' most frequent second derivative.
-  void DynamicsHessian(const double* in, const double* lam, double* hess) const;
-  // Σ_r lam_r ∇² ReachBlock_r (6×6, row-major), in closed form (same reason).
-  void ReachHessian(const double* in, const double* lam, double* hess) const;
-  template <class T>
-  void EventBlock(const T* in, T* out) const;     // in: X_{N−1}, globals (11) -> 9 rows
-  template <class T>
-  void ReachBlock(const T* in, T* out) const;     // in: X_k (6) -> 2 lengths², 2 rate rows
-  void GatherDynamics(const double* w, int k, double* local) const;
-  void GatherEvent(const double* w, double* local) const;
-  int HessIndex(int r, int c);
+  ConstraintInputs inputs() const { return {data_, layout_, request_, t_jump_, clearance_}; }
 
   JumpProblemData data_;
   JumpRequest request_;
   Clearance clearance_ = Clearance::kNone;
   double t_jump_ = 0.0;  // s, t_j of request_ (see t_jump())
-  int N_, n_, m_, event_row_, reach_row_;
+  int N_, n_, m_;
+  VariableLayout layout_;
+  RowBlock dynamics_rows_, friction_rows_, reach_rows_, event_rows_;
   std::vector<int> jac_rows_, jac_cols_;
   std::vector<int> hess_rows_, hess_cols_;
-  // Hessian slots: per dynamics block 11x11 lower, event 11x11 lower, reach 3x3 lower, cost.
+  // Hessian slots of each piece's lower-triangle block (per stage, in stage order) and of the
+  // cost's diagonal.
   std::vector<int> hess_dyn_, hess_event_, hess_reach_, hess_cost_;
 };
 

@@ -107,15 +107,18 @@ HitEnvelope ComputeHitEnvelope(const JumpProblem& problem) {
   std::vector<double> wlo(problem.num_variables()), whi(problem.num_variables());
   std::vector<double> glo(problem.num_constraints()), ghi(problem.num_constraints());
   problem.Bounds(wlo.data(), whi.data(), glo.data(), ghi.data());
-  const int xt = problem.X(problem.knots() - 1), e = problem.event_row();
+  const int xt = problem.X(problem.knots() - 1);
+  using E = EventConstraint;
   auto var = [&](int i) { return Interval{wlo[i], whi[i]}; };
 
   // Take-off state X_t = X_{N−1}: its variable bounds (pitch, rates; z above the CoM floor).
   const Interval pitch_t = var(xt + 2), vx_t = var(xt + 3), vz_t = var(xt + 4);
   const Interval rate_t = var(xt + 5);
-  // Flight time Δ = t_h − t_t: row 8 bounds it, and row 7 (hit no lower than take-off,
-  // ż_t Δ − ½ g Δ² ≥ 0 with Δ ≥ 0) gives Δ ≤ 2 ż_t / g ≤ 2 max ż_t / g.
-  Interval flight = Meet({std::max(glo[e + 8], 0.0), ghi[e + 8]}, {0.0, 2.0 * vz_t.hi / g});
+  // Flight time Δ = t_h − t_t: kFlightTime bounds it, and kHitAboveTakeoff (hit no lower than
+  // take-off, ż_t Δ − ½ g Δ² ≥ 0 with Δ ≥ 0) gives Δ ≤ 2 ż_t / g ≤ 2 max ż_t / g.
+  const int flight_row = problem.event_row(E::kFlightTime);
+  Interval flight =
+      Meet({std::max(glo[flight_row], 0.0), ghi[flight_row]}, {0.0, 2.0 * vz_t.hi / g});
   // Hit time t_h: its own bounds, and t_t + Δ.
   const Interval t_hit =
       Meet(var(problem.G(JumpProblem::kTh)), Add(var(problem.G(JumpProblem::kTt)), flight));
@@ -136,8 +139,8 @@ HitEnvelope ComputeHitEnvelope(const JumpProblem& problem) {
   }
 
   // The CoM at the hit: x_h = x_t + ẋ_t Δ, ż_h = ż_t − g Δ, θ_h within its bounds and
-  // θ_t + θ̇_t Δ (row 2). Height: z_h = z_t + ż_t Δ − ½ g Δ² ≥ z_t (row 7), and at most
-  // max z_t + max_Δ (max ż_t Δ − ½ g Δ²), the maximum at Δ* = clamp(max ż_t / g, Δ).
+  // θ_t + θ̇_t Δ (kHitPitch). Height: z_h = z_t + ż_t Δ − ½ g Δ² ≥ z_t (kHitAboveTakeoff), and at
+  // most max z_t + max_Δ (max ż_t Δ − ½ g Δ²), the maximum at Δ* = clamp(max ż_t / g, Δ).
   const Interval x_h = Add(x_t, Mul(vx_t, flight));
   const double dstar = std::clamp(vz_t.hi / g, flight.lo, flight.hi);
   const Interval z_h{z_t.lo, z_t.hi + vz_t.hi * dstar - 0.5 * g * dstar * dstar};
@@ -152,12 +155,12 @@ HitEnvelope ComputeHitEnvelope(const JumpProblem& problem) {
   env.pitch_lo = pitch_h.lo, env.pitch_hi = pitch_h.hi;
   env.l_abs_max = std::max(std::abs(l_h.lo), std::abs(l_h.hi));
   env.tau_max = whi[problem.G(JumpProblem::kTauE)];
-  env.descend_speed = -ghi[e + 5];
+  env.descend_speed = -ghi[problem.event_row(E::kDescend)];
   if (x_t.empty() || z_t.empty() || t_hit.empty() || pitch_h.empty()) {  // no hit at all
     env.t_lo = 1.0, env.t_hi = 0.0;
     return env;
   }
-  // Ball centre at the hit: CoM + R(θ_h)(l_h, h + r) (row 0–1), i.e. the offset
+  // Ball centre at the hit: CoM + R(θ_h)(l_h, h + r) (kBallX, kBallZ), i.e. the offset
   // (c l + s (h + r), c (h + r) − s l) for l, θ_h within their bounds.
   const double hr = b.contact_height + b.radius;
   const Interval off_x = CosSinRange(l_h, {hr, hr}, pitch_h);
@@ -308,7 +311,7 @@ std::string InfeasibilityReason(const JumpProblem& problem, const JumpRequest& r
         }
 
   // 4. Target height. After the hit the centre follows z_b + v⁺_z τ − ½ g τ² and must come
-  // down through z_land = target_z + r with v⁺_z − g τ ≤ −v_desc (row 5). For v⁺_z ≥ −v_desc
+  // down through z_land = target_z + r with v⁺_z − g τ ≤ −v_desc (kDescend). For v⁺_z ≥ −v_desc
   // that τ ≥ (v⁺_z + v_desc)/g, past the apex, so z_land ≤ z_b + (v⁺_z² − v_desc²)/(2g);
   // otherwise z_land ≤ z_b. Both grow with v⁺_z and z_b.
   const double z_land = req.target_z + b.radius;
