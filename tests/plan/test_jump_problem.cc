@@ -1,6 +1,7 @@
 // The jump NLP's derivatives against finite differences, and its sparsity.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <map>
 #include <random>
 
@@ -156,6 +157,217 @@ TEST(JumpProblem, CostGradientMatchesFiniteDifferences) {
     w[j] = keep;
     EXPECT_NEAR(g[j], (fp - fm) / (2 * h), 1e-6);
   }
+}
+
+// Each constraint piece on its own: its Jacobian against finite differences of its own rows
+// over every column of w (entries outside its declared structure must vanish), and its
+// Hessian Σ λ_r ∇² g_r against finite differences of its own Jacobian, stage by stage.
+struct PieceFns {
+  const char* name;
+  int rows, stages, nnz, vars;  // vars: the Hessian block's size (0: linear, no block)
+  std::function<void(const double* w, int s, double* g)> values;
+  std::function<void(int s, std::vector<std::pair<int, int>>* entries)> structure;
+  std::function<void(const double* w, int s, double* v)> jacobian;
+  std::function<void(int s, int* vars)> variables;
+  std::function<void(const double* w, int s, const double* lam, double* hess)> hessian;
+};
+
+template <class P>
+PieceFns StagedPiece(const ConstraintInputs& in, int vars) {
+  PieceFns f;
+  f.name = P::kName;
+  f.rows = P::kRows;
+  f.stages = P::stages(in.layout);
+  f.nnz = P::kJacobianNnz;
+  f.vars = vars;
+  f.values = [&in](const double* w, int s, double* g) { P::Values(in, w, s, g); };
+  f.structure = [&in](int s, std::vector<std::pair<int, int>>* e) {
+    P::JacobianStructure(in.layout, s, [e](int r, int c) { e->emplace_back(r, c); });
+  };
+  return f;
+}
+
+std::vector<PieceFns> Pieces(const ConstraintInputs& in) {
+  std::vector<PieceFns> pieces;
+  {
+    PieceFns f = StagedPiece<DynamicsConstraint>(in, DynamicsConstraint::kVars);
+    f.jacobian = [&in](const double* w, int s, double* v) {
+      DynamicsConstraint::JacobianValues(in, w, s, v);
+    };
+    f.variables = [&in](int s, int* v) { DynamicsConstraint::Variables(in.layout, s, v); };
+    f.hessian = [&in](const double* w, int s, const double* lam, double* h) {
+      DynamicsConstraint::Hessian(in, w, s, lam, h);
+    };
+    pieces.push_back(f);
+  }
+  {
+    PieceFns f = StagedPiece<FrictionConstraint>(in, 0);
+    f.jacobian = [&in](const double*, int, double* v) {
+      FrictionConstraint::JacobianValues(in, v);
+    };
+    pieces.push_back(f);
+  }
+  {
+    PieceFns f = StagedPiece<ReachConstraint>(in, ReachConstraint::kVars);
+    f.jacobian = [&in](const double* w, int s, double* v) {
+      ReachConstraint::JacobianValues(in, w, s, v);
+    };
+    f.variables = [&in](int s, int* v) { ReachConstraint::Variables(in.layout, s, v); };
+    f.hessian = [&in](const double* w, int s, const double* lam, double* h) {
+      ReachConstraint::Hessian(in, w, s, lam, h);
+    };
+    pieces.push_back(f);
+  }
+  {
+    using E = EventConstraint;
+    PieceFns f;
+    f.name = E::kName;
+    f.rows = E::kRows;
+    f.stages = E::stages(in.layout);
+    f.nnz = E::kJacobianNnz;
+    f.vars = E::kVars;
+    f.values = [&in](const double* w, int, double* g) { E::Values(in, w, g); };
+    f.structure = [&in](int, std::vector<std::pair<int, int>>* e) {
+      E::JacobianStructure(in.layout, [e](int r, int c) { e->emplace_back(r, c); });
+    };
+    f.jacobian = [&in](const double* w, int, double* v) { E::JacobianValues(in, w, v); };
+    f.variables = [&in](int, int* v) { E::Variables(in.layout, v); };
+    f.hessian = [&in](const double* w, int, const double* lam, double* h) {
+      E::Hessian(in, w, lam, h);
+    };
+    pieces.push_back(f);
+  }
+  return pieces;
+}
+
+ConstraintInputs InputsOf(const JumpProblem& p) {
+  return {p.data(), p.layout(), p.request(), p.t_jump(), p.clearance()};
+}
+
+TEST(ConstraintPieces, EachJacobianMatchesFiniteDifferencesOfItsOwnRows) {
+  for (bool replan : {false, true}) {
+    SCOPED_TRACE(replan ? "re-plan" : "plan");
+    const JumpProblem p = MakeProblem(replan);
+    const ConstraintInputs in = InputsOf(p);
+    const int n = p.num_variables();
+    std::vector<double> w = RandomPoint(p, 7);
+    for (const PieceFns& f : Pieces(in)) {
+      SCOPED_TRACE(f.name);
+      int nonzero = 0;  // derivatives checked that are not trivially zero
+      for (int s = 0; s < f.stages; ++s) {
+        std::vector<std::pair<int, int>> entries;
+        f.structure(s, &entries);
+        ASSERT_EQ(static_cast<int>(entries.size()), f.nnz);
+        std::vector<double> vals(f.nnz), dense(size_t(f.rows) * n, 0.0);
+        f.jacobian(w.data(), s, vals.data());
+        for (int e = 0; e < f.nnz; ++e) {
+          ASSERT_GE(entries[e].first, 0);
+          ASSERT_LT(entries[e].first, f.rows);
+          dense[size_t(entries[e].first) * n + entries[e].second] += vals[e];
+        }
+        std::vector<double> gp(f.rows), gm(f.rows);
+        for (int j = 0; j < n; ++j) {
+          const double h = 1e-6 * std::max(1.0, std::abs(w[j])), keep = w[j];
+          w[j] = keep + h;
+          f.values(w.data(), s, gp.data());
+          w[j] = keep - h;
+          f.values(w.data(), s, gm.data());
+          w[j] = keep;
+          for (int i = 0; i < f.rows; ++i) {
+            const double fd = (gp[i] - gm[i]) / (2 * h);
+            ASSERT_NEAR(dense[size_t(i) * n + j], fd, 1e-5 * std::max(1.0, std::abs(fd)))
+                << "stage " << s << " row " << i << " col " << j;
+            nonzero += std::abs(fd) > 1e-3;
+          }
+        }
+      }
+      EXPECT_GE(nonzero, f.stages * f.rows) << "every row depends on some variable";
+    }
+  }
+}
+
+TEST(ConstraintPieces, EachHessianMatchesFiniteDifferencesOfItsJacobian) {
+  for (bool replan : {false, true}) {
+    SCOPED_TRACE(replan ? "re-plan" : "plan");
+    const JumpProblem p = MakeProblem(replan);
+    const ConstraintInputs in = InputsOf(p);
+    const int n = p.num_variables();
+    std::vector<double> w = RandomPoint(p, 13);
+    std::mt19937 rng(17);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    for (const PieceFns& f : Pieces(in)) {
+      SCOPED_TRACE(f.name);
+      int nonzero = 0;  // Hessian entries checked that are not trivially zero
+      for (int s = 0; s < f.stages; ++s) {
+        std::vector<double> lam(f.rows);
+        for (double& l : lam) l = nd(rng);
+        std::vector<std::pair<int, int>> entries;
+        f.structure(s, &entries);
+        // ∇(λᵀ g) over all of w from the piece's Jacobian.
+        auto grad = [&](const std::vector<double>& x) {
+          std::vector<double> v(f.nnz), g(n, 0.0);
+          f.jacobian(x.data(), s, v.data());
+          for (int e = 0; e < f.nnz; ++e) g[entries[e].second] += lam[entries[e].first] * v[e];
+          return g;
+        };
+        // The analytic block, spread over w (zero for a linear piece).
+        std::vector<double> H(size_t(n) * n, 0.0);
+        if (f.vars > 0) {
+          std::vector<int> vars(f.vars);
+          std::vector<double> block(size_t(f.vars) * f.vars);
+          f.variables(s, vars.data());
+          f.hessian(w.data(), s, lam.data(), block.data());
+          for (int a = 0; a < f.vars; ++a)
+            for (int b = 0; b < f.vars; ++b)
+              H[size_t(vars[a]) * n + vars[b]] += block[size_t(a) * f.vars + b];
+        }
+        for (int j = 0; j < n; ++j) {
+          const double h = 1e-6 * std::max(1.0, std::abs(w[j])), keep = w[j];
+          w[j] = keep + h;
+          const auto gp = grad(w);
+          w[j] = keep - h;
+          const auto gm = grad(w);
+          w[j] = keep;
+          for (int i = 0; i < n; ++i) {
+            const double fd = (gp[i] - gm[i]) / (2 * h);
+            ASSERT_NEAR(H[size_t(i) * n + j], fd, 1e-5 * std::max(1.0, std::abs(fd)))
+                << "stage " << s << " entry " << i << "," << j;
+            nonzero += std::abs(fd) > 1e-6;
+          }
+        }
+      }
+      if (f.vars > 0) {
+        EXPECT_GT(nonzero, f.stages) << "a curved piece";
+      } else {
+        EXPECT_EQ(nonzero, 0) << "a linear piece";
+      }
+    }
+  }
+}
+
+TEST(ConstraintPieces, RowBlocksTileTheConstraintsInTheirOrder) {
+  const JumpProblem p = MakeProblem();
+  const int N = p.knots();
+  std::vector<int> owner(p.num_constraints(), -1);
+  const RowBlock blocks[] = {p.dynamics_rows(), p.friction_rows(), p.reach_rows(), p.event_rows()};
+  for (int b = 0; b < 4; ++b)
+    for (int s = 0; s < blocks[b].stages; ++s)
+      for (int i = 0; i < blocks[b].per_stage; ++i) {
+        const int r = blocks[b].row(s, i);
+        ASSERT_GE(r, 0);
+        ASSERT_LT(r, p.num_constraints());
+        EXPECT_EQ(owner[r], -1) << "row " << r << " owned twice";
+        owner[r] = b;
+      }
+  for (int r = 0; r < p.num_constraints(); ++r) EXPECT_GE(owner[r], 0) << "row " << r;
+  // Per interval its 6 dynamics then its 4 friction rows; then reach; then the events.
+  EXPECT_EQ(p.dynamics_row(1), 10);
+  EXPECT_EQ(p.friction_rows().row(0), 6);
+  EXPECT_EQ(p.reach_rows().first, 10 * (N - 1));
+  EXPECT_EQ(p.event_row(), 14 * (N - 1));
+  EXPECT_EQ(p.event_row(EventConstraint::kClearTarget), p.num_constraints() - 1);
+  // The Jacobian's rows: each piece's entries land in its own rows.
+  for (int e = 0; e < p.jacobian_nnz(); ++e) ASSERT_GE(owner[p.jacobian_rows()[e]], 0);
 }
 
 TEST(JumpProblem, LayoutIsStageInterleaved) {
