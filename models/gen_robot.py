@@ -9,7 +9,9 @@
 - scene.xml   the bbq scene: that robot, a floor and a free tennis ball with its contact pairs;
 - robot.yaml  the robot's figures for the C++ side: a config overlay with one section `robot:`
               (the fields of RobotParams, src/bbq/model/params.h), every figure computed here
-              from the URDF.
+              from the URDF, and in `bodies` the MJCF's rigid-body tree (each body's mass,
+              CoM, inertia tensor, joint origin and axis; the centroidal estimate's model,
+              src/bbq/model/centroidal.h).
 
 What it does with the URDF:
 - Every link attached by a `fixed` joint (rotors, feet, IMU, head, camera, ...) is lumped into
@@ -717,6 +719,55 @@ def write_yaml(rb, v):
     assert sorted(v) == sorted(k for k, _, _ in FIELDS)
     for key, unit, rng in FIELDS:
         out.append(("  %s: %s" % (key, y(v[key]))).ljust(43) + " # %s, [%s]\n" % (unit, rng))
+    out.append(bodies_yaml(rb))
+    return "".join(out)
+
+
+# robot.yaml `bodies`: field, unit, range as in RobotBodyParams / RobotLinkParams
+# (src/bbq/model/params.h).
+BODY_FIELDS = [
+    ("origin", "m", "-2, 2"),
+    ("axis", "-", "-1, 1"),
+    ("mass", "kg", "0, 200"),
+    ("com", "m", "-2, 2"),
+    ("inertia", "kg m^2", "-100, 100"),
+]
+
+
+def bodies_yaml(rb):
+    """The rigid-body tree as in NAME.xml: the trunk and, per leg, hip, thigh and calf (links
+    on fixed joints lumped), each with its inertial data and (but the trunk) its joint. The
+    numbers are written as the MJCF writes them (f), so both files hold the same doubles."""
+    out = ["  # The rigid-body tree, the bodies of %s.xml (links on fixed joints lumped into\n"
+           "  # them): the trunk (frame B) and per leg hip, thigh, calf (the foot lumped in), each\n"
+           "  # child of the one before (the hip of the trunk). origin: the body's frame, its\n"
+           "  # joint's centre, in the parent's frame (every frame parallel to the parent's at\n"
+           "  # q = 0: the URDF's joints carry no rotation); axis: the joint's unit axis in the\n"
+           "  # body frame, positive q turning the body about it; com: the CoM in the body frame;\n"
+           "  # inertia: about the CoM in body axes, [xx, yy, zz, xy, xz, yz].\n" % rb.name,
+           "  bodies:\n"]
+    units = {k: (u, r) for k, u, r in BODY_FIELDS}
+
+    def line(indent, key, value):
+        unit, rng = units[key]
+        text = "%s%s: %s" % (" " * indent, key, y(value))
+        return text.ljust(43) + " # %s, [%s]\n" % (unit, rng)
+
+    def inertial(body_link):
+        m, c, I = rb.inertial(body_link)
+        return [("mass", m), ("com", c),
+                ("inertia", [I[0][0], I[1][1], I[2][2], I[0][1], I[0][2], I[1][2]])]
+
+    out.append("    trunk:\n")
+    for key, value in inertial(rb.root):
+        out.append(line(6, key, value))
+    for leg in LEGS:
+        for k in ("hip", "thigh", "calf"):
+            j = rb.joints["%s_%s_joint" % (leg, k)]
+            out.append("    %s_%s:\n" % (leg, k))
+            for key, value in [("origin", rb.joint_frame(j["name"])), ("axis", j["axis"])] + \
+                    inertial(j["child"]):
+                out.append(line(6, key, value))
     return "".join(out)
 
 

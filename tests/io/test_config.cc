@@ -54,6 +54,30 @@ TEST(Config, TheRobotComesFromTheFlagOrTheScenarioAndIsLoadedBeforeTheScenario) 
   EXPECT_THROW(LoadConfigOrDefault("", "hound"), UsageError);
 }
 
+// The loader refuses a robot file that leaves a figure out, the rigid-body tree's too.
+TEST(Config, ARobotFileMissingAFigureIsRefused) {
+  std::ifstream in(RobotFolder("aliengo") + "/robot.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  EXPECT_NO_THROW(CheckRobotLoaded(LoadConfigFromString(text).robot, "robot.yaml"));
+  // Without FR_calf's mass (the first `mass:` after `FR_calf:`).
+  const size_t body = text.find("    FR_calf:\n");
+  ASSERT_NE(body, std::string::npos);
+  const size_t line = text.find("      mass:", body);
+  ASSERT_NE(line, std::string::npos);
+  std::string cut = text;
+  cut.erase(line, text.find('\n', line) + 1 - line);
+  try {
+    CheckRobotLoaded(LoadConfigFromString(cut).robot, "robot.yaml");
+    ADD_FAILURE() << "not refused";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "robot.yaml: robot.bodies.FR_calf.mass is not given (regenerate the file: "
+              "models/gen_robot.py aliengo)");
+  }
+}
+
 TEST(Config, OverridesOnlyWhatIsGiven) {
   const Config c = LoadConfigFromString("planner:\n  knots: 30\n");
   EXPECT_EQ(c.planner.knots, 30);

@@ -234,7 +234,7 @@ YAML::Node RobotYaml(const std::string& robot) {
   return YAML::LoadFile(ModelPath(robot, "robot.yaml"))["robot"];
 }
 
-// The names of RobotParams' fields.
+// The names of RobotParams' fields (a section by its name only).
 struct FieldNames {
   std::set<std::string> names;
   template <class T, class... Rest>
@@ -243,6 +243,10 @@ struct FieldNames {
   }
   template <class T>
   void operator()(const char* name, T&, std::initializer_list<const char*>) {
+    names.insert(name);
+  }
+  template <class S>
+  void section(const char* name, S&) {
     names.insert(name);
   }
 };

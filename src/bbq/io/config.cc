@@ -250,11 +250,13 @@ class YamlWriter {
   void operator()(const char* name, std::string& field, std::initializer_list<const char*> words) {
     Line(name, Quoted(field), "# " + DescribeChoices(words));
   }
+  // A section with nothing to write (every number NaN: a robot not loaded) is left out too.
   template <class S>
   void section(const char* name, S& sub) {
-    out_ << std::string(indent_, ' ') << name << ":\n";
     YamlWriter w(indent_ + 2);
     sub.visit(w);
+    if (w.str().empty()) return;
+    out_ << std::string(indent_, ' ') << name << ":\n";
     out_ << w.str();
   }
   std::string str() const { return out_.str(); }
@@ -349,11 +351,13 @@ void LoadInto(Config& config, const std::string& text, const std::string& name) 
   }
 }
 
-// Finds the first number of a section that is NaN (a figure nobody gave).
+// Finds the first number of a section (or of its subsections) that is NaN (a figure nobody
+// gave); `first` is its dotted name within the section.
 struct UnsetFinder {
+  std::string prefix;
   std::string first;
   void Note(const char* name, double v) {
-    if (std::isnan(v) && first.empty()) first = name;
+    if (std::isnan(v) && first.empty()) first = prefix + name;
   }
   void operator()(const char* name, double& v, double, double, const char*) { Note(name, v); }
   template <size_t N>
@@ -361,7 +365,15 @@ struct UnsetFinder {
     for (double x : v) Note(name, x);
   }
   void operator()(const char*, std::string&, std::initializer_list<const char*>) {}
+  template <class S>
+  void section(const char* name, S& sub) {
+    UnsetFinder inner{prefix + name + ".", ""};
+    sub.visit(inner);
+    if (first.empty()) first = inner.first;
+  }
 };
+
+}  // namespace
 
 // Every number of the robot section was given (by its robot.yaml or the user): a missing one
 // is NaN (RobotParams::kUnset).
@@ -373,8 +385,6 @@ void CheckRobotLoaded(RobotParams robot, const std::string& file) {
                       " is not given (regenerate the file: models/gen_robot.py " + robot.name +
                       ")");
 }
-
-}  // namespace
 
 std::string DefaultConfigPath() {
   return std::string(BBQ_SOURCE_DIR) + "/config/default.yaml";

@@ -81,6 +81,10 @@ Config LoadConfigFromString(const std::string& yaml, const std::string& name = "
 // robot.name of `path`, else default.yaml's. Throws ConfigError (also for a robot file that
 // leaves a robot figure unset) or IoError.
 Config LoadConfigOrDefault(const std::string& path, const std::string& robot = "");
+// Throws ConfigError naming `file` and the first figure of `robot` that is not given (NaN,
+// RobotParams::kUnset; e.g. "robot.bodies.FR_calf.mass"): LoadConfigOrDefault's check of the
+// robot file.
+void CheckRobotLoaded(RobotParams robot, const std::string& file);
 // The folder of the robot `name` (models/<name> of the source tree).
 std::string RobotFolder(const std::string& name);
 // The MJCF scene the simulation loads: sim.scene, or the robot's models/<robot>/scene.xml if

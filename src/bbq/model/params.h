@@ -11,6 +11,58 @@
 
 namespace bbq {
 
+// The robot's rigid-body tree (models/<name>/robot.yaml, section robot.bodies: the bodies of the
+// MJCF, the URDF's links on fixed joints lumped into them), read by model/centroidal.h. Body
+// frames: the trunk's is B (the URDF trunk frame); a leg body's frame has its origin at its
+// joint's centre and is parallel to its parent's frame at q = 0 (the URDF's moving joints carry
+// no rotation), turned by q about `axis` (right hand). Unset figures are NaN (as RobotParams').
+struct RobotBodyParams {
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  double mass = kUnset;                                  // kg
+  std::array<double, 3> com = {kUnset, kUnset, kUnset};  // m, CoM in the body frame
+  // kg m^2, inertia about the CoM in body axes: [xx, yy, zz, xy, xz, yz].
+  std::array<double, 6> inertia = {kUnset, kUnset, kUnset, kUnset, kUnset, kUnset};
+
+  template <class V>
+  void visit(V& v) {
+    v("mass", mass, 0.0, 200.0, "kg");
+    v("com", com, -2.0, 2.0, "m");
+    v("inertia", inertia, -100.0, 100.0, "kg m^2");
+  }
+};
+
+// A leg body (hip, thigh or calf) with the joint it turns on.
+struct RobotLinkParams {
+  static constexpr double kUnset = RobotBodyParams::kUnset;
+  std::array<double, 3> origin = {kUnset, kUnset, kUnset};  // m, body frame in the parent's
+  std::array<double, 3> axis = {kUnset, kUnset, kUnset};    // -, unit, in the body frame
+  RobotBodyParams body;
+
+  template <class V>
+  void visit(V& v) {
+    v("origin", origin, -2.0, 2.0, "m");
+    v("axis", axis, -1.0, 1.0, "-");
+    body.visit(v);
+  }
+};
+
+// The trunk and the 12 leg bodies; leg body 3 i + j is joint 3 i + j's (legs FR, FL, RR, RL;
+// hip, thigh, calf: control/robot_state.h), its parent the trunk (j = 0) or leg body 3 i + j - 1.
+struct RobotBodiesParams {
+  static constexpr int kNumLinks = 12;
+  static constexpr std::array<const char*, kNumLinks> kLinkNames = {
+      "FR_hip", "FR_thigh", "FR_calf", "FL_hip", "FL_thigh", "FL_calf",
+      "RR_hip", "RR_thigh", "RR_calf", "RL_hip", "RL_thigh", "RL_calf"};
+  RobotBodyParams trunk;
+  std::array<RobotLinkParams, kNumLinks> links;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("trunk", trunk);
+    for (int k = 0; k < kNumLinks; ++k) v.section(kLinkNames[k], links[k]);
+  }
+};
+
 // The robot's description: models/<name>/robot.yaml, generated from the robot's URDF by
 // models/gen_robot.py and loaded under the `robot:` section by io/config.h (LoadConfigOrDefault);
 // every other robot figure of the planner, the controllers and the simulation is derived from
@@ -67,6 +119,9 @@ struct RobotParams {
   // length), the pose the robot waits in.
   double crouch_com_x = kUnset;  // m
   double crouch_com_z = kUnset;  // m
+  // The rigid-body tree (above): what the centroidal state estimate is computed from
+  // (model/centroidal.h).
+  RobotBodiesParams bodies;
 
   double leg_length() const { return thigh_length + calf_length; }  // m, l1 + l2
 
@@ -107,6 +162,7 @@ struct RobotParams {
     v("armature_calf", armature_calf, 0.0, 1.0, "kg m^2");
     v("crouch_com_x", crouch_com_x, -0.5, 0.5, "m");
     v("crouch_com_z", crouch_com_z, -0.5, 0.5, "m");
+    v.section("bodies", bodies);
   }
 };
 
