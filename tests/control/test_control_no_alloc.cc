@@ -45,6 +45,25 @@ TEST(ControlNoAlloc, CounterSeesAllocations) {
   EXPECT_EQ(v.size(), 100);
 }
 
+// The centroidal estimate (control/robot_state.h FillCentroidal, model/centroidal.h), once per
+// tick before Compute, allocates nothing either.
+TEST(ControlNoAlloc, CentroidalEstimate) {
+  const CentroidalModel model(testing::Aliengo().bodies);
+  RobotState s = testing::PoseState(0.0, 0.4);
+  double sum = 0.0;
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 1000; ++k) {
+    s.dq.setConstant(0.1 * k);
+    FillCentroidal(model, &s);
+    sum += s.L_W.norm();
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(s.has_centroidal);
+  EXPECT_GT(sum, 0.0);
+}
+
 // Runs an episode of synthetic states; returns the allocations counted in Compute, the number
 // of distinct phases reached and the sum of the torque norms (the controllers did act).
 // With `replan`, a re-plan in ready and one mid-stance (Replan outside Compute; their switch

@@ -12,6 +12,7 @@
 #include <array>
 
 #include "bbq/estimate/ball_measurement.h"
+#include "bbq/model/centroidal.h"
 
 namespace bbq {
 
@@ -35,9 +36,9 @@ struct RobotState {
 
   // Whole-body (centroidal) state, all in W: the robot's CoM, its velocity, the angular
   // momentum about the CoM and the locked (composite) inertia about the CoM. A function of the
-  // fields above through the robot's rigid-body model, i.e. the state estimator's job (sim/
-  // computes it from the measured base and joint state with MuJoCo's model of the URDF; on
-  // hardware it would be the same computation on the encoder and IMU readings). In flight
+  // fields above through the robot's rigid-body model, i.e. the state estimator's job, once per
+  // tick: FillCentroidal below (model/centroidal.h), which sim/ calls on the measured base and
+  // joint state and a hardware driver would call on the encoder and IMU readings. In flight
   // c̈ = g and L̇ = 0; with the legs still relative to the trunk, ω = Ic⁻¹ L.
   bool has_centroidal = false;                      // the four fields below are filled
   Eigen::Vector3d com_W = Eigen::Vector3d::Zero();  // m
@@ -53,6 +54,24 @@ struct RobotState {
   std::array<BallMeasurement, kMaxBallMeasurements> ball{};
   int num_ball = 0;
 };
+
+// Fills the centroidal fields of `s` (has_centroidal true) from its base and joint state
+// through `model` (model/centroidal.h). Allocates nothing.
+inline void FillCentroidal(const CentroidalModel& model, RobotState* s) {
+  BaseJointState x;
+  x.p_WB = s->p_WB;
+  x.q_WB = s->q_WB;
+  x.v_WB = s->v_WB;
+  x.w_B = s->w_B;
+  x.q = s->q;
+  x.dq = s->dq;
+  const CentroidalState c = model.Compute(x);
+  s->com_W = c.com_W;
+  s->vcom_W = c.vcom_W;
+  s->L_W = c.L_W;
+  s->Ic_W = c.Ic_W;
+  s->has_centroidal = true;
+}
 
 // What a controller outputs for one control tick: joint torques (N m), applied as is.
 // The commanded ground reaction forces (N, in W, ground on robot) are reported for logging;
