@@ -62,15 +62,10 @@ TEST(Randomize, EveryFactorChangesTheMujocoModelAndNothingElse) {
   Simulation nominal(c), sim(c, t);
   const mjModel* m0 = nominal.handles().m;
   const mjModel* m = sim.handles().m;
-  EXPECT_EQ(nominal.handles().nominal, nullptr);
   EXPECT_FALSE(nominal.truth().has_value());
   ASSERT_TRUE(sim.truth().has_value());
   EXPECT_EQ(sim.truth()->Named(), t.Named());
   EXPECT_EQ(DumpConfig(sim.config()), DumpConfig(c));  // the controllers' config is nominal
-  // The kept nominal model is the model without the truth.
-  ASSERT_NE(sim.handles().nominal, nullptr);
-  EXPECT_DOUBLE_EQ(TotalRobotMass(sim.handles().nominal), TotalRobotMass(m0));
-
   EXPECT_NEAR(TotalRobotMass(m), t.mass_scale * TotalRobotMass(m0), 1e-12);
   EXPECT_NEAR(TotalRobotMass(m0), c.robot.mass, 0.01);
   const int trunk = mj_name2id(m, mjOBJ_BODY, "trunk");

@@ -11,7 +11,6 @@ namespace bbq {
 struct Simulation::Handles {
   mjModel* m = nullptr;  // the true model (the nominal one without a truth)
   mjData* d = nullptr;
-  mjModel* nominal = nullptr;  // the nominal model when there is a truth, else null
 };
 
 // Routes MuJoCo's global warning callback to stderr (instead of MUJOCO_LOG.TXT), unless the

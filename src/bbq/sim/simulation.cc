@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bbq/io/digest.h"
+#include "bbq/model/centroidal.h"
 #include "bbq/model/cpu_clock.h"
 #include "bbq/sim/camera_render.h"
 #include "bbq/sim/mujoco_handles.h"
@@ -145,7 +146,10 @@ struct Simulation::Impl {
   Vector12d active_tau = Vector12d::Zero();
   Vector12d applied_tau = Vector12d::Zero();
   std::string fault;              // why the simulation stopped (empty: running)
-  mjData* est = nullptr;          // scratch data of the centroidal estimate (FillCentroidal)
+  // The centroidal estimate's rigid-body models (model/centroidal.h): the nominal one of the
+  // config's robot description (the measurement's, what the controllers assume), and the true
+  // one (TrueState's: the description with the truth's scales, the MuJoCo model's figures).
+  std::optional<CentroidalModel> nominal_bodies, true_bodies;
   std::vector<int> robot_bodies;  // the trunk's tree
   bool profile_on = false;
   TickProfile profile;
@@ -185,9 +189,6 @@ struct Simulation::Impl {
                " at t = " + std::to_string(d->time) + " s: the state diverged";
     return "";
   }
-
-  // Simulation::FillCentroidal with the model `m` (the true or the nominal one).
-  void FillCentroidal(const mjModel* m, RobotState* s) const;
 
   double Noise(double sigma) {
     if (sigma <= 0.0) return 0.0;
@@ -308,7 +309,6 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   if (!m) throw std::runtime_error("cannot load " + path + ": " + err);
   impl_->h.m = m;
   impl_->h.d = mj_makeData(m);
-  impl_->est = mj_makeData(m);
 
   const double ratio = sp.control_dt / sp.timestep;
   impl_->n_substeps = static_cast<int>(std::lround(ratio));
@@ -383,10 +383,20 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
   I.latency_ms = sp.latency_ms;
   I.joint_friction = sp.joint_friction;
 
-  if (truth) {  // the nominal model stays for the controllers' measurement (FillCentroidal)
+  // The controllers' measurement keeps the nominal bodies (FillCentroidal); TrueState's are
+  // changed below as MuJoCo's are.
+  RobotBodiesParams bodies = config_.robot.bodies;
+  I.nominal_bodies.emplace(bodies);
+  if (truth) {
     const EpisodeTruth& t = *truth;
     I.truth = t;
-    I.h.nominal = mj_copyModel(nullptr, m);
+    auto scale = [&](RobotBodyParams& b) {
+      b.mass *= t.mass_scale;
+      for (double& x : b.inertia) x *= t.mass_scale * t.inertia_scale;
+    };
+    scale(bodies.trunk);
+    for (RobotLinkParams& l : bodies.links) scale(l.body);
+    bodies.trunk.com[0] += t.trunk_com_dx_m;
     for (int b : I.robot_bodies) {
       m->body_mass[b] *= t.mass_scale;
       for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] *= t.mass_scale * t.inertia_scale;
@@ -413,6 +423,7 @@ void Simulation::Build(const std::optional<EpisodeTruth>& truth) {
     I.imu_noise_scale = t.imu_noise_scale;
     mj_setConst(m, impl_->h.d);
   }
+  I.true_bodies.emplace(bodies);
   if (config_.air.enabled) ApplyAir(m, config_.air, I.ball_body, I.ball_geom);
 
   I.camera = config_.sensors.camera;
@@ -460,7 +471,7 @@ void Simulation::Impl::CaptureFrames() {
             "ball.sensor camera_render: no camera detector installed "
             "(Simulation::SetCameraDetector)");
       mj_camlight(m, cam);
-      Simulation::Handles view{const_cast<mjModel*>(m), cam, nullptr};
+      Simulation::Handles view{const_cast<mjModel*>(m), cam};
       Simulation::CameraFrame f;
       f.frame = c.frame;
       f.t_capture = c.t_capture;
@@ -482,8 +493,6 @@ void Simulation::Impl::CaptureFrames() {
 
 Simulation::~Simulation() {
   if (impl_->cam) mj_deleteData(impl_->cam);
-  if (impl_->h.nominal) mj_deleteModel(impl_->h.nominal);
-  mj_deleteData(impl_->est);
   mj_deleteData(impl_->h.d);
   mj_deleteModel(impl_->h.m);
 }
@@ -735,51 +744,16 @@ RobotState Simulation::TrueState(bool centroidal) const {
   }
   for (int i = 0; i < kNumLegs; ++i)
     s.contact[i] = d->sensordata[I.touch_adr[i]] > config_.sim.foot_contact_force;
-  if (centroidal) I.FillCentroidal(I.h.m, &s);  // the true model
+  if (centroidal) bbq::FillCentroidal(*I.true_bodies, &s);  // the true model
   return s;
 }
 
 void Simulation::FillCentroidal(RobotState* s) const {
-  const Impl& I = *impl_;
-  I.FillCentroidal(I.h.nominal ? I.h.nominal : I.h.m, s);
+  bbq::FillCentroidal(*impl_->nominal_bodies, s);
 }
 
 const std::optional<EpisodeTruth>& Simulation::truth() const {
   return impl_->truth;
-}
-
-void Simulation::Impl::FillCentroidal(const mjModel* m, RobotState* s) const {
-  const Impl& I = *this;
-  mjData* e = I.est;
-  for (int k = 0; k < 3; ++k) e->qpos[k] = s->p_WB[k];
-  e->qpos[3] = s->q_WB.w(), e->qpos[4] = s->q_WB.x(), e->qpos[5] = s->q_WB.y();
-  e->qpos[6] = s->q_WB.z();
-  for (int k = 0; k < 3; ++k) e->qvel[k] = s->v_WB[k], e->qvel[3 + k] = s->w_B[k];
-  for (int k = 0; k < kNumJoints; ++k) {
-    e->qpos[I.qpos_adr[k]] = s->q[k];
-    e->qvel[I.dof_adr[k]] = s->dq[k];
-  }
-  // Position, then velocity kinematics: subtree CoM, CoM velocity, angular momentum about it.
-  mj_kinematics(m, e);
-  mj_comPos(m, e);
-  mj_comVel(m, e);
-  mj_subtreeVel(m, e);
-  const int t = I.trunk_body;
-  s->com_W = Eigen::Map<const Eigen::Vector3d>(e->subtree_com + 3 * t);
-  s->vcom_W = Eigen::Map<const Eigen::Vector3d>(e->subtree_linvel + 3 * t);
-  s->L_W = Eigen::Map<const Eigen::Vector3d>(e->subtree_angmom + 3 * t);
-  // Locked inertia about the CoM: Σ_b R_b I_b R_bᵀ + m_b (|r_b|² 1 − r_b r_bᵀ), r_b = x_b − c.
-  Eigen::Matrix3d Ic = Eigen::Matrix3d::Zero();
-  for (int b : I.robot_bodies) {
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(e->ximat + 9 * b);
-    const Eigen::Vector3d diag(m->body_inertia[3 * b], m->body_inertia[3 * b + 1],
-                               m->body_inertia[3 * b + 2]);
-    const Eigen::Vector3d r = Eigen::Map<const Eigen::Vector3d>(e->xipos + 3 * b) - s->com_W;
-    Ic += R * diag.asDiagonal() * R.transpose() +
-          m->body_mass[b] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
-  }
-  s->Ic_W = Ic;
-  s->has_centroidal = true;
 }
 
 BallState Simulation::Ball() const {

@@ -38,6 +38,11 @@
 // so does everything a controller gets: the measurement's centroidal fields are computed with
 // the nominal model (FillCentroidal). config/default.yaml (section randomize) lists each factor.
 //
+// The centroidal fields (TrueState, FillCentroidal, the measurement of each Tick) are computed
+// by model/centroidal.h from the robot's description config.robot.bodies (robot.yaml: the
+// bodies of the scene's MJCF, checked against MuJoCo by tests/sim/centroidal_vs_mujoco_test.cc),
+// not by MuJoCo: the same code a hardware driver would run on its readings.
+//
 // Frames: W world (x forward, y left, z up); B trunk (URDF trunk frame). Ball state in W.
 #pragma once
 
@@ -90,7 +95,8 @@ class Simulation {
   // contact parameters, ball mass and radius, torque limits). With config.randomize.enabled it
   // then applies the truth SampleEpisodeTruth(config.randomize, config.sim.seed). Throws
   // std::runtime_error with MuJoCo's message if the model does not load or the config is
-  // inconsistent.
+  // inconsistent, std::invalid_argument if config.robot.bodies is not a valid rigid-body tree
+  // (CentroidalModel's refusals).
   explicit Simulation(const Config& config);
   // The same with a given truth (e.g. recorded in a results.csv row), whatever
   // config.randomize says.
@@ -164,12 +170,14 @@ class Simulation {
 
   double time() const;
   // Noise-free, now. Without `centroidal` the centroidal fields are left unset
-  // (has_centroidal false): it saves the kinematics pass of FillCentroidal.
+  // (has_centroidal false): it saves the pass of FillCentroidal.
   RobotState TrueState(bool centroidal = true) const;
   // Fills the centroidal fields of `s` (robot_state.h) from its base and joint state, with
-  // the nominal model's masses and inertias (what the controllers assume: the true ones without
-  // a truth; rotor inertia, armature, is not rigid-body inertia and is left out). Does not
-  // touch the simulation's own state. TrueState's centroidal fields use the true model.
+  // the nominal masses and inertias, config.robot.bodies (what the controllers assume: the true
+  // ones without a truth; rotor inertia, armature, is not rigid-body inertia and is left out):
+  // control/robot_state.h's FillCentroidal. Does not touch the simulation's own state.
+  // TrueState's centroidal fields use the true bodies (those with the truth's mass, inertia
+  // and trunk-CoM changes, as in the MuJoCo model).
   void FillCentroidal(RobotState* s) const;
   BallState Ball() const;
   bool BallReleased() const;
