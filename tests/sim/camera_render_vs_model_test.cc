@@ -73,9 +73,10 @@ TEST(CameraRenderVsModel, SameThrowsSameErrorStatistics) {
   constexpr double kRelease = 0.05;  // s
   for (int i = 0; i < kThrows; ++i) {
     config.sim.seed = 1 + i;
-    Simulation sim(SimSetupOf(config));
-    BallSensorModel camera_model(SimSetupOf(config), "camera");
-    Simulation::CameraDetector rendered = RenderedCameraDetector(SimSetupOf(config));
+    const SimSetup setup = SimSetupOf(config);
+    Simulation sim(setup);
+    BallSensorModel camera_model(setup, "camera");
+    Simulation::CameraDetector rendered = RenderedCameraDetector(setup);
     sim.SetCameraDetector([&](const Simulation::CameraFrame& f) {
       const Eigen::Vector3d p_C = f.T_WC.inverse() * f.ball_W;
       const bool seen = f.visible && CameraSees(cam, p_C) && p_C.z() >= cam.min_range;

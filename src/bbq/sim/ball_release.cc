@@ -163,9 +163,9 @@ Eigen::Vector3d ReleaseMotion::HeldVelocity(double t) const {
   return v;
 }
 
-ReleaseMotion MakeReleaseMotion(const SimSetup& config, const BallRelease& case_release) {
-  if (config.ball.release == "hand") return Hand(config, case_release);
-  if (config.ball.release == "toss") return Toss(config, case_release);
+ReleaseMotion MakeReleaseMotion(const SimSetup& setup, const BallRelease& case_release) {
+  if (setup.ball.release == "hand") return Hand(setup, case_release);
+  if (setup.ball.release == "toss") return Toss(setup, case_release);
   ReleaseMotion m;
   m.release = case_release;
   m.told = case_release;

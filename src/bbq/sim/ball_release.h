@@ -51,6 +51,6 @@ struct ReleaseMotion {
 // velocity, and for the releaser its time; the hand and the toss draw their own times).
 // Throws std::invalid_argument for an inconsistent `releases` section (a window with lo > hi,
 // a toss that cannot pass the case point).
-ReleaseMotion MakeReleaseMotion(const SimSetup& config, const BallRelease& case_release);
+ReleaseMotion MakeReleaseMotion(const SimSetup& setup, const BallRelease& case_release);
 
 }  // namespace bbq

@@ -59,11 +59,11 @@ bool CameraSees(const CameraParams& p, const Eigen::Vector3d& c) {
          std::abs(std::atan2(c.y(), c.z())) <= 0.5 * p.vfov_deg * kDeg;
 }
 
-BallSensorModel::BallSensorModel(const SimSetup& config, const std::string& kind)
+BallSensorModel::BallSensorModel(const SimSetup& setup, const std::string& kind)
     : camera_(kind != "mocap"),
-      cam_(config.sensors.camera),
-      mocap_(config.sensors.mocap),
-      seed_(static_cast<uint64_t>(config.sim.seed)) {
+      cam_(setup.sensors.camera),
+      mocap_(setup.sensors.mocap),
+      seed_(static_cast<uint64_t>(setup.sim.seed)) {
   if (kind != "mocap" && kind != "camera" && kind != "camera_render")
     throw std::invalid_argument("BallSensorModel: no sensor model '" + kind + "'");
   rate_hz_ = camera_ ? cam_.rate_hz : mocap_.rate_hz;

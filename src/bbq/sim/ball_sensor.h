@@ -72,7 +72,7 @@ enum class NoDetection { kNone, kHidden, kOutsideView, kTooNear, kOccluded, kMis
 class BallSensorModel {
  public:
   // kind: "mocap" or "camera" (camera_render uses the camera's frame times and pose).
-  BallSensorModel(const SimSetup& config, const std::string& kind);
+  BallSensorModel(const SimSetup& setup, const std::string& kind);
   double rate_hz() const { return rate_hz_; }
   double latency() const { return latency_s_; }  // s
   // When frame k is due (s).

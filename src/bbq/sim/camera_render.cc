@@ -201,7 +201,7 @@ std::optional<CameraDetection> CameraRender::Detect(const Simulation::Handles& h
   return det;
 }
 
-Simulation::CameraDetector RenderedCameraDetector(const SimSetup& config) {
+Simulation::CameraDetector RenderedCameraDetector(const SimSetup& setup) {
   struct State {
     CameraParams camera;
     double ball_radius = 0.0;
@@ -209,9 +209,9 @@ Simulation::CameraDetector RenderedCameraDetector(const SimSetup& config) {
     std::unique_ptr<CameraRender> render;  // made at the first frame
   };
   auto st = std::make_shared<State>();
-  st->camera = config.sensors.camera;
-  st->ball_radius = config.ball.radius;
-  st->seed = static_cast<uint64_t>(config.sim.seed);
+  st->camera = setup.sensors.camera;
+  st->ball_radius = setup.ball.radius;
+  st->seed = static_cast<uint64_t>(setup.sim.seed);
   return [st](const Simulation::CameraFrame& f) -> std::optional<BallMeasurement> {
     if (!f.visible) return std::nullopt;
     if (!st->render)

@@ -85,7 +85,7 @@ struct CameraRenderOptions {
 // (CameraCovarianceW, sim/ball_sensor.h); no random misses or outliers are added: its misses
 // are the image's (outside it, hidden, too few pixels), and the model's rate and latency stay
 // (the Simulation times and stamps the frames).
-Simulation::CameraDetector RenderedCameraDetector(const SimSetup& config);
+Simulation::CameraDetector RenderedCameraDetector(const SimSetup& setup);
 
 class CameraRender {
  public:

@@ -10,10 +10,10 @@
 namespace bbq {
 namespace {}  // namespace
 
-SteppingCost MeasureBareStepping(const SimSetup& config, double sim_seconds) {
+SteppingCost MeasureBareStepping(const SimSetup& setup, double sim_seconds) {
   if (!(sim_seconds > 0.0 && sim_seconds <= 600.0))
     throw std::invalid_argument("MeasureBareStepping: sim_seconds must be in (0, 600]");
-  const Simulation sim(config);  // the configured model (not timed)
+  const Simulation sim(setup);  // the configured model (not timed)
   const mjModel* m = sim.handles().m;
   mjData* d = mj_makeData(m);
   mj_resetData(m, d);  // qpos0, zero control

@@ -11,7 +11,7 @@ namespace bbq {
 
 struct SteppingCost {
   double sim_time_s = 0.0;                             // s, simulated
-  long steps = 0;                                      // physics steps of config.sim.timestep
+  long steps = 0;                                      // physics steps of setup.sim.timestep
   double cpu_s = 0.0;                                  // s, thread CPU of the stepping alone
   double mean_contacts = 0.0, mean_constraints = 0.0;  // MuJoCo ncon, nefc after each step
   // s of thread CPU per s simulated (0 if nothing was stepped).
@@ -25,7 +25,7 @@ struct SteppingCost {
 // checks: mj_step alone for ceil(sim_seconds / timestep) steps. Loading the model is not timed.
 // Throws std::runtime_error as Simulation's constructor, std::invalid_argument for
 // sim_seconds <= 0 or > 600.
-SteppingCost MeasureBareStepping(const SimSetup& config, double sim_seconds);
+SteppingCost MeasureBareStepping(const SimSetup& setup, double sim_seconds);
 
 // The MuJoCo library's version, e.g. "2.2.2".
 std::string MujocoVersion();

@@ -14,30 +14,24 @@
 namespace bbq {
 namespace {
 
-JumpRequest RequestOf(const EpisodeSpec& spec) {
+// The request of the ball `ball` (its state at its release) and the target of `spec`.
+JumpRequest RequestOf(const EpisodeSpec& spec, const BallRelease& ball) {
   JumpRequest r;
-  r.ball_x = spec.ball_xz.x();
-  r.ball_z = spec.ball_xz.y();
-  r.ball_vx = spec.ball_v_xz.x();
-  r.ball_vz = spec.ball_v_xz.y();
+  r.ball_x = ball.p_W.x();
+  r.ball_y = ball.p_W.y();
+  r.ball_z = ball.p_W.z();
+  r.ball_vx = ball.v_W.x();
+  r.ball_vy = ball.v_W.y();
+  r.ball_vz = ball.v_W.z();
   r.target_x = spec.target_xz.x();
   r.target_z = spec.target_xz.y();
-  r.ball_y = spec.ball_y;
-  r.ball_vy = spec.ball_vy;
   r.target_y = spec.target_y;
   return r;
 }
 
-// The request of the ball `told` (its state at its release) and the target of `spec`.
-JumpRequest RequestOf(const EpisodeSpec& spec, const BallRelease& told) {
-  JumpRequest r = RequestOf(spec);
-  r.ball_x = told.p_W.x();
-  r.ball_y = told.p_W.y();
-  r.ball_z = told.p_W.z();
-  r.ball_vx = told.v_W.x();
-  r.ball_vy = told.v_W.y();
-  r.ball_vz = told.v_W.z();
-  return r;
+// The case's own request: its release state (CaseRelease) and its target.
+JumpRequest RequestOf(const EpisodeSpec& spec) {
+  return RequestOf(spec, CaseRelease(spec, 0.0));
 }
 
 nlohmann::ordered_json Array6(const Vector6d& v) {

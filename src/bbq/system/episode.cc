@@ -114,12 +114,16 @@ void SavedStarts::Clear() {
   hits_ = misses_ = 0;
 }
 
-BallRelease CaseRelease(const Config& config, const EpisodeSpec& spec) {
+BallRelease CaseRelease(const EpisodeSpec& spec, double time) {
   BallRelease release;
-  release.time = config.sim.release_time;
+  release.time = time;
   release.p_W = Eigen::Vector3d(spec.ball_xz.x(), spec.ball_y, spec.ball_xz.y());
   release.v_W = Eigen::Vector3d(spec.ball_v_xz.x(), spec.ball_vy, spec.ball_v_xz.y());
   return release;
+}
+
+BallRelease CaseRelease(const Config& config, const EpisodeSpec& spec) {
+  return CaseRelease(spec, config.sim.release_time);
 }
 
 std::string SavedStartKey(const Simulation& sim) {

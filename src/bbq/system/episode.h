@@ -54,6 +54,8 @@ struct EpisodeSpec {
 // The case's release state of `spec` (the ball at rest or moving as the case says, at
 // sim.release_time): what Simulation::Reset turns into ball.release's true motion.
 BallRelease CaseRelease(const Config& config, const EpisodeSpec& spec);
+// The same at the release time `time` (s).
+BallRelease CaseRelease(const EpisodeSpec& spec, double time);
 
 struct EpisodeHooks {
   // Called every `frame_period` s of simulated time (0 = never) after the tick, e.g. to render.
