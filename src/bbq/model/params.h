@@ -1,7 +1,7 @@
 // Physical parameters shared by the planner, the controllers and the tests.
 // Plain structs with in-class defaults (SI units). Each has a `visit` member that lists its
 // fields with name, allowed range and unit (or, for a word, the words allowed: the forms are
-// listed in system/config.h); the I/O layer (system/config.h) uses it to load,
+// listed in system/config.h); the configuration (system/config.h) uses it to load,
 // validate and print YAML, so the list below is the single source of truth for a field.
 #pragma once
 

@@ -1,6 +1,6 @@
-// Simulation parameters (MuJoCo harness, src/bbq/sim). Pure struct: no MuJoCo here; it lives in
-// io/ with the rest of the configuration, so io/ never includes sim/ (sim/ sits above io/). Contact
-// parameters use MuJoCo's conventions: solref = (time constant s, damping ratio -), solimp = (dmin,
+// Simulation parameters (MuJoCo harness, src/bbq/sim): part of the simulation's SimSetup
+// (sim/sim_setup.h) and a section of the whole configuration (system/config.h). Pure struct: no
+// MuJoCo here. Contact parameters use MuJoCo's conventions: solref = (time constant s, damping ratio -), solimp = (dmin,
 // dmax, width m, midpoint, power); see models/aliengo/scene.xml and
 // tests/sim/contact_calibration_test.cc for how the ball-trunk ones were chosen.
 #pragma once
