@@ -124,6 +124,15 @@ include(GoogleTest)
 set(BBQ_TEST_PCH <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <Eigen/Cholesky> <cmath>
     <string> <vector> <sstream> <fstream> <filesystem> <algorithm> <random>)
 set(bbq_pch_target "")
+# Label `slow` (`ctest -L slow`; `ctest -LE slow` is the quick suite), in place of unit or sim:
+# the tests that took 10 s or more in the Release or the sanitised build of a fresh clone's CI
+# run on 2 cores (the estimator's many-seed consistency checks, the command-line fuzzing,
+# batches at scale, the logged estimated-ball episode). The report (label report) and the Slurm
+# cluster (slurm, slow) are slow too.
+set(BBQ_SLOW_estimate
+    "BallEstimator.CrossingCovarianceConsistent*:BallEstimator.OutliersGatedMissesAndDropoutBurstTolerated")
+set(BBQ_SLOW_cli "Fuzz.HostileCommandLines*")
+set(BBQ_SLOW_sim "BatchAtScale.*:ClosedLoopEstimatedBall.LogsAnEstimateWithinItsSigmaAndPlotsIt")
 foreach(area model estimate plan qp control io system sim cli report)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/*.cc)
   if(test_srcs)
@@ -161,8 +170,18 @@ foreach(area model estimate plan qp control io system sim cli report)
     if(area STREQUAL "report")
       set(cost 100)
     endif()
-    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 600 LABELS ${label} COST ${cost})
+    # The tests of BBQ_SLOW_<area> (gtest filter patterns) are labelled `slow` instead; each
+    # test is discovered once, in one of the two lists. (One label each: gtest_discover_tests
+    # passes its PROPERTIES on as a flat list, so a list of labels would not survive.)
+    if(DEFINED BBQ_SLOW_${area})
+      gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "${BBQ_SLOW_${area}}"
+                           PROPERTIES TIMEOUT 600 LABELS slow COST ${cost})
+      gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${BBQ_SLOW_${area}}"
+                           PROPERTIES TIMEOUT 600 LABELS ${label} COST ${cost})
+    else()
+      gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60
+                           PROPERTIES TIMEOUT 600 LABELS ${label} COST ${cost})
+    endif()
   endif()
 endforeach()
 
@@ -175,7 +194,7 @@ endforeach()
 if(NOT BBQ_SANITIZE)
   add_test(NAME slurm_array
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/slurm_array_test.sh $<TARGET_FILE:bbq>)
-  set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600
+  set_tests_properties(slurm_array PROPERTIES LABELS "slurm;slow" SKIP_RETURN_CODE 77 TIMEOUT 600
                        PROCESSORS 2)
 endif()
 
