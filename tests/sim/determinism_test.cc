@@ -172,6 +172,18 @@ TEST(Runaway, ReleaseStateBeyondAnyBoundIsRefused) {
   EXPECT_THROW(RunClosedLoopEpisode(c, sim, spec, nullptr, {}), UsageError);
 }
 
+// An episode runs only on the simulation of its own configuration (CheckSimulationOf): a
+// configuration that differs in any key (here the seed) is refused before a tick runs.
+TEST(Runaway, AnEpisodeOnAnotherConfigsSimulationIsRefused) {
+  const Config c = LoadConfigOrDefault("");
+  Simulation sim(SimSetupOf(c));
+  Config other = c;
+  other.sim.seed += 1;
+  EXPECT_THROW(CheckSimulationOf(other, sim), std::logic_error);
+  EXPECT_NO_THROW(CheckSimulationOf(c, sim));
+  EXPECT_THROW(RunClosedLoopEpisode(other, sim, EpisodeSpec{}, nullptr, {}), std::logic_error);
+}
+
 TEST(Runaway, EpisodeLoopIsBoundedByItsTickCount) {
   Config c = LoadConfigOrDefault("");
   c.sim.duration = 0.25;

@@ -14,19 +14,24 @@
 namespace bbq {
 namespace {
 
+// `r` (its target, its times) with the ball at p, v (m, m/s, W) at its time origin.
+JumpRequest WithBall(JumpRequest r, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  r.ball_x = p.x();
+  r.ball_y = p.y();
+  r.ball_z = p.z();
+  r.ball_vx = v.x();
+  r.ball_vy = v.y();
+  r.ball_vz = v.z();
+  return r;
+}
+
 // The request of the ball `ball` (its state at its release) and the target of `spec`.
 JumpRequest RequestOf(const EpisodeSpec& spec, const BallRelease& ball) {
   JumpRequest r;
-  r.ball_x = ball.p_W.x();
-  r.ball_y = ball.p_W.y();
-  r.ball_z = ball.p_W.z();
-  r.ball_vx = ball.v_W.x();
-  r.ball_vy = ball.v_W.y();
-  r.ball_vz = ball.v_W.z();
   r.target_x = spec.target_xz.x();
   r.target_z = spec.target_xz.y();
   r.target_y = spec.target_y;
-  return r;
+  return WithBall(r, ball.p_W, ball.v_W);
 }
 
 // The case's own request: its release state (CaseRelease) and its target.
@@ -178,14 +183,7 @@ bool EpisodeController::KnownBall(const RobotState& state, double* t, Eigen::Vec
 }
 
 JumpRequest EpisodeController::RequestAt(const Eigen::Vector3d& p, const Eigen::Vector3d& v) const {
-  JumpRequest r = request_;  // the target
-  r.ball_x = p.x();
-  r.ball_z = p.z();
-  r.ball_vx = v.x();
-  r.ball_vz = v.z();
-  r.ball_y = p.y();
-  r.ball_vy = v.y();
-  return r;
+  return WithBall(request_, p, v);  // the target
 }
 
 void EpisodeController::FirstPlan(const RobotState& state, double t_e, const Eigen::Vector3d& p,
@@ -354,7 +352,7 @@ nlohmann::ordered_json EpisodeController::Summary() const {
 nlohmann::json RunClosedLoopEpisode(const Config& config, Simulation& sim, const EpisodeSpec& spec,
                                     std::ostream* log, const EpisodeHooks& hooks, Plan* plan_out,
                                     SavedStarts* starts, const BallLoopOptions& options) {
-  CheckSimulationOf(config, sim);
+  // RunEpisode below checks that `sim` is the simulation of `config` before anything runs.
   // The same check as `bbq plan` (one check for every entry point): numbers in range, and no
   // ball released inside or under the robot.
   if (const std::string bad = ValidateRequest(RequestOf(spec), MakePlannerSetup(config));
