@@ -150,9 +150,16 @@ control:
     squat_level_feedback: false
     squat_mpc: true
   phases:
-    planning_latency: "measured"            # one of: measured, fixed
+    # When a plan acts: "modelled" charges its work (solver runs and iterations) at the costs
+    # below, so an episode is the same on every machine; "measured" its thread CPU time here.
+    planning_latency: "modelled"            # one of: modelled, measured, fixed
     planning_budget: 0.08                   # s, [0, 5]
     planning_latency_fixed: 0.08            # s, [0, 5]
+    # The planner's costs on the 2-core reference machine; `bbq bench planner` fits its own.
+    cost_per_solve_ms: 0.05                 # ms, [0, 1000]
+    cost_per_ipopt_solve_ms: 1.7            # ms, [0, 1000]
+    cost_per_fast_iteration_ms: 0.1         # ms, [0, 1000]
+    cost_per_ipopt_iteration_ms: 0.73       # ms, [0, 1000]
     takeoff_window: 0.03                    # s, [0, 1]
     min_flight_time: 0.05                   # s, [0, 2]
     command_latency: -1                     # s, [-1, 0.1]

@@ -7,12 +7,14 @@
 // Times each row's whole request (e.g. config/cases/infeasible.csv): per-status counts,
 // median/p99/max elapsed and CPU ms, the worst case, each case's status and reason; writes
 // DIR/summary.json and DIR/cases.jsonl (atomically, as above).
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -21,6 +23,7 @@
 #include "apps/bbq/args.h"
 #include "apps/bbq/commands.h"
 #include "apps/bbq/progress.h"
+#include "bbq/control/phase_machine.h"
 #include "bbq/io/atomic_file.h"
 #include "bbq/io/errors.h"
 #include "bbq/io/plan_json.h"
@@ -153,6 +156,61 @@ void HistogramBoth(const std::string& dir, const std::vector<std::string>& names
   RenderPlot(dir, "solve_time_hist", script, {d});
 }
 
+// The planning-latency model (control.phases.planning_latency "modelled",
+// control/phase_machine.h ModelledPlanningMs) against this machine: every plan of the bench,
+// its work and its measured thread CPU.
+struct CostSamples {
+  std::vector<PlanWork> work;
+  std::vector<double> cpu_ms;
+  void Add(const Plan& p) {
+    if (p.work.solves == 0) return;  // refused before any solver ran
+    work.push_back(p.work);
+    cpu_ms.push_back(p.cpu_ms);
+  }
+};
+
+// This machine's costs: cpu ≈ a · runs + b · iterations by least squares over the plans of
+// one solver (ipopt false: the plans without IPOPT iterations, true: those with no fast ones);
+// NaN with fewer than 10 such plans.
+Eigen::Vector2d FitCosts(const CostSamples& s, bool ipopt) {
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (size_t i = 0; i < s.work.size(); ++i) {
+    const PlanWork& w = s.work[i];
+    if ((ipopt ? w.fast_iterations : w.ipopt_iterations) != 0) continue;
+    const Eigen::Vector2d a = ipopt ? Eigen::Vector2d(w.ipopt_solves, w.ipopt_iterations)
+                                    : Eigen::Vector2d(w.solves, w.fast_iterations);
+    ata += a * a.transpose();
+    atb += a * s.cpu_ms[i];
+    ++n;
+  }
+  if (n < 10 || std::abs(ata.determinant()) < 1e-9)
+    return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return ata.ldlt().solve(atb);
+}
+
+nlohmann::ordered_json CostModelJson(const CostSamples& s, const PhaseParams& phases) {
+  std::vector<double> ratio;
+  for (size_t i = 0; i < s.work.size(); ++i)
+    if (s.cpu_ms[i] > 0.0) ratio.push_back(ModelledPlanningMs(phases, s.work[i]) / s.cpu_ms[i]);
+  std::sort(ratio.begin(), ratio.end());
+  const double p1 = ratio.empty() ? 0.0 : ratio[ratio.size() / 100];
+  const Eigen::Vector2d fast = FitCosts(s, false), ipopt = FitCosts(s, true);
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nullptr; };
+  return {{"plans", s.work.size()},
+          {"configured_ms",
+           {{"per_fast_solve", phases.cost_per_solve_ms},
+            {"per_ipopt_solve", phases.cost_per_ipopt_solve_ms},
+            {"per_fast_iteration", phases.cost_per_fast_iteration_ms},
+            {"per_ipopt_iteration", phases.cost_per_ipopt_iteration_ms}}},
+          {"fitted_here_ms",
+           {{"fast", {{"per_solve", num(fast[0])}, {"per_iteration", num(fast[1])}}},
+            {"ipopt", {{"per_solve", num(ipopt[0])}, {"per_iteration", num(ipopt[1])}}}}},
+          {"modelled_over_measured", ToJson(Summarise(ratio))},
+          {"modelled_over_measured_p1", p1}};
+}
+
 // One solver over the grid: cold start on every case, and with --warm every case again from
 // its grid neighbour's cold solution. A fast-solver case counts as solved only if the fast
 // solver itself produced the plan (not IPOPT's fallback).
@@ -163,7 +221,7 @@ struct SolverRun {
 };
 
 SolverRun RunSolver(const std::string& solver, Config config, const std::vector<JumpRequest>& grid,
-                    bool warm, std::ostream& cases_out) {
+                    bool warm, std::ostream& cases_out, CostSamples* costs) {
   config.planner.solver = solver;
   config.planner.keep_clear = false;  // the paper's NLP; the keep-clear rule is KeepClearRun's
   JumpPlanner planner(MakePlannerSetup(config));
@@ -175,6 +233,7 @@ SolverRun RunSolver(const std::string& solver, Config config, const std::vector<
   Progress progress("bench planner (" + solver + ", cold)", grid.size());
   for (size_t i = 0; i < grid.size(); ++i) {
     cold[i] = planner.Solve(grid[i]);
+    costs->Add(cold[i]);
     const bool ok = own(cold[i]);
     run.solved += ok;
     run.fallback += cold[i].status == PlanStatus::kSolved && !ok;
@@ -198,6 +257,7 @@ SolverRun RunSolver(const std::string& solver, Config config, const std::vector<
     for (size_t i = 1; i < grid.size(); ++i) {
       const Plan& prev = cold[i - 1].status == PlanStatus::kSolved ? cold[i - 1] : cold[i];
       const Plan p = planner.SolveWarm(grid[i], prev);
+      costs->Add(p);
       if (own(p)) {
         ++run.warm_solved;
         run.warm_ms.push_back(p.solve_ms);
@@ -223,7 +283,7 @@ struct KeepClearRun {
 };
 
 KeepClearRun RunKeepClear(const std::string& solver, Config config,
-                          const std::vector<JumpRequest>& grid) {
+                          const std::vector<JumpRequest>& grid, CostSamples* costs) {
   config.planner.solver = solver;
   config.planner.keep_clear = true;
   JumpPlanner planner(MakePlannerSetup(config));
@@ -233,6 +293,7 @@ KeepClearRun RunKeepClear(const std::string& solver, Config config,
   Progress progress("bench planner (" + solver + ", keep clear)", grid.size());
   for (const JumpRequest& r : grid) {
     const Plan p = planner.Solve(r);
+    costs->Add(p);
     const bool refused = p.status == PlanStatus::kInfeasible && p.clearance_refused;
     if (refused) {
       ++run.refused;
@@ -301,6 +362,25 @@ void PrintRun(const SolverRun& r, bool warm) {
               r.solver.c_str(), it.median, it.max, r.retried);
   if (r.solver == "fast") std::printf(", %zu solved only by the IPOPT fallback", r.fallback);
   std::printf("\n");
+}
+
+void PrintCostModel(const nlohmann::ordered_json& j) {
+  auto ms = [](const nlohmann::ordered_json& x) {
+    return x.is_number() ? std::to_string(x.get<double>()).substr(0, 6) : std::string("-");
+  };
+  const auto& c = j["configured_ms"];
+  const auto& f = j["fitted_here_ms"];
+  const auto& r = j["modelled_over_measured"];
+  std::printf(
+      "planning cost model (control.phases, \"modelled\" latency) over %zu plans, ms per run + "
+      "per iteration: configured fast %.3f + %.3f, IPOPT %.3f + %.3f; fitted on this machine: "
+      "fast %s + %s, IPOPT %s + %s; modelled / measured CPU median %.2f (p1 %.2f, p99 %.2f)\n",
+      j["plans"].get<size_t>(), c["per_fast_solve"].get<double>(),
+      c["per_fast_iteration"].get<double>(), c["per_ipopt_solve"].get<double>(),
+      c["per_ipopt_iteration"].get<double>(), ms(f["fast"]["per_solve"]).c_str(),
+      ms(f["fast"]["per_iteration"]).c_str(), ms(f["ipopt"]["per_solve"]).c_str(),
+      ms(f["ipopt"]["per_iteration"]).c_str(), r["median"].get<double>(),
+      j["modelled_over_measured_p1"].get<double>(), r["p99"].get<double>());
 }
 
 // --cases FILE: each row planned cold, once, as `bbq plan` does (prechecks, attempts, fallback),
@@ -429,10 +509,11 @@ int RunBenchPlanner(const BenchOptions& o) {
   const std::vector<std::string> solvers =
       which == "both" ? std::vector<std::string>{"fast", "ipopt"} : std::vector<std::string>{which};
   std::vector<SolverRun> runs;
+  CostSamples costs;
   for (const std::string& s : solvers)
-    runs.push_back(RunSolver(s, config, grid, o.warm, cases_out));
+    runs.push_back(RunSolver(s, config, grid, o.warm, cases_out, &costs));
   cases_file.Commit();
-  const KeepClearRun keep_clear = RunKeepClear(solvers[0], config, grid);
+  const KeepClearRun keep_clear = RunKeepClear(solvers[0], config, grid, &costs);
 
   nlohmann::ordered_json summary;
   if (runs.size() == 1) {
@@ -450,6 +531,8 @@ int RunBenchPlanner(const BenchOptions& o) {
     }
   }
   summary["keep_clear"] = KeepClearJson(keep_clear);
+  const nlohmann::ordered_json cost_model = CostModelJson(costs, config.control.phases);
+  summary["planning_cost_model"] = cost_model;
   summary["grid"] = o.grid;
   summary["machine"] = {{"cpu", CpuName()}, {"cores", std::thread::hardware_concurrency()}};
   WriteFileAtomic(std::filesystem::path(o.out) / "summary.json", summary.dump(2) + "\n");
@@ -499,6 +582,7 @@ int RunBenchPlanner(const BenchOptions& o) {
       "cases took median %.3f ms, p99 %.3f ms\n",
       keep_clear.solver.c_str(), keep_clear.clear, keep_clear.ahead, keep_clear.behind,
       keep_clear.refused, keep_clear.other, kc.median, kc.p99);
+  PrintCostModel(cost_model);
   std::printf(
       "(times are elapsed ms per solved case unless marked CPU)\nwrote %s/summary.json, "
       "cases.jsonl, solve_time_hist.png\n",

@@ -329,11 +329,22 @@ TEST(PhaseMachine, BallReleasedBeforeTheCrouchDoesNotJump) {
 
 TEST(PhaseMachine, PlanningLatencyModels) {
   PhaseParams p;
-  ASSERT_EQ(p.planning_latency, "measured");  // the default
+  ASSERT_EQ(p.planning_latency, "modelled");  // the default
   p.planning_budget = 0.08;
   p.planning_latency_fixed = 0.03;
+  p.cost_per_solve_ms = 0.5;
+  p.cost_per_ipopt_solve_ms = 1.5;
+  p.cost_per_fast_iteration_ms = 0.1;
+  p.cost_per_ipopt_iteration_ms = 2.0;
   Plan plan;
   plan.solve_ms = 500.0;  // the wall clock never counts
+  plan.cpu_ms = 300.0;    // nor, modelled, the CPU time
+  plan.work = {3, 1, 40, 10};  // 2 fast runs, 1 IPOPT run
+  EXPECT_DOUBLE_EQ(ModelledPlanningMs(p, plan.work), 2 * 0.5 + 1.5 + 40 * 0.1 + 10 * 2.0);
+  EXPECT_DOUBLE_EQ(PlanningLatency(p, plan), 0.08);  // floored at the budget
+  plan.work.ipopt_iterations = 100;                  // 206.5 ms of work
+  EXPECT_NEAR(PlanningLatency(p, plan), 0.2065, 1e-12);
+  p.planning_latency = "measured";
   plan.cpu_ms = 2.0;
   EXPECT_DOUBLE_EQ(PlanningLatency(p, plan), 0.08);  // floored at the budget
   plan.cpu_ms = 120.0;

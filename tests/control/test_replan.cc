@@ -178,16 +178,25 @@ TEST(Replan, ALateReplanIsRefusedAndOnlyRunsInReadyOrJump) {
   EXPECT_EQ(m.phase(), EpisodePhase::kJump);
 }
 
+// A re-plan: the same models with replan.budget as the floor; a re-plan over the budget acts
+// after its modelled work, whatever its CPU time on this machine.
 TEST(Replan, ReplanLatencyModels) {
   ControlParams c;
-  Plan p;
-  p.cpu_ms = 0.5;
-  c.replan.budget = 0.002;
-  EXPECT_DOUBLE_EQ(ReplanLatency(c, p), 0.002);
-  p.cpu_ms = 4.0;
-  EXPECT_DOUBLE_EQ(ReplanLatency(c, p), 0.004);
+  c.replan.budget = 0.003;
+  c.phases.cost_per_solve_ms = 0.05;
+  c.phases.cost_per_fast_iteration_ms = 0.1;
+  Plan plan;
+  plan.cpu_ms = 7.0;
+  plan.work = {1, 0, 10, 0};  // 1.05 ms
+  EXPECT_DOUBLE_EQ(ReplanLatency(c, plan), 0.003);
+  plan.work = {2, 0, 45, 0};  // 4.6 ms
+  EXPECT_NEAR(ReplanLatency(c, plan), 0.0046, 1e-12);
+  plan.cpu_ms = 70.0;  // a slower or busier machine: the same
+  EXPECT_NEAR(ReplanLatency(c, plan), 0.0046, 1e-12);
+  c.phases.planning_latency = "measured";
+  EXPECT_DOUBLE_EQ(ReplanLatency(c, plan), 0.07);
   c.phases.planning_latency = "fixed";
-  EXPECT_DOUBLE_EQ(ReplanLatency(c, p), 0.002);
+  EXPECT_DOUBLE_EQ(ReplanLatency(c, plan), 0.003);
 }
 
 // Mid-stance: the states follow the plan (the trunk placed so that the measured CoM is the

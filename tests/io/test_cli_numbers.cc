@@ -182,7 +182,7 @@ TEST(CliNumbers, ConfigVerbListsEnumValuesAndRefusesStructuralErrors) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_NE(ok.out.find("solver: \"fast\""), std::string::npos) << ok.out;
   EXPECT_NE(ok.out.find("# one of: fast, ipopt"), std::string::npos) << ok.out;
-  EXPECT_NE(ok.out.find("# one of: measured, fixed"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("# one of: modelled, measured, fixed"), std::string::npos) << ok.out;
   const fs::path yaml = Scratch() / "dup.yaml";
   std::ofstream(yaml) << "sim:\n  seed: 2\nsim:\n  seed: 3\n";
   ExpectRefused({"config", "--config", yaml.string()},

@@ -1,7 +1,7 @@
 // An episode's outcome does not depend on how busy the machine is (issue #9 §9): the same seed
 // and configuration give the same log.csv byte for byte, on a quiet machine and beside CPU
-// hogs, with a fixed planning latency in every build and with the production model (measured
-// thread-CPU time floored at the planning budget) where solves are cheaper than the budget.
+// hogs, with a fixed planning latency and with the production model (the planner's work at
+// modelled costs, floored at the planning budget), in every build.
 //
 // And the simulation cannot run away (§4): a diverging state or a non-finite torque ends the
 // episode at once with an error; the loop is bounded by a tick count.
@@ -95,23 +95,38 @@ TEST(Determinism, FixedPlanningLatencySameLogOnAQuietAndOnALoadedMachine) {
   EXPECT_FALSE(other.log == quiet.log);
 }
 
-// The production model (the plan acts after its measured thread-CPU time, floored at the
-// planning budget): the same log as long as the solve costs less than the budget, which a
-// Release build's does by far (~2 ms of 80 ms). A Debug + ASan solve costs more than the
-// budget (~0.3 s): its plan is then late by its own measured CPU time, which varies from run
-// to run, so there the comparison means nothing and is skipped.
-TEST(Determinism, MeasuredPlanningLatencySameLogOnAQuietAndOnALoadedMachine) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "a sanitised solve costs more than the planning budget (see the comment)";
-#endif
+// The production model (the plan acts after its modelled computing time, floored at the
+// planning budget): the same log however busy the machine, and in every build, sanitised or
+// not, since the model charges the planner's work, not its CPU time.
+TEST(Determinism, ModelledPlanningLatencySameLogOnAQuietAndOnALoadedMachine) {
   Config config = LoadConfigOrDefault("");
-  ASSERT_EQ(config.control.phases.planning_latency, "measured");
+  ASSERT_EQ(config.control.phases.planning_latency, "modelled");
   config.sim.latency_ms = 8.0;
   EpisodeRun quiet;
   ExpectSameEpisodeUnderLoad(config, &quiet);
   EXPECT_DOUBLE_EQ(quiet.summary["plan_ready_after"].get<double>(),
                    config.control.phases.planning_budget);
+  EXPECT_GT(quiet.summary["plan_modelled_ms"].get<double>(), 0.0);
   EXPECT_TRUE(quiet.summary["jumped"].get<bool>()) << quiet.summary["no_jump_reason"];
+}
+
+// Where the modelled cost exceeds the floor, the plan acts after it: later by exactly the
+// modelled time, the same in every run and every build.
+TEST(Determinism, AModelledPlanOverItsFloorActsAfterItsModelledTime) {
+  Config config = LoadConfigOrDefault("");
+  config.sim.latency_ms = 8.0;
+  config.control.phases.planning_budget = 0.0;  // no floor: the modelled time itself
+  config.control.phases.cost_per_solve_ms = 1.0;
+  config.control.phases.cost_per_fast_iteration_ms = 1.0;
+  config.control.phases.cost_per_ipopt_iteration_ms = 1.0;
+  const EpisodeRun a = ShowcaseEpisode(config), b = ShowcaseEpisode(config);
+  ASSERT_EQ(a.summary["plan_status"], "solved") << a.summary["plan_message"];
+  const nlohmann::json& work = a.summary["plan"]["work"];
+  const int units = work["solves"].get<int>() + work["fast_iterations"].get<int>() +
+                    work["ipopt_iterations"].get<int>();
+  ASSERT_GT(units, 10);
+  EXPECT_DOUBLE_EQ(a.summary["plan_ready_after"].get<double>(), 1e-3 * units);
+  EXPECT_TRUE(a.log == b.log);
 }
 
 TEST(Runaway, DivergingBallEndsTheEpisodeAtOnceWithAnError) {

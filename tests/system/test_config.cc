@@ -165,7 +165,7 @@ TEST(Config, EnumeratedKeysListTheAllowedWords) {
             "test.yaml:2: planner.solver = 'foo' is invalid; allowed: one of: fast, ipopt");
   EXPECT_EQ(ConfigErrorOf("control:\n  phases:\n    planning_latency: measure\n"),
             "test.yaml:3: control.phases.planning_latency = 'measure' is invalid; allowed: one of: "
-            "measured, fixed");
+            "modelled, measured, fixed");
   EXPECT_NE(ConfigErrorOf("planner:\n  solver: [fast]\n").find("one of: fast, ipopt"),
             std::string::npos);
   EXPECT_EQ(LoadConfigFromString("planner:\n  solver: ipopt\n").planner.solver, "ipopt");
@@ -181,8 +181,9 @@ TEST(Config, DumpShowsTheAllowedWordsOfEnumeratedKeys) {
   EXPECT_NE(dump.find("  solver: \"fast\"                            # one of: fast, ipopt\n"),
             std::string::npos)
       << dump;
-  EXPECT_NE(dump.find("planning_latency: \"measured\"            # one of: measured, fixed\n"),
-            std::string::npos)
+  EXPECT_NE(
+      dump.find("planning_latency: \"modelled\"            # one of: modelled, measured, fixed\n"),
+      std::string::npos)
       << dump;
   EXPECT_NE(dump.find("scene: \"\"\n"), std::string::npos);  // free text: no list
   // The shipped file carries the same comments as the dump for these keys.
@@ -192,9 +193,9 @@ TEST(Config, DumpShowsTheAllowedWordsOfEnumeratedKeys) {
   EXPECT_NE(
       shipped.str().find("  solver: \"fast\"                            # one of: fast, ipopt\n"),
       std::string::npos);
-  EXPECT_NE(
-      shipped.str().find("planning_latency: \"measured\"            # one of: measured, fixed\n"),
-      std::string::npos);
+  EXPECT_NE(shipped.str().find(
+                "planning_latency: \"modelled\"            # one of: modelled, measured, fixed\n"),
+            std::string::npos);
 }
 
 TEST(Config, DumpQuotesFreeTextSoItLoadsBack) {

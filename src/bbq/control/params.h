@@ -146,15 +146,26 @@ struct LandParams {
 struct PhaseParams {
   // The planning-latency model: when, after the release, the plan becomes available to the
   // controllers (simulated time; the host's wall clock never enters an episode).
-  //   "measured"  max(the plan's measured thread-CPU time, planning_budget): as on hardware,
-  //               a plan acts only after it was computed; the CPU time of the planning thread
-  //               does not depend on other load on the machine, and below the budget the
-  //               episode is the same however fast the machine is.
-  //   "fixed"     planning_latency_fixed, whatever the solve cost (tests, sanitizer builds,
-  //               studies of a given planning delay).
-  std::string planning_latency = "measured";
-  double planning_budget = 0.08;         // s, floor of the measured latency
+  //   "modelled"  max(the plan's work (Plan::work) at the costs below, planning_budget): as on
+  //               hardware, a plan acts only after it was computed, but the computing time is
+  //               modelled from what the solver did, so the episode is the same on every
+  //               machine, however fast or busy, and in every build (sanitizers included).
+  //               The costs are this planner's on the 2-core reference machine (`bbq bench
+  //               planner` prints the fit for the machine it runs on beside them).
+  //   "measured"  max(the plan's measured thread-CPU time, planning_budget): the episode
+  //               depends on this machine's speed once a solve costs more than its floor
+  //               (a study of the host's own planning time).
+  //   "fixed"     planning_latency_fixed, whatever the solve cost (tests, studies of a given
+  //               planning delay).
+  // A re-plan's latency is the same model with replan.budget as its floor (ReplanLatency).
+  std::string planning_latency = "modelled";
+  double planning_budget = 0.08;         // s, floor of the modelled or measured latency
   double planning_latency_fixed = 0.08;  // s
+  // "modelled": ms per run (set-up, checks) and per iteration of each solver.
+  double cost_per_solve_ms = 0.05;  // a FastSolver run
+  double cost_per_ipopt_solve_ms = 1.7;
+  double cost_per_fast_iteration_ms = 0.1;
+  double cost_per_ipopt_iteration_ms = 0.73;
   // Take-off: all feet off the ground from t_takeoff - takeoff_window on, or t >= t_takeoff.
   double takeoff_window = 0.03;    // s
   // Landing: a foot contact at least min_flight_time after all feet left the ground (or any
@@ -169,9 +180,13 @@ struct PhaseParams {
 
   template <class V>
   void visit(V& v) {
-    v("planning_latency", planning_latency, {"measured", "fixed"});
+    v("planning_latency", planning_latency, {"modelled", "measured", "fixed"});
     v("planning_budget", planning_budget, 0.0, 5.0, "s");
     v("planning_latency_fixed", planning_latency_fixed, 0.0, 5.0, "s");
+    v("cost_per_solve_ms", cost_per_solve_ms, 0.0, 1e3, "ms");
+    v("cost_per_ipopt_solve_ms", cost_per_ipopt_solve_ms, 0.0, 1e3, "ms");
+    v("cost_per_fast_iteration_ms", cost_per_fast_iteration_ms, 0.0, 1e3, "ms");
+    v("cost_per_ipopt_iteration_ms", cost_per_ipopt_iteration_ms, 0.0, 1e3, "ms");
     v("takeoff_window", takeoff_window, 0.0, 1.0, "s");
     v("min_flight_time", min_flight_time, 0.0, 2.0, "s");
     v("command_latency", command_latency, -1.0, 0.1, "s");
@@ -187,7 +202,7 @@ struct ReplanParams {
   // s, least time between two re-plans (0: at every new estimate the planner is free for).
   double period = 0.0;
   // s, a re-plan acts this long after it starts at the least (ReplanLatency): the floor of
-  // its measured CPU time ("measured"), its whole latency ("fixed").
+  // its modelled or measured time, its whole latency ("fixed").
   double budget = 0.003;
   // s: a stance re-plan must act at least this long (plus the command latency) before the
   // take-off of both the current and the new plan, or it is late (refused).

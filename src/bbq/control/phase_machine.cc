@@ -93,14 +93,32 @@ void PhaseMachine::RestorePreRelease(const PreRelease& state) {
   stand_begun_ = state.stand_begun;
 }
 
+double ModelledPlanningMs(const PhaseParams& p, const PlanWork& work) {
+  return p.cost_per_solve_ms * (work.solves - work.ipopt_solves) +
+         p.cost_per_ipopt_solve_ms * work.ipopt_solves +
+         p.cost_per_fast_iteration_ms * work.fast_iterations +
+         p.cost_per_ipopt_iteration_ms * work.ipopt_iterations;
+}
+
+namespace {
+
+// The latency of `plan` under p's model with `floor` (s): the first plan's or a re-plan's.
+double LatencyAbove(const PhaseParams& p, const Plan& plan, double floor) {
+  const double ms =
+      p.planning_latency == "measured" ? plan.cpu_ms : ModelledPlanningMs(p, plan.work);
+  return std::max(1e-3 * ms, floor);
+}
+
+}  // namespace
+
 double PlanningLatency(const PhaseParams& p, const Plan& plan) {
   if (p.planning_latency == "fixed") return p.planning_latency_fixed;
-  return std::max(1e-3 * plan.cpu_ms, p.planning_budget);
+  return LatencyAbove(p, plan, p.planning_budget);
 }
 
 double ReplanLatency(const ControlParams& p, const Plan& plan) {
   if (p.phases.planning_latency == "fixed") return p.replan.budget;
-  return std::max(1e-3 * plan.cpu_ms, p.replan.budget);
+  return LatencyAbove(p.phases, plan, p.replan.budget);
 }
 
 PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot,
@@ -115,9 +133,9 @@ PhaseMachine::PhaseMachine(const ControlParams& params, const RobotParams& robot
       flight_(params.flight, robot, latency_),
       land_(params.land, params.jump_mpc, robot, world, latency_) {
   const std::string& model = params.phases.planning_latency;
-  if (model != "measured" && model != "fixed")
+  if (model != "modelled" && model != "measured" && model != "fixed")
     throw std::invalid_argument("control.phases.planning_latency: \"" + model +
-                                "\" is not one of measured, fixed");
+                                "\" is not one of modelled, measured, fixed");
   if (!planner_) throw std::invalid_argument("PhaseMachine: no planner");
 }
 
@@ -163,6 +181,7 @@ void PhaseMachine::PlanBall(double t_release, double t_now, double t_origin,
   e.plan_message = plan_.message;
   e.plan_solve_ms = plan_.solve_ms;
   e.plan_cpu_ms = plan_.cpu_ms;
+  e.plan_modelled_ms = ModelledPlanningMs(params_.phases, plan_.work);
   e.plan_ready_after = (t_now - t_origin) + PlanningLatency(params_.phases, plan_);
   e.first_plan_late = e.plan_ready_after > plan_.t_jump;
 
@@ -217,6 +236,7 @@ PhaseMachine::ReplanResult PhaseMachine::Replan(double t_now, double t_origin,
   }
   rec.solve_ms = p.solve_ms;
   rec.cpu_ms = p.cpu_ms;
+  rec.modelled_ms = ModelledPlanningMs(params_.phases, p.work);
   rec.status = p.status;
   rec.ready_time = t_now + ReplanLatency(params_, p);
   rec.message = p.message;

@@ -115,7 +115,8 @@ struct ReplanRecord {
   double t_origin = 0.0;    // s, its request's time origin (the estimate's time)
   double ready_time = 0.0;  // s, t + ReplanLatency: when it could act
   bool in_stance = false;   // ran during the jump (from the measured state)
-  double solve_ms = 0.0, cpu_ms = 0.0;
+  double solve_ms = 0.0, cpu_ms = 0.0;  // as measured by the planner
+  double modelled_ms = 0.0;             // ModelledPlanningMs of its work
   PlanStatus status = PlanStatus::kFailed;
   std::string message;  // the plan's, or why it was not adopted
   ReplanOutcome outcome = ReplanOutcome::kPending;
@@ -139,6 +140,7 @@ struct EpisodeEvents {
   PlanStatus plan_status = PlanStatus::kFailed;
   std::string plan_message;
   double plan_solve_ms = 0.0, plan_cpu_ms = 0.0;  // as measured by the planner
+  double plan_modelled_ms = 0.0;                  // ModelledPlanningMs of its work
   // s after the plan's origin (the release for ReleaseBall): PlanningLatency() (PlanBall: plus
   // the time from the origin to when it ran).
   double plan_ready_after = 0.0;
@@ -184,12 +186,15 @@ using PlannerFn = std::function<Plan(const JumpRequest& request, const PlanStart
 using ReplannerFn = std::function<Plan(const JumpRequest& request, const PlanStart& start,
                                        const Plan& previous, double shift)>;
 
+// The modelled computing time of a plan's work (ms): its solver runs and each solver's
+// iterations at PhaseParams' costs. A function of the plan alone: the same on every machine.
+double ModelledPlanningMs(const PhaseParams& params, const PlanWork& work);
 // The planning-latency model (PhaseParams::planning_latency): s after the release at which
-// `plan` is available. "measured": max(plan.cpu_ms, planning_budget); "fixed":
-// planning_latency_fixed.
+// `plan` is available. "modelled": max(ModelledPlanningMs(plan.work), planning_budget);
+// "measured": max(plan.cpu_ms, planning_budget); "fixed": planning_latency_fixed.
 double PlanningLatency(const PhaseParams& params, const Plan& plan);
-// The same for a re-plan (s after it started): "measured": max(plan.cpu_ms, replan.budget);
-// "fixed": replan.budget.
+// The same for a re-plan (s after it started), with replan.budget as the floor ("modelled",
+// "measured") or the whole latency ("fixed").
 double ReplanLatency(const ControlParams& params, const Plan& plan);
 
 class PhaseMachine {

@@ -26,6 +26,10 @@ nlohmann::ordered_json PlanToJson(const Plan& p, bool with_trajectory) {
   j["cpu_ms"] = p.cpu_ms;
   j["iterations"] = p.iterations;
   j["attempts"] = p.attempts;
+  j["work"] = {{"solves", p.work.solves},
+               {"ipopt_solves", p.work.ipopt_solves},
+               {"fast_iterations", p.work.fast_iterations},
+               {"ipopt_iterations", p.work.ipopt_iterations}};
   if (p.solution.empty()) return j;
   j["cost"] = p.cost;
   j["t_jump"] = p.t_jump;

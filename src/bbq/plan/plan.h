@@ -20,6 +20,17 @@ const char* ToString(PlanStatus s);
 enum class Clearance { kNone, kAhead, kBehind };
 const char* ToString(Clearance c);
 
+// The planner's work for one request: every solver run it made (the attempts, the fallback,
+// the keep-clear and drag re-solves) and their iterations, by solver. Unlike its CPU time it
+// does not depend on the machine or its load: control/phase_machine.h's "modelled" planning
+// latency charges it at fixed costs.
+struct PlanWork {
+  int solves = 0;            // all solver runs
+  int ipopt_solves = 0;      // of which IPOPT's
+  int fast_iterations = 0;   // of FastSolver (and any other non-IPOPT solver)
+  int ipopt_iterations = 0;  // of IPOPT (the reference, or the fallback)
+};
+
 struct Plan {
   PlanStatus status = PlanStatus::kFailed;
   std::string message;        // why, when not solved
@@ -28,6 +39,7 @@ struct Plan {
   double cpu_ms = 0.0;        // CPU time of the planning thread over all attempts
   int iterations = 0;         // of the attempt that succeeded (or the last one)
   int attempts = 0;
+  PlanWork work;  // the whole request's (JumpPlanner::Solve, SolveWarm)
   double cost = 0.0;
 
   double t_jump = 0.0, t_takeoff = 0.0, t_hit = 0.0;  // s

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -203,11 +204,19 @@ NlpResult JumpPlanner::RunSolver(NlpSolver& solver, NlpStart start, bool warm) {
   start.cpu_limit_ms = std::max(CpuLeftMs(), 0.0);
   NlpResult r = solver.Solve(problem_, start, warm);
   last_solver_message_ = r.message;
+  ++work_.solves;
+  if (std::strcmp(solver.name(), "ipopt") == 0) {
+    ++work_.ipopt_solves;
+    work_.ipopt_iterations += r.iterations;
+  } else {
+    work_.fast_iterations += r.iterations;
+  }
   return r;
 }
 
 void JumpPlanner::StartBudget(bool cold_fallback) {
   budget_start_cpu_ms_ = ThreadCpuMs();
+  work_ = PlanWork{};
   cold_fallback_ = cold_fallback;
 }
 
@@ -255,9 +264,9 @@ Plan JumpPlanner::Solve(const JumpRequest& request) {
 Plan JumpPlanner::Solve(const JumpRequest& request, const PlanStart& start) {
   UseStart(start);
   StartBudget();
-  if (compensate_) return SolveInAir(request, nullptr, 0.0);
-  Plan p = SolveCold(request);
-  if (setup_.air.enabled) RecordDragLanding(request, &p);
+  Plan p = compensate_ ? SolveInAir(request, nullptr, 0.0) : SolveCold(request);
+  if (setup_.air.enabled && !compensate_) RecordDragLanding(request, &p);
+  p.work = work_;
   return p;
 }
 
@@ -380,9 +389,10 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const PlanStart& start,
     return Solve(request, start);
   UseStart(start);
   StartBudget(cold_fallback);
-  if (compensate_) return SolveInAir(request, &previous, shift);
-  Plan p = SolveWarmInBudget(request, previous, true, shift);
-  if (setup_.air.enabled) RecordDragLanding(request, &p);
+  Plan p = compensate_ ? SolveInAir(request, &previous, shift)
+                       : SolveWarmInBudget(request, previous, true, shift);
+  if (setup_.air.enabled && !compensate_) RecordDragLanding(request, &p);
+  p.work = work_;
   return p;
 }
 

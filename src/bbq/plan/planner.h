@@ -130,7 +130,6 @@ class JumpPlanner {
   Plan SolveWarm(const JumpRequest& request, const PlanStart& start, const Plan& previous,
                  double shift = 0.0, bool cold_fallback = true);
 
-
   const JumpProblem& problem() const { return problem_; }
   const PlannerSetup& setup() const { return setup_; }
 
@@ -161,8 +160,9 @@ class JumpPlanner {
   Plan KeepClear(Plan p);
   NlpResult RunSolver(NlpSolver& solver, NlpStart start, bool warm);  // within the budget
   bool Precheck(const JumpRequest& request, Plan* plan);  // sets the request (its timing)
-  // The request's CPU budget: started by Solve/SolveWarm, read by every attempt; with it
-  // whether a failed warm attempt of this request may fall back to the cold ones (SolveWarm).
+  // The request's CPU budget: started by Solve/SolveWarm, read by every attempt, and its
+  // work record (Plan::work); with it whether a failed warm attempt of this request may fall back
+  // to the cold ones (SolveWarm).
   void StartBudget(bool cold_fallback = true);
   double CpuLeftMs() const;
   // The start of this request's solves (JumpProblem::SetStart): every Solve / SolveWarm sets it.
@@ -177,6 +177,7 @@ class JumpPlanner {
   std::unique_ptr<NlpSolver> fallback_;  // repeats the cold attempts solver_ failed, or null
   std::vector<double> guess_;
   double budget_start_cpu_ms_ = 0.0;
+  PlanWork work_;              // of the request in progress (StartBudget resets it, RunSolver adds)
   bool cold_fallback_ = true;  // of the request in progress (StartBudget)
   std::string last_solver_message_;  // of the latest attempt, for OutOfBudget
 };

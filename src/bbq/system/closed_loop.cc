@@ -261,6 +261,8 @@ nlohmann::ordered_json EpisodeController::Summary() const {
   j["plan_status"] = e.planned ? ToString(e.plan_status) : "none";
   j["plan_message"] = e.plan_message;
   j["plan_ready_after"] = e.plan_ready_after;
+  j["planning_latency"] = config_.control.phases.planning_latency;  // the model behind it
+  j["plan_modelled_ms"] = e.plan_modelled_ms;
   j["jump_allowed"] = e.jump_allowed;
   j["no_jump_reason"] = e.no_jump_reason;
   j["start_state"] = Array6(start_.state);
@@ -309,6 +311,7 @@ nlohmann::ordered_json EpisodeController::Summary() const {
       o["in_stance"] = r.in_stance;
       o["solve_ms"] = r.solve_ms;
       o["cpu_ms"] = r.cpu_ms;
+      o["modelled_ms"] = r.modelled_ms;
       o["status"] = ToString(r.status);
       o["outcome"] = ToString(r.outcome);
       o["message"] = r.message;
