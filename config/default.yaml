@@ -124,6 +124,7 @@ control:
     joint_friction: 0.1                     # N m, [0, 10]
     joint_friction_speed: 0.05              # rad/s, [0.0001, 10]
     warm_start: true
+    period: 0                               # s, [0, 0.1]
   flight:
     impedance_delay: 0.03                   # s, [0, 2]
     freeze_kp: [60, 60, 60]                 # N m/rad, [0, 1000]
@@ -149,6 +150,7 @@ control:
     squat_kd: [1.5, 2.5, 2.5]               # N m s/rad, [0, 100]
     squat_level_feedback: false
     squat_mpc: true
+    squat_mpc_period: 0.01                  # s, [0, 0.1]
   phases:
     # When a plan acts: "modelled" charges its work (solver runs and iterations) at the costs
     # below, so an episode is the same on every machine; "measured" its thread CPU time here.

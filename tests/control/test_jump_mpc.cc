@@ -204,6 +204,70 @@ TEST(JumpMpc, AnotherQpSolverPlugsIn) {
   EXPECT_LT((a.tau - b.tau).lpNorm<Eigen::Infinity>(), 1e-4);
 }
 
+// Run at a lower rate than the loop (resolve false): the ticks after a solve apply that solve's
+// forces for their knot, mapped to torques at each tick's state; it solves again after a gap
+// in the ticks, with another set of feet in contact, or past the solve's horizon.
+TEST(JumpMpc, HeldTicksApplyTheLastSolvesForcesAtTheirKnot) {
+  const RobotParams robot = testing::Aliengo();
+  JumpMpcParams params;
+  JumpMpc mpc(params, robot, WorldParams{});
+  RobotState s = Standing(robot);
+  // A push from rest to 0.8 m/s up over the 0.1 s to take-off: 10 knots of 10 ms, each asking
+  // for another force.
+  const Srbm3d::State rest = mpc.MeasuredState(s);
+  Srbm3d::State up = rest;
+  up(Srbm3d::kPos + 2) += 0.04;
+  up(Srbm3d::kVel + 2) = 0.8;
+  JumpReference ref = Constant(rest, s.t, s.t + 0.1);
+  ref.x.back() = up;
+  const JointCommand solved = mpc.Compute(s, ref, s.t, false);  // nothing to hold: solves
+  ASSERT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
+  EXPECT_FALSE(mpc.last().held);
+  ASSERT_EQ(mpc.last().horizon, 10);
+  const double t0 = s.t;
+  // 3 ms later, another leg pose: knot 0's forces, at this state's Jacobians.
+  RobotState later = s;
+  later.t = t0 + 0.003;
+  const LegKinematics kin(robot);
+  for (int i = 0; i < kNumLegs; ++i) later.q.segment<3>(3 * i) = kin.StandJoints(kHeight - 0.01);
+  const JointCommand held = mpc.Compute(later, ref, later.t, false);
+  EXPECT_TRUE(mpc.last().held);
+  for (int i = 0; i < kNumLegs; ++i) {
+    EXPECT_EQ(held.grf_W[i], solved.grf_W[i]) << "leg " << i;
+    const Eigen::Matrix3d J = kin.FootJacobian(i, later.q.segment<3>(3 * i));
+    const Eigen::Vector3d minus_jt_f = -J.transpose() * held.grf_W[i];
+    EXPECT_GT((held.tau.segment<3>(3 * i) - solved.tau.segment<3>(3 * i)).norm(), 1e-3);
+    // The leg feedforward is small beside the force's torque on this still reference.
+    EXPECT_LT((held.tau.segment<3>(3 * i) - minus_jt_f).norm(), 0.2 * minus_jt_f.norm() + 1.0)
+        << "leg " << i;
+  }
+  // Held to the end of knot 0 (its 10 ms), then knot 1's forces: other ones on this push.
+  JointCommand c;
+  for (int k = 4; k <= 14; ++k) {
+    later.t = t0 + 1e-3 * k;
+    c = mpc.Compute(later, ref, later.t, false);
+    ASSERT_TRUE(mpc.last().held) << k;
+    if (k <= 9) {
+      EXPECT_EQ(c.grf_W[kFR], solved.grf_W[kFR]) << k;
+    }
+  }
+  EXPECT_GT((c.grf_W[kFR] - solved.grf_W[kFR]).norm(), 1e-3);
+  // Another set of feet in contact: solved again.
+  later.t += 1e-3;
+  later.contact = {true, false, true, true};
+  mpc.Compute(later, ref, later.t, false);
+  EXPECT_FALSE(mpc.last().held);
+  // A gap in the ticks: solved again.
+  later.t += 0.05;
+  mpc.Compute(later, ref, later.t, false);
+  EXPECT_FALSE(mpc.last().held);
+  // resolve true always solves.
+  later.t += 1e-3;
+  mpc.Compute(later, ref, later.t, true);
+  EXPECT_FALSE(mpc.last().held);
+  EXPECT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
+}
+
 TEST(JumpMpc, FeetOutOfContactGetNothing) {
   const RobotParams robot = testing::Aliengo();
   JumpMpc mpc(JumpMpcParams{}, robot, WorldParams{});

@@ -252,7 +252,7 @@ Srbm3d::State JumpMpc::MeasuredState(const RobotState& state) const {
 }
 
 JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& reference,
-                              double t_meas) {
+                              double t_meas, bool resolve) {
   reference.Validate();
   JointCommand cmd;
   last_ = Diagnostics{};
@@ -281,6 +281,22 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
   const bool continuous = gap > 0.0 && gap <= 5e-3;  // else: first tick or a gap in the ticks
   last_t_meas_ = t_meas;
   last_.rate_offset = d;
+  if (!continuous) solved_.valid = false;
+
+  // Between re-solves: the last solve's forces for the knot that holds t (step 5 at this state).
+  const double t_act = t_meas + latency_;
+  if (!resolve && solved_.valid && solved_.contact == state.contact && t_act >= solved_.t - 1e-9 &&
+      t_act < solved_.t + solved_.horizon * solved_.dt) {
+    const int k =
+        std::min(static_cast<int>((t_act - solved_.t) / solved_.dt + 1e-9), solved_.horizon - 1);
+    const qp::MpcQp::InputVector u = mpc_.Force(solver_->solution(), k);
+    last_.held = true;
+    last_.horizon = solved_.horizon;
+    last_.dt = solved_.dt;
+    last_.qp.status = qp::QpStatus::kSolved;
+    Remember(t_meas, u);
+    return Torques(state, R_WB, foot_W, u, reference, d, t_act);
+  }
 
   // Loop latency (step 1b): the command computed now acts from t = t_meas + latency; until then
   // the commands already sent act. x_0 is the measured state rolled over them with the model.
@@ -332,12 +348,22 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
   last_.qp = solver_->Solve(mpc_.H(), mpc_.g(), mpc_.constraints(), mpc_.lower(), mpc_.upper(),
                             p_.warm_start);
   if (last_.qp.status != qp::QpStatus::kSolved) {
+    solved_.valid = false;
     Remember(t_meas, Srbm3d::Input::Zero());
     return cmd;
   }
 
+  solved_ = {true, t, dt, h, state.contact};
   const qp::MpcQp::InputVector u = mpc_.Force(solver_->solution(), 0);
   Remember(t_meas, u);
+  return Torques(state, R_WB, foot_W, u, reference, d, t);
+}
+
+JointCommand JumpMpc::Torques(const RobotState& state, const Eigen::Matrix3d& R_WB,
+                              const Srbm3d::FootVectors& foot_W, const qp::MpcQp::InputVector& u,
+                              const JumpReference& reference, const Eigen::Vector3d& d,
+                              double t) const {
+  JointCommand cmd;
   for (int i = 0; i < kNumLegs; ++i) {
     const Eigen::Vector3d f_W = u.segment<3>(3 * i);
     cmd.grf_W[i] = f_W;

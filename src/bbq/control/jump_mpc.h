@@ -116,6 +116,7 @@ class JumpMpc {
     qp::QpInfo qp;
     Srbm3d::State x0 = Srbm3d::State::Zero();  // measured SRBM state
     Eigen::Vector3d rate_offset = Eigen::Vector3d::Zero();        // d, rad/s (W)
+    bool held = false;  // the forces of an earlier solve (Compute's resolve false)
   };
 
   // Throws std::invalid_argument for parameters outside their documented ranges.
@@ -128,7 +129,13 @@ class JumpMpc {
 
   // Torques for the tick at time t (s). Throws std::invalid_argument for an invalid reference.
   // t: the measurement's time; the command acts from t + command_latency.
-  JointCommand Compute(const RobotState& state, const JumpReference& reference, double t);
+  // resolve false (an MPC run at a lower rate than the loop, e.g. LandParams::
+  // squat_mpc_period): no QP; the last solve's forces for the knot that holds t +
+  // command_latency, mapped to torques at this state as step 5 (last().held). It solves anyway
+  // if there is no such solve: none yet, a gap in the ticks, another set of feet in contact,
+  // or t past its horizon.
+  JointCommand Compute(const RobotState& state, const JumpReference& reference, double t,
+                       bool resolve = true);
 
   const Diagnostics& last() const { return last_; }
   const qp::QpSolver& solver() const { return *solver_; }
@@ -145,6 +152,10 @@ class JumpMpc {
 
  private:
   void Remember(double t_meas, const Srbm3d::Input& u);
+  // Step 5: the torques of forces u (W) at `state` (feet foot_W, rate offset d, time t).
+  JointCommand Torques(const RobotState& state, const Eigen::Matrix3d& R_WB,
+                       const Srbm3d::FootVectors& foot_W, const qp::MpcQp::InputVector& u,
+                       const JumpReference& reference, const Eigen::Vector3d& d, double t) const;
   // The reference at τ with its angles bent by the trunk-rate offset (step 3).
   Srbm3d::State BentReference(const JumpReference& reference, double tau,
                               const Eigen::Vector3d& rate_offset) const;
@@ -171,8 +182,15 @@ class JumpMpc {
   static constexpr int kHistory = 64;
   std::array<std::pair<double, Srbm3d::Input>, kHistory> history_{};
   int history_size_ = 0;
-
-
+  // The last QP solution's timing (its first knot starts at t, s), for Compute's resolve
+  // false; valid until a failed solve or a gap in the ticks.
+  struct Solved {
+    bool valid = false;
+    double t = 0.0, dt = 0.0;
+    int horizon = 0;
+    std::array<bool, kNumLegs> contact{};
+  };
+  Solved solved_;
 };
 
 }  // namespace bbq

@@ -45,6 +45,10 @@ struct JumpMpcParams {
   double joint_friction = 0.1;
   double joint_friction_speed = 0.05;
   bool warm_start = true;  // start each QP from the previous tick's active set (speed only)
+  // s, how often the jump's stance solves its QP (MpcJump; 0: every tick). The ticks between
+  // apply the last solve's forces for their knot, mapped to torques at the measured state
+  // (JumpMpc::Compute, resolve false). A re-plan's new reference is solved at once.
+  double period = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -67,6 +71,7 @@ struct JumpMpcParams {
     v("joint_friction", joint_friction, 0.0, 10.0, "N m");
     v("joint_friction_speed", joint_friction_speed, 1e-4, 10.0, "rad/s");
     v("warm_start", warm_start);
+    v("period", period, 0.0, 0.1, "s");
   }
 };
 

@@ -17,7 +17,8 @@
 // s(u) = CubicEase((t − t_s) / squat_time):
 //   c(t) = (c_s,x, c_s,y, c_s,z + s (z_rest − c_s,z)),  Θ(t) = (1 − s) Θ_s + s (0, 0, ψ_s),
 //   velocities and rates their time derivatives, z_rest = rest_height + foot_radius + (c − p_WB)_z
-// (the CoM under the hips' rest height), with the horizon ending at the end of the squat.
+// (the CoM under the hips' rest height), with the horizon ending at the end of the squat; its
+// QP solved every squat_mpc_period, the ticks between applying that solve's forces.
 // Without squat_mpc (or with no foot down), and in "rest" after the squat, the stand
 // controller's law (control/stand.h) with the stance and crouch both at the rest height:
 // joints eased from the joints at its start to StandJoints(rest_height) over squat_time, joint
@@ -74,6 +75,7 @@ class LandController {
   bool squat_begun_ = false;  // the MPC squat's reference is built
   bool pd_begun_ = false;     // the PD law (squat or rest hold) has latched its start
   double t_td_ = 0.0;
+  double last_solve_t_ = -1e9;  // s, the squat MPC's last QP (squat_mpc_period)
   Vector12d q_td_ = Vector12d::Zero();
   Stage stage_ = Stage::kDamp;
 };

@@ -7,13 +7,16 @@ namespace bbq {
 
 MpcJump::MpcJump(const JumpMpcParams& params, const RobotParams& robot, const WorldParams& world,
                  double command_latency)
-    : mpc_(params, robot, world, command_latency), gravity_(world.gravity) {}
+    : mpc_(params, robot, world, command_latency),
+      period_(params.period),
+      gravity_(world.gravity) {}
 
 void MpcJump::Prepare(const Plan& plan, double t_release) {
   reference_ = JumpReferenceFromPlan(plan, t_release, gravity_);
   reference_.Validate();
   t_release_ = t_release;
   prepared_ = true;
+  last_solve_t_ = -1e9;
 }
 
 void MpcJump::PrepareNext(const Plan& plan, double t_origin) {
@@ -29,11 +32,15 @@ void MpcJump::AdoptNext() {
   t_release_ = next_t_release_;
   prepared_ = true;
   next_prepared_ = false;
+  last_solve_t_ = -1e9;  // the new reference: solved at the next tick
 }
 
 JointCommand MpcJump::Compute(const RobotState& state, const Plan&, double t) {
   if (!prepared_) throw std::logic_error("MpcJump::Compute before Prepare");
-  return mpc_.Compute(state, reference_, t_release_ + t);
+  const bool resolve = !(t - last_solve_t_ < period_ - 1e-9);
+  const JointCommand cmd = mpc_.Compute(state, reference_, t_release_ + t, resolve);
+  if (!mpc_.last().held) last_solve_t_ = t;
+  return cmd;
 }
 
 }  // namespace bbq

@@ -2,7 +2,8 @@
 // adapter between the two interfaces.
 //   Prepare:  reference = JumpReferenceFromPlan(plan, t_release, g)  (times on the RobotState
 //             clock: t_release + the plan's times; positions as in the plan's frame).
-//   Compute:  JumpMpc::Compute(state, reference, t_release + t), t the plan's clock.
+//   Compute:  JumpMpc::Compute(state, reference, t_release + t), t the plan's clock; its QP
+//             solved every jump_mpc.period (and at the first tick of each reference).
 #pragma once
 
 #include "bbq/control/jump_controller.h"
@@ -35,6 +36,8 @@ class MpcJump final : public JumpController {
 
  private:
   JumpMpc mpc_;
+  double period_;               // s, JumpMpcParams::period
+  double last_solve_t_ = -1e9;  // s (the plan's clock), the last QP solve
   double gravity_;
   JumpReference reference_, next_reference_;
   double t_release_ = 0.0, next_t_release_ = 0.0;

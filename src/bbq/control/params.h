@@ -124,6 +124,11 @@ struct LandParams {
   // rest height, level, at rest; false: the joint-space PD squat above. The rest pose is held
   // by the PD law either way.
   bool squat_mpc = true;
+  // s, how often the squat MPC solves its QP (0: every tick). Between solves each tick applies
+  // the last solve's forces for its knot, mapped to torques at the measured state (JumpMpc::
+  // Compute, resolve false): the squat tracks a slow reference, and its QPs were two thirds of
+  // the episode's controller CPU at every tick.
+  double squat_mpc_period = 0.01;
 
   double RestHeight(const RobotParams& robot) const { return rest_fraction * robot.leg_length(); }
 
@@ -139,6 +144,7 @@ struct LandParams {
     v("squat_kd", squat_kd, 0.0, 100.0, "N m s/rad");
     v("squat_level_feedback", squat_level_feedback);
     v("squat_mpc", squat_mpc);
+    v("squat_mpc_period", squat_mpc_period, 0.0, 0.1, "s");
   }
 };
 
