@@ -106,6 +106,33 @@ TEST(Planner, WarmStartFromANeighbourConvergesFasterToTheSameKindOfPlan) {
   EXPECT_NEAR(warm.cost, cold.cost, 1e-3 * cold.cost);
 }
 
+// The plan's work record counts every solve and its iterations; a warm request's iteration
+// budget (a re-plan's, control.replan.max_iterations) bounds them all, and when it is spent the
+// request fails with the solver's iteration limit, its work within the budget.
+TEST(Planner, WorkIsCountedAndAnIterationBudgetBoundsAWarmRequest) {
+  JumpPlanner planner{testing::UnlimitedPlannerSetup()};
+  const Plan base = planner.Solve(Showcase());
+  ASSERT_EQ(base.status, PlanStatus::kSolved);
+  EXPECT_EQ(base.work.solves, base.attempts);
+  EXPECT_EQ(base.work.ipopt_solves, 0);
+  EXPECT_GE(base.work.fast_iterations, base.iterations);
+  JumpRequest next = Showcase();
+  next.target_x = 1.0 + 2.0 / 9.0;
+  const PlanStart start = CrouchedStartOf(planner.setup());
+  const Plan free = planner.SolveWarm(next, start, base, 0.0, false);
+  ASSERT_EQ(free.status, PlanStatus::kSolved) << free.message;
+  EXPECT_EQ(free.work.solves, 1);
+  EXPECT_EQ(free.work.fast_iterations, free.iterations);
+  ASSERT_GE(free.iterations, 3);
+  const Plan enough = planner.SolveWarm(next, start, base, 0.0, false, free.iterations);
+  EXPECT_EQ(enough.status, PlanStatus::kSolved) << enough.message;
+  EXPECT_EQ(enough.solution, free.solution);  // the budget changes nothing when it suffices
+  const Plan short_of = planner.SolveWarm(next, start, base, 0.0, false, free.iterations - 2);
+  EXPECT_EQ(short_of.status, PlanStatus::kFailed);
+  EXPECT_NE(short_of.message.find("iteration limit"), std::string::npos) << short_of.message;
+  EXPECT_LE(short_of.work.fast_iterations, free.iterations - 2);
+}
+
 // A stand-in back-end: every solve ends with `status`, its iterate the start, and is counted.
 class StandIn final : public NlpSolver {
  public:

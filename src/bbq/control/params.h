@@ -217,6 +217,13 @@ struct ReplanParams {
   // the last good plan at once (false: its time stays that of one warm solve; the cold
   // attempts made the hand drops' p99 re-plan time 10.5 ms, median 0.6 ms).
   bool cold_fallback = false;
+  // A re-plan's iteration budget over all its solves (JumpPlanner::SolveWarm max_iterations;
+  // the drag correction's second solve included); spent, the re-plan fails and the last good
+  // plan stays. 0: none (planner.max_iterations per solve). 8 bounds a re-plan's modelled
+  // cost below 1 ms; measured on hand200, toss50 and Table I with mocap: re-plan CPU p99
+  // 2.48 -> 0.99 ms (hands), 1.02 -> 0.97 (tosses), 0.99 -> 0.99 ms (max 1.24 -> 1.08), the
+  // same success counts (hands: 3 outcomes traded, 2 ways), landings within 1.4 cm otherwise.
+  int max_iterations = 8;
 
   template <class V>
   void visit(V& v) {
@@ -225,6 +232,7 @@ struct ReplanParams {
     v("budget", budget, 0.0, 1.0, "s");
     v("min_stance_left", min_stance_left, 0.0, 1.0, "s");
     v("cold_fallback", cold_fallback);
+    v("max_iterations", max_iterations, 0, 100000, "-");
   }
 };
 

@@ -611,6 +611,9 @@ FastSolver::MaybeExit FastSolver::Initialize(const JumpProblem& problem, const N
     return Exit{NlpResult::Status::kError, "derivatives not finite at the initial guess"};
 
   cpu_limit_ms_ = start.cpu_limit_ms >= 0.0 ? start.cpu_limit_ms : 1e3 * params_.max_cpu_s;
+  max_iterations_ = start.max_iterations >= 0
+                        ? std::min(start.max_iterations, params_.max_iterations)
+                        : params_.max_iterations;
   viol_tol_ = 0.1 * params_.constraint_tolerance;
   mu_min_ = 0.1 * params_.tolerance;
   mu_ = warm ? params_.fast_warm_mu_init : params_.fast_mu_init;
@@ -677,8 +680,7 @@ FastSolver::MaybeExit FastSolver::TestConvergence(int iter) const {
   double primal = 0.0;
   if (BarrierError(0.0, &primal) <= params_.tolerance && primal <= viol_tol_)
     return Exit{NlpResult::Status::kConverged, ""};
-  if (iter >= params_.max_iterations)
-    return Exit{NlpResult::Status::kMaxIterations, "iteration limit"};
+  if (iter >= max_iterations_) return Exit{NlpResult::Status::kMaxIterations, "iteration limit"};
   if (ThreadCpuMs() - cpu_start_ms_ > cpu_limit_ms_)
     return Exit{NlpResult::Status::kTimeLimit, "CPU-time limit"};
   return std::nullopt;

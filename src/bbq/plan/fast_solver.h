@@ -270,6 +270,7 @@ class FastSolver final : public NlpSolver {
   std::chrono::steady_clock::time_point wall_start_;  // set by Solve
   double cpu_start_ms_ = 0.0;                         // thread CPU at the start (Solve)
   double cpu_limit_ms_ = 0.0;                         // thread-CPU limit of this solve
+  int max_iterations_ = 0;                            // iteration limit of this solve
   double viol_tol_ = 0.0;                             // ‖c‖∞ for convergence
   double mu_min_ = 0.0;                               // μ's floor, tol/10
   double mu_ = 0.0, tau_ = 0.0;                       // barrier, fraction to the boundary

@@ -168,6 +168,9 @@ NlpResult IpoptSolver::Solve(const JumpProblem& problem, const NlpStart& start, 
   o.SetNumericValue("max_cpu_time", start.cpu_limit_ms >= 0.0
                                         ? std::max(1e-6, 1e-3 * start.cpu_limit_ms)
                                         : impl_->params.max_cpu_s);
+  o.SetIntegerValue("max_iter", start.max_iterations >= 0
+                                    ? std::min(start.max_iterations, impl_->params.max_iterations)
+                                    : impl_->params.max_iterations);
   JumpTnlp& t = *impl_->tnlp;
   t.problem = &problem;
   t.start = start;

@@ -28,6 +28,9 @@ struct NlpStart {
   // Thread-CPU limit of this solve (ms); < 0: planner.max_cpu_s. The planner passes what is
   // left of its per-request budget (JumpPlanner::Solve).
   double cpu_limit_ms = -1.0;
+  // Iteration limit of this solve; < 0: planner.max_iterations (the planner passes what is
+  // left of a request's iteration budget, JumpPlanner::SolveWarm's max_iterations).
+  int max_iterations = -1;
 };
 
 }  // namespace bbq

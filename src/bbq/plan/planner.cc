@@ -202,6 +202,9 @@ JumpPlanner::JumpPlanner(const PlannerSetup& setup, std::unique_ptr<NlpSolver> s
 
 NlpResult JumpPlanner::RunSolver(NlpSolver& solver, NlpStart start, bool warm) {
   start.cpu_limit_ms = std::max(CpuLeftMs(), 0.0);
+  if (iteration_budget_ >= 0)
+    start.max_iterations =
+        std::max(iteration_budget_ - work_.fast_iterations - work_.ipopt_iterations, 0);
   NlpResult r = solver.Solve(problem_, start, warm);
   last_solver_message_ = r.message;
   ++work_.solves;
@@ -214,9 +217,10 @@ NlpResult JumpPlanner::RunSolver(NlpSolver& solver, NlpStart start, bool warm) {
   return r;
 }
 
-void JumpPlanner::StartBudget(bool cold_fallback) {
+void JumpPlanner::StartBudget(bool cold_fallback, int max_iterations) {
   budget_start_cpu_ms_ = ThreadCpuMs();
   work_ = PlanWork{};
+  iteration_budget_ = max_iterations;
   cold_fallback_ = cold_fallback;
 }
 
@@ -383,12 +387,13 @@ Plan JumpPlanner::SolveWarm(const JumpRequest& request, const Plan& previous, do
 }
 
 Plan JumpPlanner::SolveWarm(const JumpRequest& request, const PlanStart& start,
-                            const Plan& previous, double shift, bool cold_fallback) {
+                            const Plan& previous, double shift, bool cold_fallback,
+                            int max_iterations) {
   if (previous.solution.size() != static_cast<size_t>(problem_.num_variables()) ||
       previous.multipliers.size() != static_cast<size_t>(problem_.num_constraints()))
     return Solve(request, start);
   UseStart(start);
-  StartBudget(cold_fallback);
+  StartBudget(cold_fallback, max_iterations);
   Plan p = compensate_ ? SolveInAir(request, &previous, shift)
                        : SolveWarmInBudget(request, previous, true, shift);
   if (setup_.air.enabled && !compensate_) RecordDragLanding(request, &p);

@@ -125,10 +125,13 @@ class JumpPlanner {
   // the previous plan's, the warm start is the previous plan retimed (RetimedSolution).
   // cold_fallback false: a failed warm attempt is the answer (kFailed), no cold attempts (a
   // re-plan that keeps its last good plan instead: bounded time).
+  // max_iterations ≥ 0: the request's iteration budget, over all its solves (the drag
+  // correction's re-solves, the keep-clear sides): a solve stops when it is spent (kFailed,
+  // "iteration limit"); < 0: planner.max_iterations per solve.
   Plan SolveWarm(const JumpRequest& request, const Plan& previous, double shift = 0.0,
                  bool cold_fallback = true);
   Plan SolveWarm(const JumpRequest& request, const PlanStart& start, const Plan& previous,
-                 double shift = 0.0, bool cold_fallback = true);
+                 double shift = 0.0, bool cold_fallback = true, int max_iterations = -1);
 
   const JumpProblem& problem() const { return problem_; }
   const PlannerSetup& setup() const { return setup_; }
@@ -163,7 +166,7 @@ class JumpPlanner {
   // The request's CPU budget: started by Solve/SolveWarm, read by every attempt, and its
   // work record (Plan::work); with it whether a failed warm attempt of this request may fall back
   // to the cold ones (SolveWarm).
-  void StartBudget(bool cold_fallback = true);
+  void StartBudget(bool cold_fallback = true, int max_iterations = -1);
   double CpuLeftMs() const;
   // The start of this request's solves (JumpProblem::SetStart): every Solve / SolveWarm sets it.
   void UseStart(const PlanStart& start);
@@ -178,6 +181,7 @@ class JumpPlanner {
   std::vector<double> guess_;
   double budget_start_cpu_ms_ = 0.0;
   PlanWork work_;              // of the request in progress (StartBudget resets it, RunSolver adds)
+  int iteration_budget_ = -1;  // of the request in progress (< 0: none)
   bool cold_fallback_ = true;  // of the request in progress (StartBudget)
   std::string last_solver_message_;  // of the latest attempt, for OutOfBudget
 };

@@ -73,8 +73,9 @@ EpisodeController::EpisodeController(const Config& config, const EpisodeSpec& sp
           config_.control, config_.robot, config_.world, jump_,
           [this](const JumpRequest& r, const PlanStart& start) { return planner_.Solve(r, start); },
           [this](const JumpRequest& r, const PlanStart& start, const Plan& previous, double shift) {
-            return planner_.SolveWarm(r, start, previous, shift,
-                                      config_.control.replan.cold_fallback);
+            const ReplanParams& rp = config_.control.replan;
+            return planner_.SolveWarm(r, start, previous, shift, rp.cold_fallback,
+                                      rp.max_iterations > 0 ? rp.max_iterations : -1);
           }) {
   loop_ = config_.ball.sensor != "perfect" || options_.loop_on_perfect_ball;
   if (!loop_) return;
