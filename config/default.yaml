@@ -173,7 +173,7 @@ control:
     # A failed warm re-plan also tries the cold attempts (true) or keeps the last good plan.
     cold_fallback: false
     # A re-plan's iteration budget over its solves (0: none); spent, the last good plan stays.
-    max_iterations: 8                       # -, [0, 100000]
+    max_iterations: 10                      # -, [0, 100000]
 sim:
   scene: ""                                 # empty: models/<robot.name>/scene.xml
   timestep: 0.0005                          # s, [1e-05, 0.01]

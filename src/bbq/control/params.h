@@ -219,11 +219,11 @@ struct ReplanParams {
   bool cold_fallback = false;
   // A re-plan's iteration budget over all its solves (JumpPlanner::SolveWarm max_iterations;
   // the drag correction's second solve included); spent, the re-plan fails and the last good
-  // plan stays. 0: none (planner.max_iterations per solve). 8 bounds a re-plan's modelled
-  // cost below 1 ms; measured on hand200, toss50 and Table I with mocap: re-plan CPU p99
-  // 2.48 -> 0.99 ms (hands), 1.02 -> 0.97 (tosses), 0.99 -> 0.99 ms (max 1.24 -> 1.08), the
-  // same success counts (hands: 3 outcomes traded, 2 ways), landings within 1.4 cm otherwise.
-  int max_iterations = 8;
+  // plan stays. 0: none (planner.max_iterations per solve). 10 bounds a re-plan's modelled
+  // cost near 1 ms (hand200: re-plan CPU p99 2.48 -> 1.15 ms, the same success count); 8 made
+  // it 0.99 ms, but a re-plan it stopped in the stance left the next switch a larger torque
+  // step than any tick's (tests/sim/replan_test.cc).
+  int max_iterations = 10;
 
   template <class V>
   void visit(V& v) {
