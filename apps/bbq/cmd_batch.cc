@@ -439,6 +439,7 @@ int RunBatch(const BatchOptions& o) {
   std::vector<size_t> todo;  // indices into `mine`
   std::vector<std::string> keys(mine.size());
   size_t resumed = 0;
+  ReplanStats replans;  // of every case, resumed ones included
   for (size_t i = 0; i < mine.size(); ++i) {
     const Row& r = *mine[i];
     if (!r.is_case) {
@@ -452,6 +453,7 @@ int RunBatch(const BatchOptions& o) {
         const json s = json::parse(ReadTextFile(summary_path.string(), "case summary"));
         if (s.value("case_key", "") == keys[i]) {
           results[i] = CaseResultRow(r.c, s);
+          replans.Add(s);
           ++resumed;
           continue;
         }
@@ -496,6 +498,7 @@ int RunBatch(const BatchOptions& o) {
 
   auto record = [&](size_t i, const json& summary) {
     results[i] = CaseResultRow(mine[i]->c, summary);
+    replans.Add(summary);
     if (summary.contains("cpu_time_s") && summary["cpu_time_s"].is_number())
       episode_cpu += summary["cpu_time_s"].get<double>();
     if (summary.contains("sim_time") && summary["sim_time"].is_number())
@@ -680,6 +683,7 @@ int RunBatch(const BatchOptions& o) {
       {"cpu_per_simulated_s", per(episode_cpu, sim_time)},
       {"overhead_cpu_per_case_s", per(worker_cpu - episode_cpu, n)},
       {"simulated_s", sim_time},
+      {"replans", replans.Json()},
       {"definitions",
        "episode_cpu_s: the episodes' own CPU (summary cpu_time_s, the simulation loop); "
        "case_cpu_s: the workers' CPU per case (model load, episode, files); worker_cpu_s: all "
@@ -702,6 +706,7 @@ int RunBatch(const BatchOptions& o) {
         throughput["cpu_per_simulated_s"].get<double>(),
         100 * throughput["parallel_efficiency"].get<double>(),
         throughput["overhead_cpu_per_case_s"].get<double>());
+  if (replans.count() > 0) std::printf("%s: %s\n", verb.c_str(), replans.Text().c_str());
   std::printf("%s: wrote %s/results.csv, %s/summary.json, %s/throughput.json\n", verb.c_str(),
               o.out.c_str(), o.out.c_str(), o.out.c_str());
   return EveryRowSucceeded(summary) ? kExitOk : kExitFailed;

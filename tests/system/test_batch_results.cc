@@ -44,6 +44,38 @@ TEST(BatchResults, WilsonIntervalMatchesTheClosedForm) {
   EXPECT_NEAR(lo, 0.96301, 1e-4);
 }
 
+// The re-plan figures of a batch: over every re-plan of the episodes that re-planned (an
+// episode without a "replans" array, e.g. a perfect ball's, is not counted), the outcomes
+// counted by name.
+TEST(BatchResults, ReplanStatsPoolTheEpisodesReplans) {
+  ReplanStats stats;
+  EXPECT_EQ(stats.count(), 0u);
+  EXPECT_EQ(stats.Text(), "");
+  EXPECT_TRUE(stats.Json()["cpu_ms"]["median"].is_null());
+  using nlohmann::json;
+  auto replan = [](double cpu, double modelled, const char* outcome) {
+    return json{{"cpu_ms", cpu}, {"modelled_ms", modelled}, {"outcome", outcome}};
+  };
+  stats.Add(
+      json{{"replans", json::array({replan(1.0, 1.1, "adopted"), replan(3.0, 3.1, "failed")})}});
+  stats.Add(json{{"plan_status", "solved"}});  // no re-planning: not an episode of these
+  stats.Add(json{{"replans", json::array({replan(2.0, 2.1, "adopted")})}});
+  stats.Add(json{{"replans", json::array()}});  // re-planning on, none ran
+  EXPECT_EQ(stats.count(), 3u);
+  const nlohmann::ordered_json j = stats.Json();
+  EXPECT_EQ(j["re_plans"], 3);
+  EXPECT_EQ(j["episodes"], 3);
+  EXPECT_DOUBLE_EQ(j["per_episode"]["median"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["per_episode"]["max"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(j["cpu_ms"]["median"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(j["cpu_ms"]["p90"].get<double>(), 2.8);
+  EXPECT_DOUBLE_EQ(j["cpu_ms"]["max"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(j["modelled_ms"]["median"].get<double>(), 2.1);
+  EXPECT_EQ(j["outcomes"]["adopted"], 2);
+  EXPECT_EQ(j["outcomes"]["failed"], 1);
+  EXPECT_NE(stats.Text().find("3 re-plans in 3 episodes"), std::string::npos) << stats.Text();
+}
+
 TEST(BatchResults, QuantilesInterpolateBetweenRanks) {
   const std::vector<double> v = {1, 2, 3, 4};
   EXPECT_DOUBLE_EQ(Quantile(v, 0.5), 2.5);

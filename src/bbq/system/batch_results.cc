@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <system_error>
 
@@ -209,6 +210,67 @@ double Quantile(const std::vector<double>& sorted, double p) {
   const size_t k = static_cast<size_t>(std::floor(pos));
   if (k + 1 >= sorted.size()) return sorted.back();
   return sorted[k] + (pos - static_cast<double>(k)) * (sorted[k + 1] - sorted[k]);
+}
+
+void ReplanStats::Add(const json& summary) {
+  const auto it = summary.find("replans");
+  if (it == summary.end() || !it->is_array()) return;
+  per_episode_.push_back(static_cast<double>(it->size()));
+  for (const json& r : *it) {
+    auto number = [&](const char* key) {
+      const auto v = r.find(key);
+      return v != r.end() && v->is_number() ? v->get<double>()
+                                            : std::numeric_limits<double>::quiet_NaN();
+    };
+    const double cpu = number("cpu_ms"), modelled = number("modelled_ms");
+    if (std::isfinite(cpu)) cpu_ms_.push_back(cpu);
+    if (std::isfinite(modelled)) modelled_ms_.push_back(modelled);
+    const auto outcome = r.find("outcome");
+    ++outcomes_[outcome != r.end() && outcome->is_string() ? outcome->get<std::string>() : "?"];
+  }
+}
+
+namespace {
+
+ordered_json Percentiles(std::vector<double> v) {
+  if (v.empty()) return {{"median", nullptr}, {"p90", nullptr}, {"p99", nullptr}, {"max", nullptr}};
+  std::sort(v.begin(), v.end());
+  return {{"median", Quantile(v, 0.5)},
+          {"p90", Quantile(v, 0.9)},
+          {"p99", Quantile(v, 0.99)},
+          {"max", v.back()}};
+}
+
+}  // namespace
+
+ordered_json ReplanStats::Json() const {
+  std::vector<double> per = per_episode_;
+  std::sort(per.begin(), per.end());
+  ordered_json outcomes = ordered_json::object();
+  for (const auto& [name, n] : outcomes_) outcomes[name] = n;
+  return {{"re_plans", cpu_ms_.size()},
+          {"episodes", per.size()},
+          {"per_episode",
+           {{"median", per.empty() ? json(nullptr) : json(Quantile(per, 0.5))},
+            {"max", per.empty() ? json(nullptr) : json(per.back())}}},
+          {"cpu_ms", Percentiles(cpu_ms_)},
+          {"modelled_ms", Percentiles(modelled_ms_)},
+          {"outcomes", outcomes}};
+}
+
+std::string ReplanStats::Text() const {
+  if (cpu_ms_.empty()) return "";
+  const ordered_json j = Json();
+  auto f = [&](const char* group, const char* key) { return j[group][key].get<double>(); };
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "%zu re-plans in %zu episodes (median %.0f per episode): thread CPU median "
+                "%.2f, p90 %.2f, p99 %.2f, max %.2f ms; modelled median %.2f, p99 %.2f ms",
+                cpu_ms_.size(), per_episode_.size(), f("per_episode", "median"),
+                f("cpu_ms", "median"), f("cpu_ms", "p90"), f("cpu_ms", "p99"), f("cpu_ms", "max"),
+                modelled_ms_.empty() ? 0.0 : f("modelled_ms", "median"),
+                modelled_ms_.empty() ? 0.0 : f("modelled_ms", "p99"));
+  return buf;
 }
 
 ordered_json SummarizeResults(const std::vector<ResultRow>& rows) {

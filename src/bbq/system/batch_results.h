@@ -75,6 +75,27 @@ std::string SummaryText(const nlohmann::ordered_json& summary);
 // Every row ran and succeeded (no failed case, no skipped row): the batch's exit status 0.
 bool EveryRowSucceeded(const nlohmann::ordered_json& summary);
 
+// The re-plans of a batch's episodes (their summaries' "replans": system/closed_loop.h), the
+// issue #11 figure "re-plan cost in the loop": thread CPU and modelled time per re-plan
+// (median, p90, p99, max, ms), re-plans per episode (median, max) over the episodes that
+// re-planned at all, and the count of each outcome. CPU is this machine's: `bbq batch` writes
+// it to throughput.json, not to the deterministic summary.json.
+class ReplanStats {
+ public:
+  void Add(const nlohmann::json& episode_summary);  // no "replans" array: not counted
+  size_t count() const { return cpu_ms_.size(); }
+  // {re_plans, episodes, per_episode {median, max}, cpu_ms {median, p90, p99, max},
+  //  modelled_ms {...}, outcomes {name: count}}; the figures null without re-plans.
+  nlohmann::ordered_json Json() const;
+  // "R re-plans in E episodes (median P per episode): CPU median / p90 / p99 / max ms, modelled
+  // ..."; empty without re-plans.
+  std::string Text() const;
+
+ private:
+  std::vector<double> cpu_ms_, modelled_ms_, per_episode_;
+  std::map<std::string, size_t> outcomes_;
+};
+
 // The Wilson score interval of `successes` of `n` at z (95 %: 1.959963984540054); n > 0.
 void WilsonInterval(size_t successes, size_t n, double z, double* lo, double* hi);
 // The p-quantile (p in [0, 1]) of sorted values by linear interpolation; values not empty.
