@@ -158,7 +158,7 @@ control:
     planning_budget: 0.08                   # s, [0, 5]
     planning_latency_fixed: 0.08            # s, [0, 5]
     # The planner's costs on the 2-core reference machine; `bbq bench planner` fits its own.
-    cost_per_solve_ms: 0.05                 # ms, [0, 1000]
+    cost_per_fast_solve_ms: 0.05            # ms, [0, 1000]
     cost_per_ipopt_solve_ms: 1.7            # ms, [0, 1000]
     cost_per_fast_iteration_ms: 0.1         # ms, [0, 1000]
     cost_per_ipopt_iteration_ms: 0.73       # ms, [0, 1000]

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -200,7 +201,7 @@ nlohmann::ordered_json CostModelJson(const CostSamples& s, const PhaseParams& ph
   auto num = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nullptr; };
   return {{"plans", s.work.size()},
           {"configured_ms",
-           {{"per_fast_solve", phases.cost_per_solve_ms},
+           {{"per_fast_solve", phases.cost_per_fast_solve_ms},
             {"per_ipopt_solve", phases.cost_per_ipopt_solve_ms},
             {"per_fast_iteration", phases.cost_per_fast_iteration_ms},
             {"per_ipopt_iteration", phases.cost_per_ipopt_iteration_ms}}},
@@ -366,7 +367,10 @@ void PrintRun(const SolverRun& r, bool warm) {
 
 void PrintCostModel(const nlohmann::ordered_json& j) {
   auto ms = [](const nlohmann::ordered_json& x) {
-    return x.is_number() ? std::to_string(x.get<double>()).substr(0, 6) : std::string("-");
+    if (!x.is_number()) return std::string("-");
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3f", x.get<double>());
+    return std::string(buf);
   };
   const auto& c = j["configured_ms"];
   const auto& f = j["fitted_here_ms"];

@@ -332,7 +332,7 @@ TEST(PhaseMachine, PlanningLatencyModels) {
   ASSERT_EQ(p.planning_latency, "modelled");  // the default
   p.planning_budget = 0.08;
   p.planning_latency_fixed = 0.03;
-  p.cost_per_solve_ms = 0.5;
+  p.cost_per_fast_solve_ms = 0.5;
   p.cost_per_ipopt_solve_ms = 1.5;
   p.cost_per_fast_iteration_ms = 0.1;
   p.cost_per_ipopt_iteration_ms = 2.0;

@@ -183,7 +183,7 @@ TEST(Replan, ALateReplanIsRefusedAndOnlyRunsInReadyOrJump) {
 TEST(Replan, ReplanLatencyModels) {
   ControlParams c;
   c.replan.budget = 0.003;
-  c.phases.cost_per_solve_ms = 0.05;
+  c.phases.cost_per_fast_solve_ms = 0.05;
   c.phases.cost_per_fast_iteration_ms = 0.1;
   Plan plan;
   plan.cpu_ms = 7.0;

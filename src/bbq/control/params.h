@@ -168,7 +168,7 @@ struct PhaseParams {
   double planning_budget = 0.08;         // s, floor of the modelled or measured latency
   double planning_latency_fixed = 0.08;  // s
   // "modelled": ms per run (set-up, checks) and per iteration of each solver.
-  double cost_per_solve_ms = 0.05;  // a FastSolver run
+  double cost_per_fast_solve_ms = 0.05;
   double cost_per_ipopt_solve_ms = 1.7;
   double cost_per_fast_iteration_ms = 0.1;
   double cost_per_ipopt_iteration_ms = 0.73;
@@ -189,7 +189,7 @@ struct PhaseParams {
     v("planning_latency", planning_latency, {"modelled", "measured", "fixed"});
     v("planning_budget", planning_budget, 0.0, 5.0, "s");
     v("planning_latency_fixed", planning_latency_fixed, 0.0, 5.0, "s");
-    v("cost_per_solve_ms", cost_per_solve_ms, 0.0, 1e3, "ms");
+    v("cost_per_fast_solve_ms", cost_per_fast_solve_ms, 0.0, 1e3, "ms");
     v("cost_per_ipopt_solve_ms", cost_per_ipopt_solve_ms, 0.0, 1e3, "ms");
     v("cost_per_fast_iteration_ms", cost_per_fast_iteration_ms, 0.0, 1e3, "ms");
     v("cost_per_ipopt_iteration_ms", cost_per_ipopt_iteration_ms, 0.0, 1e3, "ms");

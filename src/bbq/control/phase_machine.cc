@@ -94,7 +94,7 @@ void PhaseMachine::RestorePreRelease(const PreRelease& state) {
 }
 
 double ModelledPlanningMs(const PhaseParams& p, const PlanWork& work) {
-  return p.cost_per_solve_ms * (work.solves - work.ipopt_solves) +
+  return p.cost_per_fast_solve_ms * (work.solves - work.ipopt_solves) +
          p.cost_per_ipopt_solve_ms * work.ipopt_solves +
          p.cost_per_fast_iteration_ms * work.fast_iterations +
          p.cost_per_ipopt_iteration_ms * work.ipopt_iterations;
