@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "bbq/sim/simulation.h"
@@ -22,8 +23,8 @@
 namespace bbq {
 namespace {
 
-nlohmann::json Episode(bool replan, const Eigen::Vector4d& error) {
-  Config config = testing::EpisodeTestConfig();
+nlohmann::json Episode(bool replan, const Eigen::Vector4d& error,
+                       Config config = testing::EpisodeTestConfig()) {
   config.control.replan.enabled = replan;
   Simulation sim(SimSetupOf(config));
   EpisodeSpec spec;
@@ -72,6 +73,30 @@ TEST(ReplanLoop, ReplanningCorrectsAnOffFirstEstimate) {
       cpu.size(), tick_step);
   EXPECT_LT(e_again, e_once);
   EXPECT_LE(e_again, 0.05);
+}
+
+// control.replan.max_iterations reaches every re-plan of the loop: with a budget of 2 no
+// re-plan makes more than 2 iterations (its modelled time with a cost of 1 ms per iteration
+// and none per run: its iteration count; the test config's latency is fixed, so the costs do
+// not change the episode), and those that need more fail with the iteration limit.
+TEST(ReplanLoop, TheIterationBudgetBoundsEveryReplan) {
+  Config config = testing::EpisodeTestConfig();
+  ASSERT_EQ(config.control.phases.planning_latency, "fixed");
+  config.control.replan.max_iterations = 2;
+  config.control.phases.cost_per_fast_solve_ms = 0.0;
+  config.control.phases.cost_per_fast_iteration_ms = 1.0;
+  const nlohmann::json e = Episode(true, Eigen::Vector4d(0.02, 0.0, 0.0, -0.05), config);
+  ASSERT_EQ(e["plan_status"], "solved") << e["plan_message"];
+  ASSERT_GT(e["replans"].size(), 0u);
+  int limited = 0;
+  for (const auto& r : e["replans"]) {
+    EXPECT_LE(r["modelled_ms"].get<double>(), 2.0) << r.dump();
+    if (r["message"].get<std::string>().find("iteration limit") != std::string::npos) {
+      ++limited;
+      EXPECT_NE(r["outcome"], "adopted");
+    }
+  }
+  EXPECT_GT(limited, 0);
 }
 
 }  // namespace

@@ -220,9 +220,9 @@ struct ReplanParams {
   // A re-plan's iteration budget over all its solves (JumpPlanner::SolveWarm max_iterations;
   // the drag correction's second solve included); spent, the re-plan fails and the last good
   // plan stays. 0: none (planner.max_iterations per solve). 10 bounds a re-plan's modelled
-  // cost near 1 ms (hand200: re-plan CPU p99 2.48 -> 1.15 ms, the same success count); 8 made
-  // it 0.99 ms, but a re-plan it stopped in the stance left the next switch a larger torque
-  // step than any tick's (tests/sim/replan_test.cc).
+  // cost near 1 ms (hand200: re-plan CPU p99 2.48 -> 1.06 ms, 99 of 100 successes kept); 8
+  // made it 0.99 ms, but a re-plan it stopped in the stance left the next switch a larger
+  // torque step than any tick's (tests/sim/replan_test.cc).
   int max_iterations = 10;
 
   template <class V>

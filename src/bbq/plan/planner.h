@@ -163,9 +163,9 @@ class JumpPlanner {
   Plan KeepClear(Plan p);
   NlpResult RunSolver(NlpSolver& solver, NlpStart start, bool warm);  // within the budget
   bool Precheck(const JumpRequest& request, Plan* plan);  // sets the request (its timing)
-  // The request's CPU budget: started by Solve/SolveWarm, read by every attempt, and its
-  // work record (Plan::work); with it whether a failed warm attempt of this request may fall back
-  // to the cold ones (SolveWarm).
+  // The request's budgets, started by Solve/SolveWarm and read by every attempt: its CPU time,
+  // its iterations (max_iterations < 0: none; SolveWarm) and its work record (Plan::work); with
+  // them whether a failed warm attempt may fall back to the cold ones (SolveWarm).
   void StartBudget(bool cold_fallback = true, int max_iterations = -1);
   double CpuLeftMs() const;
   // The start of this request's solves (JumpProblem::SetStart): every Solve / SolveWarm sets it.
