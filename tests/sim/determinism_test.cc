@@ -116,7 +116,8 @@ TEST(Determinism, AModelledPlanOverItsFloorActsAfterItsModelledTime) {
   Config config = LoadConfigOrDefault("");
   config.sim.latency_ms = 8.0;
   config.control.phases.planning_budget = 0.0;  // no floor: the modelled time itself
-  config.control.phases.cost_per_fast_solve_ms = 1.0;
+  config.control.phases.cost_per_fast_solve_ms = 1.0;  // every run and iteration 1 ms
+  config.control.phases.cost_per_ipopt_solve_ms = 1.0;
   config.control.phases.cost_per_fast_iteration_ms = 1.0;
   config.control.phases.cost_per_ipopt_iteration_ms = 1.0;
   const EpisodeRun a = ShowcaseEpisode(config), b = ShowcaseEpisode(config);
