@@ -32,6 +32,7 @@
 #include "bbq/io/process.h"
 #include "bbq/io/run_folder.h"
 #include "bbq/model/cpu_clock.h"
+#include "bbq/system/batch_results.h"
 #include "bbq/system/case_sets.h"
 #include "bbq/system/cases.h"
 #include "bbq/system/config.h"
@@ -196,7 +197,7 @@ nlohmann::ordered_json CostModelJson(const CostSamples& s, const PhaseParams& ph
   for (size_t i = 0; i < s.work.size(); ++i)
     if (s.cpu_ms[i] > 0.0) ratio.push_back(ModelledPlanningMs(phases, s.work[i]) / s.cpu_ms[i]);
   std::sort(ratio.begin(), ratio.end());
-  const double p1 = ratio.empty() ? 0.0 : ratio[ratio.size() / 100];
+  const double p1 = ratio.empty() ? 0.0 : Quantile(ratio, 0.01);  // system/batch_results.h
   const Eigen::Vector2d fast = FitCosts(s, false), ipopt = FitCosts(s, true);
   auto num = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nullptr; };
   return {{"plans", s.work.size()},

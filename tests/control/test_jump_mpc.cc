@@ -204,10 +204,11 @@ TEST(JumpMpc, AnotherQpSolverPlugsIn) {
   EXPECT_LT((a.tau - b.tau).lpNorm<Eigen::Infinity>(), 1e-4);
 }
 
-// Run at a lower rate than the loop (resolve false): the ticks after a solve apply that solve's
+// Run at a lower rate than the loop (resolve_period): the ticks after a solve apply that solve's
 // forces for their knot, mapped to torques at each tick's state; it solves again after a gap
 // in the ticks, with another set of feet in contact, or past the solve's horizon.
 TEST(JumpMpc, HeldTicksApplyTheLastSolvesForcesAtTheirKnot) {
+  constexpr double kHold = 1.0;  // s, resolve_period: longer than the horizon
   const RobotParams robot = testing::Aliengo();
   JumpMpcParams params;
   JumpMpc mpc(params, robot, WorldParams{});
@@ -220,7 +221,7 @@ TEST(JumpMpc, HeldTicksApplyTheLastSolvesForcesAtTheirKnot) {
   up(Srbm3d::kVel + 2) = 0.8;
   JumpReference ref = Constant(rest, s.t, s.t + 0.1);
   ref.x.back() = up;
-  const JointCommand solved = mpc.Compute(s, ref, s.t, false);  // nothing to hold: solves
+  const JointCommand solved = mpc.Compute(s, ref, s.t, kHold);  // nothing to hold: solves
   ASSERT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
   EXPECT_FALSE(mpc.last().held);
   ASSERT_EQ(mpc.last().horizon, 10);
@@ -230,7 +231,7 @@ TEST(JumpMpc, HeldTicksApplyTheLastSolvesForcesAtTheirKnot) {
   later.t = t0 + 0.003;
   const LegKinematics kin(robot);
   for (int i = 0; i < kNumLegs; ++i) later.q.segment<3>(3 * i) = kin.StandJoints(kHeight - 0.01);
-  const JointCommand held = mpc.Compute(later, ref, later.t, false);
+  const JointCommand held = mpc.Compute(later, ref, later.t, kHold);
   EXPECT_TRUE(mpc.last().held);
   for (int i = 0; i < kNumLegs; ++i) {
     EXPECT_EQ(held.grf_W[i], solved.grf_W[i]) << "leg " << i;
@@ -245,7 +246,7 @@ TEST(JumpMpc, HeldTicksApplyTheLastSolvesForcesAtTheirKnot) {
   JointCommand c;
   for (int k = 4; k <= 14; ++k) {
     later.t = t0 + 1e-3 * k;
-    c = mpc.Compute(later, ref, later.t, false);
+    c = mpc.Compute(later, ref, later.t, kHold);
     ASSERT_TRUE(mpc.last().held) << k;
     if (k <= 9) {
       EXPECT_EQ(c.grf_W[kFR], solved.grf_W[kFR]) << k;
@@ -255,15 +256,15 @@ TEST(JumpMpc, HeldTicksApplyTheLastSolvesForcesAtTheirKnot) {
   // Another set of feet in contact: solved again.
   later.t += 1e-3;
   later.contact = {true, false, true, true};
-  mpc.Compute(later, ref, later.t, false);
+  mpc.Compute(later, ref, later.t, kHold);
   EXPECT_FALSE(mpc.last().held);
   // A gap in the ticks: solved again.
   later.t += 0.05;
-  mpc.Compute(later, ref, later.t, false);
+  mpc.Compute(later, ref, later.t, kHold);
   EXPECT_FALSE(mpc.last().held);
-  // resolve true always solves.
+  // resolve_period 0 always solves.
   later.t += 1e-3;
-  mpc.Compute(later, ref, later.t, true);
+  mpc.Compute(later, ref, later.t, 0.0);
   EXPECT_FALSE(mpc.last().held);
   EXPECT_EQ(mpc.last().qp.status, qp::QpStatus::kSolved);
 }

@@ -252,7 +252,7 @@ Srbm3d::State JumpMpc::MeasuredState(const RobotState& state) const {
 }
 
 JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& reference,
-                              double t_meas, bool resolve) {
+                              double t_meas, double resolve_period) {
   reference.Validate();
   JointCommand cmd;
   last_ = Diagnostics{};
@@ -283,9 +283,11 @@ JointCommand JumpMpc::Compute(const RobotState& state, const JumpReference& refe
   last_.rate_offset = d;
   if (!continuous) solved_.valid = false;
 
-  // Between re-solves: the last solve's forces for the knot that holds t (step 5 at this state).
+  // Between re-solves (less than resolve_period after the last): that solve's forces for the
+  // knot that holds t (step 5 at this state).
   const double t_act = t_meas + latency_;
-  if (!resolve && solved_.valid && solved_.contact == state.contact && t_act >= solved_.t - 1e-9 &&
+  if (solved_.valid && solved_.contact == state.contact && t_act >= solved_.t - 1e-9 &&
+      t_act - solved_.t < resolve_period - 1e-9 &&
       t_act < solved_.t + solved_.horizon * solved_.dt) {
     const int k =
         std::min(static_cast<int>((t_act - solved_.t) / solved_.dt + 1e-9), solved_.horizon - 1);

@@ -116,7 +116,7 @@ class JumpMpc {
     qp::QpInfo qp;
     Srbm3d::State x0 = Srbm3d::State::Zero();  // measured SRBM state
     Eigen::Vector3d rate_offset = Eigen::Vector3d::Zero();        // d, rad/s (W)
-    bool held = false;  // the forces of an earlier solve (Compute's resolve false)
+    bool held = false;  // the forces of an earlier solve (Compute's resolve_period)
   };
 
   // Throws std::invalid_argument for parameters outside their documented ranges.
@@ -129,13 +129,15 @@ class JumpMpc {
 
   // Torques for the tick at time t (s). Throws std::invalid_argument for an invalid reference.
   // t: the measurement's time; the command acts from t + command_latency.
-  // resolve false (an MPC run at a lower rate than the loop, e.g. LandParams::
-  // squat_mpc_period): no QP; the last solve's forces for the knot that holds t +
-  // command_latency, mapped to torques at this state as step 5 (last().held). It solves anyway
-  // if there is no such solve: none yet, a gap in the ticks, another set of feet in contact,
-  // or t past its horizon.
+  // resolve_period > 0 (s; an MPC run at a lower rate than the loop, e.g. LandParams::
+  // squat_mpc_period): less than this after the last QP solve, no QP; that solve's forces
+  // for the knot that holds t + command_latency, mapped to torques at this state as step 5
+  // (last().held). It solves anyway if there is no such solve: none yet (or ForgetSolve), a
+  // gap in the ticks, another set of feet in contact, or t past its horizon. 0: every tick.
   JointCommand Compute(const RobotState& state, const JumpReference& reference, double t,
-                       bool resolve = true);
+                       double resolve_period = 0.0);
+  // The next Compute solves its QP (a new reference).
+  void ForgetSolve() { solved_.valid = false; }
 
   const Diagnostics& last() const { return last_; }
   const qp::QpSolver& solver() const { return *solver_; }
@@ -182,8 +184,8 @@ class JumpMpc {
   static constexpr int kHistory = 64;
   std::array<std::pair<double, Srbm3d::Input>, kHistory> history_{};
   int history_size_ = 0;
-  // The last QP solution's timing (its first knot starts at t, s), for Compute's resolve
-  // false; valid until a failed solve or a gap in the ticks.
+  // The last QP solution's timing (its first knot starts at t, s), for Compute's
+  // resolve_period; valid until a failed solve, a gap in the ticks or ForgetSolve.
   struct Solved {
     bool valid = false;
     double t = 0.0, dt = 0.0;

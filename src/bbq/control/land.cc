@@ -67,7 +67,6 @@ void LandController::Begin(const RobotState& touchdown) {
   begun_ = true;
   squat_begun_ = false;
   pd_begun_ = false;
-  last_solve_t_ = -1e9;
   t_td_ = touchdown.t;
   q_td_ = touchdown.q;
   stage_ = Stage::kDamp;
@@ -103,12 +102,10 @@ JointCommand LandController::Compute(const RobotState& state) {
   if (stage_ == Stage::kSquat && p_.squat_mpc && any_contact) {
     if (!squat_begun_) {
       BeginSquatReference(state);
+      mpc_.ForgetSolve();  // the squat's own reference: solved at its first tick
       squat_begun_ = true;
     }
-    const bool resolve = !(state.t - last_solve_t_ < p_.squat_mpc_period - 1e-9);
-    const JointCommand cmd = mpc_.Compute(state, squat_ref_, state.t, resolve);
-    if (!mpc_.last().held) last_solve_t_ = state.t;
-    return cmd;
+    return mpc_.Compute(state, squat_ref_, state.t, p_.squat_mpc_period);
   }
   if (stage_ != Stage::kDamp) {
     // The PD squat (or the MPC's stand-in while no foot is down), then the rest hold: eased

@@ -75,7 +75,6 @@ class LandController {
   bool squat_begun_ = false;  // the MPC squat's reference is built
   bool pd_begun_ = false;     // the PD law (squat or rest hold) has latched its start
   double t_td_ = 0.0;
-  double last_solve_t_ = -1e9;  // s, the squat MPC's last QP (squat_mpc_period)
   Vector12d q_td_ = Vector12d::Zero();
   Stage stage_ = Stage::kDamp;
 };

@@ -16,7 +16,7 @@ void MpcJump::Prepare(const Plan& plan, double t_release) {
   reference_.Validate();
   t_release_ = t_release;
   prepared_ = true;
-  last_solve_t_ = -1e9;
+  mpc_.ForgetSolve();
 }
 
 void MpcJump::PrepareNext(const Plan& plan, double t_origin) {
@@ -32,15 +32,12 @@ void MpcJump::AdoptNext() {
   t_release_ = next_t_release_;
   prepared_ = true;
   next_prepared_ = false;
-  last_solve_t_ = -1e9;  // the new reference: solved at the next tick
+  mpc_.ForgetSolve();  // the new reference: solved at the next tick
 }
 
 JointCommand MpcJump::Compute(const RobotState& state, const Plan&, double t) {
   if (!prepared_) throw std::logic_error("MpcJump::Compute before Prepare");
-  const bool resolve = !(t - last_solve_t_ < period_ - 1e-9);
-  const JointCommand cmd = mpc_.Compute(state, reference_, t_release_ + t, resolve);
-  if (!mpc_.last().held) last_solve_t_ = t;
-  return cmd;
+  return mpc_.Compute(state, reference_, t_release_ + t, period_);
 }
 
 }  // namespace bbq

@@ -36,8 +36,7 @@ class MpcJump final : public JumpController {
 
  private:
   JumpMpc mpc_;
-  double period_;               // s, JumpMpcParams::period
-  double last_solve_t_ = -1e9;  // s (the plan's clock), the last QP solve
+  double period_;  // s, JumpMpcParams::period
   double gravity_;
   JumpReference reference_, next_reference_;
   double t_release_ = 0.0, next_t_release_ = 0.0;
