@@ -47,7 +47,7 @@ struct JumpMpcParams {
   bool warm_start = true;  // start each QP from the previous tick's active set (speed only)
   // s, how often the jump's stance solves its QP (MpcJump; 0: every tick). The ticks between
   // apply the last solve's forces for their knot, mapped to torques at the measured state
-  // (JumpMpc::Compute, resolve false). A re-plan's new reference is solved at once.
+  // (JumpMpc::Compute with this resolve period). A re-plan's new reference is solved at once.
   double period = 0.0;
 
   template <class V>

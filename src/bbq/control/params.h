@@ -126,8 +126,8 @@ struct LandParams {
   bool squat_mpc = true;
   // s, how often the squat MPC solves its QP (0: every tick). Between solves each tick applies
   // the last solve's forces for its knot, mapped to torques at the measured state (JumpMpc::
-  // Compute, resolve false): the squat tracks a slow reference, and its QPs were two thirds of
-  // the episode's controller CPU at every tick.
+  // Compute with this resolve period): the squat tracks a slow reference, and its QPs were
+  // two thirds of the episode's controller CPU at every tick.
   double squat_mpc_period = 0.01;
 
   double RestHeight(const RobotParams& robot) const { return rest_fraction * robot.leg_length(); }
